@@ -1,0 +1,1 @@
+"""GenCone's geometry kernel: pure numpy, never imports FreeCAD, Part or PySide."""

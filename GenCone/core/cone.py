@@ -1,0 +1,313 @@
+"""The generalized cone: sampling along the profile and B-spline surface (thesis III.1, II.3).
+
+For each profile parameter p the section sits at arc length s = P_x(p) L of the trajectory,
+in the frame F(s) = (N, B, TG), turned by the orientation O and scaled by P_y(p):
+
+    CG(p, S) = T(s) + F(s) . Omega(O) . Pi(p) . S = T(s) + A(p) . S   (thesis (3.1), t = f(p))
+
+The surface is the thesis' double interpolation of the point matrix M[i, j] = CG(p_i, S(v_j))
+(II.3.2, Annexe 2), organised so that each direction is refined on its own:
+
+* v, along the section. Interpolating a row of M is a linear operator D that reproduces
+  constants, so D(M[i]) = T(p_i) + A(p_i) . D(S): the section is interpolated once, in its own
+  plane, and every row of poles is that curve moved by A(p_i). Each section edge is sampled by
+  arc length and refined until the cubic is within its share of the tolerance; a straight
+  edge or a smooth polynomial B-spline edge is used exactly as it is.
+* u, along p. Each section pole Q_j follows a "pole track" G_j(p) = T(s(p)) + A(p) Q_j, and
+  the tracks are interpolated in p. A surface point is a convex combination of the tracks
+  (partition of unity), so max_j |G_j(p) - interpolant_j(p)| bounds the surface's distance to
+  the cone of the interpolated section; samples are added until that bound meets its share.
+
+The result is a C2 polynomial B-spline per face. Exact rational circles were measured and
+rejected: their C0 knots fail OCC's BOP check (as FreeCAD's Part Sweep does) and OCC's mass
+properties are off by up to 1% on rational faces, while the cubic surface is within Tolerance
+and measures right.
+"""
+
+from dataclasses import dataclass, field
+from typing import List, Optional, Tuple
+
+import numpy as np
+
+from .bspline import Nurbs
+from .errors import InputError, NonPlanarSectionError, OpenSectionError, ProfileError, ValidityError
+from .frames import FRAME_MODES, make_frames
+from .laws import TWIST_ALONG, ConstantProfile, LinearTwist, ProfileLaw, TwistLaw
+from .path import Path
+from .sampling import adaptive_cubic
+
+_JOIN_TOL = 1e-7
+
+
+@dataclass
+class Section:
+    """The section: curves in its own local coordinates (x -> N, y -> B, z -> TG), in order."""
+
+    curves: List[Nurbs]
+    closed: bool = False
+
+    @classmethod
+    def from_curves(cls, curves, join_tol=_JOIN_TOL):
+        curves = [c if c.dim == 3 else Nurbs(c.degree, c.knots, np.c_[c.poles, np.zeros(len(c.poles))], c.weights) for c in curves]
+        if not curves:
+            raise InputError("the section has no edge")
+        size = max(1.0, max(float(np.ptp(c.poles, axis=0).max()) for c in curves))
+        for i in range(len(curves) - 1):
+            a = curves[i](curves[i].domain[1])[0]
+            b = curves[i + 1](curves[i + 1].domain[0])[0]
+            if np.linalg.norm(a - b) > 10 * join_tol * size:
+                raise InputError("the section is not one connected wire: edge %d does not end where edge %d starts" % (i + 1, i + 2))
+        start = curves[0](curves[0].domain[0])[0]
+        end = curves[-1](curves[-1].domain[1])[0]
+        return cls(curves, bool(np.linalg.norm(end - start) <= 10 * join_tol * size))
+
+    @property
+    def planar(self):
+        poles = np.concatenate([c.poles for c in self.curves])
+        return bool(np.all(np.abs(poles[:, 2]) <= 1e-9 * max(1.0, float(np.abs(poles).max()))))
+
+
+@dataclass
+class ConeSpec:
+    """Everything a generalized cone depends on, in plain numpy objects."""
+
+    trajectory: Path
+    section: Section
+    profile: ProfileLaw = field(default_factory=ConstantProfile)
+    twist: TwistLaw = field(default_factory=LinearTwist)
+    twist_along: str = "Trajectory"
+    frame_mode: str = "Frenet"
+    solid: bool = True
+    tolerance: float = 1e-3
+
+
+@dataclass
+class SectionPiece:
+    """One section edge as the polynomial B-spline the surface uses in v."""
+
+    degree: int
+    knots: np.ndarray
+    poles: np.ndarray  # (n, 3) in section-local coordinates; periodic ones stored unwrapped
+    periodic: bool
+    error: float  # distance to the exact edge, in the section plane (0 when exact)
+
+
+@dataclass
+class SurfacePatch:
+    """One B-spline face: u runs along p over ``u_range``, v along one section edge."""
+
+    u_degree: int
+    u_knots: np.ndarray
+    u_periodic: bool
+    v_degree: int
+    v_knots: np.ndarray
+    v_periodic: bool
+    poles: np.ndarray  # (nu, nv, 3); periodic directions are stored unwrapped
+    u_range: Tuple[float, float]
+    section_index: int
+
+
+@dataclass
+class ConeGeometry:
+    """What :func:`build_cone` returns: the faces and how to close them."""
+
+    patches: List[SurfacePatch]
+    segments: List[Tuple[float, float]]
+    start_cap: str  # "planar", "point" or "none"
+    end_cap: str
+    ring: bool
+    samples: int  # distinct profile parameters sampled
+    section_samples: int
+    error_bound: float  # bound on the distance from the surface to the exact cone
+
+
+def prepare_section(section, tol):
+    """Polynomial B-splines of the section edges, each within ``tol`` of the exact edge."""
+    pieces = []
+    single_closed = section.closed and len(section.curves) == 1
+    for index, curve in enumerate(section.curves):
+        if curve.is_straight():
+            a, b = curve(curve.domain[0])[0], curve(curve.domain[1])[0]
+            length = float(np.linalg.norm(b - a))
+            pieces.append(SectionPiece(1, np.array([0.0, 0.0, length, length]), np.array([a, b]), False, 0.0))
+            continue
+        if not curve.rational and curve.degree >= 2 and curve.is_smooth():
+            pieces.append(SectionPiece(curve.degree, curve.knots.copy(), curve.poles.copy(), False, 0.0))
+            continue
+        path = Path([curve])
+        knots_count = len(np.unique(curve.knots))
+        params, knots, poles, err = adaptive_cubic(
+            path.point, 0.0, path.length, tol, periodic=single_closed, n0=4 * knots_count + 4,
+            what="section edge %d" % (index + 1),
+        )
+        pieces.append(SectionPiece(3, knots, poles, single_closed, err))
+    return pieces
+
+
+class ConeSampler:
+    """Exact evaluation of the cone of the prepared section: placements and pole tracks."""
+
+    def __init__(self, spec, pieces):
+        self.spec = spec
+        self.path = spec.trajectory
+        self.frames = make_frames(self.path, spec.frame_mode)
+        self.pieces = pieces
+        self.section_poles = np.concatenate([pc.poles for pc in pieces], axis=0)
+        sizes = [len(pc.poles) for pc in pieces]
+        self.slices = np.split(np.arange(sum(sizes)), np.cumsum(sizes)[:-1])
+
+    def placement(self, p):
+        """Origins T (m, 3) and linear maps A = F . Omega . Pi (m, 3, 3) at parameters p."""
+        spec = self.spec
+        p = np.atleast_1d(np.asarray(p, dtype=float))
+        x, y = spec.profile.evaluate(p)
+        q = x if spec.twist_along == "Trajectory" else p
+        theta = spec.twist.evaluate(q)
+        s = np.clip(x, 0.0, 1.0) * self.path.length
+        origin = self.path.point(s)
+        frames = self.frames.at(s)
+        c, si = np.cos(theta), np.sin(theta)
+        local = np.zeros((len(p), 3, 3))
+        local[:, 0, 0] = c * y
+        local[:, 0, 1] = -si * y
+        local[:, 1, 0] = si * y
+        local[:, 1, 1] = c * y
+        local[:, 2, 2] = 1.0
+        return origin, frames @ local
+
+    def tracks(self, p):
+        """Pole tracks G_j(p) for all section poles: (m, K, 3)."""
+        origin, maps = self.placement(p)
+        return origin[:, None, :] + np.einsum("mij,kj->mki", maps, self.section_poles)
+
+
+def validate(spec):
+    """Check what can be checked without building; returns the tolerance as a float."""
+    tol = spec.tolerance
+    try:
+        tol = float(tol)
+    except (TypeError, ValueError):
+        raise InputError("Tolerance must be a number of mm, got %r" % (spec.tolerance,))
+    if not np.isfinite(tol) or tol <= 0:
+        raise InputError("Tolerance must be a positive length in mm, got %r" % (spec.tolerance,))
+    if spec.frame_mode not in FRAME_MODES:
+        raise InputError("unknown FrameMode %r: use one of %s" % (spec.frame_mode, ", ".join(FRAME_MODES)))
+    if spec.twist_along not in TWIST_ALONG:
+        raise InputError("unknown TwistAlong %r: use one of %s" % (spec.twist_along, ", ".join(TWIST_ALONG)))
+    if spec.solid and not spec.section.closed:
+        raise OpenSectionError(
+            "the section is an open wire, so the cone cannot be a solid: close the section or set Solid to False"
+        )
+    if not spec.section.planar:
+        raise NonPlanarSectionError(
+            "the section is not planar: it must lie in its own XY plane (a sketch's plane); redraw it in one plane"
+        )
+    spec.profile.check("profile")
+    return tol
+
+
+def _break_parameters(spec, length):
+    """Interior p where the surface gets an edge between faces.
+
+    These are the profile's own C0 points and every p where the section crosses a vertex of
+    the trajectory (sign changes of P_x(p) - s_k / L on a fine grid, then bisection).
+    """
+    breaks = [float(b) for b in spec.profile.breaks]
+    joints = spec.trajectory.joints / length
+    if len(joints):
+        p = np.linspace(0.0, 1.0, 4001)
+        if spec.profile.breaks:
+            p = np.union1d(p, np.asarray(spec.profile.breaks))
+        x = spec.profile.evaluate(p)[0]
+        for xk in joints:
+            f = x - xk
+            breaks += [float(v) for v in p[f == 0]]
+            idx = np.nonzero(np.sign(f[:-1]) * np.sign(f[1:]) < 0)[0]
+            lo, hi, flo = p[idx], p[idx + 1], f[idx]
+            for _ in range(60):
+                mid = 0.5 * (lo + hi)
+                fm = spec.profile.evaluate(mid)[0] - xk
+                same = np.sign(fm) == np.sign(flo)
+                lo, flo, hi = np.where(same, mid, lo), np.where(same, fm, flo), np.where(same, hi, mid)
+            breaks += list(0.5 * (lo + hi))
+    merged = []
+    for b in sorted(b for b in breaks if 1e-9 < b < 1 - 1e-9):
+        if not merged or b - merged[-1] > 1e-9:
+            merged.append(b)
+    return merged
+
+
+def _initial_count(spec, sampler, p0, p1):
+    """A first sample count for a u segment, from what makes the tracks wiggle."""
+    p = np.linspace(p0, p1, 65)
+    x = spec.profile.evaluate(p)[0]
+    travel = float(np.sum(np.abs(np.diff(x))))
+    spans = sum(max(1, len(np.unique(c.knots)) - 1) for c in sampler.path.curves)
+    q = x if spec.twist_along == "Trajectory" else p
+    turn = float(np.sum(np.abs(np.diff(spec.twist.evaluate(q)))))
+    return int(min(6 + np.ceil(2 * spans * travel) + np.ceil(turn / (np.pi / 8)), 400))
+
+
+def _collapsed(tracks, tol):
+    return bool(np.linalg.norm(tracks - tracks[:1], axis=-1).max() <= tol)
+
+
+def _smooth_closure(sampler, h=1e-5):
+    """True when the pole tracks join with the same first derivative at p=0 and p=1."""
+    g = sampler.tracks(np.array([0.0, h, 1.0 - h, 1.0]))
+    d0 = (g[1] - g[0]) / h
+    d1 = (g[3] - g[2]) / h
+    scale = max(float(np.abs(d0).max()), 1e-12)
+    return bool(np.abs(d0 - d1).max() <= 1e-3 * scale)
+
+
+def build_cone(spec):
+    """Sample the cone described by ``spec`` and return its B-spline faces (:class:`ConeGeometry`)."""
+    tol = validate(spec)
+    scale = float(spec.profile.evaluate(np.linspace(0.0, 1.0, 2001))[1].max())
+    if scale <= 0:
+        raise ProfileError("the profile is 0 everywhere, so the section vanishes: give it a positive scale somewhere")
+    # half the tolerance for the section edges that must be approximated (exact ones take none)
+    pieces = prepare_section(spec.section, tol / (2 * scale))
+    section_error = max(pc.error for pc in pieces) * scale
+    tol_u = tol - section_error
+    sampler = ConeSampler(spec, pieces)
+    length = spec.trajectory.length
+
+    ends = sampler.tracks(np.array([0.0, 1.0]))
+    start_collapsed = _collapsed(ends[0], tol)
+    end_collapsed = _collapsed(ends[1], tol)
+    coincide = bool(np.linalg.norm(ends[0] - ends[1], axis=-1).max() <= tol)
+    ring = coincide and not start_collapsed and spec.section.closed
+    if not ring and not (start_collapsed or end_collapsed) and spec.section.closed and spec.solid:
+        origin, maps = sampler.placement(np.array([0.0, 1.0]))
+        normals = np.cross(maps[:, :, 0], maps[:, :, 1])
+        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+        if np.linalg.norm(origin[0] - origin[1]) <= tol and abs(abs(normals[0] @ normals[1]) - 1) < 1e-9:
+            raise ValidityError(
+                "the cone ends where it starts but with a different section (the profile or twist differ "
+                "at p=0 and p=1), so its two end faces overlap; make the profile end as it starts "
+                "(same scale, a twist that is a multiple of 360 degrees) or stop the profile short of x=1"
+            )
+
+    bounds = [0.0] + _break_parameters(spec, length) + [1.0]
+    segments = list(zip(bounds[:-1], bounds[1:]))
+    periodic = ring and len(segments) == 1 and spec.trajectory.closed and _smooth_closure(sampler)
+    patches = []
+    samples = set()
+    error = 0.0
+    for p0, p1 in segments:
+        ps, knots, poles, err = adaptive_cubic(
+            sampler.tracks, p0, p1, tol_u, periodic=periodic, n0=_initial_count(spec, sampler, p0, p1)
+        )
+        samples.update(ps.tolist())
+        error = max(error, err)
+        for k, (piece, idx) in enumerate(zip(pieces, sampler.slices)):
+            patches.append(
+                SurfacePatch(3, knots, periodic, piece.degree, piece.knots, piece.periodic, poles[:, idx, :], (p0, p1), k)
+            )
+    caps = ["none", "none"]
+    if spec.solid and not ring:
+        caps = ["point" if start_collapsed else "planar", "point" if end_collapsed else "planar"]
+    section_samples = sum(len(pc.poles) for pc in pieces)
+    return ConeGeometry(patches, segments, caps[0], caps[1], ring, len(samples), section_samples, error + section_error)

@@ -1,0 +1,200 @@
+"""Sweep laws: the profile P(p) and the orientation (twist) O (thesis III.1.2, III.1.3).
+
+The profile is a planar curve P(p) = (P_x(p), P_y(p)), p in [0, 1]: P_x is the normalised
+arc length along the trajectory where the section sits, P_y >= 0 its scale factor. It may go
+back and forth in x (non-monotone profiles). The twist is an angle in the section plane,
+a function of p or of P_x(p) (thesis III.1.3.2.1 and III.1.3.2.2).
+"""
+
+import numpy as np
+
+from .bspline import Nurbs, cubic_interpolation, evaluate_poles, interpolate_uniform
+from .errors import ProfileError
+from .path import Path
+
+TWIST_ALONG = ("Trajectory", "Profile")
+
+_RANGE_TOL = 1e-9
+_CHECK_SAMPLES = 2001
+
+
+class ProfileLaw:
+    """Base class: ``evaluate(p)`` returns (x, y) arrays; ``breaks`` are interior p where the
+    profile is only C0 (the surface gets a crease there)."""
+
+    breaks = ()
+
+    def evaluate(self, p):
+        raise NotImplementedError
+
+    def check(self, name="profile"):
+        """Raise :class:`ProfileError` when the profile leaves 0 <= x <= 1 or y >= 0."""
+        p = np.linspace(0.0, 1.0, _CHECK_SAMPLES)
+        if self.breaks:
+            p = np.union1d(p, np.asarray(self.breaks))
+        x, y = self.evaluate(p)
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+            raise ProfileError("the %s is not a finite curve (NaN or infinite values)" % name)
+        bad = np.nonzero((x < -_RANGE_TOL) | (x > 1 + _RANGE_TOL))[0]
+        if len(bad):
+            i = bad[np.argmax(np.abs(x[bad] - 0.5))]
+            excess = x[i] - 1.0 if x[i] > 1 else -x[i]
+            raise ProfileError(
+                "the %s must keep 0 <= x <= 1 (x is the fraction of the trajectory length), "
+                "but x=%.6g at p=%.4g%s; move the profile at least %.3g inside 0..1 there"
+                % (name, x[i], p[i], self._near(p[i]), excess)
+            )
+        bad = np.nonzero(y < -_RANGE_TOL)[0]
+        if len(bad):
+            i = bad[np.argmin(y[bad])]
+            raise ProfileError(
+                "the %s must keep y >= 0 (y is the scale of the section), but y=%.6g at p=%.4g (x=%.4g)%s; "
+                "raise the profile there by at least %.3g" % (name, y[i], p[i], x[i], self._near(p[i]), -y[i])
+            )
+
+    def _near(self, p):
+        """Where parameter p is, in the user's terms (overridden by point-based laws)."""
+        return ""
+
+
+class ConstantProfile(ProfileLaw):
+    """P(p) = (p, value): the section keeps one scale along the whole trajectory."""
+
+    def __init__(self, value=1.0):
+        value = float(value)
+        if not np.isfinite(value) or value < 0:
+            raise ProfileError("the profile scale must be a finite number >= 0, got %r" % (value,))
+        self.value = value
+
+    def evaluate(self, p):
+        p = np.atleast_1d(np.asarray(p, dtype=float))
+        return p.copy(), np.full_like(p, self.value)
+
+
+def _point_array(points, name, columns=2):
+    try:
+        pts = np.array([[float(c) for c in pt][:columns] for pt in points], dtype=float)
+    except (TypeError, ValueError):
+        raise ProfileError("the %s points must be pairs of numbers (x, y), got %r" % (name, points))
+    if pts.ndim != 2 or pts.shape[1] != columns:
+        raise ProfileError("the %s points must be pairs of numbers (x, y), got %r" % (name, points))
+    if not np.all(np.isfinite(pts)):
+        i = int(np.nonzero(~np.all(np.isfinite(pts), axis=1))[0][0])
+        raise ProfileError("the %s point %d is not a finite number: %r" % (name, i + 1, tuple(pts[i])))
+    return pts
+
+
+class PointsProfile(ProfileLaw):
+    """A profile through points (x, y), interpolated by a uniform cubic B-spline with natural
+    ends (thesis Annexe 2); p runs uniformly from the first point (p=0) to the last (p=1)."""
+
+    def __init__(self, points):
+        pts = _point_array(points, "profile")
+        if len(pts) < 2:
+            raise ProfileError("a profile needs at least 2 points, got %d" % len(pts))
+        same = np.nonzero(np.all(np.abs(np.diff(pts, axis=0)) <= 1e-12, axis=1))[0]
+        if len(same):
+            raise ProfileError(
+                "profile points %d and %d are the same point %r: remove one" % (same[0] + 1, same[0] + 2, tuple(pts[same[0]]))
+            )
+        for i, (x, y) in enumerate(pts):
+            if x < -_RANGE_TOL or x > 1 + _RANGE_TOL:
+                raise ProfileError(
+                    "profile point %d has x=%.6g: x must be within 0..1 (fraction of the trajectory length)" % (i + 1, x)
+                )
+            if y < -_RANGE_TOL:
+                raise ProfileError("profile point %d has y=%.6g: y (the scale) must be >= 0" % (i + 1, y))
+        self.points = pts
+        self.curve = interpolate_uniform(pts) if len(pts) > 2 else Nurbs(1, [0, 0, 1, 1], pts)
+        self._span = self.curve.domain[1]
+
+    def evaluate(self, p):
+        p = np.atleast_1d(np.asarray(p, dtype=float))
+        xy = self.curve(np.clip(p, 0.0, 1.0) * self._span)
+        return xy[:, 0], xy[:, 1]
+
+    def _near(self, p):
+        u = p * self._span
+        i = int(np.floor(u))
+        if abs(u - round(u)) < 1e-9:
+            return ", at point %d" % (round(u) + 1)
+        return ", where the curve through the points overshoots between points %d and %d" % (i + 1, i + 2)
+
+
+class CurveProfile(ProfileLaw):
+    """A profile drawn as curves in the XY plane (a sketch); p is its normalised arc length.
+
+    The curves are oriented so that the profile starts at its end of smaller x. Vertices
+    between curves are C0 breaks of the law.
+    """
+
+    def __init__(self, curves):
+        curves = [c if c.dim == 2 else Nurbs(c.degree, c.knots, c.poles[:, :2], c.weights, c.periodic) for c in curves]
+        path = Path(curves)
+        start = path.point(0.0)[0]
+        end = path.point(path.length)[0]
+        if end[0] < start[0] - 1e-12:
+            path = Path([c.reversed() for c in reversed(path.curves)])
+        self.path = path
+        self.breaks = tuple(path.joints / path.length)
+
+    def evaluate(self, p):
+        p = np.clip(np.atleast_1d(np.asarray(p, dtype=float)), 0.0, 1.0)
+        xy = self.path.point(p * self.path.length)
+        return xy[:, 0], xy[:, 1]
+
+
+class TwistLaw:
+    """Base class: ``evaluate(q)`` gives the rotation (radians) of the section in its plane,
+    q being p or P_x(p) depending on the cone's TwistAlong."""
+
+    total_range = 0.0
+
+    def evaluate(self, q):
+        raise NotImplementedError
+
+
+class LinearTwist(TwistLaw):
+    """O(q) = angle * q: a total angle (degrees) reached at q = 1."""
+
+    def __init__(self, degrees=0.0):
+        degrees = float(degrees)
+        if not np.isfinite(degrees):
+            raise ProfileError("the twist angle must be a finite number of degrees, got %r" % (degrees,))
+        self.angle = np.radians(degrees)
+        self.total_range = abs(self.angle)
+
+    def evaluate(self, q):
+        return self.angle * np.atleast_1d(np.asarray(q, dtype=float))
+
+
+class PointsTwist(TwistLaw):
+    """A twist through points (x, degrees), x strictly increasing in 0..1, interpolated by a
+    cubic spline in x; constant before the first and after the last point."""
+
+    def __init__(self, points):
+        pts = _point_array(points, "twist")
+        if len(pts) < 2:
+            raise ProfileError("a twist law needs at least 2 points (x, degrees), got %d" % len(pts))
+        x = pts[:, 0]
+        if np.any(x < -_RANGE_TOL) or np.any(x > 1 + _RANGE_TOL):
+            i = int(np.nonzero((x < -_RANGE_TOL) | (x > 1 + _RANGE_TOL))[0][0])
+            raise ProfileError("twist point %d has x=%.6g: x must be within 0..1" % (i + 1, x[i]))
+        back = np.nonzero(np.diff(x) <= 0)[0]
+        if len(back):
+            i = int(back[0])
+            raise ProfileError(
+                "twist points must have increasing x (the orientation law is monotone in x, thesis III.1.3.2): "
+                "point %d has x=%.6g after x=%.6g" % (i + 2, x[i + 1], x[i])
+            )
+        self.points = pts
+        self.degree = 3 if len(pts) > 2 else 1
+        if self.degree == 3:
+            self.knots, self.poles = cubic_interpolation(x, np.radians(pts[:, 1]))
+        else:
+            self.knots, self.poles = np.array([x[0], x[0], x[1], x[1]]), np.radians(pts[:, 1])
+        self.total_range = float(np.ptp(np.radians(pts[:, 1])))
+
+    def evaluate(self, q):
+        q = np.clip(np.atleast_1d(np.asarray(q, dtype=float)), self.points[0, 0], self.points[-1, 0])
+        return evaluate_poles(self.knots, self.degree, self.poles, q)[0]

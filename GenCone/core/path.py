@@ -1,0 +1,185 @@
+"""Arc length and its inverse on a chain of B-spline curves (the trajectory, thesis III.1.2.3).
+
+The thesis measures arc length by recursive bisection with a flatness test and inverts it by
+bisection. GenCone keeps the recursive idea but integrates |C'(t)| with adaptive
+Gauss-Legendre quadrature (the error falls like h^16 instead of h^2 for a chord), and inverts
+it with a safeguarded Newton iteration (the derivative of the arc length is |C'(t)|), so
+t = arclength^-1(x L) is found to ~1e-12 relative in a few vectorised steps.
+"""
+
+import numpy as np
+
+from .bspline import Nurbs
+from .errors import TrajectoryError, ZeroLengthError
+
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
+_GL_X = 0.5 * (_GL_X + 1.0)
+_GL_W = 0.5 * _GL_W
+
+
+def _speed(curve, t):
+    return np.linalg.norm(curve.evaluate(t, 1)[1], axis=-1)
+
+
+def _gauss(curve, a, b):
+    """8-point Gauss-Legendre integral of |C'| over each interval [a_i, b_i]."""
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    h = b - a
+    nodes = a[:, None] + h[:, None] * _GL_X[None, :]
+    speed = _speed(curve, nodes.ravel()).reshape(nodes.shape)
+    return h * (speed @ _GL_W)
+
+
+class ArcLength:
+    """Arc-length table of one curve: intervals on which 8-point Gauss-Legendre is converged."""
+
+    def __init__(self, curve, rtol=1e-13, max_depth=40):
+        self.curve = curve
+        lo, hi = curve.domain
+        knots = np.unique(curve.knots)
+        knots = knots[(knots >= lo) & (knots <= hi)]
+        pending_a, pending_b = knots[:-1], knots[1:]
+        keep = pending_b > pending_a
+        pending_a, pending_b = pending_a[keep], pending_b[keep]
+        done_a, done_b, done_l = [], [], []
+        whole = None
+        for _ in range(max_depth):
+            if len(pending_a) == 0:
+                break
+            mid = 0.5 * (pending_a + pending_b)
+            coarse = _gauss(curve, pending_a, pending_b)
+            left = _gauss(curve, pending_a, mid)
+            right = _gauss(curve, mid, pending_b)
+            fine = left + right
+            if whole is None:
+                whole = max(float(np.sum(fine)), 1e-300)
+            ok = np.abs(fine - coarse) <= rtol * np.maximum(fine, whole * 1e-3) + 1e-300
+            done_a += [pending_a[ok], mid[ok]]
+            done_b += [mid[ok], pending_b[ok]]
+            done_l += [left[ok], right[ok]]
+            pending_a = np.concatenate([pending_a[~ok], mid[~ok]])
+            pending_b = np.concatenate([mid[~ok], pending_b[~ok]])
+        if len(pending_a):
+            mid = 0.5 * (pending_a + pending_b)
+            done_a += [pending_a, mid]
+            done_b += [mid, pending_b]
+            done_l += [_gauss(curve, pending_a, mid), _gauss(curve, mid, pending_b)]
+        a = np.concatenate(done_a) if done_a else np.array([lo])
+        b = np.concatenate(done_b) if done_b else np.array([hi])
+        lengths = np.concatenate(done_l) if done_l else np.array([0.0])
+        order = np.argsort(a)
+        self.a, self.b, self.lengths = a[order], b[order], lengths[order]
+        self.cumulative = np.concatenate([[0.0], np.cumsum(self.lengths)])
+        self.length = float(self.cumulative[-1])
+
+    def length_at(self, t):
+        """Arc length from the start of the curve to parameter ``t``."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        j = np.clip(np.searchsorted(self.a, t, side="right") - 1, 0, len(self.a) - 1)
+        return self.cumulative[j] + _gauss(self.curve, self.a[j], np.clip(t, self.a[j], self.b[j]))
+
+    def parameter_at(self, s, iterations=30):
+        """Parameter t where the arc length from the start equals ``s`` (vectorised)."""
+        s = np.clip(np.atleast_1d(np.asarray(s, dtype=float)), 0.0, self.length)
+        j = np.clip(np.searchsorted(self.cumulative, s, side="right") - 1, 0, len(self.a) - 1)
+        lo, hi = self.a[j].copy(), self.b[j].copy()
+        target = s - self.cumulative[j]
+        frac = np.where(self.lengths[j] > 0, target / np.where(self.lengths[j] > 0, self.lengths[j], 1.0), 0.0)
+        t = lo + (hi - lo) * np.clip(frac, 0.0, 1.0)
+        scale = max(self.length, 1e-300)
+        active = np.ones(len(s), dtype=bool)
+        for _ in range(iterations):
+            idx = np.nonzero(active)[0]
+            if len(idx) == 0:
+                break
+            ti = t[idx]
+            f = _gauss(self.curve, self.a[j[idx]], ti) - target[idx]
+            # keep the bracket: the arc length increases with t
+            hi[idx] = np.where(f > 0, ti, hi[idx])
+            lo[idx] = np.where(f <= 0, ti, lo[idx])
+            speed = _speed(self.curve, ti)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                step = np.where(speed > 0, f / speed, np.inf)
+            new = ti - step
+            outside = ~np.isfinite(new) | (new <= lo[idx]) | (new >= hi[idx])
+            new = np.where(outside, 0.5 * (lo[idx] + hi[idx]), new)
+            converged = (np.abs(f) <= 1e-14 * scale) | (hi[idx] - lo[idx] <= 1e-15 * (1.0 + np.abs(ti)))
+            t[idx] = np.where(converged, ti, new)
+            active[idx[converged]] = False
+        return t
+
+
+class Path:
+    """A trajectory: curves joined end to end, parametrised by arc length s in [0, L].
+
+    ``curves`` are :class:`Nurbs` oriented along the path (the end of one is the start of the
+    next). Works in any dimension, so 2D profile curves use it too.
+    """
+
+    def __init__(self, curves, join_tol=1e-7):
+        curves = [c for c in curves]
+        if not curves:
+            raise TrajectoryError("the trajectory has no edge")
+        tables = [ArcLength(c) for c in curves]
+        keep = [i for i, tb in enumerate(tables) if tb.length > join_tol]
+        if not keep:
+            raise ZeroLengthError(
+                "the trajectory has zero length: draw a line or curve that is longer than %g mm" % join_tol
+            )
+        self.curves = [curves[i] for i in keep]
+        self.tables = [tables[i] for i in keep]
+        lengths = np.array([tb.length for tb in self.tables])
+        self.offsets = np.concatenate([[0.0], np.cumsum(lengths)])
+        self.length = float(self.offsets[-1])
+        self.join_tol = join_tol
+        for i in range(len(self.curves) - 1):
+            gap = np.linalg.norm(self.curves[i](self.curves[i].domain[1])[0] - self.curves[i + 1](self.curves[i + 1].domain[0])[0])
+            if gap > join_tol * max(1.0, self.length) * 10:
+                raise TrajectoryError(
+                    "the trajectory is not connected: a gap of %.3g mm follows edge %d (s=%.6g mm); "
+                    "join the edges end to end" % (gap, i + 1, self.offsets[i + 1])
+                )
+        start = self.curves[0](self.curves[0].domain[0])[0]
+        end = self.curves[-1](self.curves[-1].domain[1])[0]
+        self.closed = bool(np.linalg.norm(end - start) <= join_tol * max(1.0, self.length) * 10)
+
+    @property
+    def joints(self):
+        """Arc lengths of the interior vertices between consecutive curves."""
+        return self.offsets[1:-1].copy()
+
+    def locate(self, s):
+        """(curve index, curve parameter) of each arc length ``s``."""
+        s = np.clip(np.atleast_1d(np.asarray(s, dtype=float)), 0.0, self.length)
+        idx = np.clip(np.searchsorted(self.offsets, s, side="right") - 1, 0, len(self.curves) - 1)
+        t = np.empty_like(s)
+        for i in np.unique(idx):
+            m = idx == i
+            t[m] = self.tables[i].parameter_at(s[m] - self.offsets[i])
+        return idx, t
+
+    def evaluate(self, s, nd=0):
+        """Point and derivatives with respect to each curve's own parameter at arc lengths ``s``.
+
+        Returns (nd + 1, m, dim). Derivatives are those of the underlying curve (not of s),
+        which is what the Frenet formulas need; the unit tangent is d[1] / |d[1]|.
+        """
+        idx, t = self.locate(s)
+        out = np.empty((nd + 1, len(t), self.curves[0].dim))
+        for i in np.unique(idx):
+            m = idx == i
+            out[:, m, :] = self.curves[i].evaluate(t[m], nd)
+        return out
+
+    def point(self, s):
+        return self.evaluate(s)[0]
+
+    def arc_length_of(self, index, t):
+        """Arc length s of parameter ``t`` on curve ``index``."""
+        return self.offsets[index] + self.tables[index].length_at(t)
+
+
+def nurbs_line(a, b):
+    """The straight segment from a to b as a degree-1 B-spline."""
+    return Nurbs(1, [0.0, 0.0, 1.0, 1.0], np.array([a, b], dtype=float))

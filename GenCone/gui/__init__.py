@@ -1,0 +1,1 @@
+"""Commands and task panels (GUI only)."""

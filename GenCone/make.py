@@ -1,0 +1,75 @@
+"""The macro API: ``GenCone.make_cone(...)`` builds a parametric generalized cone in a document."""
+
+import FreeCAD
+import Part
+
+from .core.cone import validate
+from .core.errors import InputError
+from .objects.cone import GeneralizedCone
+from .occ.inputs import cone_spec, is_number, is_point_list, xy
+
+
+def _as_document_input(doc, value, name):
+    """Document objects (or (object, [sub-names])) stay; Part shapes become Part::Feature objects."""
+    if isinstance(value, tuple) and len(value) == 2 and hasattr(value[0], "Document"):
+        return value
+    if isinstance(value, Part.Shape):
+        feature = doc.addObject("Part::Feature", name)
+        feature.Shape = value
+        return feature
+    if hasattr(value, "Document") and hasattr(value, "Shape"):
+        if value.Document is not doc:
+            raise InputError("%s belongs to document %s, not to %s" % (value.Label, value.Document.Name, doc.Name))
+        return value
+    raise InputError("the %s must be a document object with a shape or a Part shape, got %r" % (name.lower(), value))
+
+
+def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", solid=True, tolerance=0.001,
+              doc=None, twist_along="Trajectory", name="GeneralizedCone"):
+    """Create a GeneralizedCone feature and recompute it.
+
+    trajectory: a document object, an (object, ["Edge1", ...]) pair or a Part shape (edge, wire).
+    section: a document object or a Part shape: a planar wire, closed for a solid.
+    profile: None (scale 1), a number (constant scale), (x, y) points (cubic B-spline,
+        x in 0..1 along the trajectory, y >= 0 the scale; x may go back and forth), or a curve
+        drawn in XY (sketch, edge, wire).
+    twist: None, a total angle in degrees, or (x, degrees) points; ``twist_along`` chooses
+        whether x is the trajectory fraction P_x(p) ("Trajectory") or p ("Profile").
+    frame: one of "Frenet", "Fixed". tolerance: mm between the B-spline surface and the exact cone.
+
+    Bad input raises a :class:`GenCone.InputError` (or another :class:`GenCone.GenConeError`)
+    before anything is added to the document. Returns the new object.
+    """
+    validate(cone_spec(trajectory, section, profile, twist, twist_along, frame, solid, tolerance))
+
+    doc = doc or FreeCAD.ActiveDocument or FreeCAD.newDocument()
+    trajectory = _as_document_input(doc, trajectory, "Trajectory")
+    section = _as_document_input(doc, section, "Section")
+    obj = doc.addObject("Part::FeaturePython", name)
+    GeneralizedCone(obj)
+    obj.Trajectory = trajectory if isinstance(trajectory, tuple) else (trajectory, [])
+    obj.Section = section
+    if profile is None:
+        obj.ProfileScale = 1.0
+    elif is_number(profile):
+        obj.ProfileScale = float(profile)
+    elif is_point_list(profile):
+        obj.ProfilePoints = [FreeCAD.Vector(x, y, 0) for x, y in (xy(p) for p in profile)]
+    else:
+        obj.Profile = _as_document_input(doc, profile, "Profile")
+    if is_number(twist):
+        obj.Twist = float(twist)
+    elif twist is not None:
+        obj.TwistPoints = [FreeCAD.Vector(x, a, 0) for x, a in (xy(p) for p in twist)]
+    obj.TwistAlong = twist_along
+    obj.FrameMode = frame
+    obj.Solid = bool(solid)
+    obj.Tolerance = float(tolerance)
+    if FreeCAD.GuiUp:
+        from .viewproviders.view_cone import ViewProviderGeneralizedCone
+
+        ViewProviderGeneralizedCone(obj.ViewObject)
+        for child in obj.ViewObject.Proxy.claimChildren():
+            child.ViewObject.Visibility = False
+    doc.recompute()
+    return obj

@@ -1,0 +1,1 @@
+"""FeaturePython proxies (App side only: no GUI imports)."""

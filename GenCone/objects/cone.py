@@ -1,0 +1,124 @@
+"""The GeneralizedCone document object (thesis III: a section swept under profile and twist laws).
+
+The proxy is thin, as Draft's are: ``execute`` reads the properties, hands plain inputs to the
+OCC adapter and the numpy core, and stores the shape. It keeps no state of its own (module path
+and class name are frozen: files saved with them must reopen).
+"""
+
+import FreeCAD
+
+from ..core.errors import GenConeError, ValidityError
+from ..core.frames import FRAME_MODES
+from ..core.laws import TWIST_ALONG
+from .properties import ensure_enumeration, ensure_property
+
+#: Version of the property set; onDocumentRestored migrates older objects up to it.
+SCHEMA = 1
+
+
+def _points(vectors):
+    return [(v.x, v.y) for v in vectors]
+
+
+def inputs_of(obj):
+    """The make_cone-style inputs an object's properties describe."""
+    trajectory = None
+    if obj.Trajectory is not None:
+        base, subs = obj.Trajectory
+        trajectory = (base, list(subs)) if subs and any(subs) else base
+    if obj.Profile is not None:
+        profile = obj.Profile
+    elif len(obj.ProfilePoints) > 0:
+        profile = _points(obj.ProfilePoints)
+    else:
+        profile = obj.ProfileScale
+    twist = _points(obj.TwistPoints) if len(obj.TwistPoints) > 0 else obj.Twist.Value
+    return dict(
+        trajectory=trajectory,
+        section=obj.Section,
+        profile=profile,
+        twist=twist,
+        twist_along=obj.TwistAlong,
+        frame=obj.FrameMode,
+        solid=obj.Solid,
+        tolerance=obj.Tolerance.Value,
+    )
+
+
+class GeneralizedCone:
+    """Proxy of a ``Part::FeaturePython`` generalized cone."""
+
+    Type = "GeneralizedCone"
+
+    def __init__(self, obj):
+        obj.Proxy = self
+        self.set_properties(obj)
+
+    def set_properties(self, obj):
+        ensure_property(obj, "App::PropertyLinkSub", "Trajectory", "Cone",
+                        "The path the section follows: a sketch, edge or wire (optionally some of its edges)")
+        ensure_property(obj, "App::PropertyLink", "Section", "Cone",
+                        "The section swept along the trajectory: a planar wire or sketch, closed for a solid. "
+                        "Its local x goes along the frame normal N, its y along the binormal B, its origin rides on the trajectory")
+        ensure_property(obj, "App::PropertyLink", "Profile", "Sweep rules",
+                        "Optional profile curve drawn in XY: x (0..1) is the fraction of the trajectory length, "
+                        "y (>= 0) the scale of the section. Overrides ProfilePoints and ProfileScale")
+        ensure_property(obj, "App::PropertyVectorList", "ProfilePoints", "Sweep rules",
+                        "Profile as (x, y) points interpolated by a cubic B-spline; x may go back and forth. "
+                        "Used when Profile is empty; overrides ProfileScale")
+        ensure_property(obj, "App::PropertyFloat", "ProfileScale", "Sweep rules",
+                        "Constant scale of the section when there is no Profile nor ProfilePoints", 1.0)
+        ensure_property(obj, "App::PropertyAngle", "Twist", "Sweep rules",
+                        "Total rotation of the section in its plane, reached at the end (linear law)", 0.0)
+        ensure_property(obj, "App::PropertyVectorList", "TwistPoints", "Sweep rules",
+                        "Twist as (x, degrees) points with increasing x in 0..1; overrides Twist")
+        ensure_enumeration(obj, "TwistAlong", "Sweep rules",
+                           "Twist defined along the trajectory (x = P_x(p), the same twist at the same place) "
+                           "or along the profile parameter p", TWIST_ALONG, "Trajectory")
+        ensure_enumeration(obj, "FrameMode", "Construction",
+                           "How the section is oriented along the trajectory: Frenet (normal towards the centre of curvature) "
+                           "or Fixed (the first frame kept all along)", FRAME_MODES, "Frenet")
+        ensure_property(obj, "App::PropertyBool", "Solid", "Construction",
+                        "Make a closed solid (caps or a ring); otherwise a shell", True)
+        ensure_property(obj, "App::PropertyLength", "Tolerance", "Construction",
+                        "Largest distance allowed between the B-spline surface and the exact cone", 0.001)
+        ensure_property(obj, "App::PropertyString", "Status", "Result",
+                        "OK, or why the last recompute failed (the shape is then the last good one)", "", read_only=True)
+        ensure_property(obj, "App::PropertyInteger", "Samples", "Result",
+                        "Number of profile parameters sampled along the cone", 0, read_only=True)
+        ensure_property(obj, "App::PropertyLength", "ErrorBound", "Result",
+                        "Bound on the distance between the surface and the exact cone", 0.0, read_only=True)
+        ensure_property(obj, "App::PropertyInteger", "Schema", "Result",
+                        "Version of GenCone's property set in this object", SCHEMA, hidden=True)
+
+    def onDocumentRestored(self, obj):
+        self.set_properties(obj)
+        obj.Schema = SCHEMA
+
+    def execute(self, obj):
+        from ..occ import build_shape, cone_spec
+
+        try:
+            shape, geometry = build_shape(cone_spec(**inputs_of(obj)))
+            if not shape.isValid():
+                raise ValidityError("GenCone defect: the built shape is not valid for OCC; please report it with this file")
+        except Exception as err:
+            if not isinstance(err, GenConeError):
+                err = GenConeError("GenCone defect: unexpected %s (%s); the last good shape is kept, "
+                                   "please report it with this file" % (type(err).__name__, err))
+            obj.Status = str(err)
+            FreeCAD.Console.PrintError("%s: %s\n" % (obj.Label, err))
+            raise err
+        obj.Shape = shape
+        obj.Status = "OK"
+        obj.Samples = geometry.samples
+        obj.ErrorBound = geometry.error_bound
+
+    def dumps(self):
+        return None
+
+    def loads(self, state):
+        return None
+
+    __getstate__ = dumps
+    __setstate__ = loads

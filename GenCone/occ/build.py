@@ -1,0 +1,84 @@
+"""Core surfaces to Part: B-spline faces, planar caps, sewn shells and solids."""
+
+import numpy as np
+
+import Part
+
+from ..core.errors import ValidityError
+from .convert import app_vector
+
+
+def knots_and_mults(flat):
+    """Distinct knots and their multiplicities from a flat knot vector."""
+    flat = np.asarray(flat, dtype=float)
+    knots, mults = [], []
+    for k in flat:
+        if knots and abs(k - knots[-1]) <= 1e-14 * max(1.0, abs(k)):
+            mults[-1] += 1
+        else:
+            knots.append(float(k))
+            mults.append(1)
+    return knots, mults
+
+
+def _direction(flat, degree, periodic, count):
+    """Knots and multiplicities of one direction, and the number of poles OCC takes."""
+    if periodic:
+        n = count - degree
+        return [float(k) for k in flat[degree : n + degree + 1]], [1] * (n + 1), n
+    knots, mults = knots_and_mults(flat)
+    return knots, mults, count
+
+
+def patch_surface(patch):
+    """A :class:`Part.BSplineSurface` from a core :class:`SurfacePatch`."""
+    uknots, umults, nu = _direction(patch.u_knots, patch.u_degree, patch.u_periodic, patch.poles.shape[0])
+    vknots, vmults, nv = _direction(patch.v_knots, patch.v_degree, patch.v_periodic, patch.poles.shape[1])
+    grid = [[app_vector(p) for p in row[:nv]] for row in patch.poles[:nu]]
+    surface = Part.BSplineSurface()
+    surface.buildFromPolesMultsKnots(
+        grid, umults, vmults, uknots, vknots, patch.u_periodic, patch.v_periodic, patch.u_degree, patch.v_degree
+    )
+    return surface
+
+
+def _cap(faces_at_end, u_value, sew_tol):
+    """A planar face closing the cone at one end, bounded by the end iso-curves of its faces."""
+    edges = []
+    for surface in faces_at_end:
+        curve = surface.uIso(u_value)
+        edges.append(curve.toShape())
+    wire = Part.Wire(Part.__sortEdges__(edges))
+    return Part.Face(wire)
+
+
+def cone_shape(geometry, solid=True, sew_tol=1e-6):
+    """Faces of ``geometry`` (a :class:`ConeGeometry`) sewn into a shell, then a solid.
+
+    Returns a Part shape: a Solid when the cone closes (caps, points or a ring), else a Shell
+    or a single Face.
+    """
+    surfaces = [patch_surface(p) for p in geometry.patches]
+    faces = [s.toShape() for s in surfaces]
+    first_segment = [s for s, p in zip(surfaces, geometry.patches) if p.u_range == geometry.segments[0]]
+    last_segment = [s for s, p in zip(surfaces, geometry.patches) if p.u_range == geometry.segments[-1]]
+    if geometry.start_cap == "planar":
+        faces.append(_cap(first_segment, geometry.segments[0][0], sew_tol))
+    if geometry.end_cap == "planar":
+        faces.append(_cap(last_segment, geometry.segments[-1][1], sew_tol))
+    if len(faces) == 1 and not solid:
+        return faces[0]
+    shell = Part.Shell(faces)
+    if len(faces) > 1:
+        shell.sewShape()
+        shells = shell.Shells
+        if len(shells) != 1:
+            raise ValidityError("GenCone defect: the cone's faces did not sew into one shell (%d pieces)" % len(shells))
+        shell = shells[0]
+    closed = geometry.ring or geometry.start_cap != "none" and geometry.end_cap != "none"
+    if not (solid and closed):
+        return shell
+    result = Part.Solid(shell)
+    if result.Volume < 0:
+        result = Part.Solid(shell.reversed())
+    return result

@@ -1,0 +1,173 @@
+"""FreeCAD shapes to core inputs: edges and wires as exact NURBS, in the right coordinates.
+
+``Shape.toNurbs()`` (BRepBuilderAPI_NurbsConvert) gives the exact rational form of lines,
+arcs, circles, ellipses and of B-spline and Bezier edges; ``Curve.toBSpline()`` would only
+approximate circles, so it is not used.
+"""
+
+import numpy as np
+
+import FreeCAD
+import Part
+
+from ..core.bspline import Nurbs
+from ..core.errors import InputError, NonPlanarSectionError, TrajectoryError
+
+_TOL = 1e-7
+
+
+def vec(p):
+    return np.array([p.x, p.y, p.z], dtype=float)
+
+
+def edge_to_nurbs(edge, start=None):
+    """The edge as a clamped :class:`Nurbs` in global coordinates.
+
+    ``start`` (a point) orients it: the result begins at the end of the edge nearer to it.
+    """
+    converted = edge.toNurbs().Edges[0]
+    curve = converted.Curve.copy()
+    first, last = converted.FirstParameter, converted.LastParameter
+    if curve.isPeriodic():
+        curve.setNotPeriodic()
+    if abs(first - curve.FirstParameter) > 1e-12 or abs(last - curve.LastParameter) > 1e-12:
+        curve.segment(first, last)
+    knots = np.repeat(curve.getKnots(), curve.getMultiplicities())
+    poles = np.array([vec(p) for p in curve.getPoles()])
+    weights = np.array(curve.getWeights()) if curve.isRational() else None
+    nurbs = Nurbs(curve.Degree, knots, poles, weights)
+    if start is not None:
+        a = nurbs(nurbs.domain[0])[0]
+        b = nurbs(nurbs.domain[1])[0]
+        if np.linalg.norm(b - start) < np.linalg.norm(a - start):
+            nurbs = nurbs.reversed()
+    return nurbs
+
+
+def shape_of(obj):
+    """The Part shape of a document object, a Part shape, or a (object, [sub-names]) link."""
+    if isinstance(obj, tuple) and len(obj) == 2:
+        base, subs = obj
+        shape = shape_of(base)
+        subs = [s for s in (subs or []) if s]
+        if not subs:
+            return shape
+        try:
+            return Part.Compound([shape.getElement(s) for s in subs])
+        except Exception:
+            raise InputError("%s has no sub-element %s" % (getattr(base, "Label", base), ", ".join(subs)))
+    if isinstance(obj, Part.Shape):
+        return obj
+    shape = getattr(obj, "Shape", None)
+    if shape is None:
+        raise InputError("%r is not a shape or an object with a shape" % (obj,))
+    return shape
+
+
+def single_wire(shape, what):
+    """The one wire a trajectory, section or profile must be, with edges in order."""
+    if shape is None or shape.isNull() or not shape.Edges:
+        raise InputError("the %s is empty: it has no edge" % what)
+    if shape.ShapeType == "Face":
+        if len(shape.Wires) > 1:
+            raise InputError("the %s face has holes: use a face or sketch with one closed outline" % what)
+        return shape.OuterWire
+    if shape.ShapeType == "Wire":
+        return shape
+    if len(shape.Wires) == 1 and len(shape.Wires[0].Edges) == len(shape.Edges):
+        return shape.Wires[0]
+    edges = shape.Edges
+    groups = Part.sortEdges(edges) if hasattr(Part, "sortEdges") else Part.__sortEdges__(edges)
+    if groups and isinstance(groups[0], list):
+        if len(groups) > 1:
+            raise InputError(
+                "the %s is made of %d separate pieces: it must be one connected chain of edges" % (what, len(groups))
+            )
+        edges = groups[0]
+    else:
+        edges = groups
+    try:
+        return Part.Wire(edges)
+    except Exception as err:
+        raise InputError("the %s edges do not form one connected wire (%s)" % (what, err))
+
+
+def wire_to_nurbs(wire):
+    """Ordered, consistently oriented NURBS of a wire, in global coordinates."""
+    edges = wire.OrderedEdges
+    vertices = wire.OrderedVertexes
+    curves = []
+    for i, edge in enumerate(edges):
+        if edge.Length <= _TOL:
+            continue
+        start = vec(vertices[i].Point) if i < len(vertices) else None
+        curves.append(edge_to_nurbs(edge, start))
+    if not curves:
+        raise InputError("the wire has zero length")
+    return curves
+
+
+def wire_nurbs_of(obj, what):
+    return wire_to_nurbs(single_wire(shape_of(obj), what))
+
+
+def local_frame(shape, curves, what):
+    """Origin and rotation (rows = local axes) of the plane a planar wire is drawn in.
+
+    The shape's own placement when the wire lies in its XY plane (a sketch, a Draft object);
+    otherwise the plane OCC finds through the wire, with its origin at the point of that plane
+    nearest to the placement's origin.
+    """
+    placement = shape.Placement
+    rot = np.array(placement.Rotation.toMatrix().A, dtype=float).reshape(4, 4)[:3, :3]
+    origin = vec(placement.Base)
+    poles = np.concatenate([c.poles for c in curves])
+    size = max(1.0, float(np.ptp(poles, axis=0).max()))
+    z = (poles - origin) @ rot[:, 2]
+    if np.all(np.abs(z) <= 1e-7 * size):
+        return origin, rot.T
+    try:
+        plane = shape.findPlane()
+    except Exception:
+        plane = None
+    if plane is None:
+        raise NonPlanarSectionError(
+            "the %s is not planar: draw it in one plane (a sketch), its points are up to %.3g mm off its XY plane"
+            % (what, float(np.abs(z).max()))
+        )
+    normal = vec(plane.Axis)
+    if normal @ rot[:, 2] < 0:
+        normal = -normal
+    point = vec(plane.Position)
+    base = origin - ((origin - point) @ normal) * normal
+    x = rot[:, 0] - (rot[:, 0] @ normal) * normal
+    if np.linalg.norm(x) < 1e-6:
+        x = rot[:, 1] - (rot[:, 1] @ normal) * normal
+    x /= np.linalg.norm(x)
+    y = np.cross(normal, x)
+    return base, np.array([x, y, normal])
+
+
+def to_local(curves, origin, rows):
+    """Curves expressed in the local frame (rows = local axes in global coordinates)."""
+    return [c.transformed(rows, -rows @ origin) for c in curves]
+
+
+def planar_local_curves(obj, what):
+    """A planar wire's curves in the coordinates of its own plane (x, y, z=0)."""
+    shape = shape_of(obj)
+    wire = single_wire(shape, what)
+    curves = wire_to_nurbs(wire)
+    origin, rows = local_frame(shape, curves, what)
+    return to_local(curves, origin, rows)
+
+
+def trajectory_curves(obj):
+    shape = shape_of(obj)
+    if shape is None or shape.isNull() or not shape.Edges:
+        raise TrajectoryError("the trajectory is empty: it has no edge")
+    return wire_to_nurbs(single_wire(shape, "trajectory"))
+
+
+def app_vector(p):
+    return FreeCAD.Vector(float(p[0]), float(p[1]), float(p[2]))

@@ -1,0 +1,71 @@
+"""User-level inputs (objects, shapes, numbers, point lists) to a core :class:`ConeSpec`."""
+
+import numbers
+
+from ..core.cone import ConeSpec, Section
+from ..core.errors import InputError
+from ..core.laws import ConstantProfile, CurveProfile, LinearTwist, PointsProfile, PointsTwist
+from ..core.path import Path
+from .convert import planar_local_curves, trajectory_curves
+
+
+def is_number(value):
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
+
+
+def is_point_list(value):
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__"):
+        return False
+    try:
+        return all(hasattr(p, "__len__") or hasattr(p, "x") for p in value)
+    except TypeError:
+        return False
+
+
+def xy(point):
+    if hasattr(point, "x"):
+        return (point.x, point.y)
+    return tuple(point)
+
+
+def profile_law(profile):
+    """None, a number, (x, y) points, or a planar curve (sketch, edge, wire) drawn in XY."""
+    if profile is None:
+        return ConstantProfile(1.0)
+    if is_number(profile):
+        return ConstantProfile(profile)
+    if is_point_list(profile):
+        return PointsProfile([xy(p) for p in profile])
+    return CurveProfile(planar_local_curves(profile, "profile"))
+
+
+def twist_law(twist):
+    """None, a total angle in degrees, or (x, degrees) points."""
+    if twist is None:
+        return LinearTwist(0.0)
+    if is_number(twist):
+        return LinearTwist(twist)
+    if is_point_list(twist):
+        return PointsTwist([xy(p) for p in twist])
+    raise InputError("the twist must be None, a number of degrees or a list of (x, degrees) points, got %r" % (twist,))
+
+
+def cone_spec(trajectory, section, profile=None, twist=None, twist_along="Trajectory", frame="Frenet",
+              solid=True, tolerance=1e-3):
+    """A :class:`ConeSpec` from FreeCAD inputs; raises :class:`InputError` subclasses on bad input."""
+    if trajectory is None:
+        raise InputError("no trajectory given: pick a sketch, edge or wire to sweep along")
+    if section is None:
+        raise InputError("no section given: pick a closed sketch or wire to sweep")
+    path = Path(trajectory_curves(trajectory))
+    sec = Section.from_curves(planar_local_curves(section, "section"))
+    return ConeSpec(
+        trajectory=path,
+        section=sec,
+        profile=profile_law(profile),
+        twist=twist_law(twist),
+        twist_along=twist_along,
+        frame_mode=frame,
+        solid=bool(solid),
+        tolerance=tolerance,
+    )

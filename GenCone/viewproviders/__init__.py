@@ -1,0 +1,1 @@
+"""GUI side of GenCone's objects."""

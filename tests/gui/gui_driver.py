@@ -1,0 +1,136 @@
+"""Runs inside the real FreeCAD GUI (under Xvfb): drives GenCone as a user would.
+
+Started by tests/gui/test_gui.py as ``freecad -M <repo> gui_driver.py``; writes what it saw to
+the JSON file named by GENCONE_GUI_OUT and leaves with os._exit (closing the main window would
+wait on dialogs).
+"""
+
+import json
+import os
+import traceback
+
+import FreeCAD as App
+import FreeCADGui as Gui
+import Part
+from PySide import QtCore, QtGui
+
+OUT = os.environ["GENCONE_GUI_OUT"]
+SHOT = os.environ.get("GENCONE_GUI_SHOT", os.path.splitext(OUT)[0] + ".png")
+result = {"steps": [], "errors": []}
+V = App.Vector
+
+
+def step(name, value=True):
+    result["steps"].append(name)
+    result[name] = value
+
+
+def close_modal_later(record):
+    """Accept the next modal dialog (a warning box) and remember its text."""
+
+    def close():
+        box = QtGui.QApplication.activeModalWidget()
+        if box is None:
+            QtCore.QTimer.singleShot(100, close)
+            return
+        record.append(box.text() if hasattr(box, "text") else box.windowTitle())
+        box.accept() if hasattr(box, "accept") else box.close()
+
+    QtCore.QTimer.singleShot(200, close)
+
+
+def edit_panel(change, button):
+    """Change the open GenCone task panel's widgets, then press its OK or Cancel button."""
+    mw = Gui.getMainWindow()
+    form = mw.findChild(QtGui.QWidget, "TaskCone")
+    change(form)
+    QtGui.QApplication.processEvents()
+    which = QtGui.QDialogButtonBox.Ok if button == "Ok" else QtGui.QDialogButtonBox.Cancel
+    for box in mw.findChildren(QtGui.QDialogButtonBox):
+        b = box.button(which)
+        if b is not None and b.isVisible():
+            b.click()
+            break
+    QtGui.QApplication.processEvents()
+
+
+def sketches(doc):
+    traj = doc.addObject("Sketcher::SketchObject", "Trajectory")
+    traj.Placement = App.Placement(V(0, 0, 0), App.Rotation(V(1, 0, 0), 90))
+    traj.addGeometry(Part.ArcOfCircle(Part.Circle(V(60, 0, 0), V(0, 0, 1), 60), 1.5707963, 3.1415926))
+    sec = doc.addObject("Sketcher::SketchObject", "Section")
+    sec.addGeometry(Part.Circle(V(0, 0, 0), V(0, 0, 1), 8))
+    doc.recompute()
+    return traj, sec
+
+
+def run():
+    Gui.activateWorkbench("GenConeWorkbench")
+    wb = Gui.activeWorkbench()
+    step("workbench", wb.MenuText)
+    step("command_registered", "GenCone_GeneralizedCone" in Gui.listCommands())
+    doc = App.newDocument("GuiTest")
+    traj, sec = sketches(doc)
+
+    # a wrong selection: a clear message, nothing created
+    Gui.Selection.clearSelection()
+    Gui.Selection.addSelection(doc.Name, traj.Name)
+    messages = []
+    close_modal_later(messages)
+    Gui.runCommand("GenCone_GeneralizedCone")
+    QtGui.QApplication.processEvents()
+    step("bad_selection_objects", len(doc.Objects))
+    result["bad_selection_message"] = messages
+
+    Gui.Selection.clearSelection()
+    Gui.Selection.addSelection(doc.Name, traj.Name)
+    Gui.Selection.addSelection(doc.Name, sec.Name)
+    Gui.runCommand("GenCone_GeneralizedCone")
+    cones = [o for o in doc.Objects if getattr(getattr(o, "Proxy", None), "Type", "") == "GeneralizedCone"]
+    step("cones_after_command", len(cones))
+    cone = cones[0]
+    step("cone_valid", cone.Shape.isValid() and cone.Shape.ShapeType == "Solid")
+    step("cone_volume", cone.Shape.Volume)
+    step("inputs_hidden", [traj.ViewObject.Visibility, sec.ViewObject.Visibility])
+    step("children", [c.Name for c in cone.ViewObject.Proxy.claimChildren()])
+    step("icon_exists", os.path.exists(cone.ViewObject.Proxy.getIcon()))
+
+    # the task panel, used through its widgets: OK commits, Cancel reverts
+    Gui.ActiveDocument.setEdit(cone.Name, 0)
+    QtGui.QApplication.processEvents()
+    step("task_panel_open", bool(Gui.Control.activeDialog()))
+    edit_panel(lambda form: form.findChild(QtGui.QDoubleSpinBox, "profileScale").setValue(0.5), "Ok")
+    step("scale_after_ok", cone.ProfileScale)
+    step("volume_after_ok", cone.Shape.Volume)
+    Gui.ActiveDocument.setEdit(cone.Name, 0)
+    QtGui.QApplication.processEvents()
+    edit_panel(lambda form: form.findChild(QtGui.QDoubleSpinBox, "profileScale").setValue(2.0), "Cancel")
+    step("scale_after_cancel", cone.ProfileScale)
+    step("task_panel_closed", not Gui.Control.activeDialog())
+
+    view = Gui.ActiveDocument.ActiveView
+    view.viewIsometric()
+    view.fitAll()
+    QtGui.QApplication.processEvents()
+    view.saveImage(SHOT, 800, 600, "White")
+    step("screenshot", os.path.exists(SHOT) and os.path.getsize(SHOT) > 1000)
+
+    doc.undo()  # the task-panel edit
+    doc.undo()  # the cone
+    doc.recompute()
+    remaining = [o for o in doc.Objects if getattr(getattr(o, "Proxy", None), "Type", "") == "GeneralizedCone"]
+    step("cones_after_undo", len(remaining))
+    step("inputs_visible_after_undo", [traj.ViewObject.Visibility, sec.ViewObject.Visibility])
+
+
+def main():
+    try:
+        run()
+    except Exception:
+        result["errors"].append(traceback.format_exc())
+    with open(OUT, "w") as f:
+        json.dump(result, f, indent=1, default=str)
+    os._exit(0)
+
+
+QtCore.QTimer.singleShot(500, main)

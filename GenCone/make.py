@@ -4,18 +4,21 @@ import FreeCAD
 import Part
 
 from .core.cone import validate
-from .core.errors import InputError
-from .objects.cone import GeneralizedCone
+from .core.errors import GenConeError, InputError
+from .objects.cone import GeneralizedCone, inputs_of
+from .occ import build_shape
 from .occ.inputs import cone_spec, is_number, is_point_list, xy
 
 
-def _as_document_input(doc, value, name):
-    """Document objects (or (object, [sub-names])) stay; Part shapes become Part::Feature objects."""
+def _as_document_input(doc, value, name, created):
+    """Document objects (or (object, [sub-names])) stay; Part shapes become Part::Feature objects,
+    recorded in ``created``."""
     if isinstance(value, tuple) and len(value) == 2 and hasattr(value[0], "Document"):
         return value
     if isinstance(value, Part.Shape):
         feature = doc.addObject("Part::Feature", name)
         feature.Shape = value
+        created.append(feature)
         return feature
     if hasattr(value, "Document") and hasattr(value, "Shape"):
         if value.Document is not doc:
@@ -43,8 +46,9 @@ def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", sol
     validate(cone_spec(trajectory, section, profile, twist, twist_along, frame, solid, tolerance))
 
     doc = doc or FreeCAD.ActiveDocument or FreeCAD.newDocument()
-    trajectory = _as_document_input(doc, trajectory, "Trajectory")
-    section = _as_document_input(doc, section, "Section")
+    created = []
+    trajectory = _as_document_input(doc, trajectory, "Trajectory", created)
+    section = _as_document_input(doc, section, "Section", created)
     obj = doc.addObject("Part::FeaturePython", name)
     GeneralizedCone(obj)
     obj.Trajectory = trajectory if isinstance(trajectory, tuple) else (trajectory, [])
@@ -56,7 +60,7 @@ def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", sol
     elif is_point_list(profile):
         obj.ProfilePoints = [FreeCAD.Vector(x, y, 0) for x, y in (xy(p) for p in profile)]
     else:
-        obj.Profile = _as_document_input(doc, profile, "Profile")
+        obj.Profile = _as_document_input(doc, profile, "Profile", created)
     if is_number(twist):
         obj.Twist = float(twist)
     elif twist is not None:
@@ -69,7 +73,18 @@ def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", sol
         from .viewproviders.view_cone import ViewProviderGeneralizedCone
 
         ViewProviderGeneralizedCone(obj.ViewObject)
+    doc.recompute()
+    if obj.Status != "OK":
+        # rebuild outside the recompute to raise the very error the object reported
+        try:
+            build_shape(cone_spec(**inputs_of(obj)))
+            error = GenConeError(obj.Status or "the cone could not be built")
+        except GenConeError as err:
+            error = err
+        for o in [obj] + created:
+            doc.removeObject(o.Name)
+        raise error
+    if FreeCAD.GuiUp:
         for child in obj.ViewObject.Proxy.claimChildren():
             child.ViewObject.Visibility = False
-    doc.recompute()
     return obj

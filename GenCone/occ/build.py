@@ -42,6 +42,30 @@ def patch_surface(patch):
     return surface
 
 
+# OCC's mass properties (BRepGProp) lose accuracy on faces with many knot spans: a tube face of
+# 498 spans measured 1e-4 off in volume, the same surface cut into faces of <= 64 spans 7e-7
+# (its true geometric error); a vase face of 114 spans 2.7e-3 off, cut in two 2e-5. Long faces
+# are therefore cut at knots; the pieces are the same surface, joined G2, so nothing moves.
+MAX_U_SPANS = 64
+
+
+def split_long(surface):
+    """The surface as one or more faces of at most MAX_U_SPANS knot spans in u."""
+    knots = surface.getUKnots()
+    spans = len(knots) - 1
+    if spans <= MAX_U_SPANS:
+        return [surface.toShape()]
+    pieces = -(-spans // MAX_U_SPANS)
+    cuts = [knots[round(i * spans / pieces)] for i in range(pieces + 1)]
+    v0, v1 = surface.bounds()[2:]
+    faces = []
+    for a, b in zip(cuts[:-1], cuts[1:]):
+        piece = surface.copy()
+        piece.segment(a, b, v0, v1)
+        faces.append(piece.toShape())
+    return faces
+
+
 def _cap(faces_at_end, u_value, sew_tol):
     """A planar face closing the cone at one end, bounded by the end iso-curves of its faces."""
     edges = []
@@ -59,7 +83,7 @@ def cone_shape(geometry, solid=True, sew_tol=1e-6):
     or a single Face.
     """
     surfaces = [patch_surface(p) for p in geometry.patches]
-    faces = [s.toShape() for s in surfaces]
+    faces = [f for s in surfaces for f in split_long(s)]
     first_segment = [s for s, p in zip(surfaces, geometry.patches) if p.u_range == geometry.segments[0]]
     last_segment = [s for s, p in zip(surfaces, geometry.patches) if p.u_range == geometry.segments[-1]]
     if geometry.start_cap == "planar":

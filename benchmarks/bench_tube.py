@@ -1,0 +1,527 @@
+#!/usr/bin/python3
+"""Benchmark: the same tube built by GenCone and by FreeCAD's Part Sweep, in one run.
+
+A circle of radius r is swept along a 3D spine in Frenet mode twice:
+
+* GenCone: ``cone_spec(spine, Part.makeCircle(r), frame="Frenet", tolerance=tol)`` then
+  ``build_shape(spec)``;
+* Part Sweep: ``Part.BRepOffsetAPI.MakePipeShell`` with ``setFrenetMode(True)``, the circle
+  placed at the spine start perpendicular to its tangent, ``build()``, ``makeSolid()``.
+
+Both timed regions start from the spine edge and the radius and end with the solid.
+
+Measured for every shape (the exact tube is the set of points at distance r from the spine):
+
+* tube error: max | dist(point, spine) - r | over surface samples of every non-planar face,
+  the distance found by OCC (``Curve.parameter`` projection clamped to the edge range, then
+  ``Curve.value``). Two sample sets: the plain 60x60 (u, v) grid of each face's parameter
+  range ("err grid"), and that grid united with the midpoints of every knot span in u and in v
+  ("err dense", where interpolating B-splines peak). "err dense" is the one the comparison uses.
+* volume error: |V - pi r^2 L| / (pi r^2 L), L the spine length (Pappus/Guldin for a tube,
+  exact while r is below the smallest curvature radius). V is OCC's ``shape.Volume`` ("vol
+  OCC") and, because OCC's mass properties are an estimate, also a Gauss-Legendre quadrature of
+  the divergence theorem over the faces ("vol quad": (1/3) sum of integrals of (x - x0).n dA,
+  x0 at the spine start, enough Gauss points per knot span to be exact on polynomial patches,
+  at least 2 per span on faces with very many spans).
+* lateral area error: |A - 2 pi r L| / (2 pi r L), A the same quadrature of |S_u x S_v|.
+
+Matching "at an error no larger": Part Sweep's dense tube error e_ps is measured first (its
+default tolerances, and two ``setTolerance`` settings that change its result); GenCone's
+tolerance is then the largest of e_ps * 2^k (k = 3, 2, ..., -10) whose measured dense tube
+error is <= e_ps. GenCone at its default Tolerance 0.001 mm is compared too (at a different
+error, for information).
+
+Timing: ``time.perf_counter``, all configurations of a spine timed round-robin in the same
+process, best of --reps. Only ratios within one run are meaningful.
+
+Run:  /usr/bin/python3 benchmarks/bench_tube.py [--json out.json] [--reps 5] [--profile]
+
+Target (issue): GenCone time <= 3x Part Sweep (default tolerances) at an error no larger,
+checked on every spine; prints TARGET MET or TARGET MISSED. The exit code is 0 unless
+something crashes.
+"""
+
+import argparse
+import cProfile
+import io
+import json
+import math
+import os
+import platform
+import pstats
+import sys
+import time
+
+sys.path.append("/usr/lib/freecad-python3/lib")
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+if ROOT not in sys.path:
+    sys.path.insert(0, ROOT)
+
+import numpy as np  # noqa: E402
+
+import FreeCAD  # noqa: E402  (FreeCAD before Part, else Part segfaults)
+import Part  # noqa: E402
+
+from GenCone.occ import build_shape, cone_spec  # noqa: E402
+
+V = FreeCAD.Vector
+
+TARGET_RATIO = 3.0
+RADIUS = 2.0
+GENCONE_DEFAULT_TOL = 1e-3
+# (label, setTolerance(Tol3d, BoundTol, TolAngular) arguments; None = MakePipeShell's defaults 1e-4, 1e-4, 1e-2)
+SWEEP_SETTINGS = [
+    ("default", None),
+    ("loose", (1e-3, 1e-3, 1e-2)),
+    ("tight", (1e-6, 1e-6, 1e-4)),
+]
+QUAD_CAP = 1200  # Gauss nodes per face direction, past which fewer per span are used (>= 2)
+LADDER = [2.0 ** k for k in range(3, -11, -1)]
+
+
+# --------------------------------------------------------------------------- spines
+
+
+def bspline_spine():
+    """A non-planar B-spline through 8 points of a helix-like curve of varying radius."""
+    pts = []
+    for i in range(8):
+        t = i / 7.0 * 2.0 * math.pi * 1.25
+        rad = 20.0 + 5.0 * math.sin(0.8 * t)
+        pts.append(V(rad * math.cos(t), rad * math.sin(t), 4.0 * t))
+    curve = Part.BSplineCurve()
+    curve.interpolate(pts)
+    return curve.toShape()
+
+
+def helix_spine():
+    """FreeCAD's helix: pitch 15 mm, height 30 mm (2 turns), radius 15 mm."""
+    wire = Part.makeHelix(15.0, 30.0, 15.0)
+    edges = wire.Edges
+    if len(edges) != 1:
+        raise RuntimeError("makeHelix gave %d edges, expected 1" % len(edges))
+    return edges[0]
+
+
+SPINES = [
+    ("bspline", "B-spline through 8 points of (R(t) cos t, R(t) sin t, 4t), R = 20 + 5 sin 0.8t", bspline_spine),
+    ("helix", "Part.makeHelix(pitch=15, height=30, radius=15)", helix_spine),
+]
+
+
+def spine_info(edge, r, samples=2001):
+    """Length, curvature range; raises when the Frenet frame is undefined or the tube self-intersects."""
+    curve = edge.Curve
+    a, b = edge.FirstParameter, edge.LastParameter
+    kappa = np.array([curve.curvature(float(u)) for u in np.linspace(a, b, samples)])
+    kmin, kmax = float(kappa.min()), float(kappa.max())
+    if not kmin > 1e-9:
+        raise RuntimeError("the spine has (near) zero curvature (min %.3g): the Frenet frame is undefined" % kmin)
+    if 1.0 / kmax <= r:
+        raise RuntimeError("the tube radius %g is not below the smallest curvature radius %.4g" % (r, 1.0 / kmax))
+    length = float(curve.length(a, b, 1e-12))
+    box = edge.BoundBox
+    return {
+        "length": length,
+        "edge_length": float(edge.Length),
+        "curvature_min": kmin,
+        "curvature_max": kmax,
+        "min_curvature_radius": 1.0 / kmax,
+        "bbox": [box.XLength, box.YLength, box.ZLength],
+        "curve_type": curve.TypeId,
+        "degree": getattr(curve, "Degree", None),
+        "poles": getattr(curve, "NbPoles", None),
+        "multiplicities": list(curve.getMultiplicities()) if hasattr(curve, "getMultiplicities") else None,
+    }
+
+
+# --------------------------------------------------------------------------- builders
+
+
+def build_gencone(spine, r, tol):
+    spec = cone_spec(spine, Part.makeCircle(r), frame="Frenet", tolerance=tol)
+    shape, geometry = build_shape(spec)
+    return shape, geometry
+
+
+def build_sweep(spine, r, tols=None):
+    curve = spine.Curve
+    u0 = spine.FirstParameter
+    circle = Part.makeCircle(r, curve.value(u0), curve.tangent(u0)[0])
+    ps = Part.BRepOffsetAPI.MakePipeShell(Part.Wire(spine))
+    ps.setFrenetMode(True)
+    if tols is not None:
+        ps.setTolerance(*tols)
+    ps.add(Part.Wire(circle))
+    ps.build()
+    ps.makeSolid()
+    return ps.shape()
+
+
+# --------------------------------------------------------------------------- measures
+
+
+def is_plane(face):
+    return isinstance(face.Surface, Part.Plane)
+
+
+def span_midpoints(knots, lo, hi):
+    k = np.asarray(knots, dtype=float)
+    k = k[(k >= lo - 1e-12) & (k <= hi + 1e-12)]
+    return 0.5 * (k[:-1] + k[1:]) if len(k) > 1 else np.array([])
+
+
+def face_knots(surface, direction):
+    getter = getattr(surface, "getUKnots" if direction == "u" else "getVKnots", None)
+    return getter() if getter else []
+
+
+def tube_error(shape, spine, r, grid=60):
+    """(err on the grid x grid samples, err on grid + knot-span midpoints, points checked)."""
+    curve = spine.Curve
+    a, b = spine.FirstParameter, spine.LastParameter
+
+    def dev(p):
+        t = min(max(curve.parameter(p), a), b)
+        return abs((p - curve.value(t)).Length - r)
+
+    err_grid = err_dense = 0.0
+    count = 0
+    for face in shape.Faces:
+        if is_plane(face):
+            continue
+        s = face.Surface
+        u0, u1, v0, v1 = face.ParameterRange
+        ug, vg = np.linspace(u0, u1, grid), np.linspace(v0, v1, grid)
+        us = np.union1d(ug, span_midpoints(face_knots(s, "u"), u0, u1))
+        vs = np.union1d(vg, span_midpoints(face_knots(s, "v"), v0, v1))
+        on_u, on_v = np.isin(us, ug), np.isin(vs, vg)
+        for i, u in enumerate(us):
+            for j, v in enumerate(vs):
+                d = dev(s.value(float(u), float(v)))
+                count += 1
+                if d > err_dense:
+                    err_dense = d
+                if on_u[i] and on_v[j] and d > err_grid:
+                    err_grid = d
+    return err_grid, err_dense, count
+
+
+def gauss_nodes(knots, lo, hi, per_span, cap=QUAD_CAP):
+    """Gauss-Legendre nodes and weights, ``per_span`` per knot span (fewer, at least 2, past ``cap`` nodes)."""
+    k = np.asarray(knots, dtype=float)
+    k = k[(k > lo + 1e-12) & (k < hi - 1e-12)]
+    bounds = np.concatenate([[lo], k, [hi]])
+    per_span = max(2, min(per_span, cap // (len(bounds) - 1)))
+    x, w = np.polynomial.legendre.leggauss(per_span)
+    a, b = bounds[:-1, None], bounds[1:, None]
+    nodes = (a + (b - a) * 0.5 * (x + 1.0)).ravel()
+    weights = ((b - a) * 0.5 * w).ravel()
+    return nodes, weights
+
+
+def quadrature_properties(shape, origin):
+    """Volume (divergence theorem) and lateral area by Gauss-Legendre per knot span."""
+    vol3 = 0.0
+    lateral = 0.0
+    x0 = origin
+    for face in shape.Faces:
+        if is_plane(face):
+            u0, u1, v0, v1 = face.ParameterRange
+            n = face.normalAt(0.5 * (u0 + u1), 0.5 * (v0 + v1))
+            p = face.Surface.Position
+            vol3 += (p - x0).dot(n) * face.Area
+            continue
+        s = face.Surface
+        u0, u1, v0, v1 = face.ParameterRange
+        rational = bool(getattr(s, "isURational", lambda: False)() or getattr(s, "isVRational", lambda: False)())
+        extra = 4 if rational else 1
+        ud = getattr(s, "UDegree", 3)
+        vd = getattr(s, "VDegree", 3)
+        # x.(S_u x S_v) is a polynomial of degree 3p-1 per direction on a polynomial patch
+        us, wu = gauss_nodes(face_knots(s, "u"), u0, u1, (3 * ud) // 2 + extra)
+        vs, wv = gauss_nodes(face_knots(s, "v"), v0, v1, (3 * vd) // 2 + extra)
+        sign = -1.0 if face.Orientation == "Reversed" else 1.0
+        fv = fa = 0.0
+        for u, a in zip(us.tolist(), wu.tolist()):
+            rv = ra = 0.0
+            for v, b in zip(vs.tolist(), wv.tolist()):
+                su = s.getDN(u, v, 1, 0)
+                sv = s.getDN(u, v, 0, 1)
+                c = su.cross(sv)
+                ra += b * c.Length
+                rv += b * (s.value(u, v) - x0).dot(c)
+            fa += a * ra
+            fv += a * rv
+        lateral += fa
+        vol3 += sign * fv
+    return abs(vol3) / 3.0, lateral
+
+
+def measure(shape, spine, r, length, grid, quad=True):
+    info = {
+        "valid": bool(shape.isValid()),
+        "type": shape.ShapeType,
+        "faces": len(shape.Faces),
+    }
+    eg, ed, count = tube_error(shape, spine, r, grid)
+    info.update(err_grid=eg, err_dense=ed, err_points=count)
+    v_exact = math.pi * r * r * length
+    a_exact = 2.0 * math.pi * r * length
+    info["volume_occ"] = float(shape.Volume)
+    info["vol_err_occ"] = abs(shape.Volume - v_exact) / v_exact
+    if quad:
+        vq, aq = quadrature_properties(shape, spine.valueAt(spine.FirstParameter))
+        info.update(volume_quad=vq, vol_err_quad=abs(vq - v_exact) / v_exact, lateral_area_quad=aq,
+                    area_err_quad=abs(aq - a_exact) / a_exact)
+        info["lateral_area_occ"] = float(sum(f.Area for f in shape.Faces if not is_plane(f)))
+        info["area_err_occ"] = abs(info["lateral_area_occ"] - a_exact) / a_exact
+    surfaces = [f.Surface for f in shape.Faces if not is_plane(f)]
+    info["surfaces"] = [
+        {"type": type(s).__name__, "poles": [getattr(s, "NbUPoles", None), getattr(s, "NbVPoles", None)],
+         "degree": [getattr(s, "UDegree", None), getattr(s, "VDegree", None)]}
+        for s in surfaces
+    ]
+    return info
+
+
+def gencone_stats(geometry):
+    return {
+        "samples": geometry.samples,
+        "section_samples": geometry.section_samples,
+        "error_bound": geometry.error_bound,
+    }
+
+
+# --------------------------------------------------------------------------- one spine
+
+
+def timed(fn, reps):
+    """Callables timed round-robin: best time of each over ``reps`` rounds (after one warm-up)."""
+    for f in fn.values():
+        f()
+    best = {k: float("inf") for k in fn}
+    for _ in range(reps):
+        for k, f in fn.items():
+            t0 = time.perf_counter()
+            f()
+            best[k] = min(best[k], time.perf_counter() - t0)
+    return best
+
+
+def match_gencone(spine, r, target, length, grid):
+    """Largest tolerance of the ladder target * 2^k whose GenCone tube error is <= target."""
+    tried = []
+    for factor in LADDER:
+        tol = target * factor
+        try:
+            shape, geometry = build_gencone(spine, r, tol)
+        except Exception as err:  # e.g. InputError: too many samples for this tolerance
+            tried.append({"tolerance": tol, "error": str(err)})
+            break
+        eg, ed, _ = tube_error(shape, spine, r, grid)
+        tried.append({"tolerance": tol, "err_dense": ed, "err_grid": eg})
+        if ed <= target:
+            return tol, tried
+    return None, tried
+
+
+def run_spine(name, label, make, args, log):
+    spine = make()
+    r = RADIUS
+    info = spine_info(spine, r)
+    length = info["length"]
+    log("")
+    log("=" * 120)
+    log("Spine %r: %s" % (name, label))
+    log("  %s degree %s, %s poles, knot multiplicities %s; L = %.6f mm; bbox %.1f x %.1f x %.1f mm"
+        % (info["curve_type"], info["degree"], info["poles"], info["multiplicities"], length, *info["bbox"]))
+    log("  curvature %.4g .. %.4g /mm (never zero: Frenet defined); min curvature radius %.3f mm > r = %g mm"
+        % (info["curvature_min"], info["curvature_max"], info["min_curvature_radius"], r))
+    log("  exact tube: V = pi r^2 L = %.6f mm^3, lateral A = 2 pi r L = %.6f mm^2"
+        % (math.pi * r * r * length, 2 * math.pi * r * length))
+
+    configs = {}  # key -> builder, setting, tolerance, build callable
+    results = {}
+    notes = []
+    for sname, tols in SWEEP_SETTINGS:
+        key = "PS " + sname
+        shape = build_sweep(spine, r, tols)
+        results[key] = measure(shape, spine, r, length, args.grid)
+        configs[key] = {"builder": "PartSweep", "setting": sname, "tolerance": list(tols or (1e-4, 1e-4, 1e-2)),
+                        "build": (lambda t=tols: build_sweep(spine, r, t))}
+
+    def add_gencone(key, setting, tol, tried=None):
+        shape, geometry = build_gencone(spine, r, tol)
+        m = measure(shape, spine, r, length, args.grid)
+        m.update(gencone_stats(geometry))
+        if tried is not None:
+            m["ladder"] = tried
+        configs[key] = {"builder": "GenCone", "setting": setting, "tolerance": tol,
+                        "build": (lambda t=tol: build_gencone(spine, r, t))}
+        results[key] = m
+
+    add_gencone("GC default", "GenCone default Tolerance", GENCONE_DEFAULT_TOL)
+    matched = {}
+    unmatched = {}
+    for sname, _ in SWEEP_SETTINGS:
+        target = results["PS " + sname]["err_dense"]
+        tol, tried = match_gencone(spine, r, target, length, args.grid)
+        if tol is None:
+            unmatched[sname] = tried
+            continue
+        key = "GC = PS " + sname
+        add_gencone(key, "tolerance matched to PS " + sname, tol, tried)
+        matched[sname] = key
+
+    times = timed({k: c["build"] for k, c in configs.items()}, args.reps)
+    for k in configs:
+        results[k]["time"] = times[k]
+
+    log("")
+    log("PS = Part Sweep: default = MakePipeShell defaults (Tol3d 1e-4, BoundTol 1e-4, TolAngular 1e-2), "
+        "loose = setTolerance(1e-3, 1e-3, 1e-2), tight = setTolerance(1e-6, 1e-6, 1e-4)")
+    log("GC = GenCone: default = Tolerance 1e-3 mm; 'GC = PS x' = largest tolerance whose dense error <= PS x's")
+    head = "%-16s %9s %9s %9s %9s %9s %9s %9s %9s %9s %5s  %s" % (
+        "config", "tolerance", "time ms", "err grid", "err dense", "GC bound", "volErrOCC", "volErrQuad",
+        "areaErrQ", "areaErrOCC", "solid", "lateral surface (poles, degrees)")
+    log(head)
+    log("-" * len(head))
+    for k, c in configs.items():
+        m = results[k]
+        tol = c["tolerance"]
+        tol_s = "%.3g" % tol if not isinstance(tol, list) else "%.0e" % tol[0]
+        surf = ", ".join("%s %sx%s d%s,%s" % (s["type"].replace("Surface", ""), s["poles"][0], s["poles"][1],
+                                             s["degree"][0], s["degree"][1]) for s in m["surfaces"])
+        bound = "%.2e" % m["error_bound"] if "error_bound" in m else "-"
+        log("%-16s %9s %9.2f %9.2e %9.2e %9s %9.2e %9.2e %9.2e %9.2e %5s  %s" % (
+            k, tol_s, 1000 * m["time"], m["err_grid"], m["err_dense"], bound, m["vol_err_occ"],
+            m["vol_err_quad"], m["area_err_quad"], m["area_err_occ"],
+            "yes" if m["valid"] and m["type"] == "Solid" else "NO", surf))
+    for k, m in results.items():
+        if "samples" in m:
+            line = "  %s: %d profile samples x %d section poles" % (k, m["samples"], m["section_samples"])
+            if "ladder" in m:
+                line += "; tolerance ladder (tol -> err dense): " + ", ".join(
+                    "%.3g -> %.2e" % (t["tolerance"], t["err_dense"]) for t in m["ladder"])
+            log(line)
+    for sname, tried in unmatched.items():
+        steps = ", ".join("%.3g -> %s" % (t["tolerance"], ("%.2e" % t["err_dense"]) if "err_dense" in t else
+                                            "FAILED: " + t["error"]) for t in tried)
+        msg = "  no GenCone tolerance reaches PS %s's error %.2e; ladder: %s" % (
+            sname, results["PS " + sname]["err_dense"], steps)
+        log(msg)
+        notes.append(msg.strip())
+
+    log("")
+    comparisons = [(matched[s], "PS " + s) for s, _ in SWEEP_SETTINGS if s in matched]
+    comparisons.append(("GC default", "PS default"))
+    comp_out = []
+    log("%-16s vs %-12s %10s %12s %12s  %s" % ("GenCone", "Part Sweep", "time ratio", "err GenCone", "err Sweep",
+                                               "GenCone error no larger"))
+    for gk, sk in comparisons:
+        g, s = results[gk], results[sk]
+        ratio = g["time"] / s["time"]
+        ok_err = g["err_dense"] <= s["err_dense"]
+        log("%-16s vs %-12s %9.2fx %12.2e %12.2e  %s" % (gk, sk, ratio, g["err_dense"], s["err_dense"],
+                                                       "yes" if ok_err else "no"))
+        comp_out.append({"gencone": gk, "sweep": sk, "ratio": ratio, "err_gencone": g["err_dense"],
+                         "err_sweep": s["err_dense"], "error_no_larger": ok_err})
+    primary = next((c for c in comp_out if c["gencone"] == "GC = PS default"), None)
+    met = bool(primary and primary["ratio"] <= TARGET_RATIO and primary["error_no_larger"])
+    log("Spine %r: GenCone / Part Sweep (default tolerances) at an error no larger = %s -> %s (target <= %gx)"
+        % (name, "%.2fx" % primary["ratio"] if primary else "n/a (no matching tolerance)",
+           "met" if met else "missed", TARGET_RATIO))
+
+    clean = {k: {kk: vv for kk, vv in v.items() if kk != "build"} for k, v in configs.items()}
+    return {
+        "name": name,
+        "label": label,
+        "spine": info,
+        "radius": r,
+        "configs": {k: {**clean[k], **results[k]} for k in configs},
+        "comparisons": comp_out,
+        "unmatched": unmatched,
+        "notes": notes,
+        "primary_ratio": primary["ratio"] if primary else None,
+        "target_met": met,
+        "_spine_edge": spine,
+        "_matched_tol": configs[matched["default"]]["tolerance"] if "default" in matched else None,
+    }
+
+
+def profile_gencone(spine, r, tol, reps, log, top=25):
+    build_gencone(spine, r, tol)
+    prof = cProfile.Profile()
+    prof.enable()
+    for _ in range(reps):
+        build_gencone(spine, r, tol)
+    prof.disable()
+    for order, count in (("cumulative", top), ("tottime", 15)):
+        out = io.StringIO()
+        stats = pstats.Stats(prof, stream=out)
+        stats.sort_stats(order).print_stats(count)
+        text = out.getvalue().replace(ROOT + os.sep, "")
+        log("")
+        log("cProfile of %d GenCone builds (B-spline spine, Tolerance %.3g), sorted by %s:" % (reps, tol, order))
+        log("\n".join(line for line in text.splitlines() if line.strip()))
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--json", help="write a JSON summary to this path")
+    parser.add_argument("--reps", type=int, default=5, help="timing repetitions (best of)")
+    parser.add_argument("--grid", type=int, default=60, help="(u, v) samples per face direction for the tube error")
+    parser.add_argument("--profile", action="store_true", help="cProfile GenCone on the B-spline spine at the matched tolerance")
+    args = parser.parse_args(argv)
+
+    lines = []
+
+    def log(text=""):
+        print(text, flush=True)
+        lines.append(text)
+
+    log("GenCone vs Part Sweep (MakePipeShell, Frenet): circle r = %g mm swept along 3D spines" % RADIUS)
+    log("FreeCAD %s, OCC %s, numpy %s, Python %s, %s, %s cores" % (
+        ".".join(FreeCAD.Version()[:3]), getattr(Part, "OCC_VERSION", "?"), np.__version__, platform.python_version(),
+        platform.machine(), os.cpu_count()))
+    log("time: best of %d, round-robin in one process; tube err: max |dist(p, spine) - r| (OCC projection);"
+        % args.reps)
+    log("err grid: %dx%d (u,v) grid per lateral face; err dense: grid + knot-span midpoints (used for matching)" % (args.grid, args.grid))
+    log("volErr: |V - pi r^2 L| / (pi r^2 L), V by OCC (volErrOCC) or by Gauss quadrature (volErrQuad); "
+        "areaErrQ: lateral area vs 2 pi r L")
+
+    spines = [run_spine(name, label, make, args, log) for name, label, make in SPINES]
+
+    log("")
+    log("=" * 118)
+    log("Summary (GenCone time / Part Sweep time, both at Part Sweep's default tolerances, GenCone's error no larger):")
+    for s in spines:
+        log("  %-8s %s  %s" % (s["name"], "%.2fx" % s["primary_ratio"] if s["primary_ratio"] else "n/a",
+                              "met" if s["target_met"] else "missed"))
+    overall = all(s["target_met"] for s in spines)
+    log("TARGET MET" if overall else "TARGET MISSED")
+
+    if args.profile:
+        s = spines[0]
+        if s["_matched_tol"] is not None:
+            profile_gencone(s["_spine_edge"], RADIUS, s["_matched_tol"], args.reps, log)
+
+    if args.json:
+        summary = {
+            "target_ratio": TARGET_RATIO,
+            "target_met": overall,
+            "reps": args.reps,
+            "grid": args.grid,
+            "versions": {"freecad": FreeCAD.Version()[:4], "occ": getattr(Part, "OCC_VERSION", None),
+                         "numpy": np.__version__, "python": platform.python_version()},
+            "spines": [{k: v for k, v in s.items() if not k.startswith("_")} for s in spines],
+        }
+        with open(args.json, "w") as fh:
+            json.dump(summary, fh, indent=2, default=float)
+        log("JSON summary written to %s" % args.json)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

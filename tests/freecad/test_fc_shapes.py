@@ -1,0 +1,199 @@
+"""Shapes built through FreeCAD and OCC, measured against analytic truth.
+
+Volumes come from OCC (Shape.Volume); GenCone's faces are polynomial B-splines, on which OCC's
+integration is accurate (it is not on rational faces: OCC's own rational cylinder from
+toNurbs() measures 0.9 % off), so the analytic figures below test the geometry itself.
+"""
+
+import math
+
+import FreeCAD
+import Part
+import pytest
+
+import GenCone
+from GenCone.occ import build_shape, cone_spec
+from helpers import (V, circle_sketch, distance_to_curve, frustum_volume, lateral_faces, line_sketch,
+                     square_wire, surface_samples)
+
+
+def build(*args, **kwargs):
+    shape, geometry = build_shape(cone_spec(*args, **kwargs))
+    return shape, geometry
+
+
+def check_solid(shape):
+    assert shape.ShapeType == "Solid"
+    assert shape.isValid()
+    shape.check(True)  # OCC's BOP check raises on any fault (C0 faces, self-intersection, ...)
+
+
+def test_frustum_volume_matches_analytic_value(doc):
+    """Linear profile 1 -> 0.5 on a circle of radius 10 along 100 mm: a frustum (1e-6 relative)."""
+    axis, section = line_sketch(doc, 100.0), circle_sketch(doc, 10.0)
+    cone = GenCone.make_cone(axis, section, profile=[(0, 1), (1, 0.5)], tolerance=1e-6, doc=doc)
+    check_solid(cone.Shape)
+    expected = frustum_volume(100.0, 10.0, 5.0)
+    assert abs(cone.Shape.Volume / expected - 1) < 1e-6
+
+
+def test_frustum_at_default_tolerance_stays_within_its_error_bound(doc):
+    """At Tolerance=1 um the volume error is bounded by lateral area x ErrorBound."""
+    cone = GenCone.make_cone(line_sketch(doc), circle_sketch(doc), profile=[(0, 1), (1, 0.5)], doc=doc)
+    area = sum(f.Area for f in lateral_faces(cone.Shape))
+    expected = frustum_volume(100.0, 10.0, 5.0)
+    assert cone.ErrorBound.Value <= cone.Tolerance.Value
+    assert abs(cone.Shape.Volume - expected) <= area * cone.ErrorBound.Value
+
+
+@pytest.mark.parametrize("tolerance", [1e-3, 1e-6])
+def test_ring_on_a_circle_has_the_torus_volume(tolerance):
+    """A circle r=5 swept around a circle R=30 closes into a ring: V = 2 pi^2 R r^2 (Pappus)."""
+    shape, geometry = build(Part.makeCircle(30.0), Part.makeCircle(5.0), tolerance=tolerance)
+    check_solid(shape)
+    assert geometry.ring and geometry.start_cap == geometry.end_cap == "none"
+    assert not [f for f in shape.Faces if f.Surface.__class__.__name__ == "Plane"]
+    expected = 2 * math.pi ** 2 * 30.0 * 25.0
+    area = sum(f.Area for f in shape.Faces)
+    assert abs(shape.Volume - expected) <= area * tolerance
+
+
+def spine_3d():
+    """A non-planar B-spline without straight parts or inflections (a widening helix)."""
+    pts = [V((30 + 2 * k) * math.cos(0.6 * k), (30 + 2 * k) * math.sin(0.6 * k), 6.0 * k) for k in range(9)]
+    curve = Part.BSplineCurve()
+    curve.interpolate(pts)
+    return curve.toShape()
+
+
+@pytest.mark.parametrize("tolerance", [1e-3, 1e-4])
+def test_tube_along_3d_bspline_stays_at_radius_within_tolerance(tolerance):
+    """Every surface sample of a tube of radius 3 lies at distance 3 from the spine, within Tolerance."""
+    spine = spine_3d()
+    shape, geometry = build(spine, Part.makeCircle(3.0), tolerance=tolerance)
+    check_solid(shape)
+    worst = 0.0
+    for face in lateral_faces(shape):
+        for p in surface_samples(face, 40):
+            worst = max(worst, abs(distance_to_curve(spine, p) - 3.0))
+    print("tube error %.3g mm at Tolerance %g mm (bound %.3g)" % (worst, tolerance, geometry.error_bound))
+    assert worst <= tolerance
+    assert geometry.error_bound <= tolerance
+
+
+def test_tube_area_is_circumference_times_length():
+    """Weyl's tube formula: a tube of radius r around a curve of length L has area 2 pi r L.
+
+    Its volume pi r^2 L is checked too: it depends on GenCone cutting long faces, without which
+    OCC's volume integration over this spiral is only good to 1e-4 relative.
+    """
+    spine = spine_3d()
+    shape, _ = build(spine, Part.makeCircle(3.0), tolerance=1e-6)
+    expected = 2 * math.pi * 3.0 * spine.Length
+    assert abs(sum(f.Area for f in lateral_faces(shape)) / expected - 1) < 1e-7
+    assert abs(shape.Volume / (math.pi * 9.0 * spine.Length) - 1) < 1e-6
+
+
+# the profile of a vase: the section climbs to the rim (x ~ 1) and comes back down inside
+VASE = [(0, 0.55), (0.15, 0.75), (0.4, 1.0), (0.7, 0.65), (0.88, 0.6), (0.96, 0.68), (0.985, 0.64),
+        (0.95, 0.58), (0.85, 0.53), (0.68, 0.57), (0.4, 0.9), (0.2, 0.62), (0.11, 0.35), (0.1, 0)]
+
+
+def profile_volume(points, length, radius, n=20000):
+    """pi r^2 L times the integral of y^2 dx along the profile (region between walls, Pappus)."""
+    from GenCone.core.laws import PointsProfile
+
+    law = PointsProfile(points)
+    import numpy as np
+
+    p = np.linspace(0.0, 1.0, n + 1)
+    x, y = law.evaluate(p)
+    integral = np.sum(0.5 * (y[1:] ** 2 + y[:-1] ** 2) * np.diff(x))
+    return math.pi * radius ** 2 * length * integral
+
+
+def test_non_monotone_profile_gives_a_valid_hollow_solid(doc):
+    """A profile going up and back down (thesis III.1.2.2): one valid solid, with a cavity."""
+    cone = GenCone.make_cone(line_sketch(doc, 160.0), circle_sketch(doc, 45.0), profile=VASE, doc=doc)
+    shape = cone.Shape
+    check_solid(shape)
+    expected = profile_volume(VASE, 160.0, 45.0)
+    area = sum(f.Area for f in lateral_faces(shape))
+    assert abs(shape.Volume - expected) <= area * cone.ErrorBound.Value
+    # the cavity: a point on the axis above the inner bottom (x = 0.1) is outside the solid
+    assert not shape.isInside(V(0, 0, 0.5 * 160.0), 1e-6, True)
+    assert shape.isInside(V(0, 0, 0.05 * 160.0), 1e-6, True)
+
+
+def test_twist_of_90_degrees_turns_the_end_section_by_90_degrees():
+    """Each longitudinal edge of a twisted square bar ends where its start corner turned by 90 degrees."""
+    shape, geometry = build(Part.makeLine(V(0, 0, 0), V(0, 0, 80)), square_wire(10.0), twist=90)
+    check_solid(shape)
+    rotation = FreeCAD.Rotation(V(0, 0, 1), 90)
+    longitudinal = [e for e in shape.Edges if abs(e.Vertexes[0].Z - e.Vertexes[-1].Z) > 1]
+    assert len(longitudinal) == 4
+    for e in longitudinal:
+        a, b = sorted((e.Vertexes[0].Point, e.Vertexes[-1].Point), key=lambda p: p.z)
+        turned = rotation.multVec(V(a.x, a.y, 0)) + V(0, 0, 80)
+        assert (turned - b).Length < 1e-9
+    # a twisted prism keeps its cross-section area: V = A L (Cavalieri)
+    area = sum(f.Area for f in lateral_faces(shape))
+    assert abs(shape.Volume - 400.0 * 80.0) <= area * geometry.error_bound
+
+
+def test_profile_reaching_zero_closes_the_cone_to_a_point():
+    shape, geometry = build(Part.makeLine(V(0, 0, 0), V(0, 0, 60)), Part.makeCircle(10.0),
+                            profile=[(0, 1), (1, 0)], tolerance=1e-6)
+    check_solid(shape)
+    assert geometry.end_cap == "point" and geometry.start_cap == "planar"
+    assert len([f for f in shape.Faces if f.Surface.__class__.__name__ == "Plane"]) == 1
+    assert abs(shape.Volume / (math.pi * 100 * 60 / 3) - 1) < 1e-6
+
+
+def test_profile_sketch_with_a_corner_splits_the_surface(doc):
+    """A profile drawn as two lines: two rings of faces meeting at the crease, C0 there only."""
+    profile = doc.addObject("Sketcher::SketchObject", "Profile")
+    profile.addGeometry(Part.LineSegment(V(0, 1, 0), V(0.5, 1, 0)))
+    profile.addGeometry(Part.LineSegment(V(0.5, 1, 0), V(1, 0.5, 0)))
+    doc.recompute()
+    cone = GenCone.make_cone(line_sketch(doc, 100.0), circle_sketch(doc, 10.0), profile=profile,
+                             tolerance=1e-6, doc=doc)
+    check_solid(cone.Shape)
+    assert len(lateral_faces(cone.Shape)) == 2
+    expected = math.pi * 100 * 50 + frustum_volume(50.0, 10.0, 5.0)
+    assert abs(cone.Shape.Volume / expected - 1) < 1e-6
+
+
+def test_open_section_or_solid_false_gives_a_shell():
+    arc = Part.ArcOfCircle(Part.Circle(V(0, 0, 0), V(0, 0, 1), 10), 0, math.pi).toShape()
+    shape, geometry = build(Part.makeLine(V(0, 0, 0), V(0, 0, 50)), arc, solid=False)
+    assert shape.ShapeType in ("Face", "Shell") and shape.isValid()
+    assert abs(shape.Area - math.pi * 10 * 50) < 1e-2
+    closed, _ = build(Part.makeLine(V(0, 0, 0), V(0, 0, 50)), Part.makeCircle(10.0), solid=False)
+    assert closed.ShapeType in ("Face", "Shell") and not closed.Solids
+
+
+def test_fixed_frame_keeps_sections_parallel():
+    """FrameMode Fixed: along a quarter arc every section stays in the first section's plane
+    orientation, so the end cap is parallel to the start cap."""
+    arc = Part.ArcOfCircle(Part.Circle(V(0, 0, 0), V(0, 0, 1), 50), 0, math.pi / 2).toShape()
+    shape, _ = build(arc, Part.makeCircle(5.0), frame="Fixed")
+    check_solid(shape)
+    caps = [f for f in shape.Faces if f.Surface.__class__.__name__ == "Plane"]
+    assert len(caps) == 2
+    n0, n1 = (c.Surface.Axis for c in caps)
+    assert abs(abs(n0.dot(n1)) - 1) < 1e-9
+
+
+def test_multi_edge_tangent_trajectory_is_one_smooth_tube():
+    """Line + tangent arc + line as one wire: faces split at the joints, no gap (valid solid)."""
+    wire = Part.Wire([
+        Part.makeLine(V(0, 0, 0), V(0, 0, 40)),
+        Part.Arc(V(0, 0, 40), V(30 - 30 * math.sqrt(0.5), 0, 40 + 30 * math.sqrt(0.5)), V(30, 0, 70)).toShape(),
+        Part.makeLine(V(30, 0, 70), V(70, 0, 70)),
+    ])
+    shape, geometry = build(wire, Part.makeCircle(4.0), tolerance=1e-5)
+    check_solid(shape)
+    assert len(geometry.segments) == 3
+    expected = math.pi * 16 * wire.Length
+    assert abs(shape.Volume / expected - 1) < 1e-5

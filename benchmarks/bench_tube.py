@@ -132,6 +132,7 @@ def spine_info(edge, r, samples=2001):
         "degree": getattr(curve, "Degree", None),
         "poles": getattr(curve, "NbPoles", None),
         "multiplicities": list(curve.getMultiplicities()) if hasattr(curve, "getMultiplicities") else None,
+        "continuity": getattr(curve, "Continuity", None),
     }
 
 
@@ -309,7 +310,7 @@ def timed(fn, reps):
     return best
 
 
-def match_gencone(spine, r, target, length, grid):
+def match_gencone(spine, r, target, grid):
     """Largest tolerance of the ladder target * 2^k whose GenCone tube error is <= target."""
     tried = []
     for factor in LADDER:
@@ -317,7 +318,7 @@ def match_gencone(spine, r, target, length, grid):
         try:
             shape, geometry = build_gencone(spine, r, tol)
         except Exception as err:  # e.g. InputError: too many samples for this tolerance
-            tried.append({"tolerance": tol, "error": str(err)})
+            tried.append({"tolerance": tol, "error": "%s: %s" % (type(err).__name__, err)})
             break
         eg, ed, _ = tube_error(shape, spine, r, grid)
         tried.append({"tolerance": tol, "err_dense": ed, "err_grid": eg})
@@ -334,8 +335,9 @@ def run_spine(name, label, make, args, log):
     log("")
     log("=" * 120)
     log("Spine %r: %s" % (name, label))
-    log("  %s degree %s, %s poles, knot multiplicities %s; L = %.6f mm; bbox %.1f x %.1f x %.1f mm"
-        % (info["curve_type"], info["degree"], info["poles"], info["multiplicities"], length, *info["bbox"]))
+    log("  %s degree %s, %s poles, knot multiplicities %s (%s); L = %.6f mm; bbox %.1f x %.1f x %.1f mm"
+        % (info["curve_type"], info["degree"], info["poles"], info["multiplicities"], info["continuity"], length,
+           *info["bbox"]))
     log("  curvature %.4g .. %.4g /mm (never zero: Frenet defined); min curvature radius %.3f mm > r = %g mm"
         % (info["curvature_min"], info["curvature_max"], info["min_curvature_radius"], r))
     log("  exact tube: V = pi r^2 L = %.6f mm^3, lateral A = 2 pi r L = %.6f mm^2"
@@ -366,7 +368,7 @@ def run_spine(name, label, make, args, log):
     unmatched = {}
     for sname, _ in SWEEP_SETTINGS:
         target = results["PS " + sname]["err_dense"]
-        tol, tried = match_gencone(spine, r, target, length, args.grid)
+        tol, tried = match_gencone(spine, r, target, args.grid)
         if tol is None:
             unmatched[sname] = tried
             continue

@@ -11,7 +11,7 @@ import FreeCAD
 import Part
 
 from ..core.bspline import Nurbs
-from ..core.errors import InputError, NonPlanarSectionError, TrajectoryError
+from ..core.errors import InputError, NonPlanarSectionError, TrajectoryError, ZeroLengthError
 
 _TOL = 1e-7
 
@@ -92,7 +92,7 @@ def single_wire(shape, what):
         raise InputError("the %s edges do not form one connected wire (%s)" % (what, err))
 
 
-def wire_to_nurbs(wire):
+def wire_to_nurbs(wire, what):
     """Ordered, consistently oriented NURBS of a wire, in global coordinates."""
     edges = wire.OrderedEdges
     vertices = wire.OrderedVertexes
@@ -103,12 +103,11 @@ def wire_to_nurbs(wire):
         start = vec(vertices[i].Point) if i < len(vertices) else None
         curves.append(edge_to_nurbs(edge, start))
     if not curves:
-        raise InputError("the wire has zero length")
+        raise ZeroLengthError(
+            "the %s has zero length (%.3g mm): draw it longer than %g mm" % (what, wire.Length, _TOL)
+        )
     return curves
 
-
-def wire_nurbs_of(obj, what):
-    return wire_to_nurbs(single_wire(shape_of(obj), what))
 
 
 def local_frame(shape, curves, what):
@@ -157,7 +156,7 @@ def planar_local_curves(obj, what):
     """A planar wire's curves in the coordinates of its own plane (x, y, z=0)."""
     shape = shape_of(obj)
     wire = single_wire(shape, what)
-    curves = wire_to_nurbs(wire)
+    curves = wire_to_nurbs(wire, what)
     origin, rows = local_frame(shape, curves, what)
     return to_local(curves, origin, rows)
 
@@ -166,7 +165,7 @@ def trajectory_curves(obj):
     shape = shape_of(obj)
     if shape is None or shape.isNull() or not shape.Edges:
         raise TrajectoryError("the trajectory is empty: it has no edge")
-    return wire_to_nurbs(single_wire(shape, "trajectory"))
+    return wire_to_nurbs(single_wire(shape, "trajectory"), "trajectory")
 
 
 def app_vector(p):

@@ -12,7 +12,11 @@ for lib in ("/usr/lib/freecad-python3/lib", "/usr/lib/freecad/lib"):
 import FreeCAD  # noqa: E402,F401  (must come before Part)
 import Part  # noqa: E402,F401
 
-EXAMPLES = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "examples")
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+if ROOT not in sys.path:  # FreeCAD's start-up rewrites sys.path
+    sys.path.insert(0, ROOT)
+
+EXAMPLES = os.path.join(ROOT, "examples")
 if EXAMPLES not in sys.path:
     sys.path.insert(0, EXAMPLES)
 

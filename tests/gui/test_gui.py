@@ -1,0 +1,73 @@
+"""The real FreeCAD GUI under Xvfb: the workbench, the command on selected sketches, the task
+panel, undo, a screenshot. The driver (gui_driver.py) runs inside FreeCAD and reports in JSON."""
+
+import json
+import os
+import subprocess
+
+import pytest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+
+
+@pytest.fixture(scope="module")
+def gui_run(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("gui")
+    home = tmp / "home"
+    mod = home / ".local" / "share" / "FreeCAD" / "Mod"
+    mod.mkdir(parents=True)
+    (mod / "GenCone").symlink_to(ROOT)  # installed the way users install it
+    out = tmp / "gui.json"
+    shot = os.environ.get("GENCONE_GUI_SHOT", str(tmp / "gui.png"))
+    env = dict(os.environ, HOME=str(home), GENCONE_GUI_OUT=str(out), GENCONE_GUI_SHOT=shot,
+               QTWEBENGINE_DISABLE_SANDBOX="1", XDG_RUNTIME_DIR=str(tmp))
+    cmd = ["xvfb-run", "-a", "-s", "-screen 0 1280x900x24", "freecad", os.path.join(HERE, "gui_driver.py")]
+    proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
+    assert out.exists(), "the GUI driver wrote nothing:\n" + proc.stdout[-3000:] + proc.stderr[-3000:]
+    result = json.loads(out.read_text())
+    result["_shot"] = shot
+    return result
+
+
+def test_driver_ran_without_errors(gui_run):
+    assert gui_run["errors"] == []
+
+
+def test_workbench_activates_with_its_command(gui_run):
+    assert gui_run["workbench"] == "GenCone"
+    assert gui_run["command_registered"]
+
+
+def test_command_builds_a_cone_from_selected_sketches(gui_run):
+    assert gui_run["cones_after_command"] == 1
+    assert gui_run["cone_valid"]
+    # a quarter arc of radius 60 carrying a circle of radius 8: pi r^2 L
+    assert abs(gui_run["cone_volume"] - 3.141592653589793 * 64 * 60 * 3.141592653589793 / 2) < 1.0
+    assert gui_run["inputs_hidden"] == [False, False]
+    assert gui_run["children"] == ["Trajectory", "Section"]
+    assert gui_run["icon_exists"]
+
+
+def test_wrong_selection_gives_a_message_and_creates_nothing(gui_run):
+    assert gui_run["bad_selection_objects"] == 2
+    assert any("select the trajectory, then the section" in m for m in gui_run["bad_selection_message"])
+
+
+def test_task_panel_ok_commits_and_cancel_reverts(gui_run):
+    assert gui_run["task_panel_open"]
+    assert gui_run["scale_after_ok"] == 0.5
+    assert abs(gui_run["volume_after_ok"] - gui_run["cone_volume"] / 4) < 0.5
+    assert gui_run["scale_after_cancel"] == 0.5
+    assert gui_run["task_panel_closed"]
+
+
+def test_undo_removes_the_cone_and_shows_the_inputs(gui_run):
+    assert gui_run["cones_after_undo"] == 0
+    assert gui_run["inputs_visible_after_undo"] == [True, True]
+
+
+def test_screenshot_is_saved(gui_run):
+    assert gui_run["screenshot"]
+    with open(gui_run["_shot"], "rb") as f:
+        assert f.read(8) == b"\x89PNG\r\n\x1a\n"

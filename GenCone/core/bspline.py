@@ -8,12 +8,12 @@ tridiagonal for closed curves, and are solved in O(n) by :mod:`GenCone.core.lina
 """
 
 from dataclasses import dataclass
-from math import comb
+from math import comb, factorial
 from typing import Optional
 
 import numpy as np
 
-from .linalg import solve_cyclic_tridiagonal, solve_tridiagonal
+from .linalg import solve_banded, solve_cyclic_banded, solve_tridiagonal
 
 
 def find_span(knots, degree, n_poles, u):
@@ -169,6 +169,64 @@ class Nurbs:
         return Nurbs(self.degree, self.knots.copy(), poles, weights, self.periodic)
 
 
+class PolyCurve:
+    """A :class:`Nurbs` as one polynomial per knot span, evaluated by Horner's rule.
+
+    Curves that are evaluated over and over (the trajectory, during arc-length inversion and
+    sampling) are converted once: each span's Taylor coefficients about its midpoint, in the
+    local variable tau = (t - mid) / h in [-1/2, 1/2] (well conditioned up to high degrees).
+    Evaluation then costs O(degree) array operations instead of the O(degree^2) of Cox-de Boor.
+    """
+
+    def __init__(self, curve):
+        self.curve = curve
+        p = curve.degree
+        lo, hi = curve.domain
+        knots = np.unique(curve.knots)
+        knots = knots[(knots >= lo) & (knots <= hi)]
+        keep = np.diff(knots) > 0
+        a, b = knots[:-1][keep], knots[1:][keep]
+        self.a, self.b = a, b
+        self.h = b - a
+        self.mid = 0.5 * (a + b)
+        if curve.rational:
+            pw = np.concatenate([curve.poles * curve.weights[:, None], curve.weights[:, None]], axis=1)
+        else:
+            pw = curve.poles
+        ders = evaluate_poles(curve.knots, p, pw, self.mid, p)  # (p + 1, m, dim)
+        scale = np.array([1.0 / factorial(k) for k in range(p + 1)])
+        powers = self.h[None, :] ** np.arange(p + 1)[:, None]  # (p + 1, m)
+        self.coef = ders * (scale[:, None] * powers)[..., None]
+        self.degree = p
+        self.rational = curve.rational
+        self.domain = (lo, hi)
+
+    @property
+    def dim(self):
+        return self.curve.dim
+
+    def evaluate(self, t, nd=0):
+        """Points and derivatives with respect to t: (nd + 1, m, dim), as Nurbs.evaluate."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        j = np.clip(np.searchsorted(self.a, t, side="right") - 1, 0, len(self.a) - 1)
+        tau = (t - self.mid[j]) / self.h[j]
+        c = self.coef[:, j, :]  # (p + 1, m, dim)
+        p = self.degree
+        out = np.zeros((nd + 1,) + c.shape[1:])
+        tau_ = tau[:, None]
+        for r in range(min(nd, p) + 1):
+            acc = c[p] * (factorial(p) / factorial(p - r))
+            for k in range(p - 1, r - 1, -1):
+                acc = acc * tau_ + c[k] * (factorial(k) / factorial(k - r))
+            out[r] = acc / self.h[j][:, None] ** r
+        if self.rational:
+            return rational_derivatives(out[..., :-1], out[..., -1])
+        return out
+
+    def __call__(self, t):
+        return self.evaluate(t)[0]
+
+
 def evaluate_poles(knots, degree, poles, u, nd=0):
     """Evaluate a polynomial B-spline whose poles have any trailing shape (n, ...).
 
@@ -199,97 +257,133 @@ def rational_derivatives(a, w):
     return out
 
 
-def lagrange_end_derivative(params, values):
-    """Derivative at ``params[0]`` of the polynomial through the first (up to) 4 data points.
+def end_derivatives(params, values, orders):
+    """Derivatives 1..orders at ``params[0]`` of the polynomial through the first points.
 
-    Used as the end condition of :func:`cubic_interpolation`: it is exact for cubics, so the
-    interpolant reproduces cubic data and converges as h^4 up to the ends.
+    The polynomial has degree 2 * orders + 1 when there are enough points (fewer otherwise), so
+    an interpolant using these end conditions reproduces polynomials of that degree exactly and
+    converges at its full order up to the ends.
     """
-    k = min(4, len(params))
+    k = min(2 * orders + 2, len(params))
     x = np.asarray(params[:k], dtype=float)
     y = np.asarray(values[:k], dtype=float)
-    # l_j'(x0) for the Lagrange basis on x[0..k-1]
-    coefs = np.empty(k)
-    coefs[0] = np.sum(1.0 / (x[0] - x[1:]))
-    for j in range(1, k):
-        rest = [i for i in range(1, k) if i != j]
-        coefs[j] = np.prod(x[0] - x[rest]) / np.prod(x[j] - np.delete(x, j))
-    return np.tensordot(coefs, y, axes=1)
+    scale = x[-1] - x[0]
+    xs = (x - x[0]) / scale
+    coef = np.linalg.solve(np.vander(xs, k, increasing=True), y.reshape(k, -1))
+    out = np.zeros((orders + 1, coef.shape[1]))
+    for r in range(1, min(orders, k - 1) + 1):
+        out[r] = coef[r] * factorial(r) / scale ** r
+    return out[1:].reshape((orders,) + y.shape[1:])
+
+
+def spline_interpolation(params, values, degree=3, periodic=False):
+    """B-spline of odd ``degree`` through ``values[i]`` at ``params[i]``, knots at the sites.
+
+    ``values`` has shape (n, ...): any trailing shape is interpolated component-wise, so one
+    call interpolates many pole tracks. Open curves take the derivatives 1..(degree-1)/2 at each
+    end from the polynomial through the end points (exact for polynomials of the degree);
+    closed curves are periodic (``params`` then has n + 1 entries, the last closing the period,
+    and ``values`` n). The collocation matrix is banded (half-width (degree-1)/2, cyclic when
+    closed), the degree 3 case being thesis Annexe 2's tridiagonal system; it is solved in O(n).
+    Returns (knots, poles): a clamped curve, or an unwrapped periodic one.
+    """
+    if degree < 1 or degree % 2 == 0:
+        raise ValueError("interpolation degree must be odd, got %r" % (degree,))
+    x = np.asarray(params, dtype=float)
+    d = np.asarray(values, dtype=float)
+    if np.any(np.diff(x) <= 0):
+        raise ValueError("interpolation parameters must increase strictly")
+    p = degree
+    k = (p - 1) // 2
+    if periodic:
+        n = len(d)
+        if len(x) != n + 1:
+            raise ValueError("periodic interpolation needs n values and n + 1 parameters (period end)")
+        if n < p + 1:
+            raise ValueError("periodic interpolation of degree %d needs at least %d points" % (p, p + 1))
+        period = x[-1] - x[0]
+        knots = np.concatenate([x[n - p:n] - period, x, x[1:p + 1] + period])
+        ders = basis_derivatives(knots, p, np.arange(p, p + n), x[:n], 0)[:, 0, :]
+        # row i touches poles c_i .. c_{i+p-1}; unknown u_j is c_{j+k}
+        rows = ders[:, :p]
+        u = solve_cyclic_banded(rows, k, d)
+        poles = u[(np.arange(n + p) - k) % n]
+        return knots, poles
+    n = len(x)
+    if n < 2 or len(d) != n:
+        raise ValueError("interpolation needs at least 2 points and one value per parameter")
+    knots = np.concatenate([[x[0]] * (p + 1), x[1:-1], [x[-1]] * (p + 1)])
+    count = n + p - 1
+    poles = np.empty((count,) + d.shape[1:])
+    for side in (0, 1):
+        xs, ds = (x, d) if side == 0 else (x[::-1], d[::-1])
+        conditions = np.concatenate([ds[:1], end_derivatives(xs, ds, k)], axis=0) if k else ds[:1]
+        site = x[0] if side == 0 else x[-1]
+        span = p if side == 0 else count - 1
+        basis = basis_derivatives(knots, p, np.array([span]), np.array([site]), k)[0]  # (k+1, p+1)
+        block = basis[:, : k + 1] if side == 0 else basis[:, p - k:]
+        sol = np.linalg.solve(block, conditions.reshape(k + 1, -1)).reshape((k + 1,) + d.shape[1:])
+        if side == 0:
+            poles[: k + 1] = sol
+        else:
+            poles[count - k - 1:] = sol
+    inner = n - 2
+    if inner > 0:
+        sites = x[1:-1]
+        spans = np.arange(p + 1, p + 1 + inner)
+        ders = basis_derivatives(knots, p, spans, sites, 0)[:, 0, :p]  # row i: poles c_i .. c_{i+p-1}
+        rhs = d[1:-1].copy()
+        rows = np.zeros((inner, 2 * k + 1))
+        first = k + 1
+        for r in range(inner):
+            i = r + 1
+            for j in range(p):
+                col = i + j  # pole index
+                coef = ders[r, j]
+                if first <= col < first + inner:
+                    rows[r, k + (col - first) - r] = coef
+                else:
+                    rhs[r] = rhs[r] - coef * poles[col]
+        poles[first:first + inner] = solve_banded(rows, k, rhs)
+    return knots, poles
 
 
 def cubic_interpolation(params, values, end="derivative", periodic=False):
     """Cubic B-spline through ``values[i]`` at ``params[i]``, knots at the data sites.
 
-    ``values`` has shape (n, ...): any trailing shape is interpolated component-wise, so one
-    call interpolates many pole tracks. Returns (knots, poles) of a clamped curve, or of an
-    unwrapped periodic curve when ``periodic`` is True (then ``params`` has n + 1 entries,
-    the last one closing the period, and ``values`` n entries).
-
     End conditions for open curves:
     - ``"natural"``: zero second derivative at both ends (thesis Annexe 2, case 1);
     - ``"derivative"``: end slopes of the cubics through the four end points, which makes the
       interpolant exact for cubic data (better accuracy at the ends than the thesis' choice).
+    Closed curves (``periodic``) solve thesis Annexe 2's cyclic system (case 2).
+    See :func:`spline_interpolation` for shapes and the return value.
     """
+    if periodic or end == "derivative":
+        return spline_interpolation(params, values, 3, periodic)
+    if end != "natural":
+        raise ValueError("unknown end condition %r" % (end,))
     x = np.asarray(params, dtype=float)
     d = np.asarray(values, dtype=float)
-    if periodic:
-        return _periodic_cubic(x, d)
     n = len(x)
-    if n < 2 or len(d) != n:
-        raise ValueError("cubic interpolation needs at least 2 points and one value per parameter")
+    if n < 3:
+        return spline_interpolation(x, d, 3)
     if np.any(np.diff(x) <= 0):
         raise ValueError("interpolation parameters must increase strictly")
     knots = np.concatenate([[x[0]] * 4, x[1:-1], [x[-1]] * 4])
     poles = np.empty((n + 2,) + d.shape[1:])
     poles[0] = d[0]
     poles[-1] = d[-1]
-    if n == 2 or end == "derivative":
-        d0 = lagrange_end_derivative(x, d)
-        d1 = lagrange_end_derivative(x[::-1], d[::-1])
-        poles[1] = d[0] + (x[1] - x[0]) / 3.0 * d0
-        poles[-2] = d[-1] - (x[-1] - x[-2]) / 3.0 * d1
-        if n > 2:
-            lo, di, up = _interior_rows(knots, x)
-            rhs = d[1:-1].copy()
-            rhs[0] -= lo[0] * poles[1]
-            rhs[-1] -= up[-1] * poles[-2]
-            poles[2:-2] = solve_tridiagonal(lo, di, up, rhs)
-        return knots, poles
-    if end != "natural":
-        raise ValueError("unknown end condition %r" % (end,))
-    lo, di, up = _interior_rows(knots, x)
+    sites = x[1:-1]
+    ders = basis_derivatives(knots, 3, np.arange(4, 4 + len(sites)), sites, 0)[:, 0, :]
+    lo, di, up = ders[:, 0], ders[:, 1], ders[:, 2]
     h0, big0 = x[1] - x[0], x[2] - x[0]
     h1, big1 = x[-1] - x[-2], x[-1] - x[-3]
+    # C''(x0) = 0 and C''(x_{n-1}) = 0 close the tridiagonal system of Annexe 2
     lower = np.concatenate([[0.0], lo, [1.0 / big1]])
     diag = np.concatenate([[-(1.0 / big0 + 1.0 / h0)], di, [-(1.0 / big1 + 1.0 / h1)]])
     upper = np.concatenate([[1.0 / big0], up, [0.0]])
     rhs = np.concatenate([[-d[0] / h0], d[1:-1], [-d[-1] / h1]])
     poles[1:-1] = solve_tridiagonal(lower, diag, upper, rhs)
-    return knots, poles
-
-
-def _interior_rows(knots, x):
-    """Collocation coefficients of the rows C(x_i) = d_i, i = 1..n-2 (three per row)."""
-    sites = x[1:-1]
-    spans = np.arange(4, 4 + len(sites))
-    ders = basis_derivatives(knots, 3, spans, sites, 0)[:, 0, :]
-    return ders[:, 0], ders[:, 1], ders[:, 2]
-
-
-def _periodic_cubic(x, d):
-    n = len(d)
-    if len(x) != n + 1:
-        raise ValueError("periodic interpolation needs n values and n + 1 parameters (period end)")
-    if n < 4:
-        raise ValueError("periodic cubic interpolation needs at least 4 distinct points")
-    if np.any(np.diff(x) <= 0):
-        raise ValueError("interpolation parameters must increase strictly")
-    period = x[-1] - x[0]
-    knots = np.concatenate([x[n - 3:n] - period, x, x[1:4] + period])
-    spans = np.arange(3, 3 + n)
-    ders = basis_derivatives(knots, 3, spans, x[:n], 0)[:, 0, :]
-    u = solve_cyclic_tridiagonal(ders[:, 0], ders[:, 1], ders[:, 2], d)
-    poles = np.concatenate([u[-1:], u, u[:2]], axis=0)
     return knots, poles
 
 

@@ -34,9 +34,14 @@ from .errors import InputError, NonPlanarSectionError, OpenSectionError, Profile
 from .frames import FRAME_MODES, make_frames
 from .laws import TWIST_ALONG, ConstantProfile, LinearTwist, ProfileLaw, TwistLaw
 from .path import Path
-from .sampling import adaptive_cubic
+from .sampling import adaptive_interpolation
 
 _JOIN_TOL = 1e-7
+
+#: Degree of the interpolating surfaces. Quintic rather than the thesis' cubic: the error falls
+#: like h^6 instead of h^4, so a tube within 1e-5 mm needs about a fifth of the poles, and every
+#: later step (OCC faces, sewing, booleans) is that much lighter.
+DEGREE = 5
 
 
 @dataclass
@@ -136,11 +141,11 @@ def prepare_section(section, tol):
             continue
         path = Path([curve])
         knots_count = len(np.unique(curve.knots))
-        params, knots, poles, err = adaptive_cubic(
-            path.point, 0.0, path.length, tol, periodic=single_closed, n0=4 * knots_count + 4,
+        params, knots, poles, err = adaptive_interpolation(
+            path.point, 0.0, path.length, tol, DEGREE, periodic=single_closed, n0=2 * knots_count + 4,
             what="section edge %d" % (index + 1),
         )
-        pieces.append(SectionPiece(3, knots, poles, single_closed, err))
+        pieces.append(SectionPiece(DEGREE, knots, poles, single_closed, err))
     return pieces
 
 
@@ -164,8 +169,9 @@ class ConeSampler:
         q = x if spec.twist_along == "Trajectory" else p
         theta = spec.twist.evaluate(q)
         s = np.clip(x, 0.0, 1.0) * self.path.length
-        origin = self.path.point(s)
-        frames = self.frames.at(s)
+        located = self.path.locate_evaluate(s, 2)
+        origin = located[2][0]
+        frames = self.frames.at(s, located)
         c, si = np.cos(theta), np.sin(theta)
         local = np.zeros((len(p), 3, 3))
         local[:, 0, 0] = c * y
@@ -297,14 +303,14 @@ def build_cone(spec):
     samples = set()
     error = 0.0
     for p0, p1 in segments:
-        ps, knots, poles, err = adaptive_cubic(
-            sampler.tracks, p0, p1, tol_u, periodic=periodic, n0=_initial_count(spec, sampler, p0, p1)
+        ps, knots, poles, err = adaptive_interpolation(
+            sampler.tracks, p0, p1, tol_u, DEGREE, periodic=periodic, n0=_initial_count(spec, sampler, p0, p1)
         )
         samples.update(ps.tolist())
         error = max(error, err)
         for k, (piece, idx) in enumerate(zip(pieces, sampler.slices)):
             patches.append(
-                SurfacePatch(3, knots, periodic, piece.degree, piece.knots, piece.periodic, poles[:, idx, :], (p0, p1), k)
+                SurfacePatch(DEGREE, knots, periodic, piece.degree, piece.knots, piece.periodic, poles[:, idx, :], (p0, p1), k)
             )
     caps = ["none", "none"]
     if spec.solid and not ring:

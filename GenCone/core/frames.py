@@ -48,7 +48,11 @@ def rotate_about(v, axis, angle):
 
 
 class FrameField:
-    """Base of the frame modes: ``at(s)`` returns frames (m, 3, 3) at arc lengths s."""
+    """Base of the frame modes: ``at(s)`` returns frames (m, 3, 3) at arc lengths s.
+
+    ``located`` may pass what :meth:`Path.locate_evaluate` (s, 2) already returned for these s,
+    so a caller that needs positions too inverts the arc length only once.
+    """
 
     def __init__(self, path):
         self.path = path
@@ -57,7 +61,7 @@ class FrameField:
         d = self.path.evaluate(s, 1)
         return unit(d[1])
 
-    def at(self, s):
+    def at(self, s, located=None):
         raise NotImplementedError
 
 
@@ -93,8 +97,10 @@ class FrenetFrames(FrameField):
                     % (np.degrees(angle), s, i + 1, j + 1)
                 )
 
-    def _curved_normal(self, index, t):
-        d = self.path.curves[index].evaluate(t, 2)
+    def _curved_normal(self, index, t, d=None):
+        """Frenet normal and tangent on a curved curve, from its derivatives d = (C, C', C'')."""
+        if d is None:
+            d = self.path.fast[index].evaluate(t, 2)
         tg = unit(d[1])
         perp = d[2] - np.sum(d[2] * tg, axis=-1, keepdims=True) * tg
         size = np.linalg.norm(perp, axis=-1)
@@ -139,17 +145,17 @@ class FrenetFrames(FrameField):
             i = j + 1
         return runs
 
-    def at(self, s):
+    def at(self, s, located=None):
         s = np.atleast_1d(np.asarray(s, dtype=float))
-        idx, t = self.path.locate(s)
+        idx, t, d = located if located is not None else self.path.locate_evaluate(s, 2)
         normal = np.empty((len(s), 3))
         tangent = np.empty((len(s), 3))
         for i in np.unique(idx):
             m = idx == i
             if not self.straight[i]:
-                normal[m], tangent[m] = self._curved_normal(i, t[m])
+                normal[m], tangent[m] = self._curved_normal(i, t[m], d[:3, m])
                 continue
-            tg = unit(self.path.curves[i].evaluate(t[m], 1)[1])
+            tg = unit(d[1, m])
             tangent[m] = tg
             start, length, before, after = self._runs[i]
             if before is None and after is None:
@@ -178,7 +184,7 @@ class FixedFrames(FrameField):
             n = default_normal(tg)
             self.first = frame_matrix(n, np.cross(tg, n), tg)[0]
 
-    def at(self, s):
+    def at(self, s, located=None):
         s = np.atleast_1d(s)
         return np.broadcast_to(self.first, (len(s), 3, 3)).copy()
 

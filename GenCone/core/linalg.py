@@ -73,3 +73,76 @@ def solve_cyclic_tridiagonal(lower, diag, upper, rhs):
     z = solve_tridiagonal(lower, d, upper, u)
     factor = (x[0] + beta * x[-1] / gamma) / (1.0 + z[0] + beta * z[-1] / gamma)
     return x - np.multiply.outer(z, factor)
+
+
+def solve_banded(rows, lower, rhs):
+    """Solve a banded system without pivoting, O(n k^2) for half-bandwidth k.
+
+    ``rows`` is (n, 2k + 1): ``rows[i, k + d]`` is the entry (i, i + d), d in -k..k (entries
+    outside the matrix are ignored). B-spline collocation matrices are totally positive, so
+    elimination without pivoting is stable for them (de Boor). The matrix work is done on
+    Python floats; only the right-hand side rows are numpy arrays of any trailing shape.
+    """
+    k = lower
+    n = len(rows)
+    a = [list(map(float, r)) for r in rows]
+    b = np.array(rhs, dtype=float, copy=True)
+    for i in range(n):
+        pivot = a[i][k]
+        if pivot == 0.0:
+            raise np.linalg.LinAlgError("singular banded system (zero pivot at row %d)" % i)
+        for r in range(i + 1, min(n, i + k + 1)):
+            factor = a[r][k - (r - i)] / pivot
+            if factor == 0.0:
+                continue
+            row_r, row_i = a[r], a[i]
+            shift = r - i
+            for d in range(0, k + 1):
+                row_r[k - shift + d] -= factor * row_i[k + d]
+            b[r] -= factor * b[i]
+    x = np.empty_like(b)
+    for i in range(n - 1, -1, -1):
+        acc = b[i]
+        row = a[i]
+        for d in range(1, k + 1):
+            if i + d < n and row[k + d] != 0.0:
+                acc = acc - row[k + d] * x[i + d]
+        x[i] = acc / row[k]
+    return x
+
+
+def solve_cyclic_banded(rows, lower, rhs):
+    """Solve a banded system whose bands wrap around (closed curves), O(n k^2).
+
+    ``rows`` as in :func:`solve_banded`, with indices taken modulo n. The wrapped corners are a
+    rank-2k correction handled by the Woodbury formula around banded solves.
+    """
+    k = lower
+    rows = np.asarray(rows, dtype=float)
+    n = len(rows)
+    rhs = np.asarray(rhs, dtype=float)
+    if n <= 2 * k + 1:
+        dense = np.zeros((n, n))
+        for i in range(n):
+            for d in range(-k, k + 1):
+                dense[i, (i + d) % n] += rows[i, k + d]
+        return np.linalg.solve(dense, rhs.reshape(n, -1)).reshape(rhs.shape)
+    band = rows.copy()
+    corners = []  # (row, column, value) of the wrapped entries
+    for i in range(n):
+        for d in range(-k, k + 1):
+            j = i + d
+            if j < 0 or j >= n:
+                corners.append((i, j % n, rows[i, k + d]))
+                band[i, k + d] = 0.0
+    cols = sorted(set(c for _, c, _ in corners))
+    u = np.zeros((n, len(cols)))
+    for i, j, v in corners:
+        u[i, cols.index(j)] += v
+    # A = band + u @ e_cols^T
+    y = solve_banded(band, k, rhs)
+    z = solve_banded(band, k, u)
+    small = np.eye(len(cols)) + z[cols, :]
+    flat = y.reshape(n, -1)
+    correction = z @ np.linalg.solve(small, flat[cols, :])
+    return (flat - correction).reshape(rhs.shape)

@@ -9,7 +9,7 @@ t = arclength^-1(x L) is found to ~1e-12 relative in a few vectorised steps.
 
 import numpy as np
 
-from .bspline import Nurbs
+from .bspline import Nurbs, PolyCurve
 from .errors import TrajectoryError, ZeroLengthError
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
@@ -35,13 +35,10 @@ class ArcLength:
     """Arc-length table of one curve: intervals on which 8-point Gauss-Legendre is converged."""
 
     def __init__(self, curve, rtol=1e-13, max_depth=40):
+        curve = curve if isinstance(curve, PolyCurve) else PolyCurve(curve)
         self.curve = curve
         lo, hi = curve.domain
-        knots = np.unique(curve.knots)
-        knots = knots[(knots >= lo) & (knots <= hi)]
-        pending_a, pending_b = knots[:-1], knots[1:]
-        keep = pending_b > pending_a
-        pending_a, pending_b = pending_a[keep], pending_b[keep]
+        pending_a, pending_b = curve.a.copy(), curve.b.copy()
         done_a, done_b, done_l = [], [], []
         whole = None
         for _ in range(max_depth):
@@ -72,6 +69,10 @@ class ArcLength:
         self.a, self.b, self.lengths = a[order], b[order], lengths[order]
         self.cumulative = np.concatenate([[0.0], np.cumsum(self.lengths)])
         self.length = float(self.cumulative[-1])
+        # dt/ds = 1/|C'| at both ends of every interval: a cubic Hermite first guess of t(s)
+        speed = _speed(curve, np.concatenate([self.a, self.b])).reshape(2, -1)
+        with np.errstate(divide="ignore"):
+            self._slopes = np.where(speed > 0, 1.0 / np.where(speed > 0, speed, 1.0), 0.0)
 
     def length_at(self, t):
         """Arc length from the start of the curve to parameter ``t``."""
@@ -85,8 +86,14 @@ class ArcLength:
         j = np.clip(np.searchsorted(self.cumulative, s, side="right") - 1, 0, len(self.a) - 1)
         lo, hi = self.a[j].copy(), self.b[j].copy()
         target = s - self.cumulative[j]
-        frac = np.where(self.lengths[j] > 0, target / np.where(self.lengths[j] > 0, self.lengths[j], 1.0), 0.0)
-        t = lo + (hi - lo) * np.clip(frac, 0.0, 1.0)
+        ell = self.lengths[j]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x = np.where(ell > 0, np.clip(target / np.where(ell > 0, ell, 1.0), 0.0, 1.0), 0.0)
+        # cubic Hermite in s through (0, a) and (ell, b) with slopes dt/ds at both ends
+        h00, h10 = 2 * x ** 3 - 3 * x ** 2 + 1, x ** 3 - 2 * x ** 2 + x
+        h01, h11 = -2 * x ** 3 + 3 * x ** 2, x ** 3 - x ** 2
+        t = h00 * lo + h10 * ell * self._slopes[0, j] + h01 * hi + h11 * ell * self._slopes[1, j]
+        t = np.clip(t, lo, hi)
         scale = max(self.length, 1e-300)
         active = np.ones(len(s), dtype=bool)
         for _ in range(iterations):
@@ -104,7 +111,7 @@ class ArcLength:
             new = ti - step
             outside = ~np.isfinite(new) | (new <= lo[idx]) | (new >= hi[idx])
             new = np.where(outside, 0.5 * (lo[idx] + hi[idx]), new)
-            converged = (np.abs(f) <= 1e-14 * scale) | (hi[idx] - lo[idx] <= 1e-15 * (1.0 + np.abs(ti)))
+            converged = (np.abs(f) <= 1e-13 * scale) | (hi[idx] - lo[idx] <= 1e-15 * (1.0 + np.abs(ti)))
             t[idx] = np.where(converged, ti, new)
             active[idx[converged]] = False
         return t
@@ -129,6 +136,7 @@ class Path:
             )
         self.curves = [curves[i] for i in keep]
         self.tables = [tables[i] for i in keep]
+        self.fast = [tb.curve for tb in self.tables]
         lengths = np.array([tb.length for tb in self.tables])
         self.offsets = np.concatenate([[0.0], np.cumsum(lengths)])
         self.length = float(self.offsets[-1])
@@ -165,12 +173,16 @@ class Path:
         Returns (nd + 1, m, dim). Derivatives are those of the underlying curve (not of s),
         which is what the Frenet formulas need; the unit tangent is d[1] / |d[1]|.
         """
+        return self.locate_evaluate(s, nd)[2]
+
+    def locate_evaluate(self, s, nd=0):
+        """(curve index, parameter, derivatives) at arc lengths ``s``: one inversion for all."""
         idx, t = self.locate(s)
         out = np.empty((nd + 1, len(t), self.curves[0].dim))
         for i in np.unique(idx):
             m = idx == i
-            out[:, m, :] = self.curves[i].evaluate(t[m], nd)
-        return out
+            out[:, m, :] = self.fast[i].evaluate(t[m], nd)
+        return idx, t, out
 
     def point(self, s):
         return self.evaluate(s)[0]

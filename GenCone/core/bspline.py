@@ -22,12 +22,37 @@ def find_span(knots, degree, n_poles, u):
     return np.clip(k, degree, n_poles - 1)
 
 
+def basis_values(knots, degree, spans, u):
+    """Non-zero basis functions at ``u`` (Cox-de Boor, Piegl & Tiller A2.2): (m, degree + 1).
+
+    The inner recurrence is done for all r at once, so the cost is O(degree) array operations.
+    """
+    u = np.asarray(u, dtype=float)
+    m = u.shape[0]
+    left = np.empty((m, degree + 1))
+    right = np.empty((m, degree + 1))
+    values = np.ones((m, 1))
+    for j in range(1, degree + 1):
+        left[:, j] = u - knots[spans + 1 - j]
+        right[:, j] = knots[spans + j] - u
+        r_part = right[:, 1:j + 1]
+        l_part = left[:, j:0:-1]
+        temp = values / (r_part + l_part)
+        nxt = np.zeros((m, j + 1))
+        nxt[:, :j] = r_part * temp
+        nxt[:, 1:] += l_part * temp
+        values = nxt
+    return values
+
+
 def basis_derivatives(knots, degree, spans, u, nd):
     """Non-zero basis functions and their derivatives up to order ``nd`` (Piegl & Tiller A2.3).
 
     Returns an array (m, nd + 1, degree + 1): ``[i, k, r]`` is the k-th derivative of
     N_{span_i - degree + r} at ``u[i]``.
     """
+    if nd == 0:
+        return basis_values(knots, degree, spans, u)[:, None, :]
     u = np.asarray(u, dtype=float)
     m = u.shape[0]
     p = degree
@@ -205,10 +230,17 @@ class PolyCurve:
     def dim(self):
         return self.curve.dim
 
-    def evaluate(self, t, nd=0):
-        """Points and derivatives with respect to t: (nd + 1, m, dim), as Nurbs.evaluate."""
+    def evaluate(self, t, nd=0, left=False):
+        """Points and derivatives with respect to t: (nd + 1, m, dim), as Nurbs.evaluate.
+
+        At a knot the span after it is used, or the one before it with ``left`` (the limit
+        from the left, which differs where the curve is not C^nd there).
+        """
         t = np.atleast_1d(np.asarray(t, dtype=float))
-        j = np.clip(np.searchsorted(self.a, t, side="right") - 1, 0, len(self.a) - 1)
+        if left:
+            j = np.clip(np.searchsorted(self.b, t, side="left"), 0, len(self.a) - 1)
+        else:
+            j = np.clip(np.searchsorted(self.a, t, side="right") - 1, 0, len(self.a) - 1)
         tau = (t - self.mid[j]) / self.h[j]
         c = self.coef[:, j, :]  # (p + 1, m, dim)
         p = self.degree
@@ -318,10 +350,7 @@ def spline_interpolation(params, values, degree=3, periodic=False):
     for side in (0, 1):
         xs, ds = (x, d) if side == 0 else (x[::-1], d[::-1])
         conditions = np.concatenate([ds[:1], end_derivatives(xs, ds, k)], axis=0) if k else ds[:1]
-        site = x[0] if side == 0 else x[-1]
-        span = p if side == 0 else count - 1
-        basis = basis_derivatives(knots, p, np.array([span]), np.array([site]), k)[0]  # (k+1, p+1)
-        block = basis[:, : k + 1] if side == 0 else basis[:, p - k:]
+        block = _clamped_end_block(knots, p, k, side)
         sol = np.linalg.solve(block, conditions.reshape(k + 1, -1)).reshape((k + 1,) + d.shape[1:])
         if side == 0:
             poles[: k + 1] = sol
@@ -348,6 +377,28 @@ def spline_interpolation(params, values, degree=3, periodic=False):
     return knots, poles
 
 
+def _clamped_end_block(knots, p, k, side):
+    """Derivatives 0..k of a clamped B-spline at one end as combinations of its end poles.
+
+    Row r gives C^(r) at the start (side 0) in terms of poles c_0..c_k, or at the end (side 1)
+    in terms of the last k + 1 poles, from the recursion on derivative control points
+    D^(r)_i = (p - r + 1) / (t_{i+p+1} - t_{i+r}) (D^(r-1)_{i+1} - D^(r-1)_i).
+    """
+    t = np.asarray(knots, dtype=float)
+    if side == 1:
+        t = t[-1] + t[0] - t[::-1]  # the reversed curve; its derivatives change sign by order
+    rows = [np.eye(k + 1)[i] for i in range(k + 1)]  # D^(0)_i = c_i
+    block = np.zeros((k + 1, k + 1))
+    block[0] = rows[0]
+    for r in range(1, k + 1):
+        rows = [(p - r + 1) / (t[i + p + 1] - t[i + r]) * (rows[i + 1] - rows[i]) for i in range(len(rows) - 1)]
+        block[r] = rows[0]
+    if side == 1:
+        signs = (-1.0) ** np.arange(k + 1)
+        block = (block * signs[:, None])[:, ::-1]
+    return block
+
+
 def cubic_interpolation(params, values, end="derivative", periodic=False):
     """Cubic B-spline through ``values[i]`` at ``params[i]``, knots at the data sites.
 
@@ -365,10 +416,12 @@ def cubic_interpolation(params, values, end="derivative", periodic=False):
     x = np.asarray(params, dtype=float)
     d = np.asarray(values, dtype=float)
     n = len(x)
-    if n < 3:
+    if n < 3 and len(d) == n:
         return spline_interpolation(x, d, 3)
     if np.any(np.diff(x) <= 0):
         raise ValueError("interpolation parameters must increase strictly")
+    if len(d) != n:
+        raise ValueError("interpolation needs one value per parameter (%d values, %d parameters)" % (len(d), n))
     knots = np.concatenate([[x[0]] * 4, x[1:-1], [x[-1]] * 4])
     poles = np.empty((n + 2,) + d.shape[1:])
     poles[0] = d[0]

@@ -34,7 +34,7 @@ from .errors import InputError, NonPlanarSectionError, OpenSectionError, Profile
 from .frames import FRAME_MODES, make_frames
 from .laws import TWIST_ALONG, ConstantProfile, LinearTwist, ProfileLaw, TwistLaw
 from .path import Path
-from .sampling import adaptive_interpolation
+from .sampling import adaptive_interpolation, adaptive_segments
 
 _JOIN_TOL = 1e-7
 
@@ -215,27 +215,33 @@ def validate(spec):
 def _break_parameters(spec, length):
     """Interior p where the surface gets an edge between faces.
 
-    These are the profile's own C0 points and every p where the section crosses a vertex of
-    the trajectory (sign changes of P_x(p) - s_k / L on a fine grid, then bisection).
+    These are the profile's own C0 points and every p where the section crosses a point where
+    the trajectory is less than C2 (sign changes of P_x(p) - s_k / L on a fine grid, then
+    bisection): interpolation across a kink in the pole tracks would never converge.
     """
     breaks = [float(b) for b in spec.profile.breaks]
-    joints = spec.trajectory.joints / length
+    joints = spec.trajectory.breaks / length
     if len(joints):
-        p = np.linspace(0.0, 1.0, 4001)
+        p = np.linspace(0.0, 1.0, 2049)
         if spec.profile.breaks:
             p = np.union1d(p, np.asarray(spec.profile.breaks))
         x = spec.profile.evaluate(p)[0]
-        for xk in joints:
-            f = x - xk
-            breaks += [float(v) for v in p[f == 0]]
-            idx = np.nonzero(np.sign(f[:-1]) * np.sign(f[1:]) < 0)[0]
-            lo, hi, flo = p[idx], p[idx + 1], f[idx]
-            for _ in range(60):
-                mid = 0.5 * (lo + hi)
-                fm = spec.profile.evaluate(mid)[0] - xk
-                same = np.sign(fm) == np.sign(flo)
-                lo, flo, hi = np.where(same, mid, lo), np.where(same, fm, flo), np.where(same, hi, mid)
-            breaks += list(0.5 * (lo + hi))
+        f = x[:, None] - joints[None, :]  # (grid, joints)
+        zero_i, zero_k = np.nonzero(f == 0)
+        breaks += list(p[zero_i])
+        cell, which = np.nonzero(np.sign(f[:-1]) * np.sign(f[1:]) < 0)
+        lo, hi = p[cell], p[cell + 1]
+        flo, fhi = f[cell, which], f[cell + 1, which]
+        target = joints[which]
+        for _ in range(60):  # bisection, all crossings at once
+            if len(lo) == 0 or np.max(hi - lo) < 1e-15:
+                break
+            mid = 0.5 * (lo + hi)
+            fm = spec.profile.evaluate(mid)[0] - target
+            left = np.sign(fm) == np.sign(flo)
+            lo, flo = np.where(left, mid, lo), np.where(left, fm, flo)
+            hi = np.where(left, hi, mid)
+        breaks += list(0.5 * (lo + hi))
     merged = []
     for b in sorted(b for b in breaks if 1e-9 < b < 1 - 1e-9):
         if not merged or b - merged[-1] > 1e-9:
@@ -299,13 +305,12 @@ def build_cone(spec):
     bounds = [0.0] + _break_parameters(spec, length) + [1.0]
     segments = list(zip(bounds[:-1], bounds[1:]))
     periodic = ring and len(segments) == 1 and spec.trajectory.closed and _smooth_closure(sampler)
+    fits = adaptive_segments(sampler.tracks, segments, tol_u, DEGREE, periodic,
+                             [_initial_count(spec, sampler, p0, p1) for p0, p1 in segments])
     patches = []
     samples = set()
     error = 0.0
-    for p0, p1 in segments:
-        ps, knots, poles, err = adaptive_interpolation(
-            sampler.tracks, p0, p1, tol_u, DEGREE, periodic=periodic, n0=_initial_count(spec, sampler, p0, p1)
-        )
+    for (p0, p1), (ps, knots, poles, err) in zip(segments, fits):
         samples.update(ps.tolist())
         error = max(error, err)
         for k, (piece, idx) in enumerate(zip(pieces, sampler.slices)):

@@ -3,8 +3,9 @@
 The thesis measures arc length by recursive bisection with a flatness test and inverts it by
 bisection. GenCone keeps the recursive idea but integrates |C'(t)| with adaptive
 Gauss-Legendre quadrature (the error falls like h^16 instead of h^2 for a chord), and inverts
-it with a safeguarded Newton iteration (the derivative of the arc length is |C'(t)|), so
-t = arclength^-1(x L) is found to ~1e-12 relative in a few vectorised steps.
+it by a quintic Hermite interpolant of t(s) whose derivatives are exact (dt/ds = 1/|C'|),
+refined until it is within 1e-11 L, so t = arclength^-1(x L) costs one polynomial evaluation
+(a safeguarded Newton iteration takes over where the speed vanishes).
 """
 
 import numpy as np
@@ -29,6 +30,24 @@ def _gauss(curve, a, b):
     nodes = a[:, None] + h[:, None] * _GL_X[None, :]
     speed = _speed(curve, nodes.ravel()).reshape(nodes.shape)
     return h * (speed @ _GL_W)
+
+
+def _hermite(piece, j, ds):
+    """t at arc length ``ds`` past the start of interval j of a table (quintic Hermite in s)."""
+    a, b, ell, tp0, tpp0, tp1, tpp1 = (column[j] for column in piece[:7])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x = np.where(ell > 0, np.clip(ds / np.where(ell > 0, ell, 1.0), 0.0, 1.0), 0.0)
+    x2 = x * x
+    x3 = x2 * x
+    x4 = x3 * x
+    x5 = x4 * x
+    h0 = 1 - 10 * x3 + 15 * x4 - 6 * x5
+    h1 = x - 6 * x3 + 8 * x4 - 3 * x5
+    h2 = 0.5 * (x2 - 3 * x3 + 3 * x4 - x5)
+    h3 = 10 * x3 - 15 * x4 + 6 * x5
+    h4 = -4 * x3 + 7 * x4 - 3 * x5
+    h5 = 0.5 * (x3 - 2 * x4 + x5)
+    return h0 * a + h1 * ell * tp0 + h2 * ell ** 2 * tpp0 + h3 * b + h4 * ell * tp1 + h5 * ell ** 2 * tpp1
 
 
 class ArcLength:
@@ -66,13 +85,47 @@ class ArcLength:
         b = np.concatenate(done_b) if done_b else np.array([hi])
         lengths = np.concatenate(done_l) if done_l else np.array([0.0])
         order = np.argsort(a)
-        self.a, self.b, self.lengths = a[order], b[order], lengths[order]
+        self._build_inverse(a[order], b[order])
+
+    def _build_inverse(self, a, b, depth=30):
+        """Quintic Hermite of t(s) on every interval, from t, dt/ds and d2t/ds2 at its ends.
+
+        dt/ds = 1/|C'| and d2t/ds2 = -(C'.C'')/|C'|^4 are exact, so the interpolant's error
+        falls like h^6; intervals where it misses 1e-11 L at their midpoint are halved until it
+        holds. Inversion is then one polynomial evaluation; intervals that touch a point of zero
+        speed (where dt/ds is infinite) are flagged and inverted by Newton's method instead.
+        """
+        curve = self.curve
+        total = float(np.sum(_gauss(curve, a, b)))
+        vmax = max(float(_speed(curve, np.concatenate([a, b])).max()), 1e-300)
+        done = []
+        for level in range(depth + 1):
+            lengths = _gauss(curve, a, b)
+            ends = np.concatenate([curve.evaluate(a, 2), curve.evaluate(b, 2, left=True)], axis=1)
+            speed = np.linalg.norm(ends[1], axis=-1)
+            dot = np.sum(ends[1] * ends[2], axis=-1)
+            ok = speed > 1e-9 * vmax
+            safe = np.where(ok, speed, 1.0)
+            tp = np.where(ok, 1.0 / safe, 0.0).reshape(2, -1)
+            tpp = np.where(ok, -dot / safe ** 4, 0.0).reshape(2, -1)
+            newton = ~(ok[: len(a)] & ok[len(a):]) | (lengths <= 0)
+            piece = (a, b, lengths, tp[0], tpp[0], tp[1], tpp[1], newton)
+            tm = 0.5 * (a + b)
+            err = np.abs(_hermite(piece, np.arange(len(a)), _gauss(curve, a, tm)) - tm) * _speed(curve, tm)
+            bad = (err > 1e-11 * max(total, 1e-300)) & ~newton
+            if level == depth:
+                bad[:] = False
+            done.append(tuple(x[~bad] for x in piece))
+            if not np.any(bad):
+                break
+            a, b = np.concatenate([a[bad], tm[bad]]), np.concatenate([tm[bad], b[bad]])
+        table = [np.concatenate(column) for column in zip(*done)]
+        order = np.argsort(table[0])
+        self._piece = tuple(column[order] for column in table)
+        self.a, self.b, self.lengths = self._piece[0], self._piece[1], self._piece[2]
+        self._newton = self._piece[7]
         self.cumulative = np.concatenate([[0.0], np.cumsum(self.lengths)])
         self.length = float(self.cumulative[-1])
-        # dt/ds = 1/|C'| at both ends of every interval: a cubic Hermite first guess of t(s)
-        speed = _speed(curve, np.concatenate([self.a, self.b])).reshape(2, -1)
-        with np.errstate(divide="ignore"):
-            self._slopes = np.where(speed > 0, 1.0 / np.where(speed > 0, speed, 1.0), 0.0)
 
     def length_at(self, t):
         """Arc length from the start of the curve to parameter ``t``."""
@@ -84,18 +137,19 @@ class ArcLength:
         """Parameter t where the arc length from the start equals ``s`` (vectorised)."""
         s = np.clip(np.atleast_1d(np.asarray(s, dtype=float)), 0.0, self.length)
         j = np.clip(np.searchsorted(self.cumulative, s, side="right") - 1, 0, len(self.a) - 1)
-        lo, hi = self.a[j].copy(), self.b[j].copy()
         target = s - self.cumulative[j]
-        ell = self.lengths[j]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            x = np.where(ell > 0, np.clip(target / np.where(ell > 0, ell, 1.0), 0.0, 1.0), 0.0)
-        # cubic Hermite in s through (0, a) and (ell, b) with slopes dt/ds at both ends
-        h00, h10 = 2 * x ** 3 - 3 * x ** 2 + 1, x ** 3 - 2 * x ** 2 + x
-        h01, h11 = -2 * x ** 3 + 3 * x ** 2, x ** 3 - x ** 2
-        t = h00 * lo + h10 * ell * self._slopes[0, j] + h01 * hi + h11 * ell * self._slopes[1, j]
+        t = _hermite(self._piece, j, target)
+        hard = np.nonzero(self._newton[j])[0]
+        if len(hard):
+            t[hard] = self._newton_solve(j[hard], target[hard], t[hard], iterations)
+        return t
+
+    def _newton_solve(self, j, target, t, iterations):
+        """Safeguarded Newton on the arc length, for intervals touching a zero of the speed."""
+        lo, hi = self.a[j].copy(), self.b[j].copy()
         t = np.clip(t, lo, hi)
         scale = max(self.length, 1e-300)
-        active = np.ones(len(s), dtype=bool)
+        active = np.ones(len(t), dtype=bool)
         for _ in range(iterations):
             idx = np.nonzero(active)[0]
             if len(idx) == 0:
@@ -156,6 +210,24 @@ class Path:
     def joints(self):
         """Arc lengths of the interior vertices between consecutive curves."""
         return self.offsets[1:-1].copy()
+
+    @property
+    def breaks(self):
+        """Arc lengths where the path is less than C3: the joints between curves and the
+        interior knots of multiplicity above degree - 3.
+
+        The Frenet frame depends on the second derivative, so at a C2 knot (every knot of a
+        cubic B-spline) it is only C0 and the cone itself has a (slight) crease there;
+        FreeCAD's helix has C1 knots.
+        """
+        out = list(self.joints)
+        for i, curve in enumerate(self.curves):
+            lo, hi = curve.domain
+            knots, counts = np.unique(curve.knots, return_counts=True)
+            weak = knots[(knots > lo) & (knots < hi) & (counts > curve.degree - 3)]
+            if len(weak):
+                out += list(self.arc_length_of(i, weak))
+        return np.array(sorted(out))
 
     def locate(self, s):
         """(curve index, curve parameter) of each arc length ``s``."""

@@ -4,7 +4,8 @@ Used in both directions of the cone surface: along the section (v) and along the
 The function is sampled, interpolated by a B-spline of odd degree with knots at the samples
 (thesis Annexe 2's systems, generalised; O(n)), and compared with its exact value at the
 midpoint of every interval; intervals that miss the tolerance are split into as many pieces as
-the h^(degree+1) error law of the interpolation asks for.
+the h^(degree+1) error law of the interpolation asks for. Several segments (the faces of one
+cone) are refined together, so the exact function is evaluated once per round for all of them.
 """
 
 import numpy as np
@@ -13,6 +14,11 @@ from .bspline import evaluate_poles, spline_interpolation
 from .errors import InputError
 
 MAX_SAMPLES = 20000
+
+#: The interpolation error is measured at the midpoint of each interval; between midpoints it
+#: can be a little larger (dense checks of rings and helices found up to 1.11 times the
+#: midpoint value), so the estimate used against the tolerance is the midpoint error times this.
+MIDPOINT_MARGIN = 1.25
 
 
 def _norm_error(approx, exact):
@@ -29,45 +35,96 @@ def _too_hard(what, tol, err, where, reason):
     )
 
 
-def adaptive_interpolation(fn, a, b, tol, degree=5, periodic=False, n0=8, what="the cone"):
-    """Interpolant of ``fn`` on [a, b] within ``tol`` at every check point.
+class _Segment:
+    def __init__(self, a, b, count, periodic):
+        self.a, self.b, self.periodic = a, b, periodic
+        self.params = np.linspace(a, b, count)
+        self.values = None
+        self.result = None
+
+    @property
+    def sites(self):
+        return self.params[:-1] if self.periodic else self.params
+
+
+def adaptive_segments(fn, segments, tol, degree=5, periodic=False, counts=None, what="the cone"):
+    """Interpolants of ``fn`` on each segment (a, b), within ``tol`` at every check point.
 
     ``fn(params)`` returns an array (m, ..., 3) of points; the error of a sample is the largest
-    distance over its trailing points. ``periodic`` interpolates a closed function whose value
-    at b equals the one at a (b is then the period end and is not evaluated).
+    distance over its trailing points. ``periodic`` (one segment only) interpolates a closed
+    function whose value at b equals the one at a.
 
-    Returns (params, knots, poles, max_error): ``params`` are the sample sites (for a periodic
-    function including the period end b), ``knots`` and ``poles`` the B-spline (clamped, or
-    unwrapped periodic).
+    Returns one (params, knots, poles, error) per segment, ``error`` being the largest midpoint
+    error times :data:`MIDPOINT_MARGIN` (an estimate of the maximum): ``params`` are the sample sites
+    (for a periodic function including the period end b), ``knots`` and ``poles`` the B-spline
+    (clamped, or unwrapped periodic).
     """
-    n0 = max(int(n0), degree + 2 if periodic else 4)
-    ps = np.linspace(a, b, n0)
-    values = fn(ps[:-1] if periodic else ps)
-    min_width = 1e-9 * (b - a)
-    while True:
-        knots, poles = spline_interpolation(ps, values, degree, periodic)
-        mids = 0.5 * (ps[:-1] + ps[1:])
-        exact = fn(mids)
-        err = _norm_error(evaluate_poles(knots, degree, poles, mids)[0], exact)
-        bad = np.nonzero(err > tol)[0]
-        if len(bad) == 0:
-            return ps, knots, poles, float(err.max(initial=0.0))
-        worst = bad[np.argmax(err[bad])]
-        if len(ps) > MAX_SAMPLES:
-            raise _too_hard(what, tol, err[worst], mids[worst], "more than %d samples needed" % MAX_SAMPLES)
-        if np.min(np.diff(ps)[bad]) < min_width:
-            narrow = bad[np.argmin(np.diff(ps)[bad])]
-            raise _too_hard(what, tol, err[narrow], mids[narrow], "the input is not smooth enough there")
-        pieces = np.clip(np.ceil(1.25 * (err[bad] / tol) ** (1.0 / (degree + 1))), 2, 16).astype(int)
-        # new sites; a split in two reuses the midpoint just evaluated
-        halves = pieces == 2
-        fresh = np.concatenate([np.zeros(0)] + [ps[i] + (ps[i + 1] - ps[i]) * np.arange(1, k) / k
-                                                for i, k in zip(bad[~halves], pieces[~halves])])
-        new = np.concatenate([mids[bad[halves]], fresh])
-        new_values = np.concatenate([exact[bad[halves]], fn(fresh)], axis=0) if len(fresh) else exact[bad[halves]]
-        inner = ps[:-1] if periodic else ps
-        merged = np.concatenate([inner, new])
-        order = np.argsort(merged)
-        values = np.concatenate([values, new_values], axis=0)[order]
-        inner = merged[order]
-        ps = np.concatenate([inner, [b]]) if periodic else inner
+    least = degree + 2 if periodic else 4
+    counts = counts or [least] * len(segments)
+    segs = [_Segment(a, b, max(int(n), least), periodic) for (a, b), n in zip(segments, counts)]
+    _fill(fn, segs, [s.sites for s in segs])
+    active = list(segs)
+    total = sum(len(s.params) for s in segs)
+    while active:
+        fits, mids = [], []
+        for seg in active:
+            knots, poles = spline_interpolation(seg.params, seg.values, degree, seg.periodic)
+            fits.append((knots, poles))
+            mids.append(0.5 * (seg.params[:-1] + seg.params[1:]))
+        exact_all = fn(np.concatenate(mids))
+        offsets = np.cumsum([0] + [len(m) for m in mids])
+        still, additions = [], []
+        for seg, (knots, poles), m, lo, hi in zip(active, fits, mids, offsets[:-1], offsets[1:]):
+            exact = exact_all[lo:hi]
+            err = MIDPOINT_MARGIN * _norm_error(evaluate_poles(knots, degree, poles, m)[0], exact)
+            bad = np.nonzero(err > tol)[0]
+            if len(bad) == 0:
+                seg.result = (seg.params, knots, poles, float(err.max(initial=0.0)))
+                continue
+            worst = bad[np.argmax(err[bad])]
+            if total > MAX_SAMPLES:
+                raise _too_hard(what, tol, err[worst], m[worst], "more than %d samples needed" % MAX_SAMPLES)
+            widths = np.diff(seg.params)[bad]
+            if widths.min() < 1e-9 * (segs[-1].b - segs[0].a):
+                narrow = bad[np.argmin(widths)]
+                raise _too_hard(what, tol, err[narrow], m[narrow], "the input is not smooth enough there")
+            pieces = np.clip(np.ceil(1.25 * (err[bad] / tol) ** (1.0 / (degree + 1))), 2, 16).astype(int)
+            halves = pieces == 2  # a split in two reuses the midpoint just evaluated
+            fresh = [seg.params[i] + (seg.params[i + 1] - seg.params[i]) * np.arange(1, k) / k
+                     for i, k in zip(bad[~halves], pieces[~halves])]
+            fresh = np.concatenate(fresh) if fresh else np.zeros(0)
+            still.append(seg)
+            additions.append((m[bad[halves]], exact[bad[halves]], fresh))
+        fresh_values = fn(np.concatenate([f for _, _, f in additions])) if any(len(f) for _, _, f in additions) else None
+        start = 0
+        for seg, (reused_p, reused_v, fresh) in zip(still, additions):
+            new_p = np.concatenate([reused_p, fresh])
+            parts = [reused_v]
+            if len(fresh):
+                parts.append(fresh_values[start:start + len(fresh)])
+                start += len(fresh)
+            _merge(seg, new_p, np.concatenate(parts, axis=0))
+            total += len(new_p)
+        active = still
+    return [s.result for s in segs]
+
+
+def _fill(fn, segs, sites):
+    values = fn(np.concatenate(sites))
+    start = 0
+    for seg, s in zip(segs, sites):
+        seg.values = values[start:start + len(s)]
+        start += len(s)
+
+
+def _merge(seg, new_params, new_values):
+    merged = np.concatenate([seg.sites, new_params])
+    order = np.argsort(merged)
+    seg.values = np.concatenate([seg.values, new_values], axis=0)[order]
+    inner = merged[order]
+    seg.params = np.concatenate([inner, [seg.b]]) if seg.periodic else inner
+
+
+def adaptive_interpolation(fn, a, b, tol, degree=5, periodic=False, n0=8, what="the cone"):
+    """:func:`adaptive_segments` on one segment [a, b]; returns its (params, knots, poles, error)."""
+    return adaptive_segments(fn, [(a, b)], tol, degree, periodic, [n0], what)[0]

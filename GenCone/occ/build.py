@@ -110,11 +110,14 @@ def cone_shape(geometry, solid=True, sew_tol=1e-6):
         faces.append(_cap(last_segment, geometry.segments[-1][1], sew_tol))
     if len(faces) == 1 and not solid:
         return faces[0]
-    shell = Part.Shell(faces)
-    if len(faces) > 1:
-        shell.sewShape()
-        shells = shell.Shells
-        if len(shells) != 1:
+    if len(faces) == 1:
+        shell = Part.Shell(faces)
+    else:
+        # sewing a compound is cheaper than Part.Shell, which checks the loose faces and sews
+        sewn = Part.Compound(faces)
+        sewn.sewShape()
+        shells = sewn.Shells
+        if len(shells) != 1 or len(shells[0].Faces) != len(faces):
             raise ValidityError("GenCone defect: the cone's faces did not sew into one shell (%d pieces)" % len(shells))
         shell = shells[0]
     closed = geometry.ring or geometry.start_cap != "none" and geometry.end_cap != "none"

@@ -13,13 +13,15 @@ import pytest
 
 from GenCone.core.bspline import (
     Nurbs,
+    PolyCurve,
     basis_derivatives,
     cubic_interpolation,
+    end_derivatives,
     evaluate_poles,
     find_span,
     interpolate_uniform,
-    lagrange_end_derivative,
     rational_derivatives,
+    spline_interpolation,
 )
 
 SQRT_HALF = math.sqrt(0.5)
@@ -432,18 +434,24 @@ def test_lines_are_reproduced_by_both_ends(end):
     np.testing.assert_allclose(evaluate_poles(knots, 3, poles, t)[0], np.c_[1 + 2 * t, -t, 0.5 * t], atol=1e-12)
 
 
-def test_lagrange_end_derivative_is_exact_for_cubics():
-    """The derivative at x_0 of the interpolating polynomial (up to 4 points) is exact for
-    polynomials of degree <= 3 (resp. <= k - 1 for k < 4 points)."""
-    rng = np.random.default_rng(9)
-    for k in [2, 3, 4, 7]:
-        deg = min(3, k - 1)
-        poly = np.polynomial.Polynomial(rng.normal(size=deg + 1))
+@pytest.mark.parametrize("orders", [1, 2, 3])
+def test_end_derivatives_are_exact_for_polynomials(orders):
+    """Derivatives 1..orders at x_0 of the polynomial through the first 2 * orders + 2 points
+    are exact for polynomials of degree 2 * orders + 1 (and of degree k - 1 for k points);
+    reversing the data gives the derivatives at the last point."""
+    rng = np.random.default_rng(9 + orders)
+    for k in [2, 3, 2 * orders + 2, 2 * orders + 5]:
+        deg = min(2 * orders + 1, k - 1)
+        polys = [np.polynomial.Polynomial(rng.normal(size=deg + 1)) for _ in range(2)]
         x = np.sort(rng.uniform(0, 2, k)) + np.arange(k) * 0.1
-        np.testing.assert_allclose(lagrange_end_derivative(x, poly(x)), poly.deriv()(x[0]), rtol=1e-10)
-        np.testing.assert_allclose(
-            lagrange_end_derivative(x[::-1], poly(x[::-1])), poly.deriv()(x[-1]), rtol=1e-10
-        )
+        y = np.stack([q(x) for q in polys], axis=1)
+        got = end_derivatives(x, y, orders)
+        assert got.shape == (orders, 2)
+        want = np.array([[q.deriv(r)(x[0]) for q in polys] for r in range(1, orders + 1)])
+        np.testing.assert_allclose(got, want, rtol=1e-8, atol=1e-8 * (1 + np.abs(want).max()))
+        back = end_derivatives(x[::-1], y[::-1], orders)
+        want = np.array([[q.deriv(r)(x[-1]) for q in polys] for r in range(1, orders + 1)])
+        np.testing.assert_allclose(back, want, rtol=1e-8, atol=1e-8 * (1 + np.abs(want).max()))
 
 
 @pytest.mark.parametrize("n", [4, 5, 6, 9, 17, 50])
@@ -501,10 +509,19 @@ def test_cubic_interpolation_rejects_bad_input():
         cubic_interpolation([0.0, 1.0, 2.0, 3.0], np.zeros((4, 3)), end="clamped")
     with pytest.raises(ValueError, match="n values and n \\+ 1 parameters"):
         cubic_interpolation(np.arange(5.0), np.zeros((5, 3)), periodic=True)
-    with pytest.raises(ValueError, match="at least 4 distinct points"):
+    with pytest.raises(ValueError, match="needs at least 4 points"):
         cubic_interpolation(np.arange(4.0), np.zeros((3, 3)), periodic=True)
     with pytest.raises(ValueError, match="increase strictly"):
         cubic_interpolation([0.0, 1.0, 3.0, 2.0, 4.0, 5.0], np.zeros((5, 3)), periodic=True)
+
+
+@pytest.mark.parametrize("end", ["natural", "derivative"])
+@pytest.mark.parametrize("count", [2, 5])
+def test_value_count_must_match_parameter_count(end, count):
+    """Three parameters with 2 or 5 values: a ValueError saying one value per parameter is
+    needed, for either end condition (not an IndexError or a broadcasting error)."""
+    with pytest.raises(ValueError, match="one value per parameter"):
+        cubic_interpolation([0.0, 1.0, 2.0], np.arange(float(count))[:, None], end=end)
 
 
 def test_unknown_end_condition_is_rejected_for_two_points():
@@ -586,3 +603,106 @@ def test_interpolate_uniform_closed_equals_thesis_construction(n, repeat_first):
     t = np.linspace(0.0, float(n), 40 * n + 1)
     np.testing.assert_allclose(curve(t), reference(t), rtol=0, atol=1e-12)
     np.testing.assert_allclose(curve(np.arange(n + 1.0)), np.concatenate([pts, pts[:1]]), atol=1e-12)
+
+
+# --------------------------------------------------------------------------- odd-degree interpolation
+
+
+def unit_params(rng, n, length=3.0):
+    """Strictly increasing parameters on [0, length] with spacing ratios up to ~30."""
+    steps = rng.uniform(0.05, 1.5, n - 1)
+    return np.concatenate([[0.0], np.cumsum(steps) / steps.sum() * length])
+
+
+@pytest.mark.parametrize("degree", [1, 3, 5, 7])
+@pytest.mark.parametrize("n", [2, 3, 4, 6, 9, 20, 50])
+def test_spline_interpolation_hits_points_and_reproduces_polynomials(degree, n):
+    """Odd-degree interpolation (thesis Annexe 2 generalised): passes through every point and
+    reproduces polynomials of degree min(degree, n - 1) exactly, values and derivatives (the
+    end derivatives come from the polynomial through the end points)."""
+    rng = np.random.default_rng(1000 * degree + n)
+    x = unit_params(rng, n)
+    d = rng.normal(size=(n, 2, 3))
+    knots, poles = spline_interpolation(x, d, degree)
+    assert poles.shape == (n + degree - 1, 2, 3)
+    np.testing.assert_allclose(evaluate_poles(knots, degree, poles, x)[0], d, rtol=0, atol=1e-10)
+    deg = min(degree, n - 1)
+    polys = [np.polynomial.Polynomial(rng.normal(size=deg + 1)) for _ in range(3)]
+    values = np.stack([q(x) for q in polys], axis=1)
+    knots, poles = spline_interpolation(x, values, degree)
+    t = np.linspace(0.0, 3.0, 601)
+    got = evaluate_poles(knots, degree, poles, t, 2)
+    scale = max(1.0, np.abs(values).max())
+    for k in range(3):
+        want = np.stack([q.deriv(k)(t) for q in polys], axis=1)
+        np.testing.assert_allclose(got[k], want, rtol=0, atol=1e-8 * scale * 10**k)
+
+
+@pytest.mark.parametrize("degree", [1, 3, 5, 7])
+@pytest.mark.parametrize("extra", [0, 1, 5, 30])
+def test_periodic_spline_interpolation_is_smooth_across_the_seam(degree, extra):
+    """Periodic interpolation of odd degree p: hits its points and is C^(p-1) at the seam
+    (derivatives 0..p-1 equal at both domain ends); the last p poles repeat the first p."""
+    n = degree + 1 + extra
+    rng = np.random.default_rng(77 * degree + extra)
+    x = unit_params(rng, n + 1)
+    d = rng.normal(size=(n, 3))
+    knots, poles = spline_interpolation(x, d, degree, periodic=True)
+    assert len(poles) == n + degree
+    np.testing.assert_allclose(evaluate_poles(knots, degree, poles, x[:-1])[0], d, atol=1e-10)
+    np.testing.assert_allclose(poles[-degree:], poles[:degree], atol=0)
+    ends = evaluate_poles(knots, degree, poles, x[[0, -1]], degree - 1)
+    for k in range(degree):
+        scale = max(1.0, np.abs(ends[k]).max())
+        np.testing.assert_allclose(ends[k][0], ends[k][1], rtol=0, atol=1e-9 * scale)
+
+
+@pytest.mark.parametrize("degree", [3, 5])
+def test_spline_interpolation_converges_at_order_degree_plus_one(degree):
+    """Interpolating sin on [0, pi]: halving h divides the max error by ~2^(degree + 1)."""
+    t = np.linspace(0.0, np.pi, 20001)
+    errs = []
+    sizes = [21, 41, 81] if degree == 5 else [41, 81, 161]
+    for n in sizes:
+        x = np.linspace(0.0, np.pi, n)
+        knots, poles = spline_interpolation(x, np.sin(x), degree)
+        errs.append(np.abs(evaluate_poles(knots, degree, poles, t)[0] - np.sin(t)).max())
+    order = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
+    assert np.all(order > degree + 1 - 0.3), order
+
+
+def test_spline_interpolation_rejects_bad_input():
+    """Even degree, non-increasing parameters, too few periodic points."""
+    with pytest.raises(ValueError, match="degree must be odd, got 4"):
+        spline_interpolation([0.0, 1.0, 2.0], np.zeros((3, 2)), 4)
+    with pytest.raises(ValueError, match="increase strictly"):
+        spline_interpolation([0.0, 2.0, 1.0], np.zeros((3, 2)), 5)
+    with pytest.raises(ValueError, match="degree 5 needs at least 6 points"):
+        spline_interpolation(np.arange(6.0), np.zeros((5, 2)), 5, periodic=True)
+
+
+# --------------------------------------------------------------------------- PolyCurve
+
+
+@pytest.mark.parametrize("rational", [False, True], ids=["polynomial", "rational"])
+@pytest.mark.parametrize("degree", [1, 2, 3, 5, 7])
+def test_polycurve_equals_nurbs_evaluation(rational, degree):
+    """The per-span Horner form evaluates the same points and derivatives as Cox-de Boor,
+    over the whole domain including the knots and the ends."""
+    rng = np.random.default_rng(31 * degree + rational)
+    curve = random_curve(rng, degree, degree + 7, rational=rational)
+    fast = PolyCurve(curve)
+    assert fast.domain == curve.domain
+    u = np.concatenate([np.linspace(*curve.domain, 401), np.unique(curve.knots)])
+    want = curve.evaluate(u, 3)
+    got = fast.evaluate(u, 3)
+    for k in range(4):
+        scale = max(1.0, np.abs(want[k]).max())
+        np.testing.assert_allclose(got[k], want[k], rtol=0, atol=1e-10 * scale)
+
+
+def test_polycurve_of_the_rational_circle():
+    """Horner evaluation keeps the 9-pole rational circle exact."""
+    fast = PolyCurve(full_circle_9(2.0))
+    p = fast(np.linspace(0, 2 * np.pi, 1001))
+    np.testing.assert_allclose(np.linalg.norm(p, axis=1), 2.0, rtol=1e-14)

@@ -1,14 +1,15 @@
 """O(n) banded solvers (GenCone.core.linalg) against dense numpy.linalg.solve.
 
 The interpolation systems of thesis Annexe 2 are tridiagonal (open curves, M'_0) and cyclic
-tridiagonal (closed curves, M_F), strictly diagonally dominant; the solvers must handle any
-trailing right-hand-side shape, e.g. (n,), (n, 3) or (n, k, 3) pole tracks.
+tridiagonal (closed curves, M_F), strictly diagonally dominant; their odd-degree
+generalisation is banded (cyclic when closed). The solvers must handle any trailing
+right-hand-side shape, e.g. (n,), (n, 3) or (n, k, 3) pole tracks.
 """
 
 import numpy as np
 import pytest
 
-from GenCone.core.linalg import solve_cyclic_tridiagonal, solve_tridiagonal
+from GenCone.core.linalg import solve_banded, solve_cyclic_banded, solve_cyclic_tridiagonal, solve_tridiagonal
 
 RHS_SHAPES = [(), (3,), (4, 3)]
 
@@ -127,3 +128,80 @@ def test_zero_pivot_raises_linalg_error():
     # row 1 pivot: 1 - 1 * (1 / 1) = 0
     with pytest.raises(np.linalg.LinAlgError, match="zero pivot at row 1"):
         solve_tridiagonal([0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [1.0, 1.0])
+
+
+# --------------------------------------------------------------------------- general bands
+
+
+def dominant_rows(rng, n, k):
+    """(n, 2k + 1) band rows, rows[i, k + d] = entry (i, i + d), strictly diagonally dominant."""
+    rows = rng.uniform(-1.0, 1.0, (n, 2 * k + 1))
+    off = np.abs(rows).sum(axis=1) - np.abs(rows[:, k])
+    rows[:, k] = rng.choice([-1.0, 1.0], n) * (off + rng.uniform(0.1, 2.0, n))
+    return rows
+
+
+def dense_band(rows, k, cyclic):
+    n = len(rows)
+    m = np.zeros((n, n))
+    for i in range(n):
+        for d in range(-k, k + 1):
+            j = i + d
+            if cyclic:
+                m[i, j % n] += rows[i, k + d]
+            elif 0 <= j < n:
+                m[i, j] = rows[i, k + d]
+    return m
+
+
+@pytest.mark.parametrize("shape", RHS_SHAPES, ids=["n", "n,3", "n,k,3"])
+@pytest.mark.parametrize("k", [0, 1, 2, 3])
+@pytest.mark.parametrize("n", [1, 2, 3, 5, 8, 40])
+def test_banded_matches_dense_solve(n, k, shape):
+    """Banded elimination == numpy.linalg.solve; entries that fall outside the matrix are ignored."""
+    rng = np.random.default_rng(10000 + 100 * n + 10 * k + len(shape))
+    rows = dominant_rows(rng, n, k)
+    rhs = rng.normal(size=(n,) + shape)
+    expected = dense_solve(dense_band(rows, k, cyclic=False), rhs)
+    poisoned = rows.copy()
+    for i in range(n):
+        for d in range(-k, k + 1):
+            if not 0 <= i + d < n:
+                poisoned[i, k + d] = 1e30
+    got = solve_banded(poisoned, k, rhs)
+    assert got.shape == rhs.shape
+    np.testing.assert_allclose(got, expected, rtol=1e-11, atol=1e-11 * np.abs(expected).max())
+
+
+@pytest.mark.parametrize("shape", RHS_SHAPES, ids=["n", "n,3", "n,k,3"])
+@pytest.mark.parametrize("k", [1, 2, 3])
+@pytest.mark.parametrize("n", [1, 2, 3, 4, 5, 7, 8, 40])
+def test_cyclic_banded_matches_dense_solve(n, k, shape):
+    """Cyclic banded (Woodbury around banded solves) == numpy.linalg.solve with indices mod n;
+    small n (n <= 2k + 1) fold several band entries onto one matrix entry."""
+    rng = np.random.default_rng(20000 + 100 * n + 10 * k + len(shape))
+    rows = dominant_rows(rng, n, k)
+    rhs = rng.normal(size=(n,) + shape)
+    matrix = dense_band(rows, k, cyclic=True)
+    assert abs(np.linalg.det(matrix)) > 1e-6  # the seeded folded matrices are regular
+    expected = dense_solve(matrix, rhs)
+    got = solve_cyclic_banded(rows, k, rhs)
+    assert got.shape == rhs.shape
+    np.testing.assert_allclose(got, expected, rtol=1e-10, atol=1e-10 * np.abs(expected).max())
+
+
+def test_banded_with_one_band_equals_thomas():
+    """k = 1 banded == the tridiagonal Thomas solver; cyclic k = 1 == the cyclic tridiagonal one."""
+    rng = np.random.default_rng(5)
+    lower, diag, upper = dominant_bands(rng, 12)
+    rows = np.c_[lower, diag, upper]
+    rhs = rng.normal(size=(12, 3))
+    np.testing.assert_allclose(solve_banded(rows, 1, rhs), solve_tridiagonal(lower, diag, upper, rhs), rtol=1e-12, atol=1e-13)
+    np.testing.assert_allclose(
+        solve_cyclic_banded(rows, 1, rhs), solve_cyclic_tridiagonal(lower, diag, upper, rhs), rtol=1e-11, atol=1e-12
+    )
+
+
+def test_banded_zero_pivot_raises():
+    with pytest.raises(np.linalg.LinAlgError, match="zero pivot at row 0"):
+        solve_banded(np.array([[0.0, 0.0, 1.0], [1.0, 1.0, 0.0]]), 1, np.ones(2))

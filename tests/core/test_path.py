@@ -77,7 +77,8 @@ def test_line_with_uneven_parametrisation():
     assert table.length == pytest.approx(4.0, rel=1e-13)
     s = np.linspace(0, 4.0, 17)
     t = table.parameter_at(s)
-    np.testing.assert_allclose(curve(t)[:, 0], s, rtol=0, atol=1e-12)
+    # the inversion is an interpolant verified to 1e-11 L (GenCone.core.path.ArcLength)
+    np.testing.assert_allclose(curve(t)[:, 0], s, rtol=0, atol=2e-11 * table.length)
 
 
 @pytest.mark.parametrize("angle", [0.01, 0.5, 1.0, math.pi / 2, 2.0, 3.0])
@@ -132,7 +133,8 @@ def test_parabola_parameter_at_matches_closed_form_inverse(a):
     table = ArcLength(parabola(a))
     s = np.linspace(0, table.length, 41)
     expected = parabola_inverse(s, a) / a
-    np.testing.assert_allclose(table.parameter_at(s), expected, rtol=1e-11, atol=1e-13)
+    # 1e-11 L in length; the parameter error is that over the speed (>= 1 here)
+    np.testing.assert_allclose(table.parameter_at(s), expected, rtol=0, atol=2e-11 * table.length)
 
 
 @pytest.mark.parametrize("seed", range(5))
@@ -241,3 +243,21 @@ def test_closed_detection():
     assert not Path(quarter_arcs(1.0)[:3]).closed
     sq = [[0, 0], [1, 0], [1, 1], [0, 1], [0, 0]]
     assert Path([nurbs_line(sq[i], sq[i + 1]) for i in range(4)]).closed
+
+
+def test_breaks_are_joints_and_weak_knots():
+    """Path.breaks: the joints between curves plus the interior knots where a curve is less
+    smooth than the frames need (a double knot on a cubic makes it only C1): here a line
+    (length 1) then a cubic with a double knot at its parameter 1."""
+    line = nurbs_line([0, 0, 0], [1, 0, 0])
+    cubic = Nurbs(3, [0, 0, 0, 0, 1, 1, 2, 2, 2, 2],
+                  [[1, 0, 0], [2, 0, 0], [3, 1, 0], [4, 1, 0], [5, 2, 1], [6, 2, 1]])
+    path = Path([line, cubic])
+    breaks = path.breaks
+    np.testing.assert_allclose(breaks[0], 1.0, rtol=1e-13)
+    knot_s = path.arc_length_of(1, np.array([1.0]))[0]
+    assert any(abs(b - knot_s) < 1e-12 for b in breaks)
+    assert np.all(np.diff(breaks) > 0)
+    assert np.all((breaks > 0) & (breaks < path.length))
+    # a single straight line has none
+    assert len(Path([line]).breaks) == 0

@@ -200,7 +200,8 @@ class PolyCurve:
     Curves that are evaluated over and over (the trajectory, during arc-length inversion and
     sampling) are converted once: each span's Taylor coefficients about its midpoint, in the
     local variable tau = (t - mid) / h in [-1/2, 1/2] (well conditioned up to high degrees).
-    Evaluation then costs O(degree) array operations instead of the O(degree^2) of Cox-de Boor.
+    Evaluation then costs O(degree) array operations for all derivative orders together,
+    instead of the O(degree^2) of Cox-de Boor.
     """
 
     def __init__(self, curve):
@@ -218,10 +219,16 @@ class PolyCurve:
             pw = np.concatenate([curve.poles * curve.weights[:, None], curve.weights[:, None]], axis=1)
         else:
             pw = curve.poles
-        ders = evaluate_poles(curve.knots, p, pw, self.mid, p)  # (p + 1, m, dim)
+        ders = _derivatives_at(curve.knots, p, pw, self.mid)  # (p + 1, m, dim)
         scale = np.array([1.0 / factorial(k) for k in range(p + 1)])
         powers = self.h[None, :] ** np.arange(p + 1)[:, None]  # (p + 1, m)
-        self.coef = ders * (scale[:, None] * powers)[..., None]
+        coef = ders * (scale[:, None] * powers)[..., None]  # Taylor coefficients in tau
+        # coefficients of every derivative order r, aligned for one Horner pass:
+        # d^r/dtau^r sum_k c_k tau^k = sum_k c_{k+r} (k+r)!/k! tau^k
+        self.stacked = np.zeros((p + 1, p + 1) + coef.shape[1:])
+        for r in range(p + 1):
+            for k in range(p + 1 - r):
+                self.stacked[r, k] = coef[k + r] * (factorial(k + r) / factorial(k))
         self.degree = p
         self.rational = curve.rational
         self.domain = (lo, hi)
@@ -241,22 +248,47 @@ class PolyCurve:
             j = np.clip(np.searchsorted(self.b, t, side="left"), 0, len(self.a) - 1)
         else:
             j = np.clip(np.searchsorted(self.a, t, side="right") - 1, 0, len(self.a) - 1)
-        tau = (t - self.mid[j]) / self.h[j]
-        c = self.coef[:, j, :]  # (p + 1, m, dim)
+        tau = ((t - self.mid[j]) / self.h[j])[None, :, None]
         p = self.degree
-        out = np.zeros((nd + 1,) + c.shape[1:])
-        tau_ = tau[:, None]
-        for r in range(min(nd, p) + 1):
-            acc = c[p] * (factorial(p) / factorial(p - r))
-            for k in range(p - 1, r - 1, -1):
-                acc = acc * tau_ + c[k] * (factorial(k) / factorial(k - r))
-            out[r] = acc / self.h[j][:, None] ** r
+        r = min(nd, p) + 1
+        c = self.stacked[:r, :, j, :]  # (r, p + 1, m, dim)
+        acc = c[:, p]
+        for k in range(p - 1, -1, -1):
+            acc = acc * tau + c[:, k]
+        acc = acc / (self.h[j][None, :, None] ** np.arange(r)[:, None, None])
+        if r < nd + 1:
+            acc = np.concatenate([acc, np.zeros((nd + 1 - r,) + acc.shape[1:])], axis=0)
         if self.rational:
-            return rational_derivatives(out[..., :-1], out[..., -1])
-        return out
+            return rational_derivatives(acc[..., :-1], acc[..., -1])
+        return acc
 
     def __call__(self, t):
         return self.evaluate(t)[0]
+
+
+def _derivatives_at(knots, degree, poles, u):
+    """All derivatives 0..degree of a B-spline at ``u``: (degree + 1, m, dim).
+
+    Uses the derivative curves' control points (P^(r)_i = (p-r+1)/(t_{i+p+1}-t_{i+r})
+    (P^(r-1)_{i+1} - P^(r-1)_i), of degree p - r on knots[r:-r]) and the O(degree) basis
+    evaluation, so high degrees stay cheap.
+    """
+    t = np.asarray(knots, dtype=float)
+    q = np.asarray(poles, dtype=float)
+    out = np.zeros((degree + 1, len(u), q.shape[1]))
+    for r in range(degree + 1):
+        deg = degree - r
+        kr = t[r:len(t) - r] if r else t
+        spans = find_span(kr, deg, len(q), u)
+        basis = basis_values(kr, deg, spans, u)
+        idx = spans[:, None] - deg + np.arange(deg + 1)
+        out[r] = np.einsum("mj,mjd->md", basis, q[idx])
+        if r < degree:
+            denom = t[np.arange(len(q) - 1) + degree + 1] - t[np.arange(len(q) - 1) + r + 1]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                factor = np.where(denom > 0, (degree - r) / np.where(denom > 0, denom, 1.0), 0.0)
+            q = factor[:, None] * (q[1:] - q[:-1])
+    return out
 
 
 def evaluate_poles(knots, degree, poles, u, nd=0):

@@ -53,72 +53,40 @@ def _hermite(piece, j, ds):
 class ArcLength:
     """Arc-length table of one curve: intervals on which 8-point Gauss-Legendre is converged."""
 
-    def __init__(self, curve, rtol=1e-13, max_depth=40):
+    def __init__(self, curve, rtol=1e-12, depth=40):
+        """Adaptive table: an interval is kept when 8-point Gauss-Legendre on it agrees with the
+        sum over its halves to ``rtol`` and the quintic Hermite of t(s) built from its ends
+        (dt/ds = 1/|C'|, d2t/ds2 = -(C'.C'')/|C'|^4, exact) is within 1e-11 L at its midpoint;
+        otherwise it is halved. Inversion is then one polynomial evaluation; intervals that
+        touch a point of zero speed (where dt/ds is infinite) are inverted by Newton's method.
+        """
         curve = curve if isinstance(curve, PolyCurve) else PolyCurve(curve)
         self.curve = curve
-        lo, hi = curve.domain
-        pending_a, pending_b = curve.a.copy(), curve.b.copy()
-        done_a, done_b, done_l = [], [], []
-        whole = None
-        for _ in range(max_depth):
-            if len(pending_a) == 0:
-                break
-            mid = 0.5 * (pending_a + pending_b)
-            coarse = _gauss(curve, pending_a, pending_b)
-            left = _gauss(curve, pending_a, mid)
-            right = _gauss(curve, mid, pending_b)
-            fine = left + right
-            if whole is None:
-                whole = max(float(np.sum(fine)), 1e-300)
-            ok = np.abs(fine - coarse) <= rtol * np.maximum(fine, whole * 1e-3) + 1e-300
-            done_a += [pending_a[ok], mid[ok]]
-            done_b += [mid[ok], pending_b[ok]]
-            done_l += [left[ok], right[ok]]
-            pending_a = np.concatenate([pending_a[~ok], mid[~ok]])
-            pending_b = np.concatenate([mid[~ok], pending_b[~ok]])
-        if len(pending_a):
-            mid = 0.5 * (pending_a + pending_b)
-            done_a += [pending_a, mid]
-            done_b += [mid, pending_b]
-            done_l += [_gauss(curve, pending_a, mid), _gauss(curve, mid, pending_b)]
-        a = np.concatenate(done_a) if done_a else np.array([lo])
-        b = np.concatenate(done_b) if done_b else np.array([hi])
-        lengths = np.concatenate(done_l) if done_l else np.array([0.0])
-        order = np.argsort(a)
-        self._build_inverse(a[order], b[order])
-
-    def _build_inverse(self, a, b, depth=30):
-        """Quintic Hermite of t(s) on every interval, from t, dt/ds and d2t/ds2 at its ends.
-
-        dt/ds = 1/|C'| and d2t/ds2 = -(C'.C'')/|C'|^4 are exact, so the interpolant's error
-        falls like h^6; intervals where it misses 1e-11 L at their midpoint are halved until it
-        holds. Inversion is then one polynomial evaluation; intervals that touch a point of zero
-        speed (where dt/ds is infinite) are flagged and inverted by Newton's method instead.
-        """
-        curve = self.curve
+        a, b = curve.a.copy(), curve.b.copy()
         total = float(np.sum(_gauss(curve, a, b)))
-        vmax = max(float(_speed(curve, np.concatenate([a, b])).max()), 1e-300)
+        vmax = max(float(_speed(curve, np.concatenate([a, b, 0.5 * (a + b)])).max()), 1e-300)
         done = []
         for level in range(depth + 1):
-            lengths = _gauss(curve, a, b)
+            mid = 0.5 * (a + b)
+            left, right = _gauss(curve, a, mid), _gauss(curve, mid, b)
+            lengths = left + right
+            converged = np.abs(lengths - _gauss(curve, a, b)) <= rtol * np.maximum(lengths, total * 1e-3) + 1e-300
             ends = np.concatenate([curve.evaluate(a, 2), curve.evaluate(b, 2, left=True)], axis=1)
             speed = np.linalg.norm(ends[1], axis=-1)
-            dot = np.sum(ends[1] * ends[2], axis=-1)
             ok = speed > 1e-9 * vmax
             safe = np.where(ok, speed, 1.0)
             tp = np.where(ok, 1.0 / safe, 0.0).reshape(2, -1)
-            tpp = np.where(ok, -dot / safe ** 4, 0.0).reshape(2, -1)
+            tpp = np.where(ok, -np.sum(ends[1] * ends[2], axis=-1) / safe ** 4, 0.0).reshape(2, -1)
             newton = ~(ok[: len(a)] & ok[len(a):]) | (lengths <= 0)
             piece = (a, b, lengths, tp[0], tpp[0], tp[1], tpp[1], newton)
-            tm = 0.5 * (a + b)
-            err = np.abs(_hermite(piece, np.arange(len(a)), _gauss(curve, a, tm)) - tm) * _speed(curve, tm)
-            bad = (err > 1e-11 * max(total, 1e-300)) & ~newton
+            err = np.abs(_hermite(piece, np.arange(len(a)), left) - mid) * _speed(curve, mid)
+            bad = ~converged | ((err > 1e-11 * max(total, 1e-300)) & ~newton)
             if level == depth:
                 bad[:] = False
             done.append(tuple(x[~bad] for x in piece))
             if not np.any(bad):
                 break
-            a, b = np.concatenate([a[bad], tm[bad]]), np.concatenate([tm[bad], b[bad]])
+            a, b = np.concatenate([a[bad], mid[bad]]), np.concatenate([mid[bad], b[bad]])
         table = [np.concatenate(column) for column in zip(*done)]
         order = np.argsort(table[0])
         self._piece = tuple(column[order] for column in table)

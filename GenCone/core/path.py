@@ -56,13 +56,17 @@ class ArcLength:
     def __init__(self, curve, rtol=1e-12, depth=40):
         """Adaptive table: an interval is kept when 8-point Gauss-Legendre on it agrees with the
         sum over its halves to ``rtol`` and the quintic Hermite of t(s) built from its ends
-        (dt/ds = 1/|C'|, d2t/ds2 = -(C'.C'')/|C'|^4, exact) is within 1e-11 L at its midpoint;
+        (dt/ds = 1/|C'|, d2t/ds2 = -(C'.C'')/|C'|^4, exact) is within 1e-11 L at its quarter points;
         otherwise it is halved. Inversion is then one polynomial evaluation; intervals that
         touch a point of zero speed (where dt/ds is infinite) are inverted by Newton's method.
         """
         curve = curve if isinstance(curve, PolyCurve) else PolyCurve(curve)
         self.curve = curve
-        a, b = curve.a.copy(), curve.b.copy()
+        # start from degree + 1 pieces per knot span: a polynomial span of degree p turns at
+        # most ~p times, so this is about where the refinement would end up anyway
+        steps = np.linspace(0.0, 1.0, curve.degree + 2)
+        a = (curve.a[:, None] + curve.h[:, None] * steps[None, :-1]).ravel()
+        b = np.concatenate([a[1:], curve.b[-1:]])
         total = float(np.sum(_gauss(curve, a, b)))
         vmax = max(float(_speed(curve, np.concatenate([a, b, 0.5 * (a + b)])).max()), 1e-300)
         done = []
@@ -79,7 +83,12 @@ class ArcLength:
             tpp = np.where(ok, -np.sum(ends[1] * ends[2], axis=-1) / safe ** 4, 0.0).reshape(2, -1)
             newton = ~(ok[: len(a)] & ok[len(a):]) | (lengths <= 0)
             piece = (a, b, lengths, tp[0], tpp[0], tp[1], tpp[1], newton)
-            err = np.abs(_hermite(piece, np.arange(len(a)), left) - mid) * _speed(curve, mid)
+            # check at 1/4 and 3/4: the midpoint alone misses the odd part of the error
+            q1, q3 = a + 0.25 * (b - a), a + 0.75 * (b - a)
+            j = np.arange(len(a))
+            s1, s3 = _gauss(curve, a, q1), left + _gauss(curve, mid, q3)
+            err = np.maximum(np.abs(_hermite(piece, j, s1) - q1) * _speed(curve, q1),
+                             np.abs(_hermite(piece, j, s3) - q3) * _speed(curve, q3))
             bad = ~converged | ((err > 1e-11 * max(total, 1e-300)) & ~newton)
             if level == depth:
                 bad[:] = False

@@ -133,8 +133,8 @@ def test_parabola_parameter_at_matches_closed_form_inverse(a):
     table = ArcLength(parabola(a))
     s = np.linspace(0, table.length, 41)
     expected = parabola_inverse(s, a) / a
-    # 1e-11 L in length; the parameter error is that over the speed (>= 1 here)
-    np.testing.assert_allclose(table.parameter_at(s), expected, rtol=0, atol=2e-11 * table.length)
+    # 1e-11 L in length; the parameter error is that over the speed |C'| >= a
+    np.testing.assert_allclose(table.parameter_at(s), expected, rtol=0, atol=2e-11 * table.length / a)
 
 
 @pytest.mark.parametrize("seed", range(5))

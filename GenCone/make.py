@@ -5,6 +5,7 @@ import Part
 
 from .core.cone import validate
 from .core.errors import GenConeError, InputError
+from .core.quaternion import to_angles_nbt
 from .objects.cone import GeneralizedCone, inputs_of
 from .occ import build_shape
 from .occ.inputs import cone_spec, is_number, is_point_list, xy
@@ -28,7 +29,8 @@ def _as_document_input(doc, value, name, created):
 
 
 def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", solid=True, tolerance=0.001,
-              doc=None, twist_along="Trajectory", name="GeneralizedCone"):
+              doc=None, twist_along="Trajectory", name="GeneralizedCone", up=None, spread_closing_twist=True,
+              orientation=None):
     """Create a GeneralizedCone feature and recompute it.
 
     trajectory: a document object, an (object, ["Edge1", ...]) pair or a Part shape (edge, wire).
@@ -38,12 +40,18 @@ def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", sol
         drawn in XY (sketch, edge, wire).
     twist: None, a total angle in degrees, or (x, degrees) points; ``twist_along`` chooses
         whether x is the trajectory fraction P_x(p) ("Trajectory") or p ("Profile").
-    frame: one of "Frenet", "Fixed". tolerance: mm between the B-spline surface and the exact cone.
+    frame: one of "Frenet", "RotationMinimizing", "Fixed", "UpVector" (``up``: the direction the
+        binormal follows, default +Z). ``spread_closing_twist``: on a closed trajectory with the
+        rotation-minimizing frame, spread its closing twist evenly (default) or keep it raw.
+    orientation: keys (x, degrees about N, about B, about TG) or (x, (w, x, y, z)), slerped.
+    tolerance: mm between the B-spline surface and the exact cone.
 
     Bad input raises a :class:`GenCone.InputError` (or another :class:`GenCone.GenConeError`)
     before anything is added to the document. Returns the new object.
     """
-    validate(cone_spec(trajectory, section, profile, twist, twist_along, frame, solid, tolerance))
+    spec = cone_spec(trajectory, section, profile, twist, twist_along, frame, solid, tolerance, up,
+                     spread_closing_twist, orientation)
+    validate(spec)
 
     doc = doc or FreeCAD.ActiveDocument or FreeCAD.newDocument()
     created = []
@@ -67,6 +75,11 @@ def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", sol
         obj.TwistPoints = [FreeCAD.Vector(x, a, 0) for x, a in (xy(p) for p in twist)]
     obj.TwistAlong = twist_along
     obj.FrameMode = frame
+    obj.UpVector = FreeCAD.Vector(*spec.up_vector)
+    obj.SpreadClosingTwist = bool(spread_closing_twist)
+    if spec.orientation is not None:
+        angles = to_angles_nbt(spec.orientation.q)
+        obj.OrientationKeys = ["%.12g, %.12g, %.12g, %.12g" % ((x,) + tuple(a)) for x, a in zip(spec.orientation.x, angles)]
     obj.Solid = bool(solid)
     obj.Tolerance = float(tolerance)
     if FreeCAD.GuiUp:

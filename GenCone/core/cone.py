@@ -31,8 +31,8 @@ import numpy as np
 
 from .bspline import Nurbs
 from .errors import InputError, NonPlanarSectionError, OpenSectionError, ProfileError, ValidityError
-from .frames import FRAME_MODES, make_frames
-from .laws import TWIST_ALONG, ConstantProfile, LinearTwist, ProfileLaw, TwistLaw
+from .frames import FRAME_MODES, make_frames, unit_tangent
+from .laws import TWIST_ALONG, ConstantProfile, LinearTwist, OrientationLaw, ProfileLaw, TwistLaw
 from .path import Path
 from .sampling import adaptive_interpolation, adaptive_segments
 
@@ -82,6 +82,9 @@ class ConeSpec:
     twist: TwistLaw = field(default_factory=LinearTwist)
     twist_along: str = "Trajectory"
     frame_mode: str = "Frenet"
+    up_vector: Tuple[float, float, float] = (0.0, 0.0, 1.0)
+    spread_closing_twist: bool = True
+    orientation: Optional[OrientationLaw] = None
     solid: bool = True
     tolerance: float = 1e-3
 
@@ -155,7 +158,8 @@ class ConeSampler:
     def __init__(self, spec, pieces):
         self.spec = spec
         self.path = spec.trajectory
-        self.frames = make_frames(self.path, spec.frame_mode)
+        self.frames = make_frames(self.path, spec.frame_mode, spec.up_vector, spec.spread_closing_twist)
+        self._miters = _miter_shears(self.path, self.frames) if spec.frame_mode != "Fixed" else None
         self.pieces = pieces
         self.section_poles = np.concatenate([pc.poles for pc in pieces], axis=0)
         sizes = [len(pc.poles) for pc in pieces]
@@ -172,6 +176,8 @@ class ConeSampler:
         located = self.path.locate_evaluate(s, 2)
         origin = located[2][0]
         frames = self.frames.at(s, located)
+        if self._miters is not None:
+            frames = self._miter(s, located[0], frames)
         c, si = np.cos(theta), np.sin(theta)
         local = np.zeros((len(p), 3, 3))
         local[:, 0, 0] = c * y
@@ -179,12 +185,48 @@ class ConeSampler:
         local[:, 1, 0] = si * y
         local[:, 1, 1] = c * y
         local[:, 2, 2] = 1.0
+        if spec.orientation is not None:
+            local = spec.orientation.matrices(q) @ local
         return origin, frames @ local
+
+    def _miter(self, s, idx, frames):
+        """Klok-Post corners (thesis II.1): on a curve that ends at a sharp corner the sections
+        are sheared along the tangent so that the section at the corner lies in the bisector
+        (miter) plane; the shear grows linearly by length from the other end of the curve. On a
+        straight edge this is exactly the projection from one bisector plane to the next."""
+        start, end = self._miters
+        offsets = self.path.offsets
+        i = idx
+        u = np.clip((s - offsets[i]) / (offsets[i + 1] - offsets[i]), 0.0, 1.0)[:, None]
+        c = (1.0 - u) * start[i] + u * end[i]
+        if not np.any(c):
+            return frames
+        tangent = frames[:, :, 2]
+        return frames - tangent[:, :, None] * np.einsum("mi,mij->mj", c, frames)[:, None, :]
 
     def tracks(self, p):
         """Pole tracks G_j(p) for all section poles: (m, K, 3)."""
         origin, maps = self.placement(p)
         return origin[:, None, :] + np.einsum("mij,kj->mki", maps, self.section_poles)
+
+
+def _miter_shears(path, frames):
+    """Shear vectors c = m / (T.m) - T of every curve at its start and end (zero away from a
+    corner), m being the bisector plane's normal and T the curve's tangent at that corner:
+    the point v of a section plane moves to v - T (c.v), onto the bisector plane."""
+    n = len(path.curves)
+    start = np.zeros((n, 3))
+    end = np.zeros((n, 3))
+    for i, j, _ in frames.corners:
+        d_in = path.fast[i].evaluate(np.array([path.curves[i].domain[1]]), 2, left=True)
+        d_out = path.fast[j].evaluate(np.array([path.curves[j].domain[0]]), 2)
+        t_in = unit_tangent(d_in)[0]
+        t_out = unit_tangent(d_out)[0]
+        m = t_in + t_out
+        m /= np.linalg.norm(m)
+        end[i] = m / (t_in @ m) - t_in
+        start[j] = m / (t_out @ m) - t_out
+    return start, end
 
 
 def validate(spec):
@@ -209,18 +251,26 @@ def validate(spec):
             "the section is not planar: it must lie in its own XY plane (a sketch's plane); redraw it in one plane"
         )
     spec.profile.check("profile")
+    if spec.orientation is not None:
+        spec.orientation.check()
     return tol
 
 
-def _break_parameters(spec, length):
+def _break_parameters(spec, length, frame_breaks=()):
     """Interior p where the surface gets an edge between faces.
 
-    These are the profile's own C0 points and every p where the section crosses a point where
-    the trajectory is less than C2 (sign changes of P_x(p) - s_k / L on a fine grid, then
-    bisection): interpolation across a kink in the pole tracks would never converge.
+    These are the profile's own C0 points, the orientation keys (slerp is only C0 in angular
+    velocity there), and every p where the section crosses a point where the trajectory or its
+    frame is less than C2 (sign changes of P_x(p) - s_k / L on a fine grid, then bisection):
+    interpolation across a kink in the pole tracks would never converge.
     """
     breaks = [float(b) for b in spec.profile.breaks]
-    joints = spec.trajectory.breaks / length
+    joints = np.union1d(spec.trajectory.breaks, np.asarray(frame_breaks, dtype=float)) / length
+    if spec.orientation is not None:
+        if spec.twist_along == "Profile":
+            breaks += list(spec.orientation.breaks)
+        else:
+            joints = np.union1d(joints, np.asarray(spec.orientation.breaks, dtype=float))
     if len(joints):
         p = np.linspace(0.0, 1.0, 2049)
         if spec.profile.breaks:
@@ -302,7 +352,7 @@ def build_cone(spec):
                 "(same scale, a twist that is a multiple of 360 degrees) or stop the profile short of x=1"
             )
 
-    bounds = [0.0] + _break_parameters(spec, length) + [1.0]
+    bounds = [0.0] + _break_parameters(spec, length, sampler.frames.breaks) + [1.0]
     segments = list(zip(bounds[:-1], bounds[1:]))
     periodic = ring and len(segments) == 1 and spec.trajectory.closed and _smooth_closure(sampler)
     fits = adaptive_segments(sampler.tracks, segments, tol_u, DEGREE, periodic,

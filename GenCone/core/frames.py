@@ -1,18 +1,41 @@
-"""Frames carried along the trajectory (thesis III.1.1.1, III.2.2.1, III.2.4).
+"""Frames carried along the trajectory (thesis III.1.1.1, III.2.2.1, III.2.4, II.1, VI).
 
 A frame is a 3x3 matrix whose columns are (N, B, TG): the normal, the binormal and the unit
 tangent. (N, B, TG) is right handed, so section-local (x, y, z) maps to x N + y B + z TG
 without mirroring. Frames are functions of the arc length s only, never of the sampling, so
 adaptive refinement sees one fixed surface.
+
+Every mode but Fixed is built the same way. A rotation-minimizing frame (RMF) is carried along
+the whole trajectory by the double-reflection method (Wang, Juttler, Zheng, Liu 2008) between
+nodes dense enough for its error to stay far below the tolerances of a cone; at a sharp (G1)
+corner it turns by the minimal rotation taking one tangent to the other, which is exactly what
+the Klok-Post construction does to a section (thesis II.1). The RMF is stored as unit
+quaternions at the nodes (thesis VI) and evaluated anywhere by one more double-reflection step
+from the node before. A mode is then a roll angle phi(s) about the tangent, relative to the RMF:
+
+* RotationMinimizing: phi = 0, or on a closed trajectory the closing twist spread evenly;
+* Frenet (thesis III.2.4): the angle to the Frenet normal where the curvature defines it, taken
+  modulo pi so the normal keeps its side through inflections (the thesis' sign parity);
+  linear in s across straight stretches (the slerp of III.2.4.3), constant on straight
+  stretches at the ends, and a deterministic normal on a wholly straight trajectory;
+* UpVector: the angle to the frame whose binormal is closest to a given direction.
+
+Where a mode's roll jumps at a vertex of the trajectory (two curves meeting at a corner or with
+a jump of curvature plane), half of the jump is ramped away, linearly by length, over each of
+the two curves, so the frame stays continuous. (On a closed trajectory the loop's own closing
+vertex gets no ramp: the Frenet and up-vector frames come back to themselves around a loop.)
 """
 
 import numpy as np
 
+from . import quaternion as quat
 from .errors import InputError, TrajectoryError
 
-FRAME_MODES = ("Frenet", "Fixed")
+FRAME_MODES = ("Frenet", "RotationMinimizing", "Fixed", "UpVector")
 
 _CORNER_ANGLE = 1e-6  # radians: tangents that differ by more make a sharp corner
+_NODE_TURN = 0.04  # radians of tangent turning between RMF nodes (RMF error ~ 3e-9 rad on a helix)
+_FLAT = 1e-9  # curvature times length below which the Frenet normal is not trusted
 
 
 def unit(v):
@@ -47,152 +70,386 @@ def rotate_about(v, axis, angle):
     return v * c + np.cross(axis, v) * s + axis * np.sum(axis * v, axis=-1, keepdims=True) * (1 - c)
 
 
+def signed_angle(a, b, axis):
+    """Angle turning unit vector a into b about ``axis`` (both orthogonal to it), in (-pi, pi]."""
+    return np.arctan2(np.sum(np.cross(a, b) * axis, axis=-1), np.sum(a * b, axis=-1))
+
+
+def unit_tangent(d):
+    """Unit tangents from curve derivatives d = (C, C', C'', ...) (thesis VIII).
+
+    Where C' vanishes (a doubled control point, an over-parametrised curve), the tangent is the
+    direction of the first derivative that does not, which is the limit of C'/|C'| there.
+    """
+    speed = np.linalg.norm(d[1], axis=-1)
+    scale = max(float(speed.max(initial=0.0)), 1e-300)
+    tangent = unit(d[1])
+    weak = speed <= 1e-9 * scale
+    for k in range(2, len(d)):
+        if not np.any(weak):
+            break
+        alt = np.linalg.norm(d[k], axis=-1) > 0
+        fix = weak & alt
+        tangent[fix] = unit(d[k][fix])
+        weak = weak & ~alt
+    return tangent
+
+
+def minimal_rotation(t0, t1):
+    """Quaternions of the smallest rotations taking unit t0 to t1 (identity when equal)."""
+    axis = np.cross(t0, t1)
+    sin = np.linalg.norm(axis, axis=-1)
+    cos = np.sum(t0 * t1, axis=-1)
+    angle = np.arctan2(sin, cos)
+    safe = np.where(sin[..., None] > 1e-15, axis / np.maximum(sin, 1e-300)[..., None], np.array([1.0, 0.0, 0.0]))
+    return quat.from_axis_angle(safe, np.where(sin > 1e-15, angle, 0.0))
+
+
+def double_reflection(x0, t0, x1, t1):
+    """Quaternions of the double-reflection steps from (x0, t0) to (x1, t1).
+
+    The first mirror is the bisector plane of the chord x0 x1, the second the plane that then
+    sends the reflected tangent onto t1; their product is the rotation q = n2 n1 (pure
+    quaternions), which carries a frame from one point to the other with fourth-order accuracy
+    in rotation-minimizing motion.
+    """
+    v1 = x1 - x0
+    c1 = np.linalg.norm(v1, axis=-1, keepdims=True)
+    n1 = v1 / np.where(c1 > 0, c1, 1.0)
+    t_l = t0 - 2.0 * np.sum(n1 * t0, axis=-1, keepdims=True) * n1
+    v2 = t1 - t_l
+    c2 = np.linalg.norm(v2, axis=-1, keepdims=True)
+    n2 = v2 / np.where(c2 > 0, c2, 1.0)
+    q = np.concatenate([-np.sum(n2 * n1, axis=-1, keepdims=True), np.cross(n2, n1)], axis=-1)
+    degenerate = (c1[..., 0] <= 1e-14) | (c2[..., 0] <= 1e-14)
+    if np.any(degenerate):
+        q[degenerate] = minimal_rotation(t0[degenerate], t1[degenerate])
+    return q
+
+
 class FrameField:
-    """Base of the frame modes: ``at(s)`` returns frames (m, 3, 3) at arc lengths s.
+    """The frames of one mode along a path; ``at(s)`` gives them as (m, 3, 3) arrays.
 
     ``located`` may pass what :meth:`Path.locate_evaluate` (s, 2) already returned for these s,
-    so a caller that needs positions too inverts the arc length only once.
+    so a caller that needs positions too inverts the arc length only once. ``breaks`` lists the
+    arc lengths where the frame is continuous but not smooth (ends of straight stretches,
+    vertices): surfaces get an edge there.
     """
 
-    def __init__(self, path):
+    def __init__(self, path, mode="Frenet", up=None, spread_closing_twist=True):
+        if mode not in FRAME_MODES:
+            raise InputError("unknown FrameMode %r: use one of %s" % (mode, ", ".join(FRAME_MODES)))
         self.path = path
-
-    def tangent(self, s):
-        d = self.path.evaluate(s, 1)
-        return unit(d[1])
-
-    def at(self, s, located=None):
-        raise NotImplementedError
-
-
-class FrenetFrames(FrameField):
-    """The Frenet frame where curvature defines it (thesis III.1.1.1, numerator corrected to
-    T'(T'.T'') as noted in the seed guide), with straight edges carrying the normal of their
-    curved neighbours (thesis III.2.4: start/end runs copy it, middle runs turn it evenly about
-    the tangent, by length) and a deterministic normal on a wholly straight trajectory.
-    """
-
-    def __init__(self, path, check_corners=True):
-        super().__init__(path)
-        if check_corners:
-            self._check_corners()
+        self.mode = mode
         self.straight = [c.is_straight() for c in path.curves]
-        self._runs = self._straight_runs()
+        self.up = None
+        if mode == "UpVector":
+            up = np.asarray(up if up is not None else (0.0, 0.0, 1.0), dtype=float)
+            if up.shape != (3,) or not np.all(np.isfinite(up)) or np.linalg.norm(up) == 0:
+                raise InputError("the up vector must be a non-zero direction (x, y, z), got %r" % (up,))
+            self.up = up / np.linalg.norm(up)
+        self.corners = self._find_corners()
+        self.breaks = np.zeros(0)
+        self._roll = None
+        self.pointwise = False
+        if mode == "Fixed":
+            self.first = FrameField(path, "Frenet").at(np.array([0.0]))[0]
+            return
+        self.pointwise = mode == "Frenet" and self._regular_frenet()
+        if self.pointwise:
+            return
+        self._build_nodes()
+        self._build_rmf()
+        if mode == "RotationMinimizing":
+            self._closing = self._closing_twist() if (path.closed and spread_closing_twist) else 0.0
+        else:
+            self._build_roll()
 
-    def _check_corners(self):
+    # ----------------------------------------------------------------------- vertices
+    def _find_corners(self):
+        """(joint index, angle) of every vertex where the tangent turns (G1 corners)."""
         path = self.path
         n = len(path.curves)
         pairs = [(i, i + 1) for i in range(n - 1)]
         if path.closed:
             pairs.append((n - 1, 0))
+        corners = []
         for i, j in pairs:
-            a = unit(path.curves[i].evaluate(path.curves[i].domain[1], 1)[1])[0]
-            b = unit(path.curves[j].evaluate(path.curves[j].domain[0], 1)[1])[0]
+            a = unit_tangent(path.fast[i].evaluate(np.array([path.curves[i].domain[1]]), 3, left=True))[0]
+            b = unit_tangent(path.fast[j].evaluate(np.array([path.curves[j].domain[0]]), 3))[0]
             angle = float(np.arccos(np.clip(a @ b, -1.0, 1.0)))
-            if angle > _CORNER_ANGLE:
+            if angle > np.pi - 1e-6:
                 s = path.offsets[j] if j else path.length
                 raise TrajectoryError(
-                    "the trajectory has a sharp corner of %.3g degrees at s=%.6g mm (between edges %d and %d); "
-                    "round it with a fillet or tangent arc, sharp corners are not supported yet"
-                    % (np.degrees(angle), s, i + 1, j + 1)
+                    "the trajectory turns back on itself at s=%.6g mm (between edges %d and %d): a section "
+                    "cannot turn by 180 degrees there; remove the reversal" % (s, i + 1, j + 1)
                 )
+            if angle > _CORNER_ANGLE:
+                corners.append((i, j, angle))
+        return corners
 
-    def _curved_normal(self, index, t, d=None):
-        """Frenet normal and tangent on a curved curve, from its derivatives d = (C, C', C'')."""
-        if d is None:
-            d = self.path.fast[index].evaluate(t, 2)
-        tg = unit(d[1])
-        perp = d[2] - np.sum(d[2] * tg, axis=-1, keepdims=True) * tg
-        size = np.linalg.norm(perp, axis=-1)
-        scale = np.linalg.norm(d[1], axis=-1) ** 2
-        bad = size <= 1e-12 * np.maximum(scale, 1e-300)
-        if np.any(bad):
-            where = self.path.arc_length_of(index, np.atleast_1d(t)[bad][:1])[0]
-            raise TrajectoryError(
-                "the Frenet frame is undefined at s=%.6g mm (the curve is straight or inflects there); "
-                "use FrameMode 'Fixed' or a curve without inflection" % where
-            )
-        return unit(perp), tg
-
-    def _straight_runs(self):
-        """For each straight curve: (run start s, run length, normal before, normal after)."""
+    def _regular_frenet(self):
+        """True when the Frenet frame is defined and continuous all along, so it can be used as
+        it is: no straight curve, no corner, curvature away from zero at 16 probes per knot
+        span, no flip of the normal between probes (an inflection always flips it) and the same
+        normal on both sides of every vertex."""
+        if self.corners or any(self.straight):
+            return False
         path = self.path
-        n = len(path.curves)
-        runs = {}
-        i = 0
-        while i < n:
-            if not self.straight[i]:
-                i += 1
-                continue
-            j = i
-            while j + 1 < n and self.straight[j + 1]:
-                j += 1
-            before = after = None
-            prev_i, next_i = i - 1, j + 1
-            if path.closed:
-                prev_i %= n
-                next_i %= n
-            if 0 <= prev_i < n and not self.straight[prev_i]:
-                c = path.curves[prev_i]
-                before = self._curved_normal(prev_i, np.array([c.domain[1]]))[0][0]
-            if 0 <= next_i < n and not self.straight[next_i]:
-                c = path.curves[next_i]
-                after = self._curved_normal(next_i, np.array([c.domain[0]]))[0][0]
-            start = path.offsets[i]
-            length = path.offsets[j + 1] - start
-            for k in range(i, j + 1):
-                runs[k] = (start, length, before, after)
-            i = j + 1
-        return runs
+        ends = []
+        for i, curve in enumerate(path.fast):
+            lo, hi = curve.domain
+            probe = np.linspace(lo, hi, 16 * len(curve.a) + 2)
+            d = curve.evaluate(probe, 2)
+            tangent = unit_tangent(d)
+            perp = d[2] - np.sum(d[2] * tangent, axis=-1, keepdims=True) * tangent
+            speed2 = np.sum(d[1] * d[1], axis=-1)
+            if np.any(np.linalg.norm(perp, axis=-1) / np.maximum(speed2, 1e-300) * path.length <= 1e3 * _FLAT):
+                return False
+            normal = unit(perp)
+            if np.any(np.sum(normal[1:] * normal[:-1], axis=-1) < 0.5):
+                return False
+            d_end = curve.evaluate(np.array([hi]), 2, left=True)
+            t_end = unit_tangent(d_end)[0]
+            ends.append((normal[0], unit(d_end[2][0] - (d_end[2][0] @ t_end) * t_end)))
+        n = len(ends)
+        joints = [(i, i + 1) for i in range(n - 1)] + ([(n - 1, 0)] if path.closed else [])
+        return all(ends[i][1] @ ends[j][0] > np.cos(1e-6) for i, j in joints)
 
+    # ----------------------------------------------------------------------- RMF
+    def _build_nodes(self):
+        """Nodes on every curve, spaced so that the tangent turns by about _NODE_TURN."""
+        path = self.path
+        self.node_s, self.node_x, self.node_t = [], [], []
+        for i, (curve, table) in enumerate(zip(path.fast, path.tables)):
+            lo, hi = curve.domain
+            probe = np.linspace(lo, hi, 8 * len(curve.a) + 2)
+            tang = unit_tangent(curve.evaluate(probe, 3))
+            turning = float(np.sum(np.arccos(np.clip(np.sum(tang[1:] * tang[:-1], axis=1), -1.0, 1.0))))
+            count = int(min(max(np.ceil(turning / _NODE_TURN), 2), 20000)) + 1
+            s_local = np.linspace(0.0, table.length, count)
+            t = table.parameter_at(s_local)
+            t[0], t[-1] = lo, hi
+            d = curve.evaluate(t, 3)
+            tangents = unit_tangent(d)
+            d_end = curve.evaluate(np.array([hi]), 3, left=True)
+            tangents[-1] = unit_tangent(d_end)[0]
+            self.node_s.append(path.offsets[i] + s_local)
+            self.node_x.append(d[0])
+            self.node_t.append(tangents)
+
+    def _initial_normal(self):
+        """The RMF's normal at s = 0: the Frenet normal there if it is defined, else the
+        Klok-Post normal of the first corner (in the plane of its two edges, thesis II.1.1),
+        else the deterministic normal of a straight line."""
+        path = self.path
+        curve = path.fast[0]
+        d = curve.evaluate(np.array([curve.domain[0]]), 3)
+        t0 = unit_tangent(d)[0]
+        perp = d[2][0] - (d[2][0] @ t0) * t0
+        speed2 = float(d[1][0] @ d[1][0])
+        if np.linalg.norm(perp) > _FLAT * max(speed2, 1e-300) and not self.straight[0]:
+            return unit(perp)
+        for i, j, _ in self.corners:
+            if all(self.straight[: i + 1]):
+                t_out = self.node_t[j][0]
+                n = t_out - (t_out @ t0) * t0
+                return unit(n)
+            break
+        return default_normal(t0)[0]
+
+    def _build_rmf(self):
+        """Quaternions of the RMF at every node (a running product of double reflections)."""
+        n0 = self._initial_normal()
+        t0 = self.node_t[0][0]
+        q = quat.from_matrix(frame_matrix(n0[None], np.cross(t0, n0)[None], t0[None]))[0]
+        self.node_q = []
+        current = [float(c) for c in q]
+        for i in range(len(self.node_s)):
+            x, t = self.node_x[i], self.node_t[i]
+            if i > 0:
+                step = minimal_rotation(self.node_t[i - 1][-1][None], t[0][None])[0]
+                current = _qmul(step, current)
+            steps = double_reflection(x[:-1], t[:-1], x[1:], t[1:])
+            qs = [current]
+            for st in steps:
+                current = _qmul(st, current)
+                qs.append(current)
+            self.node_q.append(np.array(qs))
+
+    def _rmf_at(self, index, s, x, tangent):
+        """RMF frames on curve ``index`` at arc lengths s with positions x and unit tangents."""
+        ns = self.node_s[index]
+        k = np.clip(np.searchsorted(ns, s, side="right") - 1, 0, len(ns) - 1)
+        step = double_reflection(self.node_x[index][k], self.node_t[index][k], x, tangent)
+        q = quat.multiply(step, self.node_q[index][k])
+        frames = quat.to_matrix(q)
+        normal = frames[..., 0]
+        normal = unit(normal - np.sum(normal * tangent, axis=-1, keepdims=True) * tangent)
+        return normal
+
+    def _closing_twist(self):
+        """Angle the RMF has turned about the tangent after a loop of a closed trajectory."""
+        t0 = self.node_t[0][0]
+        start = quat.to_matrix(self.node_q[0][0])[:, 0]
+        end_q = self.node_q[-1][-1]
+        step = minimal_rotation(self.node_t[-1][-1][None], t0[None])[0]
+        end = quat.to_matrix(_qmul(step, end_q))[:, 0]
+        return float(signed_angle(start, end, t0))
+
+    # ----------------------------------------------------------------------- roll (Frenet, UpVector)
+    def _rule_angles(self, index, s, d, tangent, normal):
+        """Roll angle of the mode's own frame relative to the RMF normal, and where it holds."""
+        if self.mode == "Frenet":
+            perp = d[2] - np.sum(d[2] * tangent, axis=-1, keepdims=True) * tangent
+            speed2 = np.sum(d[1] * d[1], axis=-1)
+            size = np.linalg.norm(perp, axis=-1)
+            curvature = size / np.maximum(speed2, 1e-300)
+            ok = (curvature * self.path.length > _FLAT) & (speed2 > 0)
+            if self.straight[index]:
+                ok[:] = False
+            target = unit(perp)
+        else:
+            b = self.up - np.sum(self.up * tangent, axis=-1, keepdims=True) * tangent
+            size = np.linalg.norm(b, axis=-1)
+            if np.any(size < 1e-6):
+                where = s[np.argmin(size)]
+                raise TrajectoryError(
+                    "with FrameMode UpVector the trajectory must never run along the up vector, but it does at "
+                    "s=%.6g mm; tilt the up vector or use another frame mode" % where
+                )
+            target = np.cross(unit(b), tangent)
+            ok = np.ones(len(s), dtype=bool)
+        return signed_angle(normal, target, tangent), ok
+
+    def _build_roll(self):
+        """Nodal roll angles: the rule where it holds, made continuous along the whole path,
+        linear in s across the stretches where it does not (thesis III.2.4.3), and the ramps
+        that keep the frame continuous at vertices where the rule jumps."""
+        ok_all, raw_all = [], []
+        for i in range(len(self.node_s)):
+            s = self.node_s[i]
+            curve = self.path.fast[i]
+            t = self.path.tables[i].parameter_at(s - self.path.offsets[i])
+            d = curve.evaluate(t, 3)
+            d[:, -1] = curve.evaluate(np.array([curve.domain[1]]), 3, left=True)[:, 0]
+            normal = quat.to_matrix(self.node_q[i])[..., 0]
+            raw, ok = self._rule_angles(i, s, d, self.node_t[i], normal)
+            raw_all.append(raw)
+            ok_all.append(ok)
+        s_all = np.concatenate(self.node_s)
+        ok = np.concatenate(ok_all)
+        phi = np.concatenate(raw_all)
+        good = np.nonzero(ok)[0]
+        breaks = []
+        if len(good) == 0:
+            phi[:] = 0.0
+        else:
+            steps = self._reconcile(np.diff(phi[good]))
+            phi[good] = phi[good[0]] + np.concatenate([[0.0], np.cumsum(steps)])
+            # a large step between neighbouring nodes is a jump the rule cannot follow: the
+            # roll is interpolated across it like a straight stretch
+            adjacent = np.diff(good) == 1
+            wild = adjacent & (np.abs(steps) > np.pi / 4)
+            ok[good[1:][wild]] = False
+            good = np.nonzero(ok)[0]
+            bad = ~ok
+            if np.any(bad):
+                phi[bad] = np.interp(s_all[bad], s_all[good], phi[good])
+                for e in np.nonzero(np.diff(bad.astype(int)) != 0)[0]:
+                    breaks.append(float(s_all[e if bad[e + 1] else e + 1]))
+        self._roll = []
+        start = 0
+        for i in range(len(self.node_s)):
+            n = len(self.node_s[i])
+            self._roll.append({"phi": phi[start:start + n], "ok": ok[start:start + n], "offset": np.zeros(n)})
+            start += n
+        self._vertex_ramps()
+        self.breaks = np.array(sorted(set(breaks)))
+
+    def _reconcile(self, steps):
+        """Steps of the roll between consecutive defined values: the smallest turn, and for the
+        Frenet frame an inversion of the normal where the two values are about 180 degrees apart
+        (an inflection, or a straight stretch between opposite normals: thesis III.2.4.2-3)."""
+        steps = steps - 2 * np.pi * np.round(steps / (2 * np.pi))
+        if self.mode == "Frenet":
+            flip = np.abs(steps) > np.pi - 0.1
+            steps = np.where(flip, steps - np.sign(steps) * np.pi, steps)
+        return steps
+
+    def _vertex_ramps(self):
+        """Where two curves meet with different rolls, ramp half the jump away on each side.
+
+        The nodal rolls are already reconciled along the path, so the jump across a vertex is
+        the smallest one (or what is left of an inversion)."""
+        n = len(self._roll)
+        for i, j in [(i, i + 1) for i in range(n - 1)]:
+            left, right = self._roll[i], self._roll[j]
+            if not (left["ok"][-1] and right["ok"][0]):
+                continue
+            jump = right["phi"][0] - left["phi"][-1]
+            if abs(jump) < 1e-12:
+                continue
+            si, sj = self.node_s[i], self.node_s[j]
+            left["offset"] = left["offset"] + 0.5 * jump * (si - si[0]) / (si[-1] - si[0])
+            right["offset"] = right["offset"] - 0.5 * jump * (sj[-1] - sj) / (sj[-1] - sj[0])
+
+    def _roll_at(self, index, s, d, tangent, normal):
+        """Roll angles on curve ``index``: the rule where it holds, else the interpolated nodal
+        values; plus the vertex ramps."""
+        r = self._roll[index]
+        ns = self.node_s[index]
+        guide = np.interp(s, ns, r["phi"])
+        k = np.clip(np.searchsorted(ns, s, side="right") - 1, 0, len(ns) - 2)
+        rule_ok = r["ok"][k] & r["ok"][k + 1]
+        phi = guide.copy()
+        if np.any(rule_ok):
+            period = np.pi if self.mode == "Frenet" else 2 * np.pi  # the Frenet normal's sign is free
+            raw, ok = self._rule_angles(index, s[rule_ok], d[:, rule_ok], tangent[rule_ok], normal[rule_ok])
+            chosen = raw + period * np.round((guide[rule_ok] - raw) / period)
+            phi[rule_ok] = np.where(ok, chosen, guide[rule_ok])
+        return phi + np.interp(s, ns, r["offset"])
+
+    # ----------------------------------------------------------------------- evaluation
     def at(self, s, located=None):
         s = np.atleast_1d(np.asarray(s, dtype=float))
+        if self.mode == "Fixed":
+            return np.broadcast_to(self.first, (len(s), 3, 3)).copy()
         idx, t, d = located if located is not None else self.path.locate_evaluate(s, 2)
+        if self.pointwise:
+            tangent = unit_tangent(d)
+            normal = unit(d[2] - np.sum(d[2] * tangent, axis=-1, keepdims=True) * tangent)
+            return frame_matrix(normal, np.cross(tangent, normal), tangent)
         normal = np.empty((len(s), 3))
         tangent = np.empty((len(s), 3))
         for i in np.unique(idx):
             m = idx == i
-            if not self.straight[i]:
-                normal[m], tangent[m] = self._curved_normal(i, t[m], d[:3, m])
-                continue
-            tg = unit(d[1, m])
-            tangent[m] = tg
-            start, length, before, after = self._runs[i]
-            if before is None and after is None:
-                normal[m] = default_normal(tg)
-            elif after is None:
-                normal[m] = before
-            elif before is None:
-                normal[m] = after
+            di = d[:, m]
+            if len(di) < 3:
+                di = self.path.fast[i].evaluate(t[m], 2)
+            tg = unit_tangent(di)
+            n = self._rmf_at(i, s[m], di[0], tg)
+            if self.mode == "RotationMinimizing":
+                phi = -self._closing * s[m] / self.path.length if self._closing else None
             else:
-                angle = np.arctan2(np.cross(before, after) @ tg[0], before @ after)
-                frac = np.clip((s[m] - start) / length, 0.0, 1.0)
-                normal[m] = rotate_about(before[None, :], tg, angle * frac)
+                phi = self._roll_at(i, s[m], di, tg, n)
+            if phi is not None:
+                n = rotate_about(n, tg, phi)
+            normal[m], tangent[m] = n, tg
         normal = unit(normal - np.sum(normal * tangent, axis=1, keepdims=True) * tangent)
         return frame_matrix(normal, np.cross(tangent, normal), tangent)
 
 
-class FixedFrames(FrameField):
-    """The first frame kept along the whole trajectory (thesis III.2.2.1, "repère fixe")."""
-
-    def __init__(self, path):
-        super().__init__(path)
-        try:
-            self.first = FrenetFrames(path, check_corners=False).at(np.array([0.0]))[0]
-        except TrajectoryError:
-            tg = self.tangent(np.array([0.0]))
-            n = default_normal(tg)
-            self.first = frame_matrix(n, np.cross(tg, n), tg)[0]
-
-    def at(self, s, located=None):
-        s = np.atleast_1d(s)
-        return np.broadcast_to(self.first, (len(s), 3, 3)).copy()
+def _qmul(a, b):
+    """Hamilton product of two quaternions given as sequences (pure Python: used in loops)."""
+    w1, x1, y1, z1 = a
+    w2, x2, y2, z2 = b
+    return [w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2]
 
 
-def make_frames(path, mode="Frenet"):
+def make_frames(path, mode="Frenet", up=None, spread_closing_twist=True):
     """The frame field of ``mode`` (one of :data:`FRAME_MODES`) along ``path``."""
-    if mode == "Frenet":
-        return FrenetFrames(path)
-    if mode == "Fixed":
-        return FixedFrames(path)
-    raise InputError("unknown FrameMode %r: use one of %s" % (mode, ", ".join(FRAME_MODES)))
+    return FrameField(path, mode, up, spread_closing_twist)

@@ -198,3 +198,98 @@ class PointsTwist(TwistLaw):
     def evaluate(self, q):
         q = np.clip(np.atleast_1d(np.asarray(q, dtype=float)), self.points[0, 0], self.points[-1, 0])
         return evaluate_poles(self.knots, self.degree, self.poles, q)[0]
+
+
+class OrientationLaw:
+    """User orientation of the section in its frame (thesis III.2.2.1 and VI.5): keyframes
+    (x, q) with q a unit quaternion in the frame's own axes (N, B, TG), interpolated by slerp
+    between keys and constant before the first and after the last.
+
+    Keys may be given as (x, degrees about N, degrees about B, degrees about TG), meaning the
+    rotation R_B . R_N . R_TG (thesis order: the in-plane turn first, then about x, then y), or
+    as (x, (w, x, y, z)). A turn of 90 degrees or more about N or B would lay the section plane
+    along the tangent, so it is refused; x increases in 0..1 (p or P_x(p), as the twist).
+    """
+
+    def __init__(self, keys):
+        from . import quaternion as quat
+
+        parsed = []
+        for i, key in enumerate(keys):
+            key = list(key)
+            try:
+                x = float(key[0])
+                if len(key) == 2 and hasattr(key[1], "__len__"):
+                    q = quat.normalize(np.array([float(c) for c in key[1]]))
+                    if q.shape != (4,):
+                        raise ValueError
+                    angles = None
+                elif len(key) == 4:
+                    angles = [float(a) for a in key[1:]]
+                    q = None
+                else:
+                    raise ValueError
+            except (TypeError, ValueError):
+                raise ProfileError(
+                    "orientation key %d must be (x, degrees about N, about B, about TG) or (x, (w, x, y, z)), got %r"
+                    % (i + 1, key)
+                )
+            if not np.isfinite(x) or (q is not None and not np.all(np.isfinite(q))) or (
+                    angles is not None and not np.all(np.isfinite(angles))):
+                raise ProfileError("orientation key %d is not made of finite numbers: %r" % (i + 1, key))
+            if x < -_RANGE_TOL or x > 1 + _RANGE_TOL:
+                raise ProfileError("orientation key %d has x=%.6g: x must be within 0..1" % (i + 1, x))
+            if angles is not None:
+                a_n, a_b, a_t = np.radians(angles)
+                q = quat.multiply(quat.from_axis_angle([0, 1, 0], a_b),
+                                  quat.multiply(quat.from_axis_angle([1, 0, 0], a_n), quat.from_axis_angle([0, 0, 1], a_t)))
+            tilt = np.degrees(np.arccos(np.clip(quat.rotate(q, np.array([0.0, 0.0, 1.0]))[2], -1, 1)))
+            if tilt >= 90.0 - 1e-9:
+                raise ProfileError(
+                    "orientation key %d tilts the section by %.4g degrees out of its plane: turns about N and B "
+                    "must stay below 90 degrees (thesis III.2.2.1), or the section would lie along the trajectory"
+                    % (i + 1, tilt)
+                )
+            parsed.append((x, q))
+        if not parsed:
+            raise ProfileError("an orientation law needs at least one key")
+        xs = np.array([x for x, _ in parsed])
+        back = np.nonzero(np.diff(xs) <= 0)[0]
+        if len(back):
+            i = int(back[0])
+            raise ProfileError(
+                "orientation keys must have increasing x: key %d has x=%.6g after x=%.6g" % (i + 2, xs[i + 1], xs[i])
+            )
+        self.x = xs
+        self.q = quat.align_signs(np.array([q for _, q in parsed]))
+        self.breaks = tuple(float(v) for v in xs[1:-1])
+
+    def check(self, samples=2001):
+        """Raise :class:`ProfileError` where the interpolated orientation tilts the section by
+        90 degrees or more out of its plane."""
+        from . import quaternion as quat
+
+        x = np.linspace(self.x[0], self.x[-1], samples)
+        tilt = np.degrees(np.arccos(np.clip(quat.rotate(self.evaluate(x), np.array([0.0, 0.0, 1.0]))[:, 2], -1, 1)))
+        if tilt.max() >= 90.0 - 1e-9:
+            i = int(np.argmax(tilt))
+            raise ProfileError(
+                "the orientation between its keys tilts the section by %.4g degrees at x=%.4g: keep turns about "
+                "N and B below 90 degrees all along (add a key there)" % (tilt[i], x[i])
+            )
+
+    def evaluate(self, x):
+        """Unit quaternions (m, 4) at abscissas x."""
+        from . import quaternion as quat
+
+        x = np.clip(np.atleast_1d(np.asarray(x, dtype=float)), self.x[0], self.x[-1])
+        if len(self.x) == 1:
+            return np.broadcast_to(self.q[0], (len(x), 4)).copy()
+        k = np.clip(np.searchsorted(self.x, x, side="right") - 1, 0, len(self.x) - 2)
+        u = (x - self.x[k]) / (self.x[k + 1] - self.x[k])
+        return quat.slerp(self.q[k], self.q[k + 1], u)
+
+    def matrices(self, x):
+        from . import quaternion as quat
+
+        return quat.to_matrix(self.evaluate(x))

@@ -7,17 +7,34 @@ and class name are frozen: files saved with them must reopen).
 
 import FreeCAD
 
-from ..core.errors import GenConeError, ValidityError
+from ..core.errors import GenConeError, InputError, ValidityError
 from ..core.frames import FRAME_MODES
 from ..core.laws import TWIST_ALONG
 from .properties import ensure_enumeration, ensure_property
 
 #: Version of the property set; onDocumentRestored migrates older objects up to it.
-SCHEMA = 1
+#: 1: first release. 2: FrameMode gains RotationMinimizing and UpVector; UpVector,
+#: SpreadClosingTwist and OrientationKeys are added (older objects get their defaults).
+SCHEMA = 2
 
 
 def _points(vectors):
     return [(v.x, v.y) for v in vectors]
+
+
+def orientation_keys(lines):
+    """Orientation keys from the OrientationKeys strings "x, about N, about B, about TG"."""
+    keys = []
+    for i, line in enumerate(lines):
+        text = line.replace(";", ",").strip()
+        if not text:
+            continue
+        try:
+            keys.append(tuple(float(v) for v in text.split(",")))
+        except ValueError:
+            raise InputError("OrientationKeys line %d is not four numbers 'x, about N, about B, about TG': %r"
+                             % (i + 1, line))
+    return keys
 
 
 def inputs_of(obj):
@@ -42,6 +59,9 @@ def inputs_of(obj):
         frame=obj.FrameMode,
         solid=obj.Solid,
         tolerance=obj.Tolerance.Value,
+        up=obj.UpVector,
+        spread_closing_twist=obj.SpreadClosingTwist,
+        orientation=orientation_keys(obj.OrientationKeys),
     )
 
 
@@ -76,8 +96,20 @@ class GeneralizedCone:
                            "Twist defined along the trajectory (x = P_x(p), the same twist at the same place) "
                            "or along the profile parameter p", TWIST_ALONG, "Trajectory")
         ensure_enumeration(obj, "FrameMode", "Construction",
-                           "How the section is oriented along the trajectory: Frenet (normal towards the centre of curvature) "
-                           "or Fixed (the first frame kept all along)", FRAME_MODES, "Frenet")
+                           "How the section is oriented along the trajectory: Frenet (normal towards the centre of "
+                           "curvature, kept continuous through straight parts and inflections), RotationMinimizing "
+                           "(no twist about the tangent), Fixed (the first frame kept all along) or UpVector "
+                           "(binormal as close as possible to UpVector)", FRAME_MODES, "Frenet")
+        ensure_property(obj, "App::PropertyVector", "UpVector", "Construction",
+                        "Direction the binormal follows as closely as it can, with FrameMode UpVector",
+                        FreeCAD.Vector(0, 0, 1))
+        ensure_property(obj, "App::PropertyBool", "SpreadClosingTwist", "Construction",
+                        "On a closed trajectory with FrameMode RotationMinimizing, spread the frame's closing twist "
+                        "evenly so the ring closes without a seam twist", True)
+        ensure_property(obj, "App::PropertyStringList", "OrientationKeys", "Sweep rules",
+                        "Extra orientation of the section in its frame, one key per line: 'x, degrees about N, "
+                        "degrees about B, degrees about TG' (x in 0..1 as for the twist), slerp between keys; "
+                        "turns about N and B stay below 90 degrees")
         ensure_property(obj, "App::PropertyBool", "Solid", "Construction",
                         "Make a closed solid (caps or a ring); otherwise a shell", True)
         ensure_property(obj, "App::PropertyLength", "Tolerance", "Construction",

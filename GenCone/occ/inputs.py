@@ -4,7 +4,7 @@ import numbers
 
 from ..core.cone import ConeSpec, Section
 from ..core.errors import InputError
-from ..core.laws import ConstantProfile, CurveProfile, LinearTwist, PointsProfile, PointsTwist
+from ..core.laws import ConstantProfile, CurveProfile, LinearTwist, OrientationLaw, PointsProfile, PointsTwist
 from ..core.path import Path
 from .convert import planar_local_curves, trajectory_curves
 
@@ -50,8 +50,29 @@ def twist_law(twist):
     raise InputError("the twist must be None, a number of degrees or a list of (x, degrees) points, got %r" % (twist,))
 
 
+def orientation_law(keys):
+    """None, or orientation keys (x, degrees about N, B, TG) or (x, (w, x, y, z))."""
+    if keys is None or (hasattr(keys, "__len__") and len(keys) == 0):
+        return None
+    if not is_point_list(keys):
+        raise InputError("the orientation must be a list of keys (x, about N, about B, about TG), got %r" % (keys,))
+    return OrientationLaw(keys)
+
+
+def vector3(value, name):
+    if value is None:
+        return (0.0, 0.0, 1.0)
+    try:
+        v = (value.x, value.y, value.z) if hasattr(value, "x") else tuple(float(c) for c in value)
+    except (TypeError, ValueError):
+        raise InputError("the %s must be a direction (x, y, z), got %r" % (name, value))
+    if len(v) != 3:
+        raise InputError("the %s must be a direction (x, y, z), got %r" % (name, value))
+    return tuple(float(c) for c in v)
+
+
 def cone_spec(trajectory, section, profile=None, twist=None, twist_along="Trajectory", frame="Frenet",
-              solid=True, tolerance=1e-3):
+              solid=True, tolerance=1e-3, up=None, spread_closing_twist=True, orientation=None):
     """A :class:`ConeSpec` from FreeCAD inputs; raises :class:`InputError` subclasses on bad input."""
     if trajectory is None:
         raise InputError("no trajectory given: pick a sketch, edge or wire to sweep along")
@@ -68,4 +89,7 @@ def cone_spec(trajectory, section, profile=None, twist=None, twist_along="Trajec
         frame_mode=frame,
         solid=bool(solid),
         tolerance=tolerance,
+        up_vector=vector3(up, "up vector"),
+        spread_closing_twist=bool(spread_closing_twist),
+        orientation=orientation_law(orientation),
     )

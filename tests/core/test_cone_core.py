@@ -344,7 +344,7 @@ def test_bad_tolerance_raises_input_error(tol):
 def test_unknown_modes_raise_input_error():
     spec = line_spec(quarter_arcs(1.0, dim=2), ConstantProfile(1.0))
     spec.frame_mode = "Bishop"
-    with pytest.raises(InputError, match="unknown FrameMode 'Bishop': use one of Frenet, Fixed"):
+    with pytest.raises(InputError, match="unknown FrameMode 'Bishop': use one of Frenet, RotationMinimizing, Fixed, UpVector"):
         build_cone(spec)
     spec = line_spec(quarter_arcs(1.0, dim=2), ConstantProfile(1.0))
     spec.twist_along = "Time"

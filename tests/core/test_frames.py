@@ -13,14 +13,7 @@ import pytest
 
 from GenCone.core.bspline import Nurbs
 from GenCone.core.errors import InputError, TrajectoryError
-from GenCone.core.frames import (
-    FRAME_MODES,
-    FixedFrames,
-    FrenetFrames,
-    default_normal,
-    make_frames,
-    rotate_about,
-)
+from GenCone.core.frames import FRAME_MODES, FrameField, default_normal, make_frames, rotate_about
 from GenCone.core.path import Path, nurbs_line
 
 
@@ -128,10 +121,10 @@ def test_frenet_normal_of_a_helix_like_cubic_is_the_principal_normal():
     normalised (independently by finite differences of the unit tangent along s)."""
     curve = Nurbs(3, [0, 0, 0, 0, 1, 1, 1, 1], [[0, 0, 0], [1, 0, 0], [1, 1, 0.5], [1, 1, 2]])
     path = Path([curve])
-    frames = FrenetFrames(path)
+    frames = FrameField(path, "Frenet")
     s = np.linspace(0.1, path.length - 0.1, 15)
     h = 1e-5
-    tp, tm = frames.tangent(s + h), frames.tangent(s - h)
+    tp, tm = frames.at(s + h)[:, :, 2], frames.at(s - h)[:, :, 2]
     dtds = (tp - tm) / (2 * h)
     expected = dtds / np.linalg.norm(dtds, axis=1, keepdims=True)
     np.testing.assert_allclose(frames.at(s)[:, :, 0], expected, atol=1e-7)
@@ -151,7 +144,7 @@ def test_oblique_line_frames():
     """Any straight line: TG along the line, N = default_normal(TG), orthonormal, det +1."""
     a, b = np.array([1.0, 2.0, 3.0]), np.array([4.0, -2.0, 5.0])
     path = Path([nurbs_line(a, b)])
-    f = FrenetFrames(path).at(np.linspace(0, path.length, 7))
+    f = FrameField(path, "Frenet").at(np.linspace(0, path.length, 7))
     tg = (b - a) / np.linalg.norm(b - a)
     np.testing.assert_allclose(f[:, :, 2], np.tile(tg, (7, 1)), atol=1e-14)
     np.testing.assert_allclose(f[:, :, 0], np.tile(default_normal(tg[None])[0], (7, 1)), atol=1e-14)
@@ -170,7 +163,7 @@ def test_straight_curve_straight_is_continuous_and_carries_the_normal():
     """Line, tangent arc, line: the straight runs carry the arc's end normals (thesis III.2.4:
     start/end runs copy it) and the frames are continuous across both joints."""
     path = line_arc_line()
-    frames = FrenetFrames(path)
+    frames = FrameField(path, "Frenet")
     j1, j2 = path.joints
     eps = 1e-7
     f = frames.at(np.array([j1 - eps, j1 + eps, j2 - eps, j2 + eps]))
@@ -196,7 +189,7 @@ def test_middle_straight_run_turns_the_normal_evenly():
     line = nurbs_line([0, 1, 0], [-length, 1, 0])
     second = arc3([-length, 1, 1], [0, 0, -1], [-1, 0, 0], 1.0, math.pi / 2)
     path = Path([first, line, second])
-    frames = FrenetFrames(path)
+    frames = FrameField(path, "Frenet")
     j1, j2 = path.joints
     frac = np.linspace(0, 1, 11)
     normal = frames.at(j1 + frac * (j2 - j1))[:, :, 0]
@@ -212,37 +205,62 @@ def test_middle_straight_run_turns_the_normal_evenly():
 # --------------------------------------------------------------------------- errors
 
 
-def test_sharp_corner_raises_in_frenet_mode():
-    """A polyline with a 90 degree corner: TrajectoryError mentioning the corner and where."""
-    path = Path([nurbs_line([0, 0, 0], [1, 0, 0]), nurbs_line([1, 0, 0], [1, 1, 0])])
-    with pytest.raises(TrajectoryError, match=r"sharp corner of 90 degrees at s=1 mm \(between edges 1 and 2\)"):
+@pytest.mark.parametrize("mode", ["Frenet", "RotationMinimizing"])
+def test_sharp_corner_turns_the_frame_by_the_minimal_rotation(mode):
+    """A polyline with a 90 degree corner (Klok-Post, thesis II.1): the frame after the corner is
+    the frame before turned by the smallest rotation taking one edge's direction to the next."""
+    path = Path([nurbs_line([0, 0, 0], [1, 0, 0]), nurbs_line([1, 0, 0], [1, 1, 0.5])])
+    frames = make_frames(path, mode)
+    before, after = frames.at(np.array([0.5, 1.0 + 0.5]))
+    t1, t2 = before[:, 2], after[:, 2]
+    axis = np.cross(t1, t2)
+    angle = math.atan2(np.linalg.norm(axis), t1 @ t2)
+    turned = rotate_about(before[:, 0], axis / np.linalg.norm(axis), angle)
+    np.testing.assert_allclose(after[:, 0], turned, atol=1e-12)
+    assert_orthonormal_right_handed(np.array([before, after]))
+
+
+def test_polyline_frenet_normal_lies_in_the_plane_of_the_first_corner():
+    """Thesis II.1.1: on a polyline the first section's x axis is where the plane of the first two
+    segments cuts the first section plane, on the side the path turns to."""
+    path = Path([nurbs_line([0, 0, 0], [0, 0, 2]), nurbs_line([0, 0, 2], [3, 0, 4])])
+    n0 = make_frames(path, "Frenet").at(np.array([0.0]))[0][:, 0]
+    np.testing.assert_allclose(n0, [1, 0, 0], atol=1e-14)
+
+
+def test_reversal_raises():
+    """A path that turns back on itself (180 degrees at a vertex) cannot carry a section."""
+    path = Path([nurbs_line([0, 0, 0], [1, 0, 0]), nurbs_line([1, 0, 0], [0.5, 0, 0])])
+    with pytest.raises(TrajectoryError, match="turns back on itself at s=1 mm"):
         make_frames(path, "Frenet")
 
 
-def test_closed_polyline_corner_at_the_seam_raises():
-    """A closed square: corners are checked between consecutive edges (the first at s=1)."""
-    sq = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 0]]
-    path = Path([nurbs_line(sq[i], sq[i + 1]) for i in range(4)])
-    with pytest.raises(TrajectoryError, match="corner"):
-        FrenetFrames(path)
-
-
-def test_inflection_makes_frenet_undefined():
-    """An S-shaped planar cubic inflects at u = 1/2 (by symmetry): asking for the Frenet frame
-    there raises TrajectoryError suggesting the Fixed mode."""
+def test_frenet_normal_keeps_its_side_through_an_inflection():
+    """An S-shaped planar cubic inflects at u = 1/2: the Frenet normal flips there, the
+    generalized frame does not (thesis III.2.4.2, sign parity): it is continuous, equal to the
+    Frenet normal before the inflection and to its opposite after."""
     curve = Nurbs(3, [0, 0, 0, 0, 1, 1, 1, 1], [[0, 0, 0], [1, 1, 0], [2, -1, 0], [3, 0, 0]])
     path = Path([curve])
-    frames = FrenetFrames(path)
-    mid = path.arc_length_of(0, np.array([0.5]))
-    with pytest.raises(TrajectoryError, match="Frenet frame is undefined.*Fixed"):
-        frames.at(mid)
+    frames = FrameField(path, "Frenet")
+    s = np.linspace(0, path.length, 2001)
+    f = frames.at(s)
+    steps = np.linalg.norm(np.diff(f[:, :, 0], axis=0), axis=1)
+    assert steps.max() < 20 * (s[1] - s[0])
+    t = path.locate(s)[1]
+    d = curve.evaluate(t, 2)
+    tg = d[1] / np.linalg.norm(d[1], axis=1, keepdims=True)
+    perp = d[2] - np.sum(d[2] * tg, axis=1, keepdims=True) * tg
+    frenet = perp / np.linalg.norm(perp, axis=1, keepdims=True)
+    early, late = t < 0.4, t > 0.6
+    np.testing.assert_allclose(f[early, :, 0], frenet[early], atol=1e-9)
+    np.testing.assert_allclose(f[late, :, 0], -frenet[late], atol=1e-9)
 
 
 def test_unknown_mode_raises_input_error_naming_valid_modes():
     path = Path([nurbs_line([0, 0, 0], [0, 0, 1])])
-    with pytest.raises(InputError, match="unknown FrameMode 'Bishop': use one of Frenet, Fixed"):
+    with pytest.raises(InputError, match="unknown FrameMode 'Bishop': use one of Frenet, RotationMinimizing, Fixed, UpVector"):
         make_frames(path, "Bishop")
-    assert FRAME_MODES == ("Frenet", "Fixed")
+    assert FRAME_MODES == ("Frenet", "RotationMinimizing", "Fixed", "UpVector")
 
 
 # --------------------------------------------------------------------------- fixed frames
@@ -252,26 +270,25 @@ def test_fixed_frames_are_the_same_everywhere():
     """FixedFrames (thesis III.2.2.1): the first Frenet frame at every s, also on a path
     whose corner would stop Frenet."""
     path = circle_path(2.0)
-    fixed = FixedFrames(path)
+    fixed = FrameField(path, "Fixed")
     s = np.linspace(0, path.length, 50)
     f = fixed.at(s)
     np.testing.assert_allclose(f, np.broadcast_to(f[0], f.shape), atol=0)
-    np.testing.assert_allclose(f[0], FrenetFrames(path).at(np.array([0.0]))[0], atol=1e-14)
+    np.testing.assert_allclose(f[0], FrameField(path, "Frenet").at(np.array([0.0]))[0], atol=1e-14)
     assert_orthonormal_right_handed(f[:1])
     corner = Path([nurbs_line([0, 0, 0], [0, 0, 1]), nurbs_line([0, 0, 1], [1, 0, 1])])
     g = make_frames(corner, "Fixed").at(np.linspace(0, 2, 5))
     np.testing.assert_allclose(g, np.broadcast_to(np.eye(3), g.shape), atol=1e-15)
 
 
-def test_fixed_frames_fall_back_to_default_normal_when_frenet_is_undefined_at_start():
+def test_fixed_frames_when_frenet_is_undefined_at_start():
     """A cubic whose first three poles are collinear and evenly spaced has C''(0) = 0, so the
-    Frenet frame is undefined at s = 0: the fixed frame then uses default_normal of the start
-    tangent (+X -> N = +Y, B = TG x N = +Z) and keeps it everywhere."""
+    Frenet frame is undefined at s = 0: the generalized frame takes the normal of the nearest
+    curved point (thesis III.2.4.3: a straight start takes the first curved normal), here the
+    side the curve bends to (+Y), and the fixed frame keeps it everywhere."""
     curve = Nurbs(3, [0, 0, 0, 0, 1, 1, 1, 1], [[0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 1, 0]])
     path = Path([curve])
-    with pytest.raises(TrajectoryError, match="undefined"):
-        FrenetFrames(path).at(np.array([0.0]))
-    f = FixedFrames(path).at(np.linspace(0, path.length, 4))
+    f = FrameField(path, "Fixed").at(np.linspace(0, path.length, 4))
     expected = np.array([[0, 0, 1], [1, 0, 0], [0, 1, 0]], float)  # columns N=Y, B=Z, TG=X
-    np.testing.assert_allclose(f, np.broadcast_to(expected, f.shape), atol=1e-15)
+    np.testing.assert_allclose(f, np.broadcast_to(expected, f.shape), atol=1e-7)
     assert_orthonormal_right_handed(f)

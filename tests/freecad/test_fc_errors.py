@@ -129,11 +129,29 @@ def test_closed_trajectory_with_different_end_sections(doc):
                     lambda: setattr(cone, "ProfilePoints", []))
 
 
-def test_sharp_corner_in_frenet_mode(doc):
-    corner = Part.makePolygon([V(0, 0, 0), V(0, 0, 50), V(50, 0, 50)])
-    with pytest.raises(GenConeError, match="sharp corner"):
-        GenCone.make_cone(corner, Part.makeCircle(5.0), doc=doc)
+def test_trajectory_turning_back_on_itself(doc):
+    reversal = Part.makePolygon([V(0, 0, 0), V(0, 0, 50), V(0, 0, 20)])
+    with pytest.raises(GenConeError, match="turns back on itself"):
+        GenCone.make_cone(reversal, Part.makeCircle(5.0), doc=doc)
     assert len(doc.Objects) == 0
+
+
+def test_up_vector_along_the_trajectory(cone):
+    def change():
+        cone.FrameMode = "UpVector"
+        cone.UpVector = V(0, 0, 1)  # the axis runs along Z
+    break_and_check(cone, change, ["UpVector", "along the up vector", "s=0 mm"],
+                    lambda: setattr(cone, "UpVector", V(1, 0, 0)))
+
+
+def test_orientation_key_tilting_90_degrees(cone):
+    break_and_check(cone, lambda: setattr(cone, "OrientationKeys", ["0, 0, 0, 0", "1, 95, 0, 0"]),
+                    ["key 2", "90 degrees"], lambda: setattr(cone, "OrientationKeys", []))
+
+
+def test_orientation_keys_that_are_not_numbers(cone):
+    break_and_check(cone, lambda: setattr(cone, "OrientationKeys", ["0, 0, 0", "half, 10, 0, 0"]),
+                    ["OrientationKeys line 2"], lambda: setattr(cone, "OrientationKeys", []))
 
 
 @pytest.mark.parametrize("kwargs, error, words", [

@@ -79,7 +79,8 @@ def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", sol
     obj.SpreadClosingTwist = bool(spread_closing_twist)
     if spec.orientation is not None:
         angles = to_angles_nbt(spec.orientation.q)
-        obj.OrientationKeys = ["%.12g, %.12g, %.12g, %.12g" % ((x,) + tuple(a)) for x, a in zip(spec.orientation.x, angles)]
+        obj.OrientationKeys = ["%.12g, %.12g, %.12g, %.12g" % tuple(v + 0.0 for v in (x,) + tuple(a))
+                               for x, a in zip(spec.orientation.x, angles)]
     obj.Solid = bool(solid)
     obj.Tolerance = float(tolerance)
     if FreeCAD.GuiUp:

@@ -132,8 +132,8 @@ class FrameField:
 
     ``located`` may pass what :meth:`Path.locate_evaluate` (s, 2) already returned for these s,
     so a caller that needs positions too inverts the arc length only once. ``breaks`` lists the
-    arc lengths where the frame is continuous but not smooth (ends of straight stretches,
-    vertices): surfaces get an edge there.
+    arc lengths where the frame is continuous but not smooth (ends of straight stretches, knots
+    where the Frenet frame loses its smoothness): surfaces get an edge there.
     """
 
     def __init__(self, path, mode="Frenet", up=None, spread_closing_twist=True):
@@ -149,7 +149,8 @@ class FrameField:
                 raise InputError("the up vector must be a non-zero direction (x, y, z), got %r" % (up,))
             self.up = up / np.linalg.norm(up)
         self.corners = self._find_corners()
-        self.breaks = np.zeros(0)
+        # the Frenet frame is only C0 where the path is C2 but not C3 (every knot of a cubic)
+        self.breaks = path.breaks_below(3) if mode == "Frenet" else np.zeros(0)
         self._roll = None
         self.pointwise = False
         if mode == "Fixed":
@@ -347,9 +348,11 @@ class FrameField:
         else:
             steps = self._reconcile(np.diff(phi[good]))
             phi[good] = phi[good[0]] + np.concatenate([[0.0], np.cumsum(steps)])
-            # a large step between neighbouring nodes is a jump the rule cannot follow: the
-            # roll is interpolated across it like a straight stretch
-            adjacent = np.diff(good) == 1
+            # a large step between neighbouring nodes of one curve is a jump the rule cannot
+            # follow: the roll is interpolated across it like a straight stretch (jumps at
+            # vertices, between curves, are ramped instead)
+            curve_of = np.concatenate([np.full(len(ns), i) for i, ns in enumerate(self.node_s)])
+            adjacent = (np.diff(good) == 1) & (np.diff(curve_of[good]) == 0)
             wild = adjacent & (np.abs(steps) > np.pi / 4)
             ok[good[1:][wild]] = False
             good = np.nonzero(ok)[0]
@@ -365,7 +368,7 @@ class FrameField:
             self._roll.append({"phi": phi[start:start + n], "ok": ok[start:start + n], "offset": np.zeros(n)})
             start += n
         self._vertex_ramps()
-        self.breaks = np.array(sorted(set(breaks)))
+        self.breaks = np.union1d(self.breaks, np.array(sorted(set(breaks))))
 
     def _reconcile(self, steps):
         """Steps of the roll between consecutive defined values: the smallest turn, and for the

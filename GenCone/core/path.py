@@ -190,18 +190,21 @@ class Path:
 
     @property
     def breaks(self):
-        """Arc lengths where the path is less than C3: the joints between curves and the
-        interior knots of multiplicity above degree - 3.
+        """Arc lengths where the path is less than C2 (see :meth:`breaks_below`)."""
+        return self.breaks_below(2)
 
-        The Frenet frame depends on the second derivative, so at a C2 knot (every knot of a
-        cubic B-spline) it is only C0 and the cone itself has a (slight) crease there;
-        FreeCAD's helix has C1 knots.
+    def breaks_below(self, order):
+        """Arc lengths of the joints between curves and of the interior knots where a curve is
+        less than C^order (multiplicity above degree - order).
+
+        Positions need C2 (FreeCAD's helix has C1 knots); the Frenet frame, which depends on
+        the second derivative, needs C3: at every knot of a cubic B-spline it is only C0.
         """
         out = list(self.joints)
         for i, curve in enumerate(self.curves):
             lo, hi = curve.domain
             knots, counts = np.unique(curve.knots, return_counts=True)
-            weak = knots[(knots > lo) & (knots < hi) & (counts > curve.degree - 3)]
+            weak = knots[(knots > lo) & (knots < hi) & (counts > curve.degree - order)]
             if len(weak):
                 out += list(self.arc_length_of(i, weak))
         return np.array(sorted(out))

@@ -148,6 +148,24 @@ class ArcLength:
         return t
 
 
+def _geometric_derivatives(d, order):
+    """Unit tangent T, curvature vector dT/ds and (order 3) its derivative d2T/ds2, from the
+    parameter derivatives d = (C, C', C'', C''') (three primes: the third derivative)."""
+    c1, c2, c3 = d[1], d[2], d[3]
+    v = np.linalg.norm(c1, axis=-1, keepdims=True)
+    v = np.where(v > 0, v, 1e-300)
+    t = c1 / v
+    along = np.sum(c2 * t, axis=-1, keepdims=True)  # dv/dt
+    k = (c2 - along * t) / v ** 2
+    out = [t, k]
+    if order >= 3:
+        dt = v * k  # dT/dt
+        dk_dt = (c3 - np.sum(c3 * t, axis=-1, keepdims=True) * t - np.sum(c2 * dt, axis=-1, keepdims=True) * t
+                 - along * dt) / v ** 2 - 2 * (c2 - along * t) * along / v ** 3
+        out.append(dk_dt / v)
+    return out[: order + 1]
+
+
 class Path:
     """A trajectory: curves joined end to end, parametrised by arc length s in [0, L].
 
@@ -195,18 +213,31 @@ class Path:
 
     def breaks_below(self, order):
         """Arc lengths of the joints between curves and of the interior knots where a curve is
-        less than C^order (multiplicity above degree - order).
+        less than G^order (its tangent, curvature vector or, for order 3, the curvature
+        vector's derivative along s differ on the two sides).
 
-        Positions need C2 (FreeCAD's helix has C1 knots); the Frenet frame, which depends on
-        the second derivative, needs C3: at every knot of a cubic B-spline it is only C0.
+        Positions need G2 (FreeCAD's helix has C1 knots where the curvature jumps); the Frenet
+        frame, which depends on the curvature, needs G3: at the knots of a cubic B-spline it is
+        only C0. Knot multiplicities only tell where to look: a rational circle has double knots
+        and is smooth at all of them.
         """
         out = list(self.joints)
         for i, curve in enumerate(self.curves):
             lo, hi = curve.domain
             knots, counts = np.unique(curve.knots, return_counts=True)
-            weak = knots[(knots > lo) & (knots < hi) & (counts > curve.degree - order)]
-            if len(weak):
-                out += list(self.arc_length_of(i, weak))
+            candidates = knots[(knots > lo) & (knots < hi) & (counts > curve.degree - order)]
+            if len(candidates) == 0:
+                continue
+            fast = self.fast[i]
+            left = _geometric_derivatives(fast.evaluate(candidates, 3, left=True), order)
+            right = _geometric_derivatives(fast.evaluate(candidates, 3), order)
+            scale = [1.0] + [self.length ** -k for k in range(1, order + 1)]
+            weak = np.zeros(len(candidates), dtype=bool)
+            for k, (l, r) in enumerate(zip(left, right)):
+                size = np.maximum(np.linalg.norm(l, axis=-1), scale[k])
+                weak |= np.linalg.norm(l - r, axis=-1) > 1e-7 * size
+            if np.any(weak):
+                out += list(self.arc_length_of(i, candidates[weak]))
         return np.array(sorted(out))
 
     def locate(self, s):

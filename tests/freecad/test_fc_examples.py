@@ -6,7 +6,7 @@ import math
 import FreeCAD
 import pytest
 
-EXAMPLES = ["vase", "twisted_bar", "ring", "tapered_spring", "horn"]
+EXAMPLES = ["vase", "twisted_bar", "ring", "tapered_spring", "horn", "picture_frame", "handrail"]
 
 
 @pytest.mark.parametrize("name", EXAMPLES)

@@ -27,6 +27,18 @@ def rectangle(w, h):
     return Part.makePolygon(pts + pts[:1])
 
 
+def planarity(face, n=12):
+    """Largest distance from points of the face to their best-fitting plane (SVD)."""
+    import numpy as np
+
+    u0, u1, v0, v1 = face.ParameterRange
+    pts = np.array([tuple(face.valueAt(u0 + (u1 - u0) * i / (n - 1), v0 + (v1 - v0) * j / (n - 1)))
+                    for i in range(n) for j in range(n)])
+    centred = pts - pts.mean(axis=0)
+    normal = np.linalg.svd(centred)[2][-1]
+    return float(np.abs(centred @ normal).max())
+
+
 POLYLINE = [V(0, 0, 0), V(0, 0, 50), V(40, 0, 80), V(40, 60, 80), V(90, 60, 40)]
 
 
@@ -39,7 +51,7 @@ def test_polyline_with_sharp_corners_has_volume_area_times_length(mode):
     check_solid(shape)
     assert abs(shape.Volume / (60.0 * path.Length) - 1) < 1e-6
     for face in shape.Faces:
-        assert face.Surface.__class__.__name__ == "Plane" or face.findPlane(1e-9) is not None
+        assert planarity(face) < 1e-9
     circle, _ = build(path, Part.makeCircle(4.0), frame=mode, tolerance=1e-6)
     check_solid(circle)
     assert abs(circle.Volume / (math.pi * 16 * path.Length) - 1) < 1e-6

@@ -184,6 +184,42 @@ class Nurbs:
         off = rel - np.outer(rel @ d, d)
         return bool(np.all(np.linalg.norm(off, axis=1) <= tol * max(1.0, length)))
 
+    def insert_knot(self, u, times=1):
+        """The same curve with knot u inserted ``times`` more times (Boehm, Piegl & Tiller A5.1)."""
+        p = self.degree
+        knots = self.knots
+        pw = self.poles if not self.rational else np.c_[self.poles * self.weights[:, None], self.weights]
+        for _ in range(times):
+            n = len(pw)
+            k = int(np.clip(np.searchsorted(knots, u, side="right") - 1, p, n - 1))
+            new = np.empty((n + 1, pw.shape[1]))
+            new[: k - p + 1] = pw[: k - p + 1]
+            new[k + 1:] = pw[k:]
+            for i in range(k - p + 1, k + 1):
+                denom = knots[i + p] - knots[i]
+                a = (u - knots[i]) / denom if denom > 0 else 0.0
+                new[i] = a * pw[i] + (1 - a) * pw[i - 1]
+            knots = np.insert(knots, k + 1, u)
+            pw = new
+        if self.rational:
+            return Nurbs(p, knots, pw[:, :-1] / pw[:, -1:], pw[:, -1])
+        return Nurbs(p, knots, pw)
+
+    def split(self, u):
+        """The two curves on either side of parameter u (interior), same parametrisation."""
+        p = self.degree
+        present = int(np.sum(np.abs(self.knots - u) <= 1e-14 * max(1.0, abs(u))))
+        full = self.insert_knot(u, p - present) if present < p else self
+        knots = full.knots
+        k = int(np.searchsorted(knots, u - 1e-14 * max(1.0, abs(u)), side="left"))  # first copy of u
+        n_left = k  # poles 0 .. k-1 belong to the left curve, with pole k-1 the point at u
+        left_knots = np.concatenate([knots[:k], [u] * (p + 1)])
+        right_knots = np.concatenate([[u] * (p + 1), knots[k + p:]])
+        w = full.weights
+        left = Nurbs(p, left_knots, full.poles[:n_left], None if w is None else w[:n_left])
+        right = Nurbs(p, right_knots, full.poles[n_left - 1:], None if w is None else w[n_left - 1:])
+        return left, right
+
     def transformed(self, matrix, offset=None):
         """Image under the affine map x -> matrix @ x + offset (NURBS are affine invariant)."""
         matrix = np.asarray(matrix, dtype=float)
@@ -232,6 +268,9 @@ class PolyCurve:
         self.degree = p
         self.rational = curve.rational
         self.domain = (lo, hi)
+        probe = self.evaluate(np.concatenate([a, self.mid, b[-1:]]), 1)[1]
+        #: (typical |C'|, typical knot span): the references below which derivatives vanish
+        self.scales = (max(float(np.linalg.norm(probe, axis=-1).max()), 1e-300), float(np.median(self.h)))
 
     @property
     def dim(self):

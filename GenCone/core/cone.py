@@ -218,10 +218,9 @@ def _miter_shears(path, frames):
     start = np.zeros((n, 3))
     end = np.zeros((n, 3))
     for i, j, _ in frames.corners:
-        d_in = path.fast[i].evaluate(np.array([path.curves[i].domain[1]]), 2, left=True)
-        d_out = path.fast[j].evaluate(np.array([path.curves[j].domain[0]]), 2)
-        t_in = unit_tangent(d_in)[0]
-        t_out = unit_tangent(d_out)[0]
+        fi, fj = path.fast[i], path.fast[j]
+        t_in = unit_tangent(fi.evaluate(np.array([fi.domain[1]]), 3, left=True), True, fi.scales)[0]
+        t_out = unit_tangent(fj.evaluate(np.array([fj.domain[0]]), 3), False, fj.scales)[0]
         m = t_in + t_out
         m /= np.linalg.norm(m)
         end[i] = m / (t_in @ m) - t_in

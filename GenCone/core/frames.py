@@ -30,6 +30,7 @@ import numpy as np
 
 from . import quaternion as quat
 from .errors import InputError, TrajectoryError
+from .path import unit_tangent
 
 FRAME_MODES = ("Frenet", "RotationMinimizing", "Fixed", "UpVector")
 
@@ -73,26 +74,6 @@ def rotate_about(v, axis, angle):
 def signed_angle(a, b, axis):
     """Angle turning unit vector a into b about ``axis`` (both orthogonal to it), in (-pi, pi]."""
     return np.arctan2(np.sum(np.cross(a, b) * axis, axis=-1), np.sum(a * b, axis=-1))
-
-
-def unit_tangent(d):
-    """Unit tangents from curve derivatives d = (C, C', C'', ...) (thesis VIII).
-
-    Where C' vanishes (a doubled control point, an over-parametrised curve), the tangent is the
-    direction of the first derivative that does not, which is the limit of C'/|C'| there.
-    """
-    speed = np.linalg.norm(d[1], axis=-1)
-    scale = max(float(speed.max(initial=0.0)), 1e-300)
-    tangent = unit(d[1])
-    weak = speed <= 1e-9 * scale
-    for k in range(2, len(d)):
-        if not np.any(weak):
-            break
-        alt = np.linalg.norm(d[k], axis=-1) > 0
-        fix = weak & alt
-        tangent[fix] = unit(d[k][fix])
-        weak = weak & ~alt
-    return tangent
 
 
 def minimal_rotation(t0, t1):
@@ -176,8 +157,9 @@ class FrameField:
             pairs.append((n - 1, 0))
         corners = []
         for i, j in pairs:
-            a = unit_tangent(path.fast[i].evaluate(np.array([path.curves[i].domain[1]]), 3, left=True))[0]
-            b = unit_tangent(path.fast[j].evaluate(np.array([path.curves[j].domain[0]]), 3))[0]
+            fi, fj = path.fast[i], path.fast[j]
+            a = unit_tangent(fi.evaluate(np.array([fi.domain[1]]), 3, left=True), True, fi.scales)[0]
+            b = unit_tangent(fj.evaluate(np.array([fj.domain[0]]), 3), False, fj.scales)[0]
             angle = float(np.arccos(np.clip(a @ b, -1.0, 1.0)))
             if angle > np.pi - 1e-6:
                 s = path.offsets[j] if j else path.length
@@ -201,8 +183,8 @@ class FrameField:
         for i, curve in enumerate(path.fast):
             lo, hi = curve.domain
             probe = np.linspace(lo, hi, 16 * len(curve.a) + 2)
-            d = curve.evaluate(probe, 2)
-            tangent = unit_tangent(d)
+            d = curve.evaluate(probe, 3)
+            tangent = unit_tangent(d, False, curve.scales)
             perp = d[2] - np.sum(d[2] * tangent, axis=-1, keepdims=True) * tangent
             speed2 = np.sum(d[1] * d[1], axis=-1)
             if np.any(np.linalg.norm(perp, axis=-1) / np.maximum(speed2, 1e-300) * path.length <= 1e3 * _FLAT):
@@ -210,8 +192,8 @@ class FrameField:
             normal = unit(perp)
             if np.any(np.sum(normal[1:] * normal[:-1], axis=-1) < 0.5):
                 return False
-            d_end = curve.evaluate(np.array([hi]), 2, left=True)
-            t_end = unit_tangent(d_end)[0]
+            d_end = curve.evaluate(np.array([hi]), 3, left=True)
+            t_end = unit_tangent(d_end, True, curve.scales)[0]
             ends.append((normal[0], unit(d_end[2][0] - (d_end[2][0] @ t_end) * t_end)))
         n = len(ends)
         joints = [(i, i + 1) for i in range(n - 1)] + ([(n - 1, 0)] if path.closed else [])
@@ -225,16 +207,16 @@ class FrameField:
         for i, (curve, table) in enumerate(zip(path.fast, path.tables)):
             lo, hi = curve.domain
             probe = np.linspace(lo, hi, 8 * len(curve.a) + 2)
-            tang = unit_tangent(curve.evaluate(probe, 3))
+            tang = unit_tangent(curve.evaluate(probe, 3), False, curve.scales)
             turning = float(np.sum(np.arccos(np.clip(np.sum(tang[1:] * tang[:-1], axis=1), -1.0, 1.0))))
             count = int(min(max(np.ceil(turning / _NODE_TURN), 2), 20000)) + 1
             s_local = np.linspace(0.0, table.length, count)
             t = table.parameter_at(s_local)
             t[0], t[-1] = lo, hi
             d = curve.evaluate(t, 3)
-            tangents = unit_tangent(d)
+            tangents = unit_tangent(d, False, curve.scales)
             d_end = curve.evaluate(np.array([hi]), 3, left=True)
-            tangents[-1] = unit_tangent(d_end)[0]
+            tangents[-1] = unit_tangent(d_end, True, curve.scales)[0]
             self.node_s.append(path.offsets[i] + s_local)
             self.node_x.append(d[0])
             self.node_t.append(tangents)
@@ -246,7 +228,7 @@ class FrameField:
         path = self.path
         curve = path.fast[0]
         d = curve.evaluate(np.array([curve.domain[0]]), 3)
-        t0 = unit_tangent(d)[0]
+        t0 = unit_tangent(d, False, curve.scales)[0]
         perp = d[2][0] - (d[2][0] @ t0) * t0
         speed2 = float(d[1][0] @ d[1][0])
         if np.linalg.norm(perp) > _FLAT * max(speed2, 1e-300) and not self.straight[0]:
@@ -414,13 +396,25 @@ class FrameField:
         return phi + np.interp(s, ns, r["offset"])
 
     # ----------------------------------------------------------------------- evaluation
+    def _tangents(self, index, t, d):
+        """Unit tangents on curve ``index``; where C' vanishes, from the third derivative too."""
+        curve = self.path.fast[index]
+        weak = np.linalg.norm(d[1], axis=-1) <= 1e-9 * curve.scales[0]
+        if np.any(weak) and len(d) < 4:
+            full = curve.evaluate(t, 3)
+            return unit_tangent(full, False, curve.scales)
+        return unit_tangent(d, False, curve.scales)
+
     def at(self, s, located=None):
         s = np.atleast_1d(np.asarray(s, dtype=float))
         if self.mode == "Fixed":
             return np.broadcast_to(self.first, (len(s), 3, 3)).copy()
         idx, t, d = located if located is not None else self.path.locate_evaluate(s, 2)
         if self.pointwise:
-            tangent = unit_tangent(d)
+            tangent = np.empty((len(s), 3))
+            for i in np.unique(idx):
+                m = idx == i
+                tangent[m] = self._tangents(i, t[m], d[:, m])
             normal = unit(d[2] - np.sum(d[2] * tangent, axis=-1, keepdims=True) * tangent)
             return frame_matrix(normal, np.cross(tangent, normal), tangent)
         normal = np.empty((len(s), 3))
@@ -430,7 +424,7 @@ class FrameField:
             di = d[:, m]
             if len(di) < 3:
                 di = self.path.fast[i].evaluate(t[m], 2)
-            tg = unit_tangent(di)
+            tg = self._tangents(i, t[m], di)
             n = self._rmf_at(i, s[m], di[0], tg)
             if self.mode == "RotationMinimizing":
                 phi = -self._closing * s[m] / self.path.length if self._closing else None

@@ -148,22 +148,87 @@ class ArcLength:
         return t
 
 
-def _geometric_derivatives(d, order):
+def _unit(v):
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    return v / np.where(n > 0, n, 1.0)
+
+
+def unit_tangent(d, left=False, scale=None):
+    """Unit tangents from curve derivatives d = (C, C', C'', ...) (thesis VIII).
+
+    Where C' vanishes (a tripled control point, an over-parametrised curve), the tangent is the
+    direction of the first derivative C^(k) that does not, which is the limit of C'/|C'| there:
+    C'(t) ~ C^(k)(t0) (t - t0)^(k-1), so seen from the left (``left``) its sign is (-1)^(k-1).
+    ``scale`` is (typical |C'|, typical knot span) of the curve (PolyCurve.scales): C^(k) counts
+    as vanishing below 1e-9 |C'| span^(1-k). By default the largest |C'| in d and a span of 1.
+    """
+    speed = np.linalg.norm(d[1], axis=-1)
+    if scale is None:
+        scale = (max(float(speed.max(initial=0.0)), 1e-300), 1.0)
+    typical, span = scale
+    tangent = _unit(d[1])
+    weak = speed <= 1e-9 * typical
+    for k in range(2, len(d)):
+        if not np.any(weak):
+            break
+        alt = np.linalg.norm(d[k], axis=-1) > 1e-9 * typical * span ** (1 - k)
+        fix = weak & alt
+        sign = (-1.0) ** (k - 1) if left else 1.0
+        tangent[fix] = sign * _unit(d[k][fix])
+        weak = weak & ~alt
+    return tangent
+
+
+def _geometric_derivatives(d, order, left=False, scale=None):
     """Unit tangent T, curvature vector dT/ds and (order 3) its derivative d2T/ds2, from the
     parameter derivatives d = (C, C', C'', C''') (three primes: the third derivative)."""
     c1, c2, c3 = d[1], d[2], d[3]
     v = np.linalg.norm(c1, axis=-1, keepdims=True)
-    v = np.where(v > 0, v, 1e-300)
-    t = c1 / v
+    t = unit_tangent(d, left, scale)
     along = np.sum(c2 * t, axis=-1, keepdims=True)  # dv/dt
-    k = (c2 - along * t) / v ** 2
-    out = [t, k]
-    if order >= 3:
-        dt = v * k  # dT/dt
-        dk_dt = (c3 - np.sum(c3 * t, axis=-1, keepdims=True) * t - np.sum(c2 * dt, axis=-1, keepdims=True) * t
-                 - along * dt) / v ** 2 - 2 * (c2 - along * t) * along / v ** 3
-        out.append(dk_dt / v)
+    with np.errstate(divide="ignore", invalid="ignore"):  # undefined (NaN) where the curve stops
+        k = (c2 - along * t) / v ** 2
+        out = [t, k]
+        if order >= 3:
+            dt = v * k  # dT/dt
+            dk_dt = (c3 - np.sum(c3 * t, axis=-1, keepdims=True) * t - np.sum(c2 * dt, axis=-1, keepdims=True) * t
+                     - along * dt) / v ** 2 - 2 * (c2 - along * t) * along / v ** 3
+            out.append(dk_dt / v)
     return out[: order + 1]
+
+
+def split_at_weak_knots(curve, rtol=1e-7):
+    """The curve cut at its interior knots where it is not G2: a corner (the tangent turns, as at
+    a tripled control point, thesis III.2.4.3), or a jump of the curvature vector (a G1 join,
+    as in FreeCAD's helix). Each piece is then smooth, and the path treats the cuts as vertices
+    (miters at corners, continuous frames at the others). Rational circles, whose double knots
+    are smooth, are left whole."""
+    lo, hi = curve.domain
+    knots, counts = np.unique(curve.knots, return_counts=True)
+    inner = (knots > lo) & (knots < hi)
+    if not np.any(inner):
+        return [curve]
+    fast = PolyCurve(curve)
+    # a knot of low continuity, or one where the curve stops (C' = 0: a tripled control point)
+    speed = np.linalg.norm(fast.evaluate(knots[inner], 1)[1], axis=-1)
+    stops = np.zeros(len(knots), dtype=bool)
+    stops[inner] = speed <= 1e-9 * fast.scales[0]
+    candidates = knots[inner & ((counts > curve.degree - 2) | stops)]
+    if len(candidates) == 0:
+        return [curve]
+    left = _geometric_derivatives(fast.evaluate(candidates, 3, left=True), 2, True, fast.scales)
+    right = _geometric_derivatives(fast.evaluate(candidates, 3), 2, False, fast.scales)
+    size = max(float(np.ptp(curve.poles, axis=0).max()), 1e-300)
+    weak = np.linalg.norm(left[0] - right[0], axis=-1) > rtol
+    kappa = np.maximum(np.linalg.norm(left[1], axis=-1), 1.0 / size)
+    weak |= np.linalg.norm(left[1] - right[1], axis=-1) > rtol * kappa
+    pieces = []
+    rest = curve
+    for u in candidates[weak]:
+        head, rest = rest.split(float(u))
+        pieces.append(head)
+    pieces.append(rest)
+    return pieces
 
 
 class Path:
@@ -174,7 +239,7 @@ class Path:
     """
 
     def __init__(self, curves, join_tol=1e-7):
-        curves = [c for c in curves]
+        curves = [piece for c in curves for piece in split_at_weak_knots(c)]
         if not curves:
             raise TrajectoryError("the trajectory has no edge")
         tables = [ArcLength(c) for c in curves]
@@ -229,8 +294,8 @@ class Path:
             if len(candidates) == 0:
                 continue
             fast = self.fast[i]
-            left = _geometric_derivatives(fast.evaluate(candidates, 3, left=True), order)
-            right = _geometric_derivatives(fast.evaluate(candidates, 3), order)
+            left = _geometric_derivatives(fast.evaluate(candidates, 3, left=True), order, True, fast.scales)
+            right = _geometric_derivatives(fast.evaluate(candidates, 3), order, False, fast.scales)
             scale = [1.0] + [self.length ** -k for k in range(1, order + 1)]
             weak = np.zeros(len(candidates), dtype=bool)
             for k, (l, r) in enumerate(zip(left, right)):

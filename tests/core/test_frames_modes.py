@@ -180,3 +180,56 @@ def test_klok_post_puts_the_corner_section_in_the_bisector_plane(angle):
     # away from the corner the edge's own section is unsheared: perpendicular to the edge
     start = sampler.tracks(np.array([0.0]))[0]
     np.testing.assert_allclose(start[:, 2], 0.0, atol=1e-12)
+
+
+# --------------------------------------------------------------------------- multiple control points
+
+
+def uniform_cubic(poles):
+    n = len(poles)
+    knots = np.r_[[0.0] * 4, np.arange(1, n - 3), [n - 3.0] * 4]
+    return Nurbs(3, knots, np.asarray(poles, float))
+
+
+def test_knot_insertion_and_split_keep_the_curve():
+    rng = np.random.default_rng(5)
+    for rational in (False, True):
+        curve = Nurbs(3, [0, 0, 0, 0, 1, 2, 2, 3, 3, 3, 3], rng.normal(size=(7, 3)),
+                      rng.uniform(0.5, 2, 7) if rational else None)
+        t = np.linspace(0, 3, 301)
+        np.testing.assert_allclose(curve.insert_knot(1.4, 3)(t), curve(t), atol=1e-14)
+        for u in (1.4, 2.0):  # a new knot and an existing double one
+            left, right = curve.split(u)
+            a, b = t[t <= u], t[t >= u]
+            np.testing.assert_allclose(left(a), curve(a), atol=1e-14)
+            np.testing.assert_allclose(right(b), curve(b), atol=1e-14)
+
+
+def test_tripled_control_point_is_a_mitred_corner():
+    """A uniform cubic with a tripled control point passes through it with a straight segment on
+    each side and a corner there (thesis III.2.4.3): the path is cut there and the frame meets
+    it as a Klok-Post corner, the sections of both sides landing in the bisector plane."""
+    poles = [[0, 0, 0], [0, 10, 0], [5, 20, 0], [15, 20, 0], [15, 20, 0], [15, 20, 0], [25, 25, 5], [35, 20, 10]]
+    path = Path([uniform_cubic(poles)])
+    assert len(path.curves) == 2
+    corner = path.point(path.joints)[0]
+    np.testing.assert_allclose(corner, [15, 20, 0], atol=1e-12)
+    frames = FrameField(path, "Frenet")
+    assert len(frames.corners) == 1
+    spec = ConeSpec(path, square_section(), frame_mode="Frenet")
+    sampler = ConeSampler(spec, prepare_section(spec.section, 1e-3))
+    j = path.joints[0] / path.length
+    np.testing.assert_allclose(sampler.tracks(np.array([j - 1e-12]))[0], sampler.tracks(np.array([j + 1e-12]))[0],
+                               atol=1e-8)
+
+
+def test_doubled_control_point_keeps_the_frame_continuous():
+    """A doubled control point makes a point where C' and C'' are parallel (thesis III.2.4.3: a G2
+    break, the Frenet normal undefined there): the generalized frame is continuous through it."""
+    poles = [[0, 0, 0], [10, 5, 0], [20, 0, 4], [20, 0, 4], [30, 6, 8], [40, 0, 10]]
+    path = Path([uniform_cubic(poles)])
+    frames = FrameField(path, "Frenet")
+    s = np.linspace(0, path.length, 4001)
+    f = frames.at(s)
+    steps = np.linalg.norm(np.diff(f, axis=0), axis=(1, 2))
+    assert np.all(np.isfinite(f)) and steps.max() < 0.05

@@ -190,3 +190,30 @@ def test_old_objects_gain_the_new_frame_properties(doc):
     cone.touch()
     doc.recompute()
     assert cone.Status == "OK"
+
+
+def uniform_bspline(points):
+    """A clamped uniform cubic B-spline edge through FreeCAD with the given poles."""
+    n = len(points)
+    curve = Part.BSplineCurve()
+    curve.buildFromPolesMultsKnots([V(*p) for p in points], [4] + [1] * (n - 4) + [4],
+                                   [float(k) for k in range(n - 2)], False, 3)
+    return curve.toShape()
+
+
+def test_tripled_control_point_is_mitred():
+    """A tripled control point: straight runs on both sides and a corner (thesis III.2.4.3),
+    carried across by Klok-Post: a valid solid whose tube has the right volume."""
+    edge = uniform_bspline([(0, 0, 0), (0, 30, 0), (15, 60, 0), (45, 60, 0), (45, 60, 0), (45, 60, 0),
+                            (75, 75, 15), (105, 60, 30)])
+    shape, geometry = build(edge, Part.makeCircle(3.0))
+    check_solid(shape)
+    assert len(geometry.segments) >= 2
+    assert abs(shape.Volume / (math.pi * 9 * edge.Length) - 1) < 1e-3
+
+
+def test_doubled_control_point_keeps_a_smooth_tube():
+    edge = uniform_bspline([(0, 0, 0), (30, 15, 0), (60, 0, 12), (60, 0, 12), (90, 18, 24), (120, 0, 30)])
+    shape, _ = build(edge, rectangle(2, 4), frame="Frenet")
+    check_solid(shape)
+    assert abs(shape.Volume / (32.0 * edge.Length) - 1) < 1e-3

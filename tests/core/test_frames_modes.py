@@ -233,3 +233,39 @@ def test_doubled_control_point_keeps_the_frame_continuous():
     f = frames.at(s)
     steps = np.linalg.norm(np.diff(f, axis=0), axis=(1, 2))
     assert np.all(np.isfinite(f)) and steps.max() < 0.05
+
+
+def test_3d_inflection_keeps_the_normal_continuous():
+    """C(t) = (t, t^3, t^4) has zero curvature at t = 0 with C'' = (0, 6t, 12t^2): the Frenet
+    normal turns by 180 degrees there, the generalized one is continuous (thesis III.2.4.4)."""
+    t = np.linspace(-1, 1, 201)
+    knots, poles = spline_interpolation(t, np.c_[t, t ** 3, t ** 4], 5)
+    path = Path([Nurbs(5, knots, poles)])
+    frames = FrameField(path, "Frenet")
+    s = np.linspace(0, path.length, 4001)
+    f = frames.at(s)
+    steps = np.linalg.norm(np.diff(f[:, :, 0], axis=0), axis=1)
+    assert steps.max() < 50 * (s[1] - s[0])
+
+
+def test_cone_point_is_the_thesis_quaternion_formula():
+    """GC = T + q q_F S q_F^-1 q^-1 (thesis VI.5), with q the user orientation in the global
+    axes: equal to GenCone's matrices, where the orientation is given in the frame's axes
+    (q = q_F q_local q_F^-1)."""
+    from GenCone.core import quaternion as quat
+    from GenCone.core.laws import OrientationLaw
+
+    spec = ConeSpec(Path([helix_curve(1.0, 400, 5)]), square_section(), frame_mode="Frenet",
+                    orientation=OrientationLaw([(0.0, 0, 0, 0), (0.5, 25, -10, 40), (1.0, 0, 30, 0)]))
+    sampler = ConeSampler(spec, prepare_section(spec.section, 1e-3))
+    p = np.linspace(0, 1, 37)
+    origin, maps = sampler.placement(p)
+    s_pts = np.array([[1.0, -1.0, 0.0], [0.3, 0.8, 0.0]])
+    x = spec.profile.evaluate(p)[0]
+    frames = sampler.frames.at(x * spec.trajectory.length)
+    q_f = quat.from_matrix(frames)
+    q_local = spec.orientation.evaluate(x)
+    q_global = quat.multiply(quat.multiply(q_f, q_local), quat.conjugate(q_f))
+    for point in s_pts:
+        rotated = quat.rotate(quat.multiply(q_global, q_f), np.broadcast_to(point, (len(p), 3)))
+        np.testing.assert_allclose(origin + rotated, origin + maps @ point, atol=1e-12)

@@ -32,8 +32,9 @@ import numpy as np
 from .bspline import Nurbs
 from .errors import InputError, NonPlanarSectionError, OpenSectionError, ProfileError, ValidityError
 from .frames import FRAME_MODES, make_frames, unit_tangent
-from .laws import TWIST_ALONG, ConstantProfile, LinearTwist, OrientationLaw, ProfileLaw, TwistLaw
+from .laws import TWIST_ALONG, ConstantProfile, LinearTwist, MatchedProfile, OrientationLaw, ProfileLaw, TwistLaw
 from .path import Path
+from .morph import plan_morph
 from .sampling import adaptive_interpolation, adaptive_segments
 
 _JOIN_TOL = 1e-7
@@ -85,6 +86,9 @@ class ConeSpec:
     up_vector: Tuple[float, float, float] = (0.0, 0.0, 1.0)
     spread_closing_twist: bool = True
     orientation: Optional[OrientationLaw] = None
+    profile2: Optional[ProfileLaw] = None  # scale of the section's y (thesis III.2.1); None: the profile's
+    profile3: Optional[ProfileLaw] = None  # scale of its z, for non-planar sections (thesis III.2.2.2)
+    sections: Optional[List[Tuple[float, Section]]] = None  # key sections at p > 0 (morphing, III.2.3.2)
     solid: bool = True
     tolerance: float = 1e-3
 
@@ -155,10 +159,12 @@ def prepare_section(section, tol):
 class ConeSampler:
     """Exact evaluation of the cone of the prepared section: placements and pole tracks."""
 
-    def __init__(self, spec, pieces):
+    def __init__(self, spec, pieces, morph=None):
         self.spec = spec
+        self.morph = morph
         self.path = spec.trajectory
         self.frames = make_frames(self.path, spec.frame_mode, spec.up_vector, spec.spread_closing_twist)
+        self.profile2, self.profile3 = matched_profiles(spec)
         self._miters = _miter_shears(self.path, self.frames) if spec.frame_mode != "Fixed" else None
         self.pieces = pieces
         self.section_poles = np.concatenate([pc.poles for pc in pieces], axis=0)
@@ -178,13 +184,16 @@ class ConeSampler:
         frames = self.frames.at(s, located)
         if self._miters is not None:
             frames = self._miter(s, located[0], frames)
+        y2 = self.profile2.scale(p) if self.profile2 is not None else y
+        y3 = self.profile3.scale(p) if self.profile3 is not None else 1.0
         c, si = np.cos(theta), np.sin(theta)
+        # D = Omega . Pi (thesis III.2.1.3): scale by diag(P1, P2, P3), then turn in the plane
         local = np.zeros((len(p), 3, 3))
         local[:, 0, 0] = c * y
-        local[:, 0, 1] = -si * y
+        local[:, 0, 1] = -si * y2
         local[:, 1, 0] = si * y
-        local[:, 1, 1] = c * y
-        local[:, 2, 2] = 1.0
+        local[:, 1, 1] = c * y2
+        local[:, 2, 2] = y3
         if spec.orientation is not None:
             local = spec.orientation.matrices(q) @ local
         return origin, frames @ local
@@ -207,7 +216,15 @@ class ConeSampler:
     def tracks(self, p):
         """Pole tracks G_j(p) for all section poles: (m, K, 3)."""
         origin, maps = self.placement(p)
+        if self.morph is not None:
+            return origin[:, None, :] + np.einsum("mij,mkj->mki", maps, self.morph.tracks_poles(p))
         return origin[:, None, :] + np.einsum("mij,kj->mki", maps, self.section_poles)
+
+
+def matched_profiles(spec):
+    """The second and third profiles matched to the first (or None)."""
+    return tuple(MatchedProfile(spec.profile, law, name) if law is not None else None
+                 for law, name in ((spec.profile2, "profile 2"), (spec.profile3, "profile 3")))
 
 
 def _miter_shears(path, frames):
@@ -241,15 +258,27 @@ def validate(spec):
         raise InputError("unknown FrameMode %r: use one of %s" % (spec.frame_mode, ", ".join(FRAME_MODES)))
     if spec.twist_along not in TWIST_ALONG:
         raise InputError("unknown TwistAlong %r: use one of %s" % (spec.twist_along, ", ".join(TWIST_ALONG)))
-    if spec.solid and not spec.section.closed:
-        raise OpenSectionError(
-            "the section is an open wire, so the cone cannot be a solid: close the section or set Solid to False"
-        )
-    if not spec.section.planar:
-        raise NonPlanarSectionError(
-            "the section is not planar: it must lie in its own XY plane (a sketch's plane); redraw it in one plane"
-        )
+    keys = [(0.0, spec.section)] + list(spec.sections or [])
+    for k, (p, sec) in enumerate(keys):
+        label = "the section" if k == 0 else "the section at p=%.4g" % p
+        if not sec.planar and spec.profile3 is None:
+            raise NonPlanarSectionError(
+                "%s is not planar: it must lie in its own XY plane (a sketch's plane); redraw it in one "
+                "plane, or give a third profile to sweep a 3D section (thesis III.2.2.2)" % label
+            )
+        if k and not (keys[k - 1][0] < p <= 1.0):
+            raise InputError(
+                "the sections must be at increasing p in 0..1 after the first section (at p=0): %s follows p=%.4g"
+                % (label, keys[k - 1][0])
+            )
+        if spec.solid and not sec.closed:
+            raise OpenSectionError("%s is an open wire, so the cone cannot be a solid: close it or set Solid to False"
+                                   % label)
     spec.profile.check("profile")
+    for law, name in ((spec.profile2, "profile 2"), (spec.profile3, "profile 3")):
+        if law is not None:
+            law.check(name)
+    matched_profiles(spec)
     if spec.orientation is not None:
         spec.orientation.check()
     return tol
@@ -264,6 +293,10 @@ def _break_parameters(spec, length, frame_breaks=()):
     interpolation across a kink in the pole tracks would never converge.
     """
     breaks = [float(b) for b in spec.profile.breaks]
+    breaks += [float(p) for p, _ in (spec.sections or [])]  # the morph's keys
+    for matched in matched_profiles(spec):
+        if matched is not None:
+            breaks += list(matched.breaks)
     joints = np.union1d(spec.trajectory.breaks, np.asarray(frame_breaks, dtype=float)) / length
     if spec.orientation is not None:
         if spec.twist_along == "Profile":
@@ -325,19 +358,39 @@ def _smooth_closure(sampler, h=1e-5):
 def build_cone(spec):
     """Sample the cone described by ``spec`` and return its B-spline faces (:class:`ConeGeometry`)."""
     tol = validate(spec)
-    scale = float(spec.profile.evaluate(np.linspace(0.0, 1.0, 2001))[1].max())
+    grid = np.linspace(0.0, 1.0, 2001)
+    scales = [spec.profile.evaluate(grid)[1]]
+    for law in (spec.profile2, spec.profile3):
+        if law is not None:
+            scales.append(law.evaluate(grid)[1])
+    scale = float(max(np.abs(v).max() for v in scales))
     if scale <= 0:
         raise ProfileError("the profile is 0 everywhere, so the section vanishes: give it a positive scale somewhere")
     # half the tolerance for the section edges that must be approximated (exact ones take none)
-    pieces = prepare_section(spec.section, tol / (2 * scale))
+    morph = None
+    if spec.sections:
+        morph = plan_morph([(0.0, spec.section)] + list(spec.sections), tol / (2 * scale), DEGREE)
+        pieces = [SectionPiece(d, k, pl[0], per, morph.error) for d, k, pl, per in
+                  zip(morph.degrees, morph.knots, morph.poles, morph.periodic)]
+    else:
+        pieces = prepare_section(spec.section, tol / (2 * scale))
     section_error = max(pc.error for pc in pieces) * scale
     tol_u = tol - section_error
-    sampler = ConeSampler(spec, pieces)
+    sampler = ConeSampler(spec, pieces, morph)
     length = spec.trajectory.length
 
     ends = sampler.tracks(np.array([0.0, 1.0]))
     start_collapsed = _collapsed(ends[0], tol)
     end_collapsed = _collapsed(ends[1], tol)
+    if sampler.profile2 is not None and spec.solid and spec.section.closed:
+        y1 = spec.profile.evaluate(np.array([0.0, 1.0]))[1]
+        y2 = sampler.profile2.scale(np.array([0.0, 1.0]))
+        for k, where in enumerate(("start", "end")):
+            if (y1[k] <= 0) != (y2[k] <= 0):
+                raise ValidityError(
+                    "at its %s one profile reaches 0 and the other does not (profile %.4g, profile 2 %.4g): the "
+                    "section would flatten to a line there; make both reach 0 or neither" % (where, y1[k], y2[k])
+                )
     coincide = bool(np.linalg.norm(ends[0] - ends[1], axis=-1).max() <= tol)
     ring = coincide and not start_collapsed and spec.section.closed
     if not ring and not (start_collapsed or end_collapsed) and spec.section.closed and spec.solid:

@@ -293,3 +293,137 @@ class OrientationLaw:
         from . import quaternion as quat
 
         return quat.to_matrix(self.evaluate(x))
+
+
+def turning_points(law, samples=4001):
+    """Parameters p where the profile's abscissa x(p) turns back (vertical tangents and cusps of
+    the profile curve, thesis III.2.1.1), with their abscissas, found as the extrema of x(p)."""
+    p = np.linspace(0.0, 1.0, samples)
+    if law.breaks:
+        p = np.union1d(p, np.asarray(law.breaks))
+    x = law.evaluate(p)[0]
+    dx = np.diff(x)
+    keep = np.abs(dx) > 1e-14
+    idx = np.nonzero(keep)[0]
+    turns = []
+    for a, b in zip(idx[:-1], idx[1:]):
+        s_a, s_b = np.sign(dx[a]), np.sign(dx[b])
+        if s_a == s_b:
+            continue
+        lo, hi = p[a], p[b + 1]
+        sign = s_a  # +1: x rises then falls (a maximum)
+        for _ in range(80):  # ternary search for the extremum of x on [lo, hi]
+            m1, m2 = lo + (hi - lo) / 3, hi - (hi - lo) / 3
+            f1, f2 = law.evaluate(np.array([m1, m2]))[0] * sign
+            if f1 < f2:
+                lo = m1
+            else:
+                hi = m2
+        t = 0.5 * (lo + hi)
+        turns.append((t, float(law.evaluate(np.array([t]))[0][0])))
+    return turns
+
+
+class MatchedProfile:
+    """A second (or third) profile, matched to the main one by abscissa (thesis III.2.1).
+
+    Sampling follows the main profile P1; at its parameter p the section is at x = P1_x(p) and
+    the other profile gives its scale P2_y at the point of P2 with the same abscissa, in the same
+    monotone piece: both profiles are cut where their abscissa turns back (vertical tangents and
+    cusps), and the rules of III.2.1.1 are checked: same x at both ends, and a turn back of one
+    at each turn back of the other, at the same abscissa. Going beyond the thesis, the two
+    profiles need not have the same points: matching by abscissa replaces its point insertion.
+    """
+
+    def __init__(self, main, other, name="profile 2"):
+        self.name = name
+        self.other = other
+        self.constant = other.value if isinstance(other, ConstantProfile) else None
+        self.breaks = ()
+        self.direct = False
+        if self.constant is not None:
+            return
+        if isinstance(main, PointsProfile) and isinstance(other, PointsProfile):
+            self._check_points(main, other)
+            self.direct = True  # same abscissas, same parametrisation: x(p) is the same curve
+            return
+        tol = 1e-6
+        x1 = main.evaluate(np.array([0.0, 1.0]))[0]
+        x2 = other.evaluate(np.array([0.0, 1.0]))[0]
+        for end, a, b in (("start", x1[0], x2[0]), ("end", x1[1], x2[1])):
+            if abs(a - b) > tol:
+                raise ProfileError(
+                    "the %s must %s at the same abscissa as the profile (thesis III.2.1.1): x=%.6g there, "
+                    "not x=%.6g" % (name, end, a, b)
+                )
+        t1, t2 = turning_points(main), turning_points(other)
+        for k in range(max(len(t1), len(t2))):
+            if k >= len(t2):
+                raise ProfileError(
+                    "the profile turns back (vertical tangent or cusp) at x=%.6g, so the %s must turn back "
+                    "there too (thesis III.2.1.1)" % (t1[k][1], name))
+            if k >= len(t1):
+                raise ProfileError(
+                    "the %s turns back (vertical tangent or cusp) at x=%.6g where the profile does not: "
+                    "both must turn back at the same abscissas (thesis III.2.1.1)" % (name, t2[k][1]))
+            if abs(t1[k][1] - t2[k][1]) > tol:
+                raise ProfileError(
+                    "the profile turns back at x=%.6g but the %s at x=%.6g: they must turn back at the same "
+                    "abscissa (thesis III.2.1.1)" % (t1[k][1], name, t2[k][1]))
+        self.main = main
+        self.cuts1 = np.array([0.0] + [t for t, _ in t1] + [1.0])
+        self.cuts2 = np.array([0.0] + [t for t, _ in t2] + [1.0])
+        breaks = []
+        for b in other.breaks:
+            k = int(np.clip(np.searchsorted(self.cuts2, b, side="right") - 1, 0, len(self.cuts2) - 2))
+            xb = other.evaluate(np.array([b]))[0][0]
+            breaks.append(float(self._solve(main, self.cuts1[k], self.cuts1[k + 1], np.array([xb]))[0]))
+        self.breaks = tuple(b for b in breaks if 0 < b < 1)
+
+    def _check_points(self, main, other):
+        """Point profiles: thesis III.2.1.2, the second one has the same number of points, at the
+        same abscissas, interpolated the same way."""
+        a, b = main.points, other.points
+        if len(a) != len(b):
+            raise ProfileError(
+                "the %s has %d points and the profile %d: a second profile given as points has one point at "
+                "each abscissa of the profile (thesis III.2.1.2); add the missing points (x, y)"
+                % (self.name, len(b), len(a)))
+        off = np.nonzero(np.abs(a[:, 0] - b[:, 0]) > 1e-9)[0]
+        if len(off):
+            i = int(off[0])
+            raise ProfileError(
+                "point %d of the %s has x=%.6g but point %d of the profile has x=%.6g: the points of a second "
+                "profile take the profile's abscissas (thesis III.2.1.2)" % (i + 1, self.name, b[i, 0], i + 1, a[i, 0]))
+
+    @staticmethod
+    def _solve(law, lo, hi, x):
+        """p in [lo, hi] (where law's x is monotone) with law's x(p) = x, by bisection."""
+        lo = np.full(len(x), lo, dtype=float)
+        hi = np.full(len(x), hi, dtype=float)
+        x_lo = law.evaluate(lo)[0]
+        x_hi = law.evaluate(hi)[0]
+        rising = x_hi >= x_lo
+        target = np.clip(x, np.minimum(x_lo, x_hi), np.maximum(x_lo, x_hi))
+        for _ in range(55):
+            mid = 0.5 * (lo + hi)
+            xm = law.evaluate(mid)[0]
+            below = np.where(rising, xm < target, xm > target)
+            lo = np.where(below, mid, lo)
+            hi = np.where(below, hi, mid)
+        return 0.5 * (lo + hi)
+
+    def scale(self, p):
+        """The matched profile's scale at the main profile's parameters p."""
+        p = np.atleast_1d(np.asarray(p, dtype=float))
+        if self.constant is not None:
+            return np.full(len(p), self.constant)
+        if self.direct:
+            return self.other.evaluate(p)[1]
+        x = self.main.evaluate(p)[0]
+        k = np.clip(np.searchsorted(self.cuts1, p, side="right") - 1, 0, len(self.cuts1) - 2)
+        q = np.empty_like(p)
+        for piece in np.unique(k):
+            m = k == piece
+            q[m] = self._solve(self.other, self.cuts2[piece], self.cuts2[piece + 1], x[m])
+        return self.other.evaluate(q)[1]

@@ -86,7 +86,11 @@ def _cap(faces_at_end, u_value, sew_tol):
         curve = surface.uIso(u_value)
         edges.append(curve.toShape())
     wire = Part.Wire(Part.__sortEdges__(edges))
-    return Part.Face(wire)
+    try:
+        return Part.Face(wire)
+    except Part.OCCError:
+        # a 3D section (third profile) ends in a non-planar curve: OCC's filling surface closes it
+        return Part.makeFilledFace(wire.Edges)
 
 
 def cone_shape(geometry, solid=True, sew_tol=1e-6):

@@ -110,7 +110,7 @@ def wire_to_nurbs(wire, what):
 
 
 
-def local_frame(shape, curves, what):
+def local_frame(shape, curves, what, allow_3d=False):
     """Origin and rotation (rows = local axes) of the plane a planar wire is drawn in.
 
     The shape's own placement when the wire lies in its XY plane (a sketch, a Draft object);
@@ -129,6 +129,8 @@ def local_frame(shape, curves, what):
         plane = shape.findPlane()
     except Exception:
         plane = None
+    if plane is None and allow_3d:
+        return origin, rot.T  # a 3D section, in its placement's coordinates (third profile)
     if plane is None:
         raise NonPlanarSectionError(
             "the %s is not planar: draw it in one plane (a sketch), its points are up to %.3g mm off its XY plane"
@@ -152,12 +154,13 @@ def to_local(curves, origin, rows):
     return [c.transformed(rows, -rows @ origin) for c in curves]
 
 
-def planar_local_curves(obj, what):
-    """A planar wire's curves in the coordinates of its own plane (x, y, z=0)."""
+def planar_local_curves(obj, what, allow_3d=False):
+    """A planar wire's curves in the coordinates of its own plane (x, y, z=0); with ``allow_3d``
+    a non-planar wire is given in its placement's coordinates instead."""
     shape = shape_of(obj)
     wire = single_wire(shape, what)
     curves = wire_to_nurbs(wire, what)
-    origin, rows = local_frame(shape, curves, what)
+    origin, rows = local_frame(shape, curves, what, allow_3d)
     return to_local(curves, origin, rows)
 
 

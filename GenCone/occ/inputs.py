@@ -72,14 +72,15 @@ def vector3(value, name):
 
 
 def cone_spec(trajectory, section, profile=None, twist=None, twist_along="Trajectory", frame="Frenet",
-              solid=True, tolerance=1e-3, up=None, spread_closing_twist=True, orientation=None):
+              solid=True, tolerance=1e-3, up=None, spread_closing_twist=True, orientation=None,
+              profile2=None, profile3=None, sections=None):
     """A :class:`ConeSpec` from FreeCAD inputs; raises :class:`InputError` subclasses on bad input."""
     if trajectory is None:
         raise InputError("no trajectory given: pick a sketch, edge or wire to sweep along")
     if section is None:
         raise InputError("no section given: pick a closed sketch or wire to sweep")
     path = Path(trajectory_curves(trajectory))
-    sec = Section.from_curves(planar_local_curves(section, "section"))
+    sec = Section.from_curves(planar_local_curves(section, "section", allow_3d=True))
     return ConeSpec(
         trajectory=path,
         section=sec,
@@ -92,4 +93,23 @@ def cone_spec(trajectory, section, profile=None, twist=None, twist_along="Trajec
         up_vector=vector3(up, "up vector"),
         spread_closing_twist=bool(spread_closing_twist),
         orientation=orientation_law(orientation),
+        profile2=None if profile2 is None else profile_law(profile2),
+        profile3=None if profile3 is None else profile_law(profile3),
+        sections=key_sections(sections),
     )
+
+
+def key_sections(sections):
+    """[(p, section)] with sections as document objects or shapes -> [(p, Section)], or None."""
+    if not sections:
+        return None
+    out = []
+    for item in sections:
+        try:
+            p, section = item
+            p = float(p)
+        except (TypeError, ValueError):
+            raise InputError("sections must be (p, section) pairs, got %r" % (item,))
+        curves = planar_local_curves(section, "section at p=%.4g" % p, allow_3d=True)
+        out.append((p, Section.from_curves(curves)))
+    return out

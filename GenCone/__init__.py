@@ -6,14 +6,14 @@
 
 __version__ = "0.1.0"
 
-__all__ = ["make_cone", "GenConeError", "InputError", "ValidityError"]
+__all__ = ["make_cone", "make_junction", "GenConeError", "InputError", "ValidityError"]
 
 from .core.errors import GenConeError, InputError, ValidityError  # noqa: E402
 
 
 def __getattr__(name):
-    if name == "make_cone":
-        from .make import make_cone
+    if name in ("make_cone", "make_junction"):
+        from . import make
 
-        return make_cone
+        return getattr(make, name)
     raise AttributeError("module 'GenCone' has no attribute %r" % (name,))

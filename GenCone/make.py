@@ -30,7 +30,7 @@ def _as_document_input(doc, value, name, created):
 
 def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", solid=True, tolerance=0.001,
               doc=None, twist_along="Trajectory", name="GeneralizedCone", up=None, spread_closing_twist=True,
-              orientation=None):
+              orientation=None, profile2=None, profile3=None, sections=None):
     """Create a GeneralizedCone feature and recompute it.
 
     trajectory: a document object, an (object, ["Edge1", ...]) pair or a Part shape (edge, wire).
@@ -44,13 +44,17 @@ def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", sol
         binormal follows, default +Z). ``spread_closing_twist``: on a closed trajectory with the
         rotation-minimizing frame, spread its closing twist evenly (default) or keep it raw.
     orientation: keys (x, degrees about N, about B, about TG) or (x, (w, x, y, z)), slerped.
+    profile2, profile3: like ``profile``; the scale of the section's y, and of the out-of-plane
+        coordinate of a 3D section (needed for a non-planar section). Point lists take the
+        profile's abscissas; curves must turn back where the profile does.
+    sections: [(p, section), ...]: the section morphs into each one, reached at p.
     tolerance: mm between the B-spline surface and the exact cone.
 
     Bad input raises a :class:`GenCone.InputError` (or another :class:`GenCone.GenConeError`)
     before anything is added to the document. Returns the new object.
     """
     spec = cone_spec(trajectory, section, profile, twist, twist_along, frame, solid, tolerance, up,
-                     spread_closing_twist, orientation)
+                     spread_closing_twist, orientation, profile2, profile3, sections)
     validate(spec)
 
     doc = doc or FreeCAD.ActiveDocument or FreeCAD.newDocument()
@@ -73,6 +77,21 @@ def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", sol
         obj.Twist = float(twist)
     elif twist is not None:
         obj.TwistPoints = [FreeCAD.Vector(x, a, 0) for x, a in (xy(p) for p in twist)]
+    for n, law in ((2, profile2), (3, profile3)):
+        if law is None:
+            continue
+        if is_number(law):
+            setattr(obj, "Profile%dMode" % n, "Scale")
+            setattr(obj, "Profile%dScale" % n, float(law))
+        elif is_point_list(law):
+            setattr(obj, "Profile%dMode" % n, "Points")
+            setattr(obj, "Profile%dPoints" % n, [FreeCAD.Vector(x, y, 0) for x, y in (xy(p) for p in law)])
+        else:
+            setattr(obj, "Profile%dMode" % n, "Curve")
+            setattr(obj, "Profile%d" % n, _as_document_input(doc, law, "Profile%d" % n, created))
+    if sections:
+        obj.Sections = [_as_document_input(doc, sec, "MorphSection", created) for _, sec in sections]
+        obj.SectionPositions = [float(p) for p, _ in sections]
     obj.TwistAlong = twist_along
     obj.FrameMode = frame
     obj.UpVector = FreeCAD.Vector(*spec.up_vector)
@@ -101,4 +120,36 @@ def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", sol
     if FreeCAD.GuiUp:
         for child in obj.ViewObject.Proxy.claimChildren():
             child.ViewObject.Visibility = False
+    return obj
+
+
+def make_junction(first, second, tolerance=None, doc=None, name="ConeJunction"):
+    """Join the end of GeneralizedCone ``first`` to the start of ``second`` in one C2 surface
+    (thesis III.2.3.1): their point matrices are concatenated and interpolated by a cubic
+    B-spline. Both cones are hidden and become the junction's children. Returns the object;
+    bad input raises a :class:`GenCone.GenConeError` and adds nothing to the document."""
+    from .core.cone import join_cones
+    from .objects.junction import ConeJunction, _cone_inputs
+
+    if first is None or second is None or first is second:
+        raise InputError("a junction needs two different GeneralizedCone objects")
+    join_cones(cone_spec(**_cone_inputs(first, "first")), cone_spec(**_cone_inputs(second, "second")), tolerance)
+    doc = doc or first.Document
+    obj = doc.addObject("Part::FeaturePython", name)
+    ConeJunction(obj)
+    obj.First, obj.Second = first, second
+    if tolerance is not None:
+        obj.Tolerance = float(tolerance)
+    if FreeCAD.GuiUp:
+        from .viewproviders.view_cone import ViewProviderConeJunction
+
+        ViewProviderConeJunction(obj.ViewObject)
+    doc.recompute()
+    if obj.Status != "OK":
+        message = obj.Status
+        doc.removeObject(obj.Name)
+        raise GenConeError(message)
+    if FreeCAD.GuiUp:
+        for cone in (first, second):
+            cone.ViewObject.Visibility = False
     return obj

@@ -29,7 +29,7 @@ from typing import List, Optional, Tuple
 
 import numpy as np
 
-from .bspline import Nurbs
+from .bspline import Nurbs, spline_interpolation
 from .errors import InputError, NonPlanarSectionError, OpenSectionError, ProfileError, ValidityError
 from .frames import FRAME_MODES, make_frames, unit_tangent
 from .laws import TWIST_ALONG, ConstantProfile, LinearTwist, MatchedProfile, OrientationLaw, ProfileLaw, TwistLaw
@@ -125,12 +125,33 @@ class ConeGeometry:
 
     patches: List[SurfacePatch]
     segments: List[Tuple[float, float]]
-    start_cap: str  # "planar", "point" or "none"
+    start_cap: str  # "planar", "point", "ruled" (patches in cap_patches) or "none"
     end_cap: str
     ring: bool
     samples: int  # distinct profile parameters sampled
     section_samples: int
     error_bound: float  # bound on the distance from the surface to the exact cone
+    cap_patches: List[SurfacePatch] = field(default_factory=list)
+
+
+def ruled_caps(patches, end):
+    """Caps for a non-planar end section (3D sections, third profile): one patch per section
+    piece, ruled from the end section's centroid (u = 0, a point) to the piece's end row (u = 1),
+    so the cap shares the lateral faces' boundary curves exactly."""
+    rows = [p.poles[-1 if end else 0] for p in patches]
+    centre = np.concatenate(rows).mean(axis=0)
+    out = []
+    for patch, row in zip(patches, rows):
+        poles = np.stack([np.broadcast_to(centre, row.shape), row])
+        out.append(SurfacePatch(1, np.array([0.0, 0.0, 1.0, 1.0]), False, patch.v_degree, patch.v_knots,
+                                patch.v_periodic, poles, (0.0, 1.0), patch.section_index))
+    return out
+
+
+def _planar(points, tol):
+    centred = points - points.mean(axis=0)
+    normal = np.linalg.svd(centred)[2][-1]
+    return bool(np.abs(centred @ normal).max() <= tol)
 
 
 def prepare_section(section, tol):
@@ -420,7 +441,68 @@ def build_cone(spec):
                 SurfacePatch(DEGREE, knots, periodic, piece.degree, piece.knots, piece.periodic, poles[:, idx, :], (p0, p1), k)
             )
     caps = ["none", "none"]
+    cap_patches = []
     if spec.solid and not ring:
         caps = ["point" if start_collapsed else "planar", "point" if end_collapsed else "planar"]
+        for k, (segment, end) in enumerate(((segments[0], False), (segments[-1], True))):
+            ends = [p for p in patches if p.u_range == segment]
+            if caps[k] == "planar" and not _planar(np.concatenate([p.poles[-1 if end else 0] for p in ends]), 1e-9 * max(1.0, length)):
+                caps[k] = "ruled"
+                cap_patches += ruled_caps(ends, end)
     section_samples = sum(len(pc.poles) for pc in pieces)
-    return ConeGeometry(patches, segments, caps[0], caps[1], ring, len(samples), section_samples, error + section_error)
+    return ConeGeometry(patches, segments, caps[0], caps[1], ring, len(samples), section_samples,
+                        error + section_error, cap_patches)
+
+
+def join_cones(first, second, tolerance=None):
+    """Join the end of cone ``first`` to the start of cone ``second`` (thesis III.2.3.1).
+
+    Both cones are sampled as point matrices (their pole tracks at samples dense enough for a
+    cubic), the matrices are concatenated and interpolated by one cubic B-spline surface per
+    section piece: C2 everywhere, across the bridge between the two cones too. The two sections
+    are made compatible first (same pieces, same knots: the point insertion of thesis
+    III.2.3.1 and III.2.3.2). Each cone must be smooth (no crease), since the surface is C2.
+    Returns a :class:`ConeGeometry` with a single segment.
+    """
+    tol = min(validate(first), validate(second)) if tolerance is None else float(tolerance)
+    for spec, name in ((first, "first"), (second, "second")):
+        if spec.sections:
+            raise InputError("the %s cone of a junction morphs its section: join cones with one section each" % name)
+        if spec.solid != first.solid or spec.section.closed != first.section.closed:
+            raise InputError("a junction joins two solids or two shells with sections both closed or both open")
+    scale = 1.0
+    for spec in (first, second):
+        grid = np.linspace(0.0, 1.0, 2001)
+        scale = max(scale, float(np.abs(spec.profile.evaluate(grid)[1]).max()))
+    plan = plan_morph([(0.0, first.section), (1.0, second.section)], tol / (2 * scale), DEGREE)
+    rows, params = [], []
+    for key, spec, name in ((0, first, "first"), (1, second, "second")):
+        pieces = [SectionPiece(d, k, pl[key], per, plan.error) for d, k, pl, per in
+                  zip(plan.degrees, plan.knots, plan.poles, plan.periodic)]
+        sampler = ConeSampler(spec, pieces)
+        creases = _break_parameters(spec, spec.trajectory.length, sampler.frames.breaks)
+        if creases:
+            raise InputError(
+                "the %s cone has an edge at p=%.4g (a vertex of its trajectory or profile): a junction makes one "
+                "C2 surface, so both cones must be smooth" % (name, creases[0]))
+        ps, _, _, _ = adaptive_segments(sampler.tracks, [(0.0, 1.0)], tol / 4, 3, False, [16],
+                                        "the %s cone of the junction" % name)[0]
+        rows.append(sampler.tracks(ps))
+    matrix = np.concatenate(rows, axis=0)  # thesis III.2.3.1: P = [M; K]
+    centres = matrix.mean(axis=1)
+    steps = np.linalg.norm(np.diff(centres, axis=0), axis=1)
+    if np.any(steps <= 1e-12):
+        raise InputError("the second cone starts exactly where the first ends: there is nothing to bridge, "
+                         "join them as one cone instead")
+    u = np.concatenate([[0.0], np.cumsum(steps)])
+    u /= u[-1]
+    knots, poles = spline_interpolation(u, matrix, 3)
+    slices = np.split(np.arange(matrix.shape[1]), np.cumsum([len(pl[0]) for pl in plan.poles])[:-1])
+    patches = [SurfacePatch(3, knots, False, d, k, per, poles[:, idx, :], (0.0, 1.0), j)
+               for j, (d, k, per, idx) in enumerate(zip(plan.degrees, plan.knots, plan.periodic, slices))]
+    start = rows[0][0]
+    end = rows[1][-1]
+    caps = ["none", "none"]
+    if first.solid and first.section.closed:
+        caps = ["point" if _collapsed(start, tol) else "planar", "point" if _collapsed(end, tol) else "planar"]
+    return ConeGeometry(patches, [(0.0, 1.0)], caps[0], caps[1], False, len(u), matrix.shape[1], tol)

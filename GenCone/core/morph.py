@@ -72,9 +72,26 @@ class KeySection:
             w = np.mod(w, 1.0)
         return self.path.point(np.clip(w, 0.0, 1.0) * self.path.length)
 
+    def corners(self):
+        """Normalised arc lengths (the section's own) of its vertices where the tangent turns;
+        a smooth join, like a circle's seam, is no vertex for the morph."""
+        path = self.path
+        out = [0.0] if not self.closed else []
+        n = len(path.curves)
+        joints = list(range(1, n)) + ([0] if self.closed else [])
+        for j in joints:
+            i = j - 1 if j else n - 1
+            a = path.fast[i].evaluate(np.array([path.fast[i].domain[1]]), 1, left=True)[1][0]
+            b = path.fast[j].evaluate(np.array([path.fast[j].domain[0]]), 1)[1][0]
+            if np.linalg.norm(a / np.linalg.norm(a) - b / np.linalg.norm(b)) > 1e-7:
+                out.append(path.offsets[j] / path.length)
+        if not self.closed:
+            out.append(1.0)
+        return np.array(out)
+
     def vertices(self):
-        """Normalised arc lengths (in the matched coordinate) of the section's vertices."""
-        raw = self.path.offsets / self.path.length
+        """Normalised arc lengths (in the matched coordinate) of the section's corners."""
+        raw = self.corners()
         w = (self.shift - raw) if self.reverse else (raw - self.shift)
         if self.closed:
             w = np.mod(w, 1.0)
@@ -111,6 +128,12 @@ def _match(first, key):
             else:
                 lo = m1
         key.shift = (0.5 * (lo + hi)) % 1.0
+        # a start next to a corner is that corner: sampled costs straddle corners unevenly
+        corners = key.corners()
+        if len(corners):
+            gap = np.abs((corners - key.shift + 0.5) % 1.0 - 0.5)
+            if gap.min() < 2.0 / _PROBES:
+                key.shift = float(corners[np.argmin(gap)])
 
 
 @dataclass

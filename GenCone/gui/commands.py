@@ -58,6 +58,37 @@ class CommandGeneralizedCone:
             report("Generalized cone", str(err))
 
 
+class CommandConeJunction:
+    def GetResources(self):
+        return {
+            "Pixmap": resources.icon("GenCone_Junction"),
+            "MenuText": "Cone junction",
+            "ToolTip": "Join the end of one generalized cone to the start of another in one smooth (C2) surface.\n"
+                       "Select the two cones, the first one first.",
+        }
+
+    def IsActive(self):
+        return FreeCAD.ActiveDocument is not None
+
+    def Activated(self):
+        doc = FreeCAD.ActiveDocument
+        selection = FreeCADGui.Selection.getSelection()
+        cones = [o for o in selection if getattr(getattr(o, "Proxy", None), "Type", None) == "GeneralizedCone"]
+        if len(selection) != 2 or len(cones) != 2:
+            report("Cone junction", "select two generalized cones, the one to continue first (%d object(s) selected)"
+                   % len(selection))
+            return
+        ref = "App.getDocument(%r).getObject(%%r)" % doc.Name
+        doc.openTransaction("Cone junction")
+        try:
+            FreeCADGui.addModule("GenCone")
+            FreeCADGui.doCommand("junction = GenCone.make_junction(%s, %s)" % (ref % cones[0].Name, ref % cones[1].Name))
+            doc.commitTransaction()
+        except Exception as err:
+            doc.abortTransaction()
+            report("Cone junction", str(err))
+
+
 def report(title, message):
     """Tell the user in the report view and in a message box."""
     FreeCAD.Console.PrintError("%s: %s\n" % (title, message))
@@ -67,5 +98,6 @@ def report(title, message):
 
 
 FreeCADGui.addCommand("GenCone_GeneralizedCone", CommandGeneralizedCone())
+FreeCADGui.addCommand("GenCone_ConeJunction", CommandConeJunction())
 
-COMMANDS = ["GenCone_GeneralizedCone"]
+COMMANDS = ["GenCone_GeneralizedCone", "GenCone_ConeJunction"]

@@ -15,7 +15,12 @@ from .properties import ensure_enumeration, ensure_property
 #: Version of the property set; onDocumentRestored migrates older objects up to it.
 #: 1: first release. 2: FrameMode gains RotationMinimizing and UpVector; UpVector,
 #: SpreadClosingTwist and OrientationKeys are added (older objects get their defaults).
-SCHEMA = 2
+#: 3: second and third profiles (Profile2Mode, ...) and morph sections (Sections,
+#: SectionPositions); older objects get "Same as profile", "None" and no morph.
+SCHEMA = 3
+
+PROFILE2_MODES = ("Same as profile", "Scale", "Points", "Curve")
+PROFILE3_MODES = ("None", "Scale", "Points", "Curve")
 
 
 def _points(vectors):
@@ -35,6 +40,29 @@ def orientation_keys(lines):
             raise InputError("OrientationKeys line %d is not four numbers 'x, about N, about B, about TG': %r"
                              % (i + 1, line))
     return keys
+
+
+def _extra_profile(obj, n):
+    """Profile n (2 or 3) in make_cone's terms, from its mode and value properties."""
+    mode = getattr(obj, "Profile%dMode" % n)
+    if mode == "Scale":
+        return getattr(obj, "Profile%dScale" % n)
+    if mode == "Points":
+        return _points(getattr(obj, "Profile%dPoints" % n))
+    if mode == "Curve":
+        link = getattr(obj, "Profile%d" % n)
+        if link is None:
+            raise InputError("Profile%dMode is Curve but Profile%d links no curve: pick a sketch or edge" % (n, n))
+        return link
+    return None
+
+
+def _sections(obj):
+    links, positions = list(obj.Sections), list(obj.SectionPositions)
+    if len(links) != len(positions):
+        raise InputError("Sections has %d sections but SectionPositions %d positions: give one p per section"
+                         % (len(links), len(positions)))
+    return list(zip(positions, links)) or None
 
 
 def inputs_of(obj):
@@ -62,6 +90,9 @@ def inputs_of(obj):
         up=obj.UpVector,
         spread_closing_twist=obj.SpreadClosingTwist,
         orientation=orientation_keys(obj.OrientationKeys),
+        profile2=_extra_profile(obj, 2),
+        profile3=_extra_profile(obj, 3),
+        sections=_sections(obj),
     )
 
 
@@ -114,6 +145,26 @@ class GeneralizedCone:
                         "Make a closed solid (caps or a ring); otherwise a shell", True)
         ensure_property(obj, "App::PropertyLength", "Tolerance", "Construction",
                         "Largest distance allowed between the B-spline surface and the exact cone", 0.001)
+        ensure_enumeration(obj, "Profile2Mode", "Sweep rules",
+                           "Scale of the section's y: the same as the profile, a constant (Profile2Scale), points "
+                           "(x, y) at the profile's abscissas (Profile2Points) or a curve (Profile2) turning back "
+                           "where the profile does (thesis III.2.1)", PROFILE2_MODES, "Same as profile")
+        ensure_property(obj, "App::PropertyLink", "Profile2", "Sweep rules", "Second profile curve drawn in XY")
+        ensure_property(obj, "App::PropertyVectorList", "Profile2Points", "Sweep rules",
+                        "Second profile as (x, y) points, at the same x as ProfilePoints")
+        ensure_property(obj, "App::PropertyFloat", "Profile2Scale", "Sweep rules",
+                        "Constant scale of the section's y (Profile2Mode Scale)", 1.0)
+        ensure_enumeration(obj, "Profile3Mode", "Sweep rules",
+                           "Scale of the out-of-plane coordinate of a 3D section (thesis III.2.2.2); a non-planar "
+                           "section needs one", PROFILE3_MODES, "None")
+        ensure_property(obj, "App::PropertyLink", "Profile3", "Sweep rules", "Third profile curve drawn in XY")
+        ensure_property(obj, "App::PropertyVectorList", "Profile3Points", "Sweep rules", "Third profile as (x, y) points")
+        ensure_property(obj, "App::PropertyFloat", "Profile3Scale", "Sweep rules",
+                        "Constant scale of a 3D section's out-of-plane coordinate (Profile3Mode Scale)", 1.0)
+        ensure_property(obj, "App::PropertyLinkList", "Sections", "Cone",
+                        "Further sections the section morphs into (thesis III.2.3.2), one per SectionPositions value")
+        ensure_property(obj, "App::PropertyFloatList", "SectionPositions", "Cone",
+                        "Profile parameter p (increasing, in 0..1] at which each of Sections is reached")
         ensure_property(obj, "App::PropertyString", "Status", "Result",
                         "OK, or why the last recompute failed (the shape is then the last good one)", "", read_only=True)
         ensure_property(obj, "App::PropertyInteger", "Samples", "Result",

@@ -86,11 +86,7 @@ def _cap(faces_at_end, u_value, sew_tol):
         curve = surface.uIso(u_value)
         edges.append(curve.toShape())
     wire = Part.Wire(Part.__sortEdges__(edges))
-    try:
-        return Part.Face(wire)
-    except Part.OCCError:
-        # a 3D section (third profile) ends in a non-planar curve: OCC's filling surface closes it
-        return Part.makeFilledFace(wire.Edges)
+    return Part.Face(wire)
 
 
 def cone_shape(geometry, solid=True, sew_tol=1e-6):
@@ -108,6 +104,7 @@ def cone_shape(geometry, solid=True, sew_tol=1e-6):
     faces = [f for s in surfaces for f in split_long(s)]
     first_segment = [s for s, p in zip(surfaces, geometry.patches) if p.u_range == geometry.segments[0]]
     last_segment = [s for s, p in zip(surfaces, geometry.patches) if p.u_range == geometry.segments[-1]]
+    faces += [f for s in (patch_surface(p) for p in geometry.cap_patches) for f in split_long(s)]
     if geometry.start_cap == "planar":
         faces.append(_cap(first_segment, geometry.segments[0][0], sew_tol))
     if geometry.end_cap == "planar":

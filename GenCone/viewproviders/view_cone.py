@@ -24,7 +24,8 @@ class ViewProviderGeneralizedCone:
         children = []
         if obj.Trajectory is not None:
             children.append(obj.Trajectory[0])
-        for child in (obj.Section, obj.Profile):
+        extra = [getattr(obj, name, None) for name in ("Profile2", "Profile3")] + list(getattr(obj, "Sections", []))
+        for child in [obj.Section, obj.Profile] + extra:
             if child is not None and child not in children:
                 children.append(child)
         return children
@@ -66,3 +67,20 @@ class ViewProviderGeneralizedCone:
 
     __getstate__ = dumps
     __setstate__ = loads
+
+
+class ViewProviderConeJunction(ViewProviderGeneralizedCone):
+    """The junction shows the two cones it joins as its children."""
+
+    def getIcon(self):
+        return resources.icon("GenCone_Junction")
+
+    def claimChildren(self):
+        obj = getattr(self, "Object", None)
+        return [c for c in (getattr(obj, "First", None), getattr(obj, "Second", None)) if c is not None]
+
+    def setEdit(self, vobj, mode=0):
+        return None
+
+    def doubleClicked(self, vobj):
+        return False

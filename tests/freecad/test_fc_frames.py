@@ -185,7 +185,9 @@ def test_old_objects_gain_the_new_frame_properties(doc):
     cone.Schema = 1
     cone.Proxy.onDocumentRestored(cone)
     assert cone.getEnumerationsOfProperty("FrameMode") == ["Frenet", "RotationMinimizing", "Fixed", "UpVector"]
-    assert cone.FrameMode == "Fixed" and cone.Schema == 2
+    from GenCone.objects.cone import SCHEMA
+
+    assert cone.FrameMode == "Fixed" and cone.Schema == SCHEMA
     assert cone.UpVector == V(0, 0, 1) and cone.SpreadClosingTwist and cone.OrientationKeys == []
     cone.touch()
     doc.recompute()

@@ -54,6 +54,18 @@ def edit_panel(change, button):
     QtGui.QApplication.processEvents()
 
 
+def GenCone_make(doc):
+    """A second cone after the first one's end (the arc ends at (60, 0, 60) going +X), in its own
+    transaction as a user's macro would be."""
+    import GenCone
+
+    doc.openTransaction("second cone")
+    line = Part.makeLine(V(90, 0, 80), V(140, 0, 80))
+    cone = GenCone.make_cone(line, Part.makeCircle(8.0), doc=doc, name="SecondCone")
+    doc.commitTransaction()
+    return cone
+
+
 def sketches(doc):
     traj = doc.addObject("Sketcher::SketchObject", "Trajectory")
     traj.Placement = App.Placement(V(0, 0, 0), App.Rotation(V(1, 0, 0), 90))
@@ -107,6 +119,20 @@ def run():
     edit_panel(lambda form: form.findChild(QtGui.QDoubleSpinBox, "profileScale").setValue(2.0), "Cancel")
     step("scale_after_cancel", cone.ProfileScale)
     step("task_panel_closed", not Gui.Control.activeDialog())
+
+    # a second cone and the junction command on the two cones
+    second = GenCone_make(doc)
+    Gui.Selection.clearSelection()
+    Gui.Selection.addSelection(doc.Name, cone.Name)
+    Gui.Selection.addSelection(doc.Name, second.Name)
+    Gui.runCommand("GenCone_ConeJunction")
+    junctions = [o for o in doc.Objects if getattr(getattr(o, "Proxy", None), "Type", "") == "ConeJunction"]
+    step("junctions_after_command", len(junctions))
+    step("junction_valid", bool(junctions) and junctions[0].Shape.isValid() and junctions[0].Shape.ShapeType == "Solid")
+    step("junction_children", [c.Name for c in junctions[0].ViewObject.Proxy.claimChildren()] if junctions else [])
+    doc.undo()  # the junction
+    doc.undo()  # the second cone
+    doc.recompute()
 
     view = Gui.ActiveDocument.ActiveView
     view.viewIsometric()

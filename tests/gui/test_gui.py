@@ -71,3 +71,9 @@ def test_screenshot_is_saved(gui_run):
     assert gui_run["screenshot"]
     with open(gui_run["_shot"], "rb") as f:
         assert f.read(8) == b"\x89PNG\r\n\x1a\n"
+
+
+def test_junction_command_joins_two_selected_cones(gui_run):
+    assert gui_run["junctions_after_command"] == 1
+    assert gui_run["junction_valid"]
+    assert gui_run["junction_children"] == ["GeneralizedCone", "SecondCone"]

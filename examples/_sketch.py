@@ -18,13 +18,18 @@ def sketch(doc, name, geometry, placement=XY):
     sk.Placement = placement
     for g in geometry:
         sk.addGeometry(g, False)
-    n = len(geometry)
-    if n > 1:
-        closed = (geometry[-1].EndPoint - geometry[0].StartPoint).Length < 1e-9 if hasattr(geometry[0], "StartPoint") else False
-        for i in range(n - 1):
-            sk.addConstraint(Sketcher.Constraint("Coincident", i, 2, i + 1, 1))
-        if closed:
-            sk.addConstraint(Sketcher.Constraint("Coincident", n - 1, 2, 0, 1))
+    # Constrain the vertices that really touch: the sketch stores every arc counter-clockwise,
+    # so an arc drawn clockwise has its start and end swapped once it is in the sketch.
+    stored = sk.Geometry
+    n = len(stored)
+    pairs = [(i, i + 1) for i in range(n - 1)] + ([(n - 1, 0)] if n > 2 else [])
+    for i, j in pairs:
+        if not hasattr(stored[i], "StartPoint") or not hasattr(stored[j], "StartPoint"):
+            continue
+        gap, pa, pb = min(((sk.getPoint(i, pa) - sk.getPoint(j, pb)).Length, pa, pb)
+                          for pa in (1, 2) for pb in (1, 2))
+        if gap < 1e-6:
+            sk.addConstraint(Sketcher.Constraint("Coincident", i, pa, j, pb))
     return sk
 
 

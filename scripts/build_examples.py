@@ -46,7 +46,7 @@ def build(name, out):
         "volume": shape.Volume,
         "faces": len(shape.Faces),
         "samples": cone.Samples,
-        "error_bound_mm": cone.ErrorBound.Value,
+        "error_bound_mm": cone.ErrorBound.Value if hasattr(cone, "ErrorBound") else float("nan"),
         "seconds": round(seconds, 3),
         "fcstd": fcstd,
         "step": step,

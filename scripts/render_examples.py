@@ -23,11 +23,14 @@ def render():
         try:
             doc = App.openDocument(path)
             Gui.activateWorkbench("GenConeWorkbench")
+            kinds = ("GeneralizedCone", "ConeJunction")
+            results = [o for o in doc.Objects if getattr(getattr(o, "Proxy", None), "Type", "") in kinds]
+            joined = {c.Name for o in results for c in (getattr(o, "First", None), getattr(o, "Second", None)) if c}
             for obj in doc.Objects:
                 vobj = obj.ViewObject
                 if vobj is None:
                     continue
-                is_cone = getattr(getattr(obj, "Proxy", None), "Type", "") == "GeneralizedCone"
+                is_cone = obj in results and obj.Name not in joined
                 vobj.Visibility = is_cone
                 if is_cone:
                     vobj.ShapeColor = COLOR

@@ -6,7 +6,8 @@ import math
 import FreeCAD
 import pytest
 
-EXAMPLES = ["vase", "twisted_bar", "ring", "tapered_spring", "horn", "picture_frame", "handrail"]
+EXAMPLES = ["vase", "twisted_bar", "ring", "tapered_spring", "horn", "picture_frame", "handrail",
+            "duct_transition", "oval_vase", "pipe_junction"]
 
 
 @pytest.mark.parametrize("name", EXAMPLES)
@@ -16,7 +17,8 @@ def test_example_builds_a_valid_solid(doc, name):
     shape = cone.Shape
     assert shape.ShapeType == "Solid" and shape.isValid()
     shape.check(True)
-    assert cone.ErrorBound.Value <= cone.Tolerance.Value
+    if hasattr(cone, "ErrorBound"):  # a junction's bridge has no exact shape to be near
+        assert cone.ErrorBound.Value <= cone.Tolerance.Value
 
 
 def test_twisted_bar_volume_is_section_area_times_length(doc):
@@ -37,3 +39,33 @@ def test_example_recomputes_after_its_sketch_changes(doc):
     doc.recompute()
     assert cone.Status == "OK" and cone.Shape.isValid()
     assert FreeCAD.ActiveDocument is not None
+
+
+def test_duct_transition_ends_are_the_square_and_the_circle_where_the_bend_ends(doc):
+    """The path is a 40 mm line then a quarter arc of radius 60 (drawn clockwise, which the
+    sketch stores reversed): the square cap sits at the origin facing -Z, the round cap at
+    (60, 0, 100) facing +X, and the volume lies between the two constant-section sweeps."""
+    cone = importlib.import_module("duct_transition").build(doc)
+    planes = [f for f in cone.Shape.Faces if f.Surface.__class__.__name__ == "Plane"]
+    by_area = sorted(planes, key=lambda f: f.Area)
+    circle, square = by_area
+    assert abs(square.Area - 2500) < 1e-6 and square.CenterOfMass.Length < 1e-6
+    assert abs(abs(square.normalAt(0, 0).z) - 1) < 1e-9
+    assert abs(circle.Area - math.pi * 22 ** 2) < 1e-3 * circle.Area
+    assert (circle.CenterOfMass - FreeCAD.Vector(60, 0, 100)).Length < 1e-6
+    assert abs(abs(circle.normalAt(0, 0).x) - 1) < 1e-9
+    length = 40 + 60 * math.pi / 2
+    assert math.pi * 22 ** 2 * length < cone.Shape.Volume < 2500 * length
+
+
+def test_sketch_helper_joins_a_clockwise_arc_where_it_was_drawn(doc):
+    """The sketch stores arcs counter-clockwise: the helper must constrain the vertices that
+    touch, or the solver drags the line onto the arc's far end."""
+    from _sketch import V, sketch
+    import Part
+    sk = sketch(doc, "Bend", [Part.LineSegment(V(0, 0, 0), V(0, 40, 0)),
+                              Part.Arc(V(0, 40, 0), V(60 - 60 * math.sqrt(0.5), 40 + 60 * math.sqrt(0.5), 0), V(60, 100, 0))])
+    doc.recompute()
+    ends = sorted((round(v.Point.x, 6), round(v.Point.y, 6)) for v in sk.Shape.Vertexes)
+    assert ends == [(0, 0), (0, 40), (60, 100)]
+    assert abs(sk.Shape.Length - (40 + 30 * math.pi)) < 1e-9

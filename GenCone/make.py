@@ -45,8 +45,9 @@ def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", sol
         rotation-minimizing frame, spread its closing twist evenly (default) or keep it raw.
     orientation: keys (x, degrees about N, about B, about TG) or (x, (w, x, y, z)), slerped.
     profile2, profile3: like ``profile``; the scale of the section's y, and of the out-of-plane
-        coordinate of a 3D section (needed for a non-planar section). Point lists take the
-        profile's abscissas; curves must turn back where the profile does.
+        coordinate of a 3D section (needed for a non-planar section). They are read at the
+        profile's abscissa x, so each keeps its own points; they start and end at the profile's
+        x and turn back (vertical tangent or cusp) exactly where the profile does.
     sections: [(p, section), ...]: the section morphs into each one, reached at p.
     tolerance: mm between the B-spline surface and the exact cone.
 

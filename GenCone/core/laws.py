@@ -331,8 +331,12 @@ class MatchedProfile:
     the other profile gives its scale P2_y at the point of P2 with the same abscissa, in the same
     monotone piece: both profiles are cut where their abscissa turns back (vertical tangents and
     cusps), and the rules of III.2.1.1 are checked: same x at both ends, and a turn back of one
-    at each turn back of the other, at the same abscissa. Going beyond the thesis, the two
-    profiles need not have the same points: matching by abscissa replaces its point insertion.
+    at each turn back of the other, at the same abscissa.
+
+    The thesis keeps the two samplings compatible by inserting every point of one profile into
+    the curve of the other (III.2.1.2). Reading the other profile at the same abscissa does the
+    same without changing either curve: every point and vertex of both profiles is honoured
+    exactly, and the other profile's vertices become creases (``breaks``) of the surface.
     """
 
     def __init__(self, main, other, name="profile 2"):
@@ -343,9 +347,12 @@ class MatchedProfile:
         self.direct = False
         if self.constant is not None:
             return
-        if isinstance(main, PointsProfile) and isinstance(other, PointsProfile):
-            self._check_points(main, other)
-            self.direct = True  # same abscissas, same parametrisation: x(p) is the same curve
+        if (isinstance(main, PointsProfile) and isinstance(other, PointsProfile)
+                and main.points.shape == other.points.shape
+                and np.all(np.abs(main.points[:, 0] - other.points[:, 0]) <= 1e-12)):
+            # thesis III.2.1.2: points at the profile's abscissas, interpolated the same way,
+            # so x(p) is the same curve and the scales are read at the same p
+            self.direct = True
             return
         tol = 1e-6
         x1 = main.evaluate(np.array([0.0, 1.0]))[0]
@@ -379,22 +386,6 @@ class MatchedProfile:
             xb = other.evaluate(np.array([b]))[0][0]
             breaks.append(float(self._solve(main, self.cuts1[k], self.cuts1[k + 1], np.array([xb]))[0]))
         self.breaks = tuple(b for b in breaks if 0 < b < 1)
-
-    def _check_points(self, main, other):
-        """Point profiles: thesis III.2.1.2, the second one has the same number of points, at the
-        same abscissas, interpolated the same way."""
-        a, b = main.points, other.points
-        if len(a) != len(b):
-            raise ProfileError(
-                "the %s has %d points and the profile %d: a second profile given as points has one point at "
-                "each abscissa of the profile (thesis III.2.1.2); add the missing points (x, y)"
-                % (self.name, len(b), len(a)))
-        off = np.nonzero(np.abs(a[:, 0] - b[:, 0]) > 1e-9)[0]
-        if len(off):
-            i = int(off[0])
-            raise ProfileError(
-                "point %d of the %s has x=%.6g but point %d of the profile has x=%.6g: the points of a second "
-                "profile take the profile's abscissas (thesis III.2.1.2)" % (i + 1, self.name, b[i, 0], i + 1, a[i, 0]))
 
     @staticmethod
     def _solve(law, lo, hi, x):

@@ -147,11 +147,11 @@ class GeneralizedCone:
                         "Largest distance allowed between the B-spline surface and the exact cone", 0.001)
         ensure_enumeration(obj, "Profile2Mode", "Sweep rules",
                            "Scale of the section's y: the same as the profile, a constant (Profile2Scale), points "
-                           "(x, y) at the profile's abscissas (Profile2Points) or a curve (Profile2) turning back "
+                           "(x, y) (Profile2Points) or a curve (Profile2), read at the profile's abscissa and turning back "
                            "where the profile does (thesis III.2.1)", PROFILE2_MODES, "Same as profile")
         ensure_property(obj, "App::PropertyLink", "Profile2", "Sweep rules", "Second profile curve drawn in XY")
         ensure_property(obj, "App::PropertyVectorList", "Profile2Points", "Sweep rules",
-                        "Second profile as (x, y) points, at the same x as ProfilePoints")
+                        "Second profile as (x, y) points; read at the same abscissa x as the profile")
         ensure_property(obj, "App::PropertyFloat", "Profile2Scale", "Sweep rules",
                         "Constant scale of the section's y (Profile2Mode Scale)", 1.0)
         ensure_enumeration(obj, "Profile3Mode", "Sweep rules",

@@ -84,14 +84,24 @@ def test_second_profile_points_at_the_same_abscissas_follow_the_same_parametrisa
     np.testing.assert_allclose(MatchedProfile(main, other).scale(p), 0.5 * main.evaluate(p)[1], atol=1e-14)
 
 
-@pytest.mark.parametrize("other, words", [
-    ([(0, 1), (0.5, 1), (1, 1)], "3 points and the profile 14"),
-    ([(x + (0.01 if i == 3 else 0), y) for i, (x, y) in enumerate(VASE)], "point 4 of the profile 2 has x=0.71"),
-])
-def test_second_profile_points_must_match_the_profile(other, words):
-    with pytest.raises(ProfileError) as info:
-        MatchedProfile(PointsProfile(VASE), PointsProfile(other))
-    assert words in str(info.value)
+def test_second_profile_points_at_other_abscissas_are_inserted_by_abscissa():
+    """Thesis III.2.1.2: a point of one profile is inserted into the other. Each profile keeps
+    its own points: at the main profile's x = 0.3 the scale is the second profile's point 0.6,
+    and at x = 0.5 it is the second profile's curve there."""
+    main = PointsProfile([(0, 1), (0.5, 1.2), (1, 1)])
+    other = PointsProfile([(0, 0.5), (0.3, 0.6), (1, 0.5)])
+    matched = MatchedProfile(main, other)
+    assert not matched.direct
+    p_at = MatchedProfile._solve(main, 0.0, 1.0, np.array([0.3, 0.5, 0.8]))
+    q_at = MatchedProfile._solve(other, 0.0, 1.0, np.array([0.5, 0.8]))
+    scale = matched.scale(p_at)
+    assert scale[0] == pytest.approx(0.6, abs=1e-12)
+    np.testing.assert_allclose(scale[1:], other.evaluate(q_at)[1], atol=1e-12)
+
+
+def test_second_profile_points_that_do_not_turn_back_with_the_profile():
+    with pytest.raises(ProfileError, match="turns back .* at x=0.985.* so the profile 2 must turn back"):
+        MatchedProfile(PointsProfile(VASE), PointsProfile([(0, 1), (0.05, 1), (0.1, 1)]))
 
 
 def line2(a, b):

@@ -45,9 +45,33 @@ def test_second_profile_points_make_an_oval_vase(doc):
         assert depth / width == pytest.approx(0.6, abs=2e-4)
 
 
+def test_second_profile_points_at_other_abscissas_give_the_exact_volume(doc):
+    """P1 = 1 and a second profile through (0.3, 0.8), a point the first profile does not have
+    (thesis III.2.1.2 inserts it; GenCone reads P2 at the same abscissa): a circle of radius 10
+    along 100 mm sweeps V = pi r^2 L * integral of P2 dx, the integral taken on P2's own curve."""
+    import numpy as np
+    from GenCone.core.laws import PointsProfile
+
+    p2 = [(0, 0.5), (0.3, 0.8), (1, 0.5)]
+    cone = GenCone.make_cone(line_sketch(doc), circle_sketch(doc), profile=[(0, 1), (1, 1)], profile2=p2,
+                             tolerance=1e-5, doc=doc)
+    check_solid(cone.Shape)
+    q = np.linspace(0, 1, 200001)
+    x, y = PointsProfile(p2).evaluate(q)
+    integral = float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(x)))
+    expected = math.pi * 100 * 100 * integral
+    assert abs(cone.Shape.Volume - expected) <= cone.Shape.Area * cone.ErrorBound.Value + 1e-9 * expected
+    # the inserted point is honoured: the cut at x = 0.3 is an ellipse of semi-axes 10 and 8
+    wire = cone.Shape.slice(V(0, 0, 1), 30.0)[0]
+    pts = [e.valueAt(e.FirstParameter + (e.LastParameter - e.FirstParameter) * k / 400) for e in wire.Edges for k in range(401)]
+    assert max(p.y for p in pts) == pytest.approx(8.0, abs=1e-4)
+    assert max(p.x for p in pts) == pytest.approx(10.0, abs=1e-4)
+
+
 @pytest.mark.parametrize("profile2, words", [
-    ([(0, 1), (0.5, 1), (1, 1)], "3 points and the profile 2"),
-    ([(0, 1), (1.0 - 1e-3, 0.5)], "point 2 of the profile 2 has x=0.999"),
+    ([(0.05, 1), (1, 1)], "must start at the same abscissa as the profile"),
+    ([(0, 1), (1.0 - 1e-3, 0.5)], "must end at the same abscissa as the profile (thesis III.2.1.1): x=1 there, not x=0.999"),
+    ([(0, 1), (0.7, 1), (0.5, 1), (1, 1)], "turns back (vertical tangent or cusp) at x=0.7"),
 ])
 def test_second_profile_breaking_a_rule_is_refused(doc, profile2, words):
     with pytest.raises(ProfileError) as info:

@@ -190,7 +190,7 @@ def test_square_to_circle_plan_cuts_the_circle_where_the_square_has_corners():
         corner = pieces[0][0]
         on_circle = pieces[1][0]
         assert np.linalg.norm(on_circle) == pytest.approx(12.0, abs=1e-9)
-        angle = math.degrees(math.atan2(np.cross(corner[:2], on_circle[:2]), corner[:2] @ on_circle[:2]))
+        angle = math.degrees(math.atan2(corner[0] * on_circle[1] - corner[1] * on_circle[0], corner[:2] @ on_circle[:2]))
         assert abs(angle) < 1e-3
 
 

@@ -272,6 +272,21 @@ class PolyCurve:
         #: (typical |C'|, typical knot span): the references below which derivatives vanish
         self.scales = (max(float(np.linalg.norm(probe, axis=-1).max()), 1e-300), float(np.median(self.h)))
 
+    def restricted(self, piece):
+        """The PolyCurve of ``piece``, a part of this curve cut at knots (:meth:`Nurbs.split`,
+        same parametrisation): its spans' coefficients are ours, so nothing is recomputed."""
+        lo, hi = piece.domain
+        tol = 1e-12 * max(1.0, abs(lo), abs(hi))
+        keep = (self.a >= lo - tol) & (self.b <= hi + tol)
+        out = PolyCurve.__new__(PolyCurve)
+        out.curve = piece
+        out.a, out.b, out.h, out.mid = self.a[keep], self.b[keep], self.h[keep], self.mid[keep]
+        out.stacked = self.stacked[:, :, keep]
+        out.degree, out.rational, out.domain = self.degree, self.rational, (lo, hi)
+        probe = out.evaluate(np.concatenate([out.a, out.mid, out.b[-1:]]), 1)[1]
+        out.scales = (max(float(np.linalg.norm(probe, axis=-1).max()), 1e-300), float(np.median(out.h)))
+        return out
+
     @property
     def dim(self):
         return self.curve.dim

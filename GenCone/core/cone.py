@@ -167,7 +167,9 @@ def prepare_section(section, tol):
         if not curve.rational and curve.degree >= 2 and curve.is_smooth():
             pieces.append(SectionPiece(curve.degree, curve.knots.copy(), curve.poles.copy(), False, 0.0))
             continue
-        path = Path([curve])
+        # near-arc-length is enough here (the interpolation is checked against exact points);
+        # 1e-9 needs no more samples than the trajectory's 1e-11 at tolerances down to 1e-6
+        path = Path([curve], accuracy=1e-9)
         knots_count = len(np.unique(curve.knots))
         params, knots, poles, err = adaptive_interpolation(
             path.point, 0.0, path.length, tol, DEGREE, periodic=single_closed, n0=2 * knots_count + 4,

@@ -53,10 +53,11 @@ def _hermite(piece, j, ds):
 class ArcLength:
     """Arc-length table of one curve: intervals on which 8-point Gauss-Legendre is converged."""
 
-    def __init__(self, curve, rtol=1e-12, depth=40):
+    def __init__(self, curve, rtol=1e-12, depth=40, inverse_tol=1e-11):
         """Adaptive table: an interval is kept when 8-point Gauss-Legendre on it agrees with the
         sum over its halves to ``rtol`` and the quintic Hermite of t(s) built from its ends
-        (dt/ds = 1/|C'|, d2t/ds2 = -(C'.C'')/|C'|^4, exact) is within 1e-11 L at its quarter points;
+        (dt/ds = 1/|C'|, d2t/ds2 = -(C'.C'')/|C'|^4, exact) is within ``inverse_tol`` L at its
+        quarter points;
         otherwise it is halved. Inversion is then one polynomial evaluation; intervals that
         touch a point of zero speed (where dt/ds is infinite) are inverted by Newton's method.
         """
@@ -71,25 +72,36 @@ class ArcLength:
         vmax = max(float(_speed(curve, np.concatenate([a, b, 0.5 * (a + b)])).max()), 1e-300)
         done = []
         for level in range(depth + 1):
-            mid = 0.5 * (a + b)
-            left, right = _gauss(curve, a, mid), _gauss(curve, mid, b)
+            # one evaluation per level: Gauss nodes of [a, mid], [mid, b], [a, b], [a, q1] and
+            # [mid, q3], the speeds at q1 and q3 and the derivatives at both ends
+            n = len(a)
+            h = b - a
+            mid, q1, q3 = a + 0.5 * h, a + 0.25 * h, a + 0.75 * h
+            starts = np.concatenate([a, mid, a, a, mid])
+            widths = np.concatenate([0.5 * h, 0.5 * h, h, 0.25 * h, 0.25 * h])
+            nodes = (starts[:, None] + widths[:, None] * _GL_X[None, :]).ravel()
+            d = curve.evaluate(np.concatenate([nodes, q1, q3, a]), 2)
+            d_end = curve.evaluate(b, 2, left=True)
+            m = len(nodes)
+            speed_all = np.linalg.norm(d[1], axis=-1)
+            integrals = widths * (speed_all[:m].reshape(5 * n, -1) @ _GL_W)
+            left, right, whole, s1_part, s3_part = integrals.reshape(5, n)
             lengths = left + right
-            converged = np.abs(lengths - _gauss(curve, a, b)) <= rtol * np.maximum(lengths, total * 1e-3) + 1e-300
-            ends = np.concatenate([curve.evaluate(a, 2), curve.evaluate(b, 2, left=True)], axis=1)
+            converged = np.abs(lengths - whole) <= rtol * np.maximum(lengths, total * 1e-3) + 1e-300
+            ends = np.concatenate([d[:, m + 2 * n:], d_end], axis=1)
             speed = np.linalg.norm(ends[1], axis=-1)
             ok = speed > 1e-9 * vmax
             safe = np.where(ok, speed, 1.0)
             tp = np.where(ok, 1.0 / safe, 0.0).reshape(2, -1)
             tpp = np.where(ok, -np.sum(ends[1] * ends[2], axis=-1) / safe ** 4, 0.0).reshape(2, -1)
-            newton = ~(ok[: len(a)] & ok[len(a):]) | (lengths <= 0)
+            newton = ~(ok[:n] & ok[n:]) | (lengths <= 0)
             piece = (a, b, lengths, tp[0], tpp[0], tp[1], tpp[1], newton)
             # check at 1/4 and 3/4: the midpoint alone misses the odd part of the error
-            q1, q3 = a + 0.25 * (b - a), a + 0.75 * (b - a)
-            j = np.arange(len(a))
-            s1, s3 = _gauss(curve, a, q1), left + _gauss(curve, mid, q3)
-            err = np.maximum(np.abs(_hermite(piece, j, s1) - q1) * _speed(curve, q1),
-                             np.abs(_hermite(piece, j, s3) - q3) * _speed(curve, q3))
-            bad = ~converged | ((err > 1e-11 * max(total, 1e-300)) & ~newton)
+            j = np.arange(n)
+            s1, s3 = s1_part, left + s3_part
+            err = np.maximum(np.abs(_hermite(piece, j, s1) - q1) * speed_all[m:m + n],
+                             np.abs(_hermite(piece, j, s3) - q3) * speed_all[m + n:m + 2 * n])
+            bad = ~converged | ((err > inverse_tol * max(total, 1e-300)) & ~newton)
             if level == depth:
                 bad[:] = False
             done.append(tuple(x[~bad] for x in piece))
@@ -202,33 +214,36 @@ def split_at_weak_knots(curve, rtol=1e-7):
     a tripled control point, thesis III.2.4.3), or a jump of the curvature vector (a G1 join,
     as in FreeCAD's helix). Each piece is then smooth, and the path treats the cuts as vertices
     (miters at corners, continuous frames at the others). Rational circles, whose double knots
-    are smooth, are left whole."""
+    are smooth, are left whole. Returns the pieces as :class:`PolyCurve` (``.curve`` is the
+    :class:`Nurbs`), sharing the whole curve's span polynomials."""
     lo, hi = curve.domain
     knots, counts = np.unique(curve.knots, return_counts=True)
     inner = (knots > lo) & (knots < hi)
-    if not np.any(inner):
-        return [curve]
     fast = PolyCurve(curve)
+    if not np.any(inner):
+        return [fast]
     # a knot of low continuity, or one where the curve stops (C' = 0: a tripled control point)
     speed = np.linalg.norm(fast.evaluate(knots[inner], 1)[1], axis=-1)
     stops = np.zeros(len(knots), dtype=bool)
     stops[inner] = speed <= 1e-9 * fast.scales[0]
     candidates = knots[inner & ((counts > curve.degree - 2) | stops)]
     if len(candidates) == 0:
-        return [curve]
+        return [fast]
     left = _geometric_derivatives(fast.evaluate(candidates, 3, left=True), 2, True, fast.scales)
     right = _geometric_derivatives(fast.evaluate(candidates, 3), 2, False, fast.scales)
     size = max(float(np.ptp(curve.poles, axis=0).max()), 1e-300)
     weak = np.linalg.norm(left[0] - right[0], axis=-1) > rtol
     kappa = np.maximum(np.linalg.norm(left[1], axis=-1), 1.0 / size)
     weak |= np.linalg.norm(left[1] - right[1], axis=-1) > rtol * kappa
+    if not np.any(weak):
+        return [fast]
     pieces = []
     rest = curve
     for u in candidates[weak]:
         head, rest = rest.split(float(u))
         pieces.append(head)
     pieces.append(rest)
-    return pieces
+    return [fast.restricted(piece) for piece in pieces]
 
 
 class Path:
@@ -238,11 +253,15 @@ class Path:
     next). Works in any dimension, so 2D profile curves use it too.
     """
 
-    def __init__(self, curves, join_tol=1e-7):
-        curves = [piece for c in curves for piece in split_at_weak_knots(c)]
-        if not curves:
+    def __init__(self, curves, join_tol=1e-7, accuracy=1e-11):
+        """``accuracy``: how close (relative to L) s -> t must be to the true arc length. The
+        trajectory needs it exact; a section edge only needs a smooth parametrisation near arc
+        length (its interpolation is checked against exact points), so it takes less."""
+        fast = [piece for c in curves for piece in split_at_weak_knots(c)]
+        if not fast:
             raise TrajectoryError("the trajectory has no edge")
-        tables = [ArcLength(c) for c in curves]
+        curves = [f.curve for f in fast]
+        tables = [ArcLength(f, rtol=min(1e-12, accuracy * 0.1), inverse_tol=accuracy) for f in fast]
         keep = [i for i, tb in enumerate(tables) if tb.length > join_tol]
         if not keep:
             raise ZeroLengthError(

@@ -5,7 +5,6 @@ import numpy as np
 import Part
 
 from ..core.errors import ValidityError
-from .convert import app_vector
 
 
 def knots_and_mults(flat):
@@ -34,7 +33,8 @@ def patch_surface(patch):
     """A :class:`Part.BSplineSurface` from a core :class:`SurfacePatch`."""
     uknots, umults, nu = _direction(patch.u_knots, patch.u_degree, patch.u_periodic, patch.poles.shape[0])
     vknots, vmults, nv = _direction(patch.v_knots, patch.v_degree, patch.v_periodic, patch.poles.shape[1])
-    grid = [[app_vector(p) for p in row[:nv]] for row in patch.poles[:nu]]
+    # nested lists of float triples: Part converts them itself, ~10x faster than making Vectors
+    grid = np.asarray(patch.poles[:nu, :nv], dtype=float).tolist()
     surface = Part.BSplineSurface()
     surface.buildFromPolesMultsKnots(
         grid, umults, vmults, uknots, vknots, patch.u_periodic, patch.v_periodic, patch.u_degree, patch.v_degree

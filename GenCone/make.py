@@ -5,6 +5,7 @@ import Part
 
 from .core.cone import validate
 from .core.errors import GenConeError, InputError
+from .core.validity import INPUT_RULE, RULES, Finding, check_spec
 from .core.quaternion import to_angles_nbt
 from .objects.cone import GeneralizedCone, inputs_of
 from .occ import build_shape
@@ -30,7 +31,7 @@ def _as_document_input(doc, value, name, created):
 
 def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", solid=True, tolerance=0.001,
               doc=None, twist_along="Trajectory", name="GeneralizedCone", up=None, spread_closing_twist=True,
-              orientation=None, profile2=None, profile3=None, sections=None):
+              orientation=None, profile2=None, profile3=None, sections=None, warn=()):
     """Create a GeneralizedCone feature and recompute it.
 
     trajectory: a document object, an (object, ["Edge1", ...]) pair or a Part shape (edge, wire).
@@ -50,9 +51,12 @@ def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", sol
         x and turn back (vertical tangent or cusp) exactly where the profile does.
     sections: [(p, section), ...]: the section morphs into each one, reached at p.
     tolerance: mm between the B-spline surface and the exact cone.
+    warn: validity rules (:data:`GenCone.core.validity.RULES`) reported as warnings instead of
+        errors (the object's ``Checks``); the input rules and the final guard always hold.
 
-    Bad input raises a :class:`GenCone.InputError` (or another :class:`GenCone.GenConeError`)
-    before anything is added to the document. Returns the new object.
+    Bad input raises a :class:`GenCone.InputError` (or another :class:`GenCone.GenConeError`;
+    a cone that would overlap itself a :class:`GenCone.ValidityError` listing every finding)
+    and leaves nothing in the document. Returns the new object.
     """
     spec = cone_spec(trajectory, section, profile, twist, twist_along, frame, solid, tolerance, up,
                      spread_closing_twist, orientation, profile2, profile3, sections)
@@ -103,6 +107,13 @@ def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", sol
                                for x, a in zip(spec.orientation.x, angles)]
     obj.Solid = bool(solid)
     obj.Tolerance = float(tolerance)
+    if warn:
+        unknown = [r for r in warn if r not in RULES]
+        if unknown:
+            for o in [obj] + created:
+                doc.removeObject(o.Name)
+            raise InputError("warn names unknown rule %r: use some of %s" % (unknown[0], ", ".join(RULES)))
+        obj.Checks = ["%s: %s" % (rule, "warning" if rule in warn else "error") for rule in RULES]
     if FreeCAD.GuiUp:
         from .viewproviders.view_cone import ViewProviderGeneralizedCone
 
@@ -111,7 +122,7 @@ def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", sol
     if obj.Status != "OK":
         # rebuild outside the recompute to raise the very error the object reported
         try:
-            build_shape(cone_spec(**inputs_of(obj)))
+            build_shape(cone_spec(**inputs_of(obj)), tuple(warn or ()))
             error = GenConeError(obj.Status or "the cone could not be built")
         except GenConeError as err:
             error = err
@@ -154,3 +165,22 @@ def make_junction(first, second, tolerance=None, doc=None, name="ConeJunction"):
         for cone in (first, second):
             cone.ViewObject.Visibility = False
     return obj
+
+
+def check(obj=None, **inputs):
+    """Validity findings (:class:`GenCone.core.validity.Finding`) of a GeneralizedCone object,
+    or of make_cone-style keyword inputs, without building anything: an empty list when the
+    cone is valid. Inputs that cannot be read give one finding of the ``input`` rule."""
+    from .objects.cone import warned_rules
+
+    try:
+        if obj is not None:
+            warn = warned_rules(obj.Checks)
+            spec = cone_spec(**inputs_of(obj))
+        else:
+            warn = tuple(inputs.pop("warn", ()) or ())
+            spec = cone_spec(**inputs)
+    except GenConeError as err:
+        return [Finding(INPUT_RULE, str(err))]
+    return check_spec(spec, warn)
+

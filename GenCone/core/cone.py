@@ -91,6 +91,8 @@ class ConeSpec:
     sections: Optional[List[Tuple[float, Section]]] = None  # key sections at p > 0 (morphing, III.2.3.2)
     solid: bool = True
     tolerance: float = 1e-3
+    #: derived data shared by the validity check and the build (the frame field)
+    cache: dict = field(default_factory=dict, repr=False, compare=False)
 
 
 @dataclass
@@ -186,7 +188,11 @@ class ConeSampler:
         self.spec = spec
         self.morph = morph
         self.path = spec.trajectory
-        self.frames = make_frames(self.path, spec.frame_mode, spec.up_vector, spec.spread_closing_twist)
+        key = ("frames", spec.frame_mode, tuple(spec.up_vector), spec.spread_closing_twist)
+        self.frames = spec.cache.get(key)
+        if self.frames is None:
+            self.frames = make_frames(self.path, spec.frame_mode, spec.up_vector, spec.spread_closing_twist)
+            spec.cache[key] = self.frames
         self.profile2, self.profile3 = matched_profiles(spec)
         self._miters = _miter_shears(self.path, self.frames) if spec.frame_mode != "Fixed" else None
         self.pieces = pieces

@@ -15,7 +15,14 @@ class InputError(GenConeError, ValueError):
 
 
 class ValidityError(GenConeError):
-    """The inputs are well formed but the cone they describe is not a valid solid."""
+    """The inputs are well formed but the cone they describe is not a valid solid.
+
+    ``findings`` lists what the validity check found (:class:`GenCone.core.validity.Finding`),
+    empty when the error comes from elsewhere."""
+
+    def __init__(self, message, findings=None):
+        super().__init__(message)
+        self.findings = list(findings or [])
 
 
 class OpenSectionError(InputError):

@@ -17,7 +17,8 @@ from .properties import ensure_enumeration, ensure_property
 #: SpreadClosingTwist and OrientationKeys are added (older objects get their defaults).
 #: 3: second and third profiles (Profile2Mode, ...) and morph sections (Sections,
 #: SectionPositions); older objects get "Same as profile", "None" and no morph.
-SCHEMA = 3
+#: 4: the validity check's Checks (every rule an error) and Findings.
+SCHEMA = 4
 
 PROFILE2_MODES = ("Same as profile", "Scale", "Points", "Curve")
 PROFILE3_MODES = ("None", "Scale", "Points", "Curve")
@@ -63,6 +64,33 @@ def _sections(obj):
         raise InputError("Sections has %d sections but SectionPositions %d positions: give one p per section"
                          % (len(links), len(positions)))
     return list(zip(positions, links)) or None
+
+
+def default_checks():
+    from ..core.validity import RULES
+
+    return ["%s: error" % rule for rule in RULES]
+
+
+def warned_rules(lines):
+    """The rules the Checks lines downgrade to warnings; bad lines raise :class:`InputError`."""
+    from ..core.validity import INPUT_RULE, RULES
+
+    warn = []
+    for i, line in enumerate(lines):
+        text = line.strip()
+        if not text:
+            continue
+        rule, _, level = (part.strip() for part in text.partition(":"))
+        if rule in (INPUT_RULE, "final-guard"):
+            raise InputError("Checks line %d: the %s rule cannot be changed (it always holds)" % (i + 1, rule))
+        if rule not in RULES:
+            raise InputError("Checks line %d names unknown rule %r: use one of %s" % (i + 1, rule, ", ".join(RULES)))
+        if level not in ("error", "warning"):
+            raise InputError("Checks line %d: write '%s: error' or '%s: warning', not %r" % (i + 1, rule, rule, line))
+        if level == "warning":
+            warn.append(rule)
+    return tuple(warn)
 
 
 def inputs_of(obj):
@@ -165,6 +193,13 @@ class GeneralizedCone:
                         "Further sections the section morphs into (thesis III.2.3.2), one per SectionPositions value")
         ensure_property(obj, "App::PropertyFloatList", "SectionPositions", "Cone",
                         "Profile parameter p (increasing, in 0..1] at which each of Sections is reached")
+        ensure_property(obj, "App::PropertyStringList", "Checks", "Validity",
+                        "Validity rules, one per line 'rule: error' or 'rule: warning'. An expert may downgrade a "
+                        "rule to a warning; the input rules and the final guard on the built solid always hold",
+                        default_checks())
+        ensure_property(obj, "App::PropertyStringList", "Findings", "Result",
+                        "What the validity check found at the last recompute (errors, or warnings of downgraded "
+                        "rules)", [], read_only=True)
         ensure_property(obj, "App::PropertyString", "Status", "Result",
                         "OK, or why the last recompute failed (the shape is then the last good one)", "", read_only=True)
         ensure_property(obj, "App::PropertyInteger", "Samples", "Result",
@@ -182,18 +217,22 @@ class GeneralizedCone:
         from ..occ import build_shape, cone_spec
 
         try:
-            shape, geometry = build_shape(cone_spec(**inputs_of(obj)))
-            if not shape.isValid():
-                raise ValidityError("GenCone defect: the built shape is not valid for OCC; please report it with this file")
+            warn = warned_rules(obj.Checks)
+            shape, geometry = build_shape(cone_spec(**inputs_of(obj)), warn)
         except Exception as err:
             if not isinstance(err, GenConeError):
                 err = GenConeError("GenCone defect: unexpected %s (%s); the last good shape is kept, "
                                    "please report it with this file" % (type(err).__name__, err))
+            findings = getattr(err, "findings", None) or []
+            obj.Findings = [str(f) for f in findings] or [str(err) if isinstance(err, ValidityError) else "input: %s" % err]
             obj.Status = str(err)
             FreeCAD.Console.PrintError("%s: %s\n" % (obj.Label, err))
             raise err
         obj.Shape = shape
         obj.Status = "OK"
+        obj.Findings = [str(f) for f in geometry.findings]
+        for f in geometry.findings:
+            FreeCAD.Console.PrintWarning("%s: %s\n" % (obj.Label, f))
         obj.Samples = geometry.samples
         obj.ErrorBound = geometry.error_bound
 

@@ -3,7 +3,7 @@
 
 import FreeCAD
 
-from ..core.errors import GenConeError, InputError, ValidityError
+from ..core.errors import GenConeError, InputError
 from .cone import inputs_of
 from .properties import ensure_property
 
@@ -44,7 +44,7 @@ class ConeJunction:
 
     def execute(self, obj):
         from ..core.cone import join_cones
-        from ..occ import cone_shape, cone_spec
+        from ..occ import cone_shape, cone_spec, final_guard
 
         try:
             first = cone_spec(**_cone_inputs(obj.First, "first"))
@@ -52,8 +52,7 @@ class ConeJunction:
             tol = obj.Tolerance.Value or None
             geometry = join_cones(first, second, tol)
             shape = cone_shape(geometry, solid=first.solid)
-            if not shape.isValid():
-                raise ValidityError("GenCone defect: the joined shape is not valid for OCC; please report it with this file")
+            final_guard(shape)
         except Exception as err:
             if not isinstance(err, GenConeError):
                 err = GenConeError("GenCone defect: unexpected %s (%s); the last good shape is kept, "

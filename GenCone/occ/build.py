@@ -125,3 +125,23 @@ def cone_shape(geometry, solid=True, sew_tol=1e-6):
     if not (solid and closed):
         return shell
     return Part.Solid(shell)  # Part.Solid orients a closed shell outwards itself
+
+
+def final_guard(shape):
+    """The built shape must pass OCC's own checks, or GenCone has a defect: BRepCheck
+    (``isValid``) and the boolean operations' argument check (``check(True)``: self-
+    intersections, small edges, curves off their surfaces), which booleans, fillets and STEP
+    export rely on. Raises :class:`ValidityError` naming what OCC found."""
+    problem = None
+    if shape.isNull() or not shape.isValid():
+        problem = "OCC's shape check (BRepCheck) fails"
+    else:
+        try:
+            shape.check(True)
+        except Exception as err:  # Part raises ValueError/RuntimeError with OCC's list of errors
+            lines = [ln.strip() for ln in str(err).splitlines() if ln.strip()]
+            problem = "OCC's boolean check fails (%s)" % "; ".join(sorted(set(lines[1:] or lines))[:4])
+    if problem is not None:
+        raise ValidityError("final-guard: %s on the built solid although the validity check passed: this is a "
+                            "GenCone defect, the last good shape is kept; please report it with this file" % problem)
+

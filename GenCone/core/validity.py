@@ -1,0 +1,670 @@
+"""Validity of a generalized cone, checked before it is built (thesis chapter IV).
+
+The thesis guards the construction with curve rules (IV.2), a local test comparing the
+curvature radius with the section's circumscribed size (IV.3-IV.4) and a global test of each
+section against the others by plane-plane lines and polygon intervals (IV.5). GenCone runs the
+same families of tests on the exact placed sections, before building, and sharpens them:
+
+* **Local overlap.** Neighbouring sections cross each other exactly where the sweep map
+  F(p, y) = T(p) + A(p) y stops being locally one-to-one: where the velocity of a section
+  point across its plane, dF/dp . n, changes sign relative to the spine's. For a section in
+  the normal plane this is 1 - kappa (w . N) <= 0, "the section reaches the centre of
+  curvature on the normal side"; the same test covers mitred corners (the sheared sections),
+  twist, orientation keys and morphing, and is linear in y, so the section's boundary points
+  decide. A fat section on the convex side passes; the thesis' circumscribed-radius test
+  would refuse it.
+* **Global overlap.** Each placed section against the others (plane-plane line and the
+  intervals the two polygons cut on it, IV.5), only for pairs whose bounding spheres meet and
+  that are farther apart along the cone than their own size (closer pairs are the local
+  test's business), found with a spatial grid instead of all n^2 pairs.
+* **Band overlap.** The case the thesis admits it misses: a section slipping between two
+  others. The bands between consecutive sections are triangulated and tested against each
+  other (triangle pairs from a spatial grid, segment-triangle crossings).
+* **Curve rules.** Self-intersecting profiles (in the (x, y) plane) and trajectories (3D,
+  refined to the exact curves), besides the range, orientation and compatibility rules that
+  :func:`GenCone.core.cone.validate` raises.
+
+:func:`check_spec` returns every finding instead of raising; :func:`require_valid` raises one
+:class:`ValidityError` listing all of them. The rules in ``warn`` are reported as warnings and
+do not stop the build (the final guard on the built solid, in the OCC adapter, always holds).
+"""
+
+from dataclasses import dataclass
+from typing import List, Optional
+
+import numpy as np
+
+from .errors import GenConeError, ValidityError
+
+#: Rules an expert may downgrade to warnings (the input rules and the final guard cannot be).
+RULES = ("profile-self-intersection", "trajectory-self-intersection", "local-overlap", "global-overlap",
+         "band-overlap")
+INPUT_RULE = "input"
+
+#: A section point whose across-plane speed falls below this fraction of the spine's counts as
+#: reaching the centre of curvature (0 is the exact fold; the margin covers the sampling).
+LOCAL_MARGIN = 0.02
+
+
+@dataclass
+class Finding:
+    """One violated rule: where (profile parameter p, trajectory fraction x, arc length s) and why."""
+
+    rule: str
+    message: str
+    severity: str = "error"
+    p: Optional[float] = None
+    x: Optional[float] = None
+    s: Optional[float] = None
+
+    def __str__(self):
+        return "%s%s: %s" % (self.rule, " (warning)" if self.severity == "warning" else "", self.message)
+
+    def as_dict(self):
+        return {"rule": self.rule, "severity": self.severity, "message": self.message, "p": self.p, "x": self.x,
+                "s": self.s}
+
+
+def check_spec(spec, warn=()):
+    """All findings for the cone ``spec`` (a :class:`ConeSpec`), without building anything."""
+    return _Checker(spec, warn).run()
+
+
+def require_valid(spec, warn=()):
+    """Raise :class:`ValidityError` (listing every error found) unless ``spec`` passes; returns
+    the findings (warnings only, then)."""
+    findings = check_spec(spec, warn)
+    errors = [f for f in findings if f.severity == "error"]
+    if errors:
+        raise ValidityError(format_findings(errors), findings)
+    return findings
+
+
+def format_findings(findings):
+    if len(findings) == 1:
+        return str(findings[0])
+    return "%d problems: " % len(findings) + "; ".join("(%d) %s" % (i + 1, f) for i, f in enumerate(findings))
+
+
+# --------------------------------------------------------------------------- geometry helpers
+
+
+def aabb_pairs(lo, hi, cell=None):
+    """Index pairs (a, b), a < b, of boxes [lo, hi] (n, d) that overlap, from a uniform grid."""
+    n, d = lo.shape
+    if n < 2:
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    extent = np.max(hi - lo, axis=1)
+    if cell is None:
+        cell = float(np.percentile(extent, 90))
+    whole = float(np.max(np.max(hi, axis=0) - np.min(lo, axis=0)))
+    cell = max(cell, whole / 256.0, 1e-300)
+    while True:
+        c0 = np.floor(lo / cell).astype(np.int64)
+        c1 = np.floor(hi / cell).astype(np.int64)
+        span = c1 - c0 + 1
+        count = np.prod(span, axis=1)
+        if count.sum() <= 16 * n + 64:
+            break
+        cell *= 2.0
+    owner = np.repeat(np.arange(n), count)
+    local = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
+    cells = np.empty((len(owner), d), dtype=np.int64)
+    for axis in range(d):
+        size = span[owner, axis]
+        cells[:, axis] = c0[owner, axis] + local % size
+        local //= size
+    cells -= cells.min(axis=0)
+    dims = cells.max(axis=0) + 1
+    key = np.zeros(len(owner), dtype=np.int64)
+    for axis in range(d):
+        key = key * dims[axis] + cells[:, axis]
+    order = np.argsort(key, kind="stable")
+    key, owner = key[order], owner[order]
+    starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
+    sizes = np.diff(np.r_[starts, len(key)])
+    group = np.repeat(np.arange(len(starts)), sizes)
+    rank = np.arange(len(key)) - starts[group]
+    more = sizes[group] - 1 - rank
+    first = np.repeat(np.arange(len(key)), more)
+    second = first + 1 + (np.arange(int(more.sum())) - np.repeat(np.cumsum(more) - more, more))
+    a, b = owner[first], owner[second]
+    a, b = np.minimum(a, b), np.maximum(a, b)
+    keep = a != b
+    pair = np.unique(a[keep] * n + b[keep])
+    a, b = pair // n, pair % n
+    ok = np.all((lo[a] <= hi[b]) & (lo[b] <= hi[a]), axis=1)
+    return a[ok], b[ok]
+
+
+def segments_cross_2d(p0, p1, q0, q1, eps):
+    """Proper crossings of 2D segments p0p1 and q0q1 (arrays (m, 2)); returns (mask, t on p)."""
+
+    def orient(a, b, c):
+        return (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+
+    d1, d2 = orient(q0, q1, p0), orient(q0, q1, p1)
+    d3, d4 = orient(p0, p1, q0), orient(p0, p1, q1)
+    scale = np.maximum(np.linalg.norm(p1 - p0, axis=1) * np.linalg.norm(q1 - q0, axis=1), 1e-300)
+    cross = (d1 * d2 < -(eps * scale) ** 2) & (d3 * d4 < -(eps * scale) ** 2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(cross, d1 / (d1 - d2), 0.0)
+    return cross, t
+
+
+def segment_distance(p0, p1, q0, q1):
+    """Closest distance between 3D segments, and the parameters (s on p, t on q) there."""
+    d1, d2, r = p1 - p0, q1 - q0, p0 - q0
+    a = np.sum(d1 * d1, axis=1)
+    e = np.sum(d2 * d2, axis=1)
+    f = np.sum(d2 * r, axis=1)
+    c = np.sum(d1 * r, axis=1)
+    b = np.sum(d1 * d2, axis=1)
+    denom = a * e - b * b
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.where(denom > 1e-30 * np.maximum(a * e, 1e-300), np.clip((b * f - c * e) / denom, 0, 1), 0.0)
+        t = np.where(e > 0, (b * s + f) / e, 0.0)
+        s = np.where(t < 0, np.where(a > 0, np.clip(-c / a, 0, 1), 0.0), np.where(t > 1, np.where(a > 0, np.clip((b - c) / a, 0, 1), 0.0), s))
+    t = np.clip(t, 0, 1)
+    gap = (p0 + d1 * s[:, None]) - (q0 + d2 * t[:, None])
+    return np.linalg.norm(gap, axis=1), s, t
+
+
+def triangles_cross(ta, tb, eps):
+    """Whether triangles ta[i] and tb[i] (arrays (m, 3, 3)) cross: an edge of one passes
+    strictly through the other (by more than ``eps`` on both sides and inside)."""
+    hit = np.zeros(len(ta), dtype=bool)
+    for tri, other in ((ta, tb), (tb, ta)):
+        a, b, c = other[:, 0], other[:, 1], other[:, 2]
+        normal = np.cross(b - a, c - a)
+        area2 = np.linalg.norm(normal, axis=1)
+        ok = area2 > 1e-300
+        unit = normal / np.where(ok, area2, 1.0)[:, None]
+        for i, j in ((0, 1), (1, 2), (2, 0)):
+            p, q = tri[:, i], tri[:, j]
+            dp = np.sum((p - a) * unit, axis=1)
+            dq = np.sum((q - a) * unit, axis=1)
+            crossing = ok & (dp * dq < 0) & (np.abs(dp) > eps) & (np.abs(dq) > eps)
+            if not np.any(crossing):
+                continue
+            with np.errstate(divide="ignore", invalid="ignore"):
+                w = np.where(crossing, dp / (dp - dq), 0.0)
+            x = p + (q - p) * w[:, None]
+            # inside the triangle: the three edge functions share the normal's sign, with margin
+            inside = crossing.copy()
+            for u, v in ((a, b), (b, c), (c, a)):
+                edge = np.cross(v - u, x - u)
+                side = np.sum(edge * unit, axis=1) / np.maximum(np.linalg.norm(v - u, axis=1), 1e-300)
+                inside &= side > eps
+            hit |= inside
+    return hit
+
+
+def _unit(v):
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    return v / np.where(n > 0, n, 1.0)
+
+
+# --------------------------------------------------------------------------- the checker
+
+
+class _Checker:
+    MAX_ROWS = 720
+
+    def __init__(self, spec, warn=()):
+        self.spec = spec
+        self.warn = set(warn)
+        self.findings: List[Finding] = []
+
+    def add(self, rule, message, p=None, x=None, s=None):
+        severity = "warning" if rule in self.warn else "error"
+        self.findings.append(Finding(rule, message, severity, None if p is None else float(p),
+                                     None if x is None else float(x), None if s is None else float(s)))
+
+    def run(self):
+        from . import cone
+
+        spec = self.spec
+        try:
+            self.tol = cone.validate(spec)
+        except GenConeError as err:
+            self.findings.append(Finding(INPUT_RULE, str(err)))
+            return self.findings
+        self.length = spec.trajectory.length
+        self._profiles()
+        self._trajectory()
+        try:
+            self._rows()
+        except GenConeError as err:
+            self.findings.append(Finding(INPUT_RULE, str(err)))
+            return self.findings
+        self._local()
+        self._global()
+        return self.findings
+
+    # ------------------------------------------------------------------- curve rules
+    def _profiles(self):
+        spec = self.spec
+        for law, name in ((spec.profile, "profile"), (spec.profile2, "profile 2"), (spec.profile3, "profile 3")):
+            if law is None or not hasattr(law, "evaluate") or type(law).__name__ == "ConstantProfile":
+                continue
+            p = np.linspace(0.0, 1.0, 1025)
+            if law.breaks:
+                p = np.union1d(p, np.asarray(law.breaks, dtype=float))
+            x, y = law.evaluate(p)
+            pts = np.stack([x, y], axis=1)
+            seg0, seg1 = pts[:-1], pts[1:]
+            keep = np.linalg.norm(seg1 - seg0, axis=1) > 1e-15
+            idx = np.nonzero(keep)[0]
+            if len(idx) < 3:
+                continue
+            lo = np.minimum(seg0[idx], seg1[idx])
+            hi = np.maximum(seg0[idx], seg1[idx])
+            a, b = aabb_pairs(lo, hi)
+            far = b - a > 1
+            closed = np.linalg.norm(pts[0] - pts[-1]) <= 1e-12
+            if closed:
+                far &= ~((a == 0) & (b == len(idx) - 1))
+            a, b = idx[a[far]], idx[b[far]]
+            cross, t = segments_cross_2d(seg0[a], seg1[a], seg0[b], seg1[b], 1e-9)
+            if np.any(cross):
+                k = int(np.nonzero(cross)[0][0])
+                pa = p[a[k]] + t[k] * (p[a[k] + 1] - p[a[k]])
+                pb = 0.5 * (p[b[k]] + p[b[k] + 1])
+                xa, ya = seg0[a[k]] + t[k] * (seg1[a[k]] - seg0[a[k]])
+                self.add("profile-self-intersection",
+                         "the %s crosses itself at (x=%.4g, y=%.4g), between p=%.4g and p=%.4g: the cone's surface "
+                         "would pass through itself there; redraw the %s so that it does not cross itself"
+                         % (name, xa, ya, pa, pb, name), p=pa, x=xa)
+
+    def _trajectory(self):
+        """Self-intersection of the used part of the trajectory: a dense polyline, candidate
+        segment pairs from a grid, then the exact closest points by Gauss-Newton."""
+        spec = self.spec
+        path = spec.trajectory
+        L = self.length
+        grid = np.linspace(0.0, 1.0, 1025)
+        xs = spec.profile.evaluate(grid)[0]
+        s0, s1 = float(np.clip(xs.min(), 0, 1)) * L, float(np.clip(xs.max(), 0, 1)) * L
+        if s1 - s0 <= 0:
+            return
+        n = 1024
+        s = np.linspace(s0, s1, n + 1)
+        pts = path.point(s)
+        h = (s1 - s0) / n
+        lo = np.minimum(pts[:-1], pts[1:]) - 1e-9 * L
+        hi = np.maximum(pts[:-1], pts[1:]) + 1e-9 * L
+        a, b = aabb_pairs(lo, hi)
+        closed_loop = path.closed and s0 <= 1e-12 * L and s1 >= L * (1 - 1e-12)
+        gap_s = np.abs(s[b] - s[a])
+        if closed_loop:
+            gap_s = np.minimum(gap_s, L - gap_s)
+        far = gap_s > 3.5 * h
+        a, b = a[far], b[far]
+        if len(a) == 0:
+            return
+        dist, ta, tb = segment_distance(pts[a], pts[a + 1], pts[b], pts[b + 1])
+        close = dist <= 2 * h
+        if not np.any(close):
+            return
+        sa = s[a[close]] + ta[close] * h
+        sb = s[b[close]] + tb[close] * h
+        for _ in range(12):  # Gauss-Newton on |C(sa) - C(sb)|^2, unit tangents as d/ds
+            da, db = path.evaluate(sa, 1), path.evaluate(sb, 1)
+            ua, ub = _unit(da[1]), _unit(db[1])
+            r = da[0] - db[0]
+            g1, g2 = np.sum(r * ua, axis=1), -np.sum(r * ub, axis=1)
+            c = -np.sum(ua * ub, axis=1)
+            det = 1.0 - c * c
+            ok = det > 1e-12
+            step_a = np.where(ok, -(g1 - c * g2) / np.where(ok, det, 1.0), -g1)
+            step_b = np.where(ok, -(g2 - c * g1) / np.where(ok, det, 1.0), -g2)
+            sa = np.clip(sa + step_a, s0, s1)
+            sb = np.clip(sb + step_b, s0, s1)
+        gap = np.linalg.norm(path.point(sa) - path.point(sb), axis=1)
+        sep = np.abs(sa - sb)
+        if closed_loop:
+            sep = np.minimum(sep, L - sep)
+        hits = np.nonzero((gap <= max(self.tol, 1e-9 * L)) & (sep > 3.5 * h))[0]
+        if len(hits):
+            k = hits[np.argmin(gap[hits])]
+            lo_s, hi_s = sorted((float(sa[k]), float(sb[k])))
+            where = path.point(np.array([lo_s]))[0]
+            self.add("trajectory-self-intersection",
+                     "the trajectory passes through itself at (%.4g, %.4g, %.4g), at s=%.6g mm and again at s=%.6g mm "
+                     "(x=%.4g and x=%.4g): a cone along it overlaps itself there; move one of the two passages"
+                     % (where[0], where[1], where[2], lo_s, hi_s, lo_s / L, hi_s / L), x=lo_s / L, s=lo_s)
+
+    # ------------------------------------------------------------------- placed sections
+    def _section_points(self):
+        """Boundary points of the section in its own coordinates, or the morph's basis."""
+        from .cone import SectionPiece
+        from .morph import plan_morph
+
+        spec = self.spec
+        if spec.sections:
+            size = max(float(np.ptp(np.concatenate([c.poles for c in sec.curves]), axis=0).max())
+                       for _, sec in [(0.0, spec.section)] + list(spec.sections))
+            plan = plan_morph([(0.0, spec.section)] + list(spec.sections), max(1e-3 * size, self.tol), 3)
+            pieces = [SectionPiece(d, k, pl[0], per, plan.error) for d, k, pl, per in
+                      zip(plan.degrees, plan.knots, plan.poles, plan.periodic)]
+            basis = []
+            for pc in pieces:
+                lo, hi = pc.knots[pc.degree], pc.knots[len(pc.knots) - pc.degree - 1]
+                spans = max(1, len(np.unique(pc.knots[pc.degree:len(pc.knots) - pc.degree])) - 1)
+                u = np.linspace(lo, hi, min(8 * spans, 64) + 1)
+                eye = np.eye(len(pc.poles))
+                from .bspline import evaluate_poles
+                basis.append(evaluate_poles(pc.knots, pc.degree, eye, u)[0])  # (n_u, K_piece)
+            return pieces, plan, basis
+        pts = []
+        for curve in spec.section.curves:
+            lo, hi = curve.domain
+            if curve.is_straight():
+                u = np.linspace(lo, hi, 5)
+            else:
+                spans = max(1, len(np.unique(curve.knots[(curve.knots >= lo) & (curve.knots <= hi)])) - 1)
+                u = np.linspace(lo, hi, int(np.clip(8 * spans, 24, 96)) + 1)
+            pts.append(curve(u))
+        pts = np.concatenate(pts)
+        keep = np.r_[True, np.linalg.norm(np.diff(pts, axis=0), axis=1) > 1e-12 * max(1.0, float(np.abs(pts).max()))]
+        pts = pts[keep]
+        if spec.section.closed and len(pts) > 2 and np.linalg.norm(pts[-1] - pts[0]) <= 1e-9 * max(1.0, float(np.abs(pts).max())):
+            pts = pts[:-1]
+        piece = SectionPiece(1, np.r_[0.0, np.arange(len(pts)), len(pts) - 1.0], pts, False, 0.0)
+        return [piece], None, None
+
+    def _positions(self, p):
+        """Placed boundary points (m, K, 3), spine points (m, 3), section-plane normals (m, 3)."""
+        origin, maps = self.sampler.placement(p)
+        if self.plan is None:
+            pts = origin[:, None, :] + np.einsum("mij,kj->mki", maps, self.pieces[0].poles)
+        else:
+            tracks = self.sampler.tracks(p)
+            pts = np.concatenate([np.einsum("uk,mkd->mud", B, tracks[:, sl]) for B, sl in
+                                  zip(self.basis, self.sampler.slices)], axis=1)
+        normal = _unit(np.cross(maps[:, :, 0], maps[:, :, 1]))
+        return pts, origin, normal
+
+    def _rows(self):
+        """Placed sections at profile parameters dense enough that consecutive ones are joined
+        by nearly straight, nearly parallel moves: a midpoint is added wherever the placed
+        midpoint section is off the average of its neighbours by 2 % of the section's size or
+        the section plane turns by more than 0.2 rad (repeatedly, at most MAX_ROWS rows)."""
+        from .cone import ConeSampler, _break_parameters
+
+        spec = self.spec
+        self.pieces, self.plan, self.basis = self._section_points()
+        self.sampler = ConeSampler(spec, self.pieces, self.plan)
+        bounds = [0.0] + _break_parameters(spec, self.length, self.sampler.frames.breaks) + [1.0]
+        self.segments = list(zip(bounds[:-1], bounds[1:]))
+        per = max(4, int(np.ceil(32 / max(len(self.segments), 1))))
+        ps = [np.linspace(a, b, per + 1) for a, b in self.segments]
+        flat = np.concatenate(ps)
+        pts, origin, normal = self._positions(flat)
+        cut = np.cumsum([len(p) for p in ps])[:-1]
+        rows = [list(zip(*x)) for x in zip(np.split(pts, cut), np.split(origin, cut), np.split(normal, cut))]
+        size = max(float(np.linalg.norm(pts - origin[:, None, :], axis=2).max()), 1e-9 * self.length, 1e-300)
+        total = len(flat)
+        pending = [np.ones(len(p) - 1, dtype=bool) for p in ps]
+        for _ in range(12):
+            mids = [0.5 * (p[:-1] + p[1:])[todo] for p, todo in zip(ps, pending)]
+            count = sum(len(m) for m in mids)
+            if count == 0 or total >= self.MAX_ROWS:
+                break
+            mp, mo, mn = self._positions(np.concatenate(mids))
+            offset = 0
+            for k, (p, todo, m) in enumerate(zip(ps, pending, mids)):
+                at = np.nonzero(todo)[0]
+                r = rows[k]
+                pts_k = np.array([q[0] for q in r])
+                nor_k = np.array([q[2] for q in r])
+                new_pts, new_o, new_n = mp[offset:offset + len(m)], mo[offset:offset + len(m)], mn[offset:offset + len(m)]
+                offset += len(m)
+                chord = 0.5 * (pts_k[at] + pts_k[at + 1])
+                off = np.linalg.norm(new_pts - chord, axis=2).max(axis=1)
+                turn = np.arccos(np.clip(np.sum(nor_k[at] * nor_k[at + 1], axis=1), -1, 1))
+                need = (off > 0.02 * size) | (turn > 0.2)
+                # keep every evaluated midpoint (it is exact), refine further only where needed
+                merged_p = np.concatenate([p, m])
+                order = np.argsort(merged_p, kind="stable")
+                merged_rows = r + list(zip(new_pts, new_o, new_n))
+                rows[k] = [merged_rows[o] for o in order]
+                flags = np.zeros(len(merged_p), dtype=bool)  # flags of intervals starting at each row
+                flags[at] = need
+                flags[len(p):] = need
+                ps[k] = merged_p[order]
+                pending[k] = flags[order][:-1]
+                total += len(m)
+        self.row_p = ps
+        self.row_data = [tuple(np.array([q[c] for q in r]) for c in range(3)) for r in rows]
+        self.size = size
+
+    # ------------------------------------------------------------------- local overlap
+    def _local(self):
+        """Consecutive placed sections (i, i+1) of one segment: the move of each boundary point
+        across the plane of section i, against the spine's; exact for circular motion."""
+        spec = self.spec
+        path = spec.trajectory
+        bad_runs = []
+        for (a, b), p, (pts, origin, normal) in zip(self.segments, self.row_p, self.row_data):
+            if len(p) < 2:
+                continue
+            g0 = np.sum((origin[1:] - origin[:-1]) * normal[:-1], axis=1)
+            g = np.einsum("mkd,md->mk", pts[1:] - pts[:-1], normal[:-1])
+            g0b = np.sum((origin[1:] - origin[:-1]) * normal[1:], axis=1)
+            gb = np.einsum("mkd,md->mk", pts[1:] - pts[:-1], normal[1:])
+            ref = np.abs(g0)
+            moving = ref > 1e-3 * max(float(ref.max()), 1e-300)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                ratio = np.where(moving[:, None], g / np.where(moving, g0, 1.0)[:, None], 1.0)
+                ratio_b = np.where(moving[:, None], gb / np.where(moving, g0b, 1.0)[:, None], 1.0)
+            ratio = np.minimum(ratio, np.nan_to_num(ratio_b, nan=1.0))
+            worst = ratio.min(axis=1)
+            bad = worst < LOCAL_MARGIN
+            if not np.any(bad):
+                continue
+            edges = np.flatnonzero(np.diff(np.r_[0, bad.astype(int), 0]))
+            for start, stop in zip(edges[::2], edges[1::2]):
+                i = start + int(np.argmin(worst[start:stop]))
+                bad_runs.append((float(0.5 * (p[i] + p[i + 1])), float(worst[i]), pts[i], origin[i], int(np.argmin(ratio[i]))))
+        for p, worst, pts, origin, j in bad_runs[:4]:
+            x = float(np.clip(spec.profile.evaluate(np.array([p]))[0][0], 0, 1))
+            s = x * self.length
+            d = path.evaluate(np.array([s]), 2)
+            v = np.linalg.norm(d[1][0])
+            tangent = d[1][0] / max(v, 1e-300)
+            kvec = (d[2][0] - np.dot(d[2][0], tangent) * tangent) / max(v * v, 1e-300)
+            kappa = float(np.linalg.norm(kvec))
+            corner = self._near_corner(s)
+            if corner is not None:
+                message = ("the sections sheared onto the miter plane of the corner at s=%.6g mm cross each other near "
+                           "p=%.4g (x=%.4g, s=%.6g mm): the section is too large for that corner and the edges next to "
+                           "it; shrink the profile there, lengthen the edges or round the corner" % (corner, p, x, s))
+            elif kappa * self.size > 1e-6:
+                reach = float(np.dot(pts[j] - origin, kvec / kappa))
+                message = ("the section reaches the centre of curvature at p=%.4g (x=%.4g, s=%.6g mm): the trajectory "
+                           "bends with radius %.4g mm there but the section extends %.4g mm towards the inside of the "
+                           "bend, so the cone folds through itself; reduce the profile there or smooth the trajectory"
+                           % (p, x, s, 1 / kappa, reach))
+            else:
+                message = ("neighbouring sections cross each other at p=%.4g (x=%.4g, s=%.6g mm): the section turns "
+                           "(twist, orientation or frame) too fast for its size there, so the cone folds through "
+                           "itself; slow the turn down or shrink the profile there" % (p, x, s))
+            self.add("local-overlap", message, p=p, x=x, s=s)
+
+    def _near_corner(self, s):
+        corners = getattr(self.sampler.frames, "corners", None)
+        if not corners:
+            return None
+        offsets = self.spec.trajectory.offsets
+        best = None
+        for i, j, _ in corners:
+            at = float(offsets[j])
+            lo, hi = float(offsets[i]), float(offsets[j + 1]) if j + 1 < len(offsets) else float(offsets[-1])
+            if lo - 1e-9 <= s <= hi + 1e-9 and (best is None or abs(at - s) < abs(best - s)):
+                best = at
+        return best
+
+    # ------------------------------------------------------------------- global and band overlap
+    def _global(self):
+        spec = self.spec
+        rows_p = np.concatenate(self.row_p)
+        pts = np.concatenate([r[0] for r in self.row_data])
+        origin = np.concatenate([r[1] for r in self.row_data])
+        normal = np.concatenate([r[2] for r in self.row_data])
+        # drop repeated rows (the same section at both sides of a segment joint)
+        keep = np.r_[True, np.linalg.norm(pts[1:] - pts[:-1], axis=2).max(axis=1) > 1e-12 * self.size]
+        rows_p, pts, origin, normal = rows_p[keep], pts[keep], origin[keep], normal[keep]
+        n_rows, n_cols = pts.shape[:2]
+        if n_rows < 3:
+            return
+        closed_section = spec.section.closed
+        ends = np.linalg.norm(pts[0] - pts[-1], axis=1).max() <= max(self.tol, 1e-9 * self.size)
+        ring = bool(ends and closed_section and spec.trajectory.closed)
+        if ring:
+            rows_p, pts, origin, normal = rows_p[:-1], pts[:-1], origin[:-1], normal[:-1]
+            n_rows -= 1
+        centre = pts.mean(axis=1)
+        radius = np.linalg.norm(pts - centre[:, None, :], axis=2).max(axis=1)
+        step = np.r_[0.0, np.linalg.norm(np.diff(origin, axis=0), axis=1)]
+        travel = np.cumsum(step)
+        loop = travel[-1] + (np.linalg.norm(origin[0] - origin[-1]) if ring else 0.0)
+        x = spec.profile.evaluate(rows_p)[0]
+        sgn = np.sign(np.diff(x))
+        last = np.maximum.accumulate(np.where(sgn != 0, np.arange(len(sgn)), 0))
+        sgn = sgn[last]  # flat stretches belong to the piece before them
+        turns = np.r_[0, np.cumsum(sgn[1:] != sgn[:-1])]
+        piece = np.r_[turns[:1], turns]  # monotone piece of each row
+
+        def apart(i, k):
+            d = np.abs(travel[i] - travel[k])
+            if ring:
+                d = np.minimum(d, loop - d)
+            return d > 2.0 * np.maximum(radius[i], radius[k]) + 1e-9 * self.size
+
+        overlaps = []
+        # sections against sections (thesis IV.5), closed planar sections in one monotone piece
+        lo = centre - radius[:, None]
+        hi = centre + radius[:, None]
+        a, b = aabb_pairs(lo, hi)
+        near = np.linalg.norm(centre[a] - centre[b], axis=1) < radius[a] + radius[b]
+        a, b = a[near], b[near]
+        cand = apart(a, b)
+        a, b = a[cand], b[cand]
+        if closed_section and spec.profile3 is None and len(a):
+            same = piece[a] == piece[b]
+            for i, k in zip(a[same][:4000], b[same][:4000]):
+                if self._sections_overlap(pts[i], normal[i], pts[k], normal[k]):
+                    overlaps.append(("global-overlap", int(i), int(k)))
+                    if len(overlaps) >= 64:
+                        break
+        # bands between consecutive sections (the thesis' blind spot)
+        n_bands = n_rows if ring else n_rows - 1
+        band_lo = np.minimum(pts, np.roll(pts, -1, axis=0)).min(axis=1)[:n_bands]
+        band_hi = np.maximum(pts, np.roll(pts, -1, axis=0)).max(axis=1)[:n_bands]
+        ba, bb = aabb_pairs(band_lo, band_hi)
+        if len(ba):
+            far = apart(ba, bb) & apart((ba + 1) % n_rows, bb) & apart(ba, (bb + 1) % n_rows)
+            ba, bb = ba[far], bb[far]
+        if len(ba):
+            for i, k in self._band_hits(pts, ba, bb, ring, closed_section):
+                overlaps.append(("band-overlap", int(i), int(k)))
+        self._report_overlaps(overlaps, rows_p, x, travel)
+
+    @staticmethod
+    def _sections_overlap(pi, ni, pk, nk):
+        """Thesis IV.5: the line where the two section planes meet, and the intervals of it
+        inside each polygon (even-odd); the sections overlap when the intervals do."""
+        direction = np.cross(ni, nk)
+        sine = np.linalg.norm(direction)
+        if sine < 1e-9:
+            return False  # parallel planes: distinct (else the rows would be the same section)
+        direction /= sine
+        ci, ck = pi.mean(axis=0), pk.mean(axis=0)
+        # a point on both planes: solve [ni; nk; direction] x = [ni.ci, nk.ck, 0]
+        m = np.array([ni, nk, direction])
+        point = np.linalg.solve(m, np.array([ni @ ci, nk @ ck, 0.0]))
+
+        def intervals(poly, n):
+            side = np.cross(direction, n)  # in the plane, across the line
+            d = (poly - point) @ side
+            a, b = d, np.roll(d, -1)
+            cross = (a * b < 0)
+            if not np.any(cross):
+                return np.zeros((0, 2))
+            pa, pb = poly[cross], np.roll(poly, -1, axis=0)[cross]
+            w = a[cross] / (a[cross] - b[cross])
+            t = np.sort(((pa + (pb - pa) * w[:, None]) - point) @ direction)
+            return t[: len(t) // 2 * 2].reshape(-1, 2)
+
+        u, v = intervals(pi, ni), intervals(pk, nk)
+        if not len(u) or not len(v):
+            return False
+        scale = max(float(np.ptp(pi, axis=0).max()), float(np.ptp(pk, axis=0).max()), 1e-300)
+        lo = np.maximum(u[:, None, 0], v[None, :, 0])
+        hi = np.minimum(u[:, None, 1], v[None, :, 1])
+        return bool(np.any(hi - lo > 1e-6 * scale))
+
+    def _band_hits(self, pts, ba, bb, ring, closed_section):
+        """(row, row) of band pairs whose triangles cross."""
+        n_rows, n_cols = pts.shape[:2]
+        cols = n_cols if closed_section else n_cols - 1
+        quads_i = np.repeat(np.arange(n_rows if ring else n_rows - 1), cols)
+        quads_j = np.tile(np.arange(cols), n_rows if ring else n_rows - 1)
+        i1 = (quads_i + 1) % n_rows
+        j1 = (quads_j + 1) % n_cols
+        tris = np.concatenate([
+            np.stack([pts[quads_i, quads_j], pts[i1, quads_j], pts[i1, j1]], axis=1),
+            np.stack([pts[quads_i, quads_j], pts[i1, j1], pts[quads_i, j1]], axis=1)])
+        tri_row = np.concatenate([quads_i, quads_i])
+        tri_col = np.concatenate([quads_j, quads_j])
+        wanted = np.zeros(n_rows, dtype=bool)
+        wanted[ba] = True
+        wanted[bb] = True
+        use = wanted[tri_row]
+        area = np.linalg.norm(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]), axis=1)
+        use &= area > 1e-18 * self.size ** 2
+        idx = np.nonzero(use)[0]
+        if len(idx) < 2:
+            return []
+        t = tris[idx]
+        a, b = aabb_pairs(t.min(axis=1), t.max(axis=1))
+        ra, rb = tri_row[idx[a]], tri_row[idx[b]]
+        # only the band pairs found far apart; then no shared vertices
+        allowed = set(zip(ba.tolist(), bb.tolist())) | set(zip(bb.tolist(), ba.tolist()))
+        if not len(a):
+            return []
+        keys = ra.astype(np.int64) * n_rows + rb
+        allowed_keys = np.array(sorted(i * n_rows + k for i, k in allowed), dtype=np.int64)
+        ok = np.isin(keys, allowed_keys)
+        a, b = a[ok], b[ok]
+        if not len(a):
+            return []
+        hit = triangles_cross(t[a], t[b], 1e-9 * self.size)
+        rows = sorted(set(zip(tri_row[idx[a[hit]]].tolist(), tri_row[idx[b[hit]]].tolist())))
+        return rows[:64]
+
+    def _report_overlaps(self, overlaps, rows_p, x, travel):
+        if not overlaps:
+            return
+        reported = []
+        for rule, i, k in sorted(overlaps, key=lambda o: (o[0] != "global-overlap", o[1])):
+            pi, pk = float(rows_p[i]), float(rows_p[k])
+            if any(abs(pi - a) < 0.05 and abs(pk - b) < 0.05 for a, b in reported):
+                continue
+            reported.append((pi, pk))
+            xi, xk = float(x[i]), float(x[k])
+            apart = abs(float(travel[k] - travel[i]))
+            if rule == "global-overlap":
+                message = ("the section at p=%.4g (x=%.4g) overlaps the section at p=%.4g (x=%.4g), %.4g mm further along "
+                           "the cone: the cone runs into itself (thesis IV.5); move those parts of the trajectory apart "
+                           "or shrink the profile there" % (pi, xi, pk, xk, apart))
+            else:
+                message = ("the surface between the sections near p=%.4g (x=%.4g) crosses the surface near p=%.4g "
+                           "(x=%.4g), %.4g mm further along the cone: one part of the cone slips between the sections "
+                           "of another; move those parts of the trajectory apart or shrink the profile there"
+                           % (pi, xi, pk, xk, apart))
+            self.add(rule, message, p=pi, x=xi, s=xi * self.length)
+            if len(reported) >= 4:
+                break

@@ -1,0 +1,93 @@
+#!/usr/bin/python3
+"""Benchmark: what the validity check costs against a recompute, on the examples and tubes.
+
+For each case the cone's inputs are read once (``cone_spec``), then, best of --reps each:
+
+* check: :func:`GenCone.core.validity.check_spec` on a fresh spec (it computes the frame
+  field, which the build then reuses: that time is charged to the check);
+* build: :func:`GenCone.occ.build_shape` without check and guard, on a spec whose frames the
+  check has already computed (what a recompute does after the check);
+* guard: the final guard (OCC's ``isValid`` and ``check(True)``) on the built solid.
+
+A recompute is check + build + guard. Printed: each time, check / recompute (the issue asks
+for <= 20 %) and check / build. Run: /usr/bin/python3 benchmarks/bench_validity.py [--reps 3]
+"""
+
+import argparse
+import importlib
+import math
+import os
+import sys
+import time
+
+sys.path.append("/usr/lib/freecad-python3/lib")
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+for extra in (ROOT, os.path.join(ROOT, "examples")):
+    if extra not in sys.path:
+        sys.path.insert(0, extra)
+
+import FreeCAD  # noqa: E402
+import Part  # noqa: E402
+
+from GenCone.core.validity import check_spec  # noqa: E402
+from GenCone.objects.cone import inputs_of  # noqa: E402
+from GenCone.occ import build_shape, cone_spec, final_guard  # noqa: E402
+
+V = FreeCAD.Vector
+EXAMPLES = ["vase", "twisted_bar", "ring", "tapered_spring", "horn", "picture_frame", "handrail", "duct_transition",
+            "oval_vase"]
+
+
+def tube_cases():
+    return {
+        "tube on helix": dict(trajectory=Part.makeHelix(15.0, 30.0, 20.0).Edges[0], section=Part.makeCircle(2.0)),
+        "tube on arc": dict(trajectory=Part.Edge(Part.ArcOfCircle(Part.Circle(V(0, 0, 0), V(0, 0, 1), 30.0), 0, 2.0)),
+                            section=Part.makeCircle(5.0)),
+    }
+
+
+def best(fn, reps):
+    times = []
+    out = None
+    for _ in range(reps):
+        t = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t)
+    return min(times), out
+
+
+def measure(inputs, reps):
+    check_t, findings = best(lambda: check_spec(cone_spec(**inputs)), reps)
+    spec = cone_spec(**inputs)
+    check_spec(spec)  # fills the frame cache as a recompute's check does
+    build_t, (shape, _) = best(lambda: build_shape(spec, check=False, guard=False), reps)
+    guard_t, _ = best(lambda: final_guard(shape), reps)
+    return check_t, build_t, guard_t, findings
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--reps", type=int, default=3)
+    args = parser.parse_args()
+    cases = {}
+    doc = FreeCAD.newDocument("BenchValidity")
+    for name in EXAMPLES:
+        cone = importlib.import_module(name).build(doc)
+        cases[name] = inputs_of(cone)
+    cases.update(tube_cases())
+    print("%-16s %9s %9s %9s %12s %12s  findings" % ("case", "check ms", "build ms", "guard ms", "check/recomp",
+                                                     "check/build"))
+    ratios, build_ratios = [], []
+    for name, inputs in cases.items():
+        c, b, g, findings = measure(inputs, args.reps)
+        ratios.append(c / (c + b + g))
+        build_ratios.append(c / b)
+        print("%-16s %9.1f %9.1f %9.1f %11.0f%% %11.0f%%  %d" % (name, c * 1e3, b * 1e3, g * 1e3, 100 * ratios[-1],
+                                                               100 * build_ratios[-1], len(findings)))
+    median = sorted(ratios)[len(ratios) // 2]
+    print("median check / recompute: %.0f%%  (target <= 20%%: %s); median check / build alone: %.0f%%"
+          % (100 * median, "met" if median <= 0.2 else "MISSED", 100 * sorted(build_ratios)[len(build_ratios) // 2]))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,232 @@
+"""The validity check (thesis chapter IV), numpy only: local folds against the exact condition,
+global overlaps, bands slipping between sections, self-intersecting curves, all findings listed."""
+
+import math
+
+import numpy as np
+import pytest
+
+from GenCone.core.bspline import Nurbs, spline_interpolation
+from GenCone.core.cone import ConeSpec, Section
+from GenCone.core.errors import ValidityError
+from GenCone.core.laws import CurveProfile, LinearTwist, PointsProfile
+from GenCone.core.path import Path, nurbs_line
+from GenCone.core.validity import (RULES, _Checker, aabb_pairs, check_spec, require_valid, segment_distance,
+                                   segments_cross_2d, triangles_cross)
+
+from test_sweep_rules import VASE, axis, circle, polygon
+
+
+def arc(radius, angle, centre=(0.0, 0.0)):
+    """A planar arc of a circle (rational quadratic pieces of at most 90 degrees), from angle 0."""
+    pieces = max(1, int(math.ceil(angle / (math.pi / 2) - 1e-9)))
+    curves = []
+    for k in range(pieces):
+        a0, a1 = angle * k / pieces, angle * (k + 1) / pieces
+        half, mid = (a1 - a0) / 2, (a0 + a1) / 2
+        c = np.array([centre[0], centre[1], 0.0])
+        poles = np.array([c + radius * np.array([math.cos(a0), math.sin(a0), 0]),
+                          c + radius / math.cos(half) * np.array([math.cos(mid), math.sin(mid), 0]),
+                          c + radius * np.array([math.cos(a1), math.sin(a1), 0])])
+        curves.append(Nurbs(2, [0, 0, 0, 1, 1, 1], poles, [1, math.cos(half), 1]))
+    return curves
+
+
+def offset_circle(radius, cx, cy=0.0):
+    sec = circle(radius)
+    return Section([c.transformed(np.eye(3), [cx, cy, 0.0]) for c in sec.curves], True)
+
+
+def helix(radius, pitch, turns, per_turn=48):
+    t = np.linspace(0.0, 2 * math.pi * turns, int(per_turn * turns) + 1)
+    pts = np.stack([radius * np.cos(t), radius * np.sin(t), pitch * t / (2 * math.pi)], axis=1)
+    knots, poles = spline_interpolation(t, pts, 5)
+    return Path([Nurbs(5, knots, poles)])
+
+
+def rules(findings):
+    return sorted({f.rule for f in findings if f.severity == "error"})
+
+
+# --------------------------------------------------------------------------- local overlap
+
+
+@pytest.mark.parametrize("r, folds", [(4.5, False), (5.5, True)])
+def test_local_fold_is_where_the_section_reaches_the_centre_of_curvature(r, folds):
+    """A circle of radius r along an arc of radius 5: the sweep folds exactly when r > 5."""
+    spec = ConeSpec(Path(arc(5.0, 2.0)), circle(r))
+    found = check_spec(spec)
+    assert rules(found) == (["local-overlap"] if folds else [])
+    if folds:
+        f = found[0]
+        assert "centre of curvature" in f.message and "radius 5 mm" in f.message
+        assert 0 <= f.p <= 1 and f.x == pytest.approx(f.p) and f.s == pytest.approx(f.p * 10.0)
+
+
+def test_a_fat_section_on_the_convex_side_passes():
+    """Sharper than the thesis: a circle of radius 5 centred 6.5 mm outside an arc of radius 3
+    reaches 11.5 mm from the spine, far beyond the curvature radius, but only outwards (the
+    Frenet normal points to the centre: local x -> N, so the section sits at x = -6.5)."""
+    outside = ConeSpec(Path(arc(3.0, 2.0)), offset_circle(5.0, -6.5))
+    assert check_spec(outside) == []
+    inside = ConeSpec(Path(arc(3.0, 2.0)), offset_circle(1.0, 2.5))  # reaches 3.5 > 3 inwards
+    assert "local-overlap" in rules(check_spec(inside))
+
+
+def test_twist_does_not_fold_a_straight_cone():
+    square = polygon([(-5, -5), (5, -5), (5, 5), (-5, 5)])
+    assert check_spec(ConeSpec(axis(100.0), square, twist=LinearTwist(720))) == []
+
+
+def test_corner_too_tight_for_the_section():
+    """A polyline corner of 150 degrees: the miter planes of a 10 mm wide section cross within
+    the 4 mm edge that follows it."""
+    pts = [np.array(p, float) for p in ([0, 0, 0], [0, 0, 40], [4 * math.sin(math.radians(150)), 0,
+                                                                  40 + 4 * math.cos(math.radians(150))],
+                                         [20, 0, 0])]
+    path = Path([nurbs_line(a, b) for a, b in zip(pts, pts[1:])])
+    found = check_spec(ConeSpec(path, circle(5.0)))
+    assert "local-overlap" in rules(found)
+    assert any("miter plane of the corner" in f.message for f in found)
+
+
+def test_picture_frame_corners_pass():
+    pts = [np.array(p, float) for p in ([0, 0, 0], [100, 0, 0], [100, 60, 0], [0, 60, 0], [0, 0, 0])]
+    path = Path([nurbs_line(a, b) for a, b in zip(pts, pts[1:])])
+    assert check_spec(ConeSpec(path, polygon([(-3, -3), (3, -3), (3, 3), (-3, 3)]))) == []
+
+
+# --------------------------------------------------------------------------- global and band overlap
+
+
+@pytest.mark.parametrize("pitch, overlaps", [(6.0, False), (3.0, True)])
+def test_helix_turns_overlap_when_the_pitch_is_below_the_tube_diameter(pitch, overlaps):
+    spec = ConeSpec(helix(10.0, pitch, 2.5), circle(2.0))
+    found = check_spec(spec)
+    if overlaps:
+        assert set(rules(found)) & {"global-overlap", "band-overlap"}
+        f = [f for f in found if f.rule in ("global-overlap", "band-overlap")][0]
+        assert "runs into itself" in f.message or "slips between" in f.message
+    else:
+        assert found == []
+
+
+def test_hairpin_legs_overlap():
+    """Up 50 mm, down again 3 mm away: tubes of radius 2 overlap along the legs."""
+    pts = [np.array(p, float) for p in ([0, 0, 0], [0, 0, 50], [3, 0, 50], [3, 0, 0])]
+    path = Path([nurbs_line(a, b) for a, b in zip(pts, pts[1:])])
+    found = check_spec(ConeSpec(path, circle(2.0)))
+    assert "global-overlap" in rules(found) or "band-overlap" in rules(found)
+
+
+def test_a_section_slipping_between_two_others_is_caught_by_the_bands():
+    """The thesis' blind spot (IV.5): part A is a box sampled by two sections, at z = 0 and
+    z = 10; a thin part B crosses it at z = 5 between them. No section of B meets a section of
+    A, but B's band crosses A's band."""
+    square = np.array([[-5, -5], [5, -5], [5, 5], [-5, 5]], float)
+    a0 = np.c_[square, np.zeros(4)]
+    a1 = np.c_[square, np.full(4, 10.0)]
+    thin = np.array([[0, -1, 4.5], [0, 1, 4.5], [0, 1, 5.5], [0, -1, 5.5]], float)
+    b0 = thin + [-8, 0, 0]
+    b1 = thin + [8, 0, 0]
+    b_mid = thin
+    nz, nx = np.array([0, 0, 1.0]), np.array([1.0, 0, 0])
+    for a in (a0, a1):
+        for b in (b0, b_mid, b1):
+            assert not _Checker._sections_overlap(a, nz, b, nx)
+    # the bands: quads (a0[j], a1[j], a1[j+1], a0[j+1]) and (b0[k], b1[k], b1[k+1], b0[k+1])
+    tris_a, tris_b = [], []
+    for j in range(4):
+        k = (j + 1) % 4
+        tris_a += [[a0[j], a1[j], a1[k]], [a0[j], a1[k], a0[k]]]
+        tris_b += [[b0[j], b1[j], b1[k]], [b0[j], b1[k], b0[k]]]
+    ta, tb = np.array(tris_a), np.array(tris_b)
+    pairs_a = np.repeat(ta, len(tb), axis=0)
+    pairs_b = np.tile(tb, (len(ta), 1, 1))
+    assert triangles_cross(pairs_a, pairs_b, 1e-9).any()
+
+
+def test_a_closed_ring_does_not_overlap_itself():
+    spec = ConeSpec(Path(arc(30.0, 2 * math.pi)), circle(5.0))
+    assert spec.trajectory.closed
+    assert check_spec(spec) == []
+
+
+def test_the_vase_passes_and_its_rim_is_not_an_overlap():
+    spec = ConeSpec(axis(160.0), circle(45.0), profile=PointsProfile(VASE))
+    assert check_spec(spec) == []
+
+
+# --------------------------------------------------------------------------- curve rules
+
+
+def test_self_intersecting_profile():
+    """A profile that goes up to x = 0.9 and comes back down crossing its own way up."""
+    bad = [(0, 0.5), (0.9, 0.7), (0.6, 0.4), (0.3, 0.9), (0.2, 0.0)]
+    lines = [Nurbs(1, [0, 0, 1, 1], np.array([a, b], float)) for a, b in zip(bad, bad[1:])]
+    found = check_spec(ConeSpec(axis(), circle(5.0), profile=CurveProfile(lines)))
+    assert "profile-self-intersection" in rules(found)
+    f = [f for f in found if f.rule == "profile-self-intersection"][0]
+    assert "crosses itself" in f.message
+    # segments (0, 0.5)-(0.9, 0.7) and (0.6, 0.4)-(0.3, 0.9) cross at x = 0.9 / 1.8889
+    assert f.x == pytest.approx(0.9 / (2 / 9 + 5 / 3), abs=1e-3)
+
+
+def test_self_intersecting_trajectory():
+    """A figure of eight in the XY plane: the trajectory crosses itself at the origin."""
+    t = np.linspace(0, 2 * math.pi, 97)
+    pts = np.stack([40 * np.sin(t), 20 * np.sin(2 * t), np.zeros_like(t)], axis=1)
+    knots, poles = spline_interpolation(t[:-1].tolist() + [t[-1]], pts[:-1], 5, periodic=True)
+    path = Path([Nurbs(5, knots, poles, periodic=True)])
+    found = check_spec(ConeSpec(path, circle(1.0)))
+    assert "trajectory-self-intersection" in rules(found)
+    f = [f for f in found if f.rule == "trajectory-self-intersection"][0]
+    assert "passes through itself" in f.message
+    where = np.array([float(v) for v in f.message.split("itself at (")[1].split(")")[0].split(",")])
+    assert np.linalg.norm(where) < 1e-6
+    assert f.s == pytest.approx(0.0, abs=1e-6) or f.x == pytest.approx(0.5, abs=1e-3)
+
+
+def test_input_rules_become_one_finding():
+    spec = ConeSpec(axis(), circle(5.0), tolerance=-1.0)
+    found = check_spec(spec)
+    assert [f.rule for f in found] == ["input"] and "Tolerance must be a positive length" in found[0].message
+
+
+# --------------------------------------------------------------------------- reporting
+
+
+def test_every_violation_is_listed_and_downgraded_rules_only_warn():
+    """A tight bend and a pitch below the diameter: both rules are reported in one error; with
+    them downgraded, require_valid passes and returns the warnings."""
+    spec = ConeSpec(helix(3.0, 2.0, 2.0), circle(3.5))
+    with pytest.raises(ValidityError) as info:
+        require_valid(spec)
+    found = info.value.findings
+    assert "local-overlap" in rules(found) and len(set(rules(found))) >= 2
+    assert str(info.value).startswith("%d problems" % len([f for f in found if f.severity == "error"]))
+    warnings = require_valid(spec, warn=RULES)
+    assert warnings and all(f.severity == "warning" for f in warnings)
+
+
+# --------------------------------------------------------------------------- primitives
+
+
+def test_aabb_pairs_matches_brute_force():
+    rng = np.random.default_rng(7)
+    lo = rng.uniform(0, 100, (400, 3))
+    hi = lo + rng.uniform(0, 8, (400, 3))
+    a, b = aabb_pairs(lo, hi)
+    got = set(zip(a.tolist(), b.tolist()))
+    i, j = np.triu_indices(400, 1)
+    overlap = np.all((lo[i] <= hi[j]) & (lo[j] <= hi[i]), axis=1)
+    assert got == set(zip(i[overlap].tolist(), j[overlap].tolist()))
+
+
+def test_segment_primitives():
+    cross, t = segments_cross_2d(np.array([[0, 0.0]]), np.array([[2, 2.0]]), np.array([[0, 2.0]]),
+                                 np.array([[2, 0.0]]), 1e-9)
+    assert cross[0] and t[0] == pytest.approx(0.5)
+    d, s, u = segment_distance(np.array([[0, 0, 0.0]]), np.array([[1, 0, 0.0]]), np.array([[0.5, -1, 2.0]]),
+                               np.array([[0.5, 1, 2.0]]))
+    assert d[0] == pytest.approx(2.0) and s[0] == pytest.approx(0.5) and u[0] == pytest.approx(0.5)

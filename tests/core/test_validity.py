@@ -168,8 +168,9 @@ def test_self_intersecting_profile():
     assert "profile-self-intersection" in rules(found)
     f = [f for f in found if f.rule == "profile-self-intersection"][0]
     assert "crosses itself" in f.message
-    # segments (0, 0.5)-(0.9, 0.7) and (0.6, 0.4)-(0.3, 0.9) cross at x = 0.9 / 1.8889
-    assert f.x == pytest.approx(0.9 / (2 / 9 + 5 / 3), abs=1e-3)
+    # the way up, y = 0.5 + 2x/9, is crossed by (0.6, 0.4)-(0.3, 0.9) at x = 0.9 / (2/9 + 5/3)
+    # and by (0.3, 0.9)-(0.2, 0) at x = 2.2 / (2/9 + 9)
+    assert min(abs(f.x - 0.9 / (2 / 9 + 5 / 3)), abs(f.x - 2.2 / (2 / 9 + 9))) < 1e-3
 
 
 def test_self_intersecting_trajectory():

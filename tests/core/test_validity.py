@@ -169,8 +169,8 @@ def test_self_intersecting_profile():
     f = [f for f in found if f.rule == "profile-self-intersection"][0]
     assert "crosses itself" in f.message
     # the way up, y = 0.5 + 2x/9, is crossed by (0.6, 0.4)-(0.3, 0.9) at x = 0.9 / (2/9 + 5/3)
-    # and by (0.3, 0.9)-(0.2, 0) at x = 2.2 / (2/9 + 9)
-    assert min(abs(f.x - 0.9 / (2 / 9 + 5 / 3)), abs(f.x - 2.2 / (2 / 9 + 9))) < 1e-3
+    # and by (0.3, 0.9)-(0.2, 0), y = 9x - 1.8, at x = 2.3 / (9 - 2/9)
+    assert min(abs(f.x - 0.9 / (2 / 9 + 5 / 3)), abs(f.x - 2.3 / (9 - 2 / 9))) < 1e-3
 
 
 def test_self_intersecting_trajectory():

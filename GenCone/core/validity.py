@@ -200,6 +200,49 @@ def triangles_cross(ta, tb, eps):
     return hit
 
 
+def surface_crossings(patches, per_span=4, min_cols=48):
+    """The number of crossing triangle pairs of a fine grid on B-spline patches (each knot span
+    cut in ``per_span``, at least ``min_cols`` columns around), pairs sharing a vertex excepted
+    (vertices are identified by position, so neighbours across patch boundaries are known).
+
+    Unlike the check, which looks at the exact placed sections within a window along the cone,
+    this looks at the surface actually built, everywhere, so it is the guard's first stage when
+    a rule has been downgraded to a warning: OCC's boolean check can take minutes on a surface
+    that folds through itself, this takes about a second. (OCC's boolean check does not look
+    for a face folding through itself, and its tessellation of strongly stretched faces crosses
+    itself where the faces do not, so neither could serve here.)"""
+    from .bspline import evaluate_poles
+
+    tris = []
+    for patch in patches:
+        ku = np.unique(patch.u_knots[patch.u_degree:len(patch.u_knots) - patch.u_degree])
+        kv = np.unique(patch.v_knots[patch.v_degree:len(patch.v_knots) - patch.v_degree])
+        us = np.unique(np.concatenate([np.linspace(a, b, per_span + 1) for a, b in zip(ku[:-1], ku[1:])]))
+        nv = max(min_cols // max(len(kv) - 1, 1), per_span)
+        vs = np.unique(np.concatenate([np.linspace(a, b, nv + 1) for a, b in zip(kv[:-1], kv[1:])]))
+        rows = evaluate_poles(patch.u_knots, patch.u_degree, patch.poles, us)[0]
+        grid = evaluate_poles(patch.v_knots, patch.v_degree, rows.transpose(1, 0, 2), vs)[0].transpose(1, 0, 2)
+        a, b, c, d = grid[:-1, :-1], grid[1:, :-1], grid[1:, 1:], grid[:-1, 1:]
+        tris.append(np.stack([a, b, c], axis=2).reshape(-1, 3, 3))
+        tris.append(np.stack([a, c, d], axis=2).reshape(-1, 3, 3))
+    tris = np.concatenate(tris)
+    size = float(np.ptp(tris.reshape(-1, 3), axis=0).max())
+    area = np.linalg.norm(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]), axis=1)
+    tris = tris[area > 1e-16 * size ** 2]
+    flat = np.round(tris.reshape(-1, 3) / (1e-7 * size)).astype(np.int64)
+    ids = np.unique(flat, axis=0, return_inverse=True)[1].reshape(-1, 3)
+    a, b = aabb_pairs(tris.min(axis=1), tris.max(axis=1))
+    shared = np.zeros(len(a), dtype=bool)
+    for i in range(3):
+        for j in range(3):
+            shared |= ids[a, i] == ids[b, j]
+    a, b = a[~shared], b[~shared]
+    count = 0
+    for k in range(0, len(a), 200000):
+        count += int(triangles_cross(tris[a[k:k + 200000]], tris[b[k:k + 200000]], 1e-9 * size).sum())
+    return count
+
+
 def _unit(v):
     n = np.linalg.norm(v, axis=-1, keepdims=True)
     return v / np.where(n > 0, n, 1.0)

@@ -52,7 +52,9 @@ class ConeJunction:
             tol = obj.Tolerance.Value or None
             geometry = join_cones(first, second, tol)
             shape = cone_shape(geometry, solid=first.solid)
-            final_guard(shape)
+            final_guard(shape, "the joined solid: the bridge between the two cones runs into one of them or into "
+                               "itself; place the second cone's start ahead of the first cone's end, in the direction "
+                               "it leaves, with room for the bend")
         except Exception as err:
             if not isinstance(err, GenConeError):
                 err = GenConeError("GenCone defect: unexpected %s (%s); the last good shape is kept, "

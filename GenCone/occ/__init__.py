@@ -13,14 +13,32 @@ def build_shape(spec, warn=(), check=True, guard=True):
     raising :class:`ValidityError` with every finding; the rules in ``warn`` only warn; the
     warnings are in ``geometry.findings``). ``guard``: the final guard on the built solid
     (:func:`final_guard`). Both are on for documents; benchmarks of the build alone turn them off.
+    When a downgraded rule did warn, the guard first looks for the built faces crossing
+    themselves on a fine grid (:func:`GenCone.core.validity.surface_crossings`, about a second):
+    OCC's boolean check can take minutes on such a fold, and misses folds inside one face.
     """
     from ..core.cone import build_cone
-    from ..core.validity import require_valid
+    from ..core.errors import ValidityError
+    from ..core.validity import require_valid, surface_crossings
 
     findings = require_valid(spec, warn) if check else []
     geometry = build_cone(spec)
     geometry.findings = findings
     shape = cone_shape(geometry, solid=spec.solid)
     if guard:
-        final_guard(shape)
+        warned = sorted({f.rule for f in findings if f.severity == "warning"})
+        if not warned:
+            final_guard(shape)
+            return shape, geometry
+        where = ("the built solid, where the downgraded rule%s %s warned; the final guard cannot be downgraded: fix "
+                 "what %s reported, the last good shape is kept"
+                 % ("s" if len(warned) > 1 else "", ", ".join(warned), "they" if len(warned) > 1 else "it"))
+        crossings = surface_crossings(geometry.patches + list(geometry.cap_patches))
+        if crossings:
+            raise ValidityError("final-guard: the faces run through themselves (%d crossing facets on a fine grid) "
+                                "on %s" % (crossings, where), findings)
+        try:
+            final_guard(shape, where)
+        except ValidityError as err:
+            raise ValidityError(str(err), findings) from None
     return shape, geometry

@@ -121,17 +121,24 @@ def cone_shape(geometry, solid=True, sew_tol=1e-6):
         if len(shells) != 1 or len(shells[0].Faces) != len(faces):
             raise ValidityError("GenCone defect: the cone's faces did not sew into one shell (%d pieces)" % len(shells))
         shell = shells[0]
+    # Sewing leaves OCC's default 1e-7 mm on the shared edges. OCC's boolean check then reports
+    # false self-intersections between faces that meet tangentially (a G1 join where the
+    # trajectory's curvature jumps, as in FreeCAD's helix): it computes their intersection near
+    # the common edge to about 1e-7..1e-6 mm. 1e-6 mm, OCC's own sewing tolerance, is far below
+    # Tolerance and removes them (measured on helices: BOP fails at 1e-7, passes at 1e-6).
+    shell.limitTolerance(sew_tol)
     closed = geometry.ring or geometry.start_cap != "none" and geometry.end_cap != "none"
     if not (solid and closed):
         return shell
     return Part.Solid(shell)  # Part.Solid orients a closed shell outwards itself
 
 
-def final_guard(shape):
+def final_guard(shape, what=None):
     """The built shape must pass OCC's own checks, or GenCone has a defect: BRepCheck
     (``isValid``) and the boolean operations' argument check (``check(True)``: self-
     intersections, small edges, curves off their surfaces), which booleans, fillets and STEP
-    export rely on. Raises :class:`ValidityError` naming what OCC found."""
+    export rely on. Raises :class:`ValidityError` naming what OCC found; ``what`` describes the
+    shape when a failure is the input's fault rather than a defect (a junction's bridge)."""
     problem = None
     if shape.isNull() or not shape.isValid():
         problem = "OCC's shape check (BRepCheck) fails"
@@ -142,6 +149,8 @@ def final_guard(shape):
             lines = [ln.strip() for ln in str(err).splitlines() if ln.strip()]
             problem = "OCC's boolean check fails (%s)" % "; ".join(sorted(set(lines[1:] or lines))[:4])
     if problem is not None:
+        if what is not None:
+            raise ValidityError("final-guard: %s on %s" % (problem, what))
         raise ValidityError("final-guard: %s on the built solid although the validity check passed: this is a "
                             "GenCone defect, the last good shape is kept; please report it with this file" % problem)
 

@@ -21,8 +21,11 @@ V = App.Vector
 
 
 def step(name, value=True):
+    """Record a step; the file is rewritten each time, so a hang shows where it happened."""
     result["steps"].append(name)
     result[name] = value
+    with open(OUT + ".partial", "w") as f:
+        json.dump(result, f, indent=1, default=str)
 
 
 def close_modal_later(record):
@@ -55,12 +58,12 @@ def edit_panel(change, button):
 
 
 def GenCone_make(doc):
-    """A second cone after the first one's end (the arc ends at (60, 0, 60) going +X), in its own
-    transaction as a user's macro would be."""
+    """A second cone after the first one's end (the arc runs from (60, 0, 60) to the origin,
+    leaving it along -Z), in its own transaction as a user's macro would be."""
     import GenCone
 
     doc.openTransaction("second cone")
-    line = Part.makeLine(V(90, 0, 80), V(140, 0, 80))
+    line = Part.makeLine(V(15, 0, -40), V(40, 0, -90))
     cone = GenCone.make_cone(line, Part.makeCircle(8.0), doc=doc, name="SecondCone")
     doc.commitTransaction()
     return cone

@@ -23,8 +23,15 @@ def gui_run(tmp_path_factory):
     env = dict(os.environ, HOME=str(home), GENCONE_GUI_OUT=str(out), GENCONE_GUI_SHOT=shot,
                QTWEBENGINE_DISABLE_SANDBOX="1", XDG_RUNTIME_DIR=str(tmp))
     cmd = ["xvfb-run", "-a", "-s", "-screen 0 1280x900x24", "freecad", os.path.join(HERE, "gui_driver.py")]
-    proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
-    assert out.exists(), "the GUI driver wrote nothing:\n" + proc.stdout[-3000:] + proc.stderr[-3000:]
+    try:
+        proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
+        log = proc.stdout[-3000:] + proc.stderr[-3000:]
+    except subprocess.TimeoutExpired as err:
+        subprocess.run(["pkill", "-f", "gui_driver.py"])  # xvfb-run does not pass the kill on
+        log = "timed out after %s s" % err.timeout
+    partial = str(out) + ".partial"
+    last = json.loads(open(partial).read())["steps"][-1:] if os.path.exists(partial) else []
+    assert out.exists(), "the GUI driver did not finish (last step: %s):\n%s" % (last, log)
     result = json.loads(out.read_text())
     result["_shot"] = shot
     return result

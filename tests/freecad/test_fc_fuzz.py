@@ -1,0 +1,42 @@
+"""A bounded fuzz of the validity check in CI (benchmarks/fuzz_validity.py runs 10 000): random
+cones either pass the check and give a solid the oracle accepts, or are refused. Zero may pass
+the check and fail the oracle."""
+
+import collections
+
+import pytest
+
+import fuzz_cases
+
+SEEDS = range(100, 116)
+
+
+@pytest.fixture(scope="module")
+def outcomes():
+    return {seed: fuzz_cases.classify(fuzz_cases.case(seed)[1]) for seed in SEEDS}
+
+
+def test_no_cone_passes_the_check_and_fails_the_oracle(outcomes):
+    missed = {seed: fuzz_cases.case(seed)[0] for seed, (outcome, _) in outcomes.items() if outcome == "missed"}
+    assert missed == {}
+
+
+def test_the_fuzz_exercises_both_sides(outcomes):
+    counts = collections.Counter(outcome for outcome, _ in outcomes.values())
+    assert counts["passed"] >= 3
+    assert counts["rejected-invalid"] + counts["rejected-valid"] >= 3
+
+
+def test_refusals_name_their_rule(outcomes):
+    for outcome, findings in outcomes.values():
+        if outcome.startswith("rejected"):
+            assert findings and all(f.rule and f.message for f in findings)
+
+
+def test_cases_are_reproducible():
+    (da, a), (db, b) = fuzz_cases.case(7), fuzz_cases.case(7)
+    assert da == db and sorted(a) == sorted(b)
+    for key in ("trajectory", "section"):
+        box_a, box_b = a[key].BoundBox, b[key].BoundBox
+        assert (box_a.XMin, box_a.YMax, box_a.ZMax, a[key].Length) == (box_b.XMin, box_b.YMax, box_b.ZMax, b[key].Length)
+    assert fuzz_cases.case(8)[1]["trajectory"].Length != a["trajectory"].Length

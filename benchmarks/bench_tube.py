@@ -8,7 +8,9 @@ A circle of radius r is swept along a 3D spine in Frenet mode twice:
 * Part Sweep: ``Part.BRepOffsetAPI.MakePipeShell`` with ``setFrenetMode(True)``, the circle
   placed at the spine start perpendicular to its tangent, ``build()``, ``makeSolid()``.
 
-Both timed regions start from the spine edge and the radius and end with the solid.
+Both timed regions start from the spine edge and the radius and end with the solid. GenCone is
+timed without its validity check and final guard (Part Sweep checks nothing); "GC recompute"
+times them too, for information.
 
 Measured for every shape (the exact tube is the set of points at distance r from the spine):
 
@@ -139,9 +141,11 @@ def spine_info(edge, r, samples=2001):
 # --------------------------------------------------------------------------- builders
 
 
-def build_gencone(spine, r, tol):
+def build_gencone(spine, r, tol, checked=False):
+    """The build alone (like Part Sweep, which checks nothing); ``checked``: a document's
+    recompute, with the validity check before and the final guard (OCC's boolean check) after."""
     spec = cone_spec(spine, Part.makeCircle(r), frame="Frenet", tolerance=tol)
-    shape, geometry = build_shape(spec)
+    shape, geometry = build_shape(spec, check=checked, guard=checked)
     return shape, geometry
 
 
@@ -364,6 +368,10 @@ def run_spine(name, label, make, args, log):
         results[key] = m
 
     add_gencone("GC default", "GenCone default Tolerance", GENCONE_DEFAULT_TOL)
+    configs["GC recompute"] = {"builder": "GenCone", "setting": "default Tolerance, with the validity check and "
+                               "the final guard, as a document recompute", "tolerance": GENCONE_DEFAULT_TOL,
+                               "build": (lambda: build_gencone(spine, r, GENCONE_DEFAULT_TOL, checked=True))}
+    results["GC recompute"] = dict(results["GC default"])
     matched = {}
     unmatched = {}
     for sname, _ in SWEEP_SETTINGS:
@@ -383,7 +391,9 @@ def run_spine(name, label, make, args, log):
     log("")
     log("PS = Part Sweep: default = MakePipeShell defaults (Tol3d 1e-4, BoundTol 1e-4, TolAngular 1e-2), "
         "loose = setTolerance(1e-3, 1e-3, 1e-2), tight = setTolerance(1e-6, 1e-6, 1e-4)")
-    log("GC = GenCone: default = Tolerance 1e-3 mm; 'GC = PS x' = largest tolerance whose dense error <= PS x's")
+    log("GC = GenCone: default = Tolerance 1e-3 mm; 'GC = PS x' = largest tolerance whose dense error <= PS x's; "
+        "'GC recompute' = GC default plus the validity check and the final guard (OCC's boolean check), which a "
+        "document recompute runs and Part Sweep does not (for information, not in the comparison)")
     head = "%-16s %9s %9s %9s %9s %9s %9s %9s %9s %9s %5s  %s" % (
         "config", "tolerance", "time ms", "err grid", "err dense", "GC bound", "volErrOCC", "volErrQuad",
         "areaErrQ", "areaErrOCC", "solid", "lateral surface (poles, degrees)")

@@ -13,7 +13,7 @@ from typing import Optional
 
 import numpy as np
 
-from .linalg import solve_banded, solve_cyclic_banded, solve_tridiagonal
+from .linalg import solve_banded, solve_cyclic_banded, solve_small, solve_tridiagonal
 
 
 def find_span(knots, degree, n_poles, u):
@@ -387,7 +387,7 @@ def end_derivatives(params, values, orders):
     y = np.asarray(values[:k], dtype=float)
     scale = x[-1] - x[0]
     xs = (x - x[0]) / scale
-    coef = np.linalg.solve(np.vander(xs, k, increasing=True), y.reshape(k, -1))
+    coef = solve_small(np.vander(xs, k, increasing=True), y.reshape(k, -1))
     out = np.zeros((orders + 1, coef.shape[1]))
     for r in range(1, min(orders, k - 1) + 1):
         out[r] = coef[r] * factorial(r) / scale ** r
@@ -437,7 +437,7 @@ def spline_interpolation(params, values, degree=3, periodic=False):
         xs, ds = (x, d) if side == 0 else (x[::-1], d[::-1])
         conditions = np.concatenate([ds[:1], end_derivatives(xs, ds, k)], axis=0) if k else ds[:1]
         block = _clamped_end_block(knots, p, k, side)
-        sol = np.linalg.solve(block, conditions.reshape(k + 1, -1)).reshape((k + 1,) + d.shape[1:])
+        sol = solve_small(block, conditions.reshape(k + 1, -1)).reshape((k + 1,) + d.shape[1:])
         if side == 0:
             poles[: k + 1] = sol
         else:

@@ -9,6 +9,35 @@ trailing shape, e.g. (n, k, 3) for k pole tracks in 3D.
 import numpy as np
 
 
+def solve_small(matrix, rhs):
+    """Solve a small dense system (n up to a dozen) for many right-hand sides at once.
+
+    Gaussian elimination with partial pivoting written in numpy, used instead of
+    ``np.linalg.solve`` for the small end-condition systems: LAPACK through OpenBLAS threads its
+    triangular solves over the right-hand sides and then takes about 0.5-0.9 ms for a 3x3 system
+    with 60 of them (measured on 2 cores), this about 30 us. ``rhs`` has shape (n, ...)."""
+    a = np.array(matrix, dtype=float)
+    n = a.shape[0]
+    if n == 0:
+        return np.zeros(np.shape(rhs))
+    b = np.array(rhs, dtype=float).reshape(n, -1)
+    for col in range(n):
+        pivot = col + int(np.argmax(np.abs(a[col:, col])))
+        if a[pivot, col] == 0.0:
+            raise np.linalg.LinAlgError("singular matrix")
+        if pivot != col:
+            a[[col, pivot]] = a[[pivot, col]]
+            b[[col, pivot]] = b[[pivot, col]]
+        if col + 1 < n:
+            factors = a[col + 1:, col] / a[col, col]
+            a[col + 1:, col:] -= factors[:, None] * a[col, col:]
+            b[col + 1:] -= factors[:, None] * b[col]
+    x = np.empty_like(b)
+    for row in range(n - 1, -1, -1):
+        x[row] = (b[row] - a[row, row + 1:] @ x[row + 1:]) / a[row, row]
+    return x.reshape(np.shape(rhs))
+
+
 def solve_tridiagonal(lower, diag, upper, rhs):
     """Solve ``lower[i] x[i-1] + diag[i] x[i] + upper[i] x[i+1] = rhs[i]``.
 
@@ -59,7 +88,7 @@ def solve_cyclic_tridiagonal(lower, diag, upper, rhs):
             matrix[i, (i - 1) % n] += lower[i]
             matrix[i, (i + 1) % n] += upper[i]
         flat = rhs.reshape(n, -1)
-        return np.linalg.solve(matrix, flat).reshape(rhs.shape)
+        return solve_small(matrix, flat).reshape(rhs.shape)
     alpha = upper[-1]  # entry (n-1, 0)
     beta = lower[0]  # entry (0, n-1)
     gamma = -diag[0]
@@ -126,7 +155,7 @@ def solve_cyclic_banded(rows, lower, rhs):
         for i in range(n):
             for d in range(-k, k + 1):
                 dense[i, (i + d) % n] += rows[i, k + d]
-        return np.linalg.solve(dense, rhs.reshape(n, -1)).reshape(rhs.shape)
+        return solve_small(dense, rhs.reshape(n, -1)).reshape(rhs.shape)
     band = rows.copy()
     corners = []  # (row, column, value) of the wrapped entries
     for i in range(n):
@@ -144,5 +173,5 @@ def solve_cyclic_banded(rows, lower, rhs):
     z = solve_banded(band, k, u)
     small = np.eye(len(cols)) + z[cols, :]
     flat = y.reshape(n, -1)
-    correction = z @ np.linalg.solve(small, flat[cols, :])
+    correction = z @ solve_small(small, flat[cols, :])
     return (flat - correction).reshape(rhs.shape)

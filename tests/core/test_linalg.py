@@ -9,7 +9,8 @@ right-hand-side shape, e.g. (n,), (n, 3) or (n, k, 3) pole tracks.
 import numpy as np
 import pytest
 
-from GenCone.core.linalg import solve_banded, solve_cyclic_banded, solve_cyclic_tridiagonal, solve_tridiagonal
+from GenCone.core.linalg import (solve_banded, solve_cyclic_banded, solve_cyclic_tridiagonal, solve_small,
+                                 solve_tridiagonal)
 
 RHS_SHAPES = [(), (3,), (4, 3)]
 
@@ -205,3 +206,27 @@ def test_banded_with_one_band_equals_thomas():
 def test_banded_zero_pivot_raises():
     with pytest.raises(np.linalg.LinAlgError, match="zero pivot at row 0"):
         solve_banded(np.array([[0.0, 0.0, 1.0], [1.0, 1.0, 0.0]]), 1, np.ones(2))
+
+
+@pytest.mark.parametrize("n, shape", [(1, ()), (3, (60,)), (6, (20, 3)), (9, (2,))])
+def test_small_solve_matches_lapack(n, shape):
+    rng = np.random.default_rng(n)
+    a = rng.normal(size=(n, n))
+    b = rng.normal(size=(n,) + shape)
+    x = solve_small(a, b)
+    assert x.shape == b.shape
+    np.testing.assert_allclose(x, np.linalg.solve(a, b.reshape(n, -1)).reshape(b.shape), rtol=1e-9, atol=1e-12)
+
+
+def test_small_solve_pivots_and_refuses_singular_matrices():
+    a = np.array([[0.0, 1.0, 2.0], [1e-12, 3.0, 1.0], [4.0, 0.0, 1.0]])  # zero / tiny leading entries
+    b = np.array([1.0, 2.0, 3.0])
+    np.testing.assert_allclose(a @ solve_small(a, b), b, atol=1e-12)
+    vander = np.vander(np.linspace(0, 1, 8), 8, increasing=True)  # the end-derivative systems
+    y = np.sin(np.linspace(0, 1, 8))
+    np.testing.assert_allclose(vander @ solve_small(vander, y), y, atol=1e-12)
+    with pytest.raises(np.linalg.LinAlgError):
+        solve_small(np.array([[1.0, 2.0], [2.0, 4.0]]), np.ones(2))
+    a0 = a.copy()
+    solve_small(a, b)
+    assert np.array_equal(a, a0)  # inputs untouched

@@ -2,7 +2,8 @@
 """Fuzz the validity check: random cones (tests/freecad/fuzz_cases.py), each one checked, built
 without the check and judged by an oracle (the final guard plus a fine grid of the built faces).
 
-Prints the counts of: passed (check passed, solid valid), rejected (check refused; split into
+Prints the counts of: passed (check passed, solid valid; "by grid" when OCC's boolean check gave
+up, OperationAborted, and the grid of the faces decided, as the final guard does), rejected (check refused; split into
 rejected-invalid and rejected-valid), input (inputs refused before the check), build-refused
 (check passed, the build stopped with a clear error), missed (check passed, solid NOT valid:
 must be 0) and crashes (unexpected exceptions: must be 0), and the check's conservativeness:
@@ -63,8 +64,9 @@ def main():
     rejected = counts["rejected-invalid"] + counts["rejected-valid"]
     print()
     print("cases %d in %.0f s (%d jobs)" % (args.count, time.time() - t0, args.jobs))
-    print("passed %d, rejected %d (invalid %d, valid %d), input %d, build-refused %d" % (
-        counts["passed"], rejected, counts["rejected-invalid"], counts["rejected-valid"], counts["input"],
+    print("passed %d (of which %d decided by GenCone's grid because OCC's boolean check gave up), rejected %d "
+          "(invalid %d, valid %d), input %d, build-refused %d" % (
+        counts["passed"] + counts["passed-by-grid"], counts["passed-by-grid"], rejected, counts["rejected-invalid"], counts["rejected-valid"], counts["input"],
         counts["build-refused"]))
     print("missed folds %d (must be 0), crashes %d (must be 0)" % (counts["missed"], counts["crash"]))
     if rejected:

@@ -26,19 +26,23 @@ def build_shape(spec, warn=(), check=True, guard=True):
     geometry.findings = findings
     shape = cone_shape(geometry, solid=spec.solid)
     if guard:
+        from ..core.validity import Finding
+
+        patches = geometry.patches + list(geometry.cap_patches)
         warned = sorted({f.rule for f in findings if f.severity == "warning"})
-        if not warned:
-            final_guard(shape)
-            return shape, geometry
-        where = ("the built solid, where the downgraded rule%s %s warned; the final guard cannot be downgraded: fix "
-                 "what %s reported, the last good shape is kept"
-                 % ("s" if len(warned) > 1 else "", ", ".join(warned), "they" if len(warned) > 1 else "it"))
-        crossings = surface_crossings(geometry.patches + list(geometry.cap_patches))
-        if crossings:
-            raise ValidityError("final-guard: the faces run through themselves (%d crossing facets on a fine grid) "
-                                "on %s" % (crossings, where), findings)
+        where = None
+        if warned:
+            where = ("the built solid, where the downgraded rule%s %s warned; the final guard cannot be downgraded: "
+                     "fix what %s reported, the last good shape is kept"
+                     % ("s" if len(warned) > 1 else "", ", ".join(warned), "they" if len(warned) > 1 else "it"))
+            crossings = surface_crossings(patches)
+            if crossings:
+                raise ValidityError("final-guard: the faces run through themselves (%d crossing facets on a fine "
+                                    "grid) on %s" % (crossings, where), findings)
         try:
-            final_guard(shape, where)
+            note = final_guard(shape, where, patches)
         except ValidityError as err:
             raise ValidityError(str(err), findings) from None
+        if note:
+            geometry.findings = findings + [Finding("final-guard", note, "warning")]
     return shape, geometry

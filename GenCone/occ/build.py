@@ -133,13 +133,20 @@ def cone_shape(geometry, solid=True, sew_tol=1e-6):
     return Part.Solid(shell)  # Part.Solid orients a closed shell outwards itself
 
 
-def final_guard(shape, what=None):
+def final_guard(shape, what=None, patches=None):
     """The built shape must pass OCC's own checks, or GenCone has a defect: BRepCheck
     (``isValid``) and the boolean operations' argument check (``check(True)``: self-
     intersections, small edges, curves off their surfaces), which booleans, fillets and STEP
     export rely on. Raises :class:`ValidityError` naming what OCC found; ``what`` describes the
-    shape when a failure is the input's fault rather than a defect (a junction's bridge)."""
+    shape when a failure is the input's fault rather than a defect (a junction's bridge).
+
+    OCC's boolean check sometimes gives up on a face ("BOPAlgo OperationAborted"; seen on a
+    face closing to a point, where a change in the 16th digit of a pole decides it): that is
+    no finding. When it is OCC's only complaint and the B-spline ``patches`` of the shape are
+    given, GenCone's grid of the built faces (:func:`GenCone.core.validity.surface_crossings`)
+    decides instead, and the returned note says so; otherwise returns None."""
     problem = None
+    note = None
     if shape.isNull() or not shape.isValid():
         problem = "OCC's shape check (BRepCheck) fails"
     else:
@@ -147,10 +154,23 @@ def final_guard(shape, what=None):
             shape.check(True)
         except Exception as err:  # Part raises ValueError/RuntimeError with OCC's list of errors
             lines = [ln.strip() for ln in str(err).splitlines() if ln.strip()]
-            problem = "OCC's boolean check fails (%s)" % "; ".join(sorted(set(lines[1:] or lines))[:4])
+            found = sorted(set(lines[1:] or lines))
+            problem = "OCC's boolean check fails (%s)" % "; ".join(found[:4])
+            if patches is not None and found and all(ln.endswith("BOPAlgo OperationAborted") for ln in found):
+                from ..core.validity import surface_crossings
+
+                crossings = surface_crossings(patches)
+                if crossings:
+                    problem = ("OCC's boolean check gave up (BOPAlgo OperationAborted) and GenCone's grid of the "
+                               "built faces finds %d crossing facets" % crossings)
+                else:
+                    problem = None
+                    note = ("OCC's boolean check gave up on this solid (BOPAlgo OperationAborted); GenCone's grid "
+                            "of the built faces finds no crossing, so the solid is kept")
     if problem is not None:
         if what is not None:
             raise ValidityError("final-guard: %s on %s" % (problem, what))
         raise ValidityError("final-guard: %s on the built solid although the validity check passed: this is a "
                             "GenCone defect, the last good shape is kept; please report it with this file" % problem)
+    return note
 

@@ -104,25 +104,28 @@ def surface_crossings(geometry):
     return crossings(geometry.patches + list(geometry.cap_patches))
 
 
-def solid_ok(shape, geometry):
-    """The fuzz's oracle: GenCone's final guard (BRepCheck and OCC's boolean check, which finds
-    faces running into other faces) and no crossing on a fine grid of the built faces."""
+def judge(shape, geometry):
+    """The fuzz's oracle: "valid", "invalid", or "valid-by-grid". It is GenCone's final guard
+    (BRepCheck and OCC's boolean check, which finds faces running into other faces) and no
+    crossing on a fine grid of the built faces; "valid-by-grid" when OCC's boolean check gave up
+    (OperationAborted) and the grid found no crossing, as the final guard itself then decides."""
     from GenCone.core.errors import ValidityError
 
     if surface_crossings(geometry):  # first: OCC's boolean check can take minutes on a fold
-        return False
+        return "invalid"
     try:
-        final_guard(shape)
+        note = final_guard(shape, patches=geometry.patches + list(geometry.cap_patches))
     except ValidityError:
-        return False
-    return True
+        return "invalid"
+    return "valid-by-grid" if note else "valid"
 
 
 def classify(inputs):
     """(outcome, findings) of one case. Outcomes:
 
     * "input": cone_spec or the check's input rules refuse the inputs (range, planarity...);
-    * "passed": the check passed and the solid is valid (:func:`solid_ok`);
+    * "passed": the check passed and the solid is valid (:func:`judge`); "passed-by-grid" when
+      OCC's boolean check gave up on it and the grid of its faces decided;
     * "missed": the check passed but the solid is not valid (must never happen);
     * "build-refused": the check passed and the build itself stops with a GenConeError (a
       clear error, no solid handed out);
@@ -138,14 +141,13 @@ def classify(inputs):
     errors = [f for f in findings if f.severity == "error"]
     if errors and errors[0].rule == "input":
         return "input", errors
-    outcome = "valid"
     try:
         shape, geometry = build_shape(spec, check=False, guard=False)
     except GenConeError:
         outcome = "unbuildable"
     else:
-        if not solid_ok(shape, geometry):
-            outcome = "guard"
+        outcome = judge(shape, geometry)
     if errors:
-        return ("rejected-valid" if outcome == "valid" else "rejected-invalid"), errors
-    return {"valid": "passed", "guard": "missed", "unbuildable": "build-refused"}[outcome], findings
+        return ("rejected-valid" if outcome.startswith("valid") else "rejected-invalid"), errors
+    return {"valid": "passed", "valid-by-grid": "passed-by-grid", "invalid": "missed",
+            "unbuildable": "build-refused"}[outcome], findings

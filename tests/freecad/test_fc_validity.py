@@ -275,3 +275,31 @@ def test_a_hand_edited_or_truncated_fcstd_gives_errors_not_a_crash(doc, tmp_path
     assert "Tolerance must be a positive length" in out["status"]
     assert out["invalid"] and out["volume_after"] == pytest.approx(volume, rel=1e-12)
     assert out["truncated"]  # opened what it could or refused; either way the process went on
+
+
+def test_final_guard_lets_the_grid_decide_when_occ_gives_up():
+    """OCC's boolean check gives up ("BOPAlgo OperationAborted") on some faces closing to a
+    point, decided by the 16th digit of a pole: this solid (fuzz case 1032, built before the
+    end-condition solver changed) is one. That is no finding: the guard lets GenCone's grid of
+    the built faces decide and records a warning; were the faces crossing, it would refuse."""
+    import fuzz_cases
+
+    shape = Part.read(os.path.join(os.path.dirname(__file__), "data", "occ_check_aborts.brep"))
+    geometry = build_shape(cone_spec(**fuzz_cases.case(1032)[1]), check=False, guard=False)[1]
+    patches = geometry.patches + geometry.cap_patches
+    try:
+        shape.check(True)
+        aborted = False
+    except Exception as err:  # noqa: BLE001
+        assert "OperationAborted" in str(err)
+        aborted = True
+    if not aborted:  # a later OCC may finish on it: then the guard simply passes
+        assert final_guard(shape, patches=patches) is None
+        return
+    with pytest.raises(ValidityError, match="GenCone defect"):
+        final_guard(shape)  # without the faces' patches nothing can decide: refused
+    assert "gave up" in final_guard(shape, patches=patches)
+    folded = build_shape(cone_spec(trajectory=Part.makeHelix(4.0, 12.0, 15.0).Edges[0], section=Part.makeCircle(3.0)),
+                         check=False, guard=False)[1]
+    with pytest.raises(ValidityError, match="gave up .* crossing facets"):
+        final_guard(shape, patches=folded.patches)

@@ -7,10 +7,10 @@ and class name are frozen: files saved with them must reopen).
 
 import FreeCAD
 
-from ..core.errors import GenConeError, InputError, ValidityError
+from ..core.errors import InputError, ValidityError
 from ..core.frames import FRAME_MODES
 from ..core.laws import TWIST_ALONG
-from .properties import ensure_enumeration, ensure_property
+from .properties import ensure_enumeration, ensure_property, report_failure
 
 #: Version of the property set; onDocumentRestored migrates older objects up to it.
 #: 1: first release. 2: FrameMode gains RotationMinimizing and UpVector; UpVector,
@@ -220,13 +220,9 @@ class GeneralizedCone:
             warn = warned_rules(obj.Checks)
             shape, geometry = build_shape(cone_spec(**inputs_of(obj)), warn)
         except Exception as err:
-            if not isinstance(err, GenConeError):
-                err = GenConeError("GenCone defect: unexpected %s (%s); the last good shape is kept, "
-                                   "please report it with this file" % (type(err).__name__, err))
+            err = report_failure(obj, err)
             findings = getattr(err, "findings", None) or []
             obj.Findings = [str(f) for f in findings] or [str(err) if isinstance(err, ValidityError) else "input: %s" % err]
-            obj.Status = str(err)
-            FreeCAD.Console.PrintError("%s: %s\n" % (obj.Label, err))
             raise err
         obj.Shape = shape
         obj.Status = "OK"

@@ -1,11 +1,9 @@
 """The ConeJunction document object: two generalized cones joined into one C2 surface
 (thesis III.2.3.1). Like GeneralizedCone, the proxy is thin and keeps no state."""
 
-import FreeCAD
-
-from ..core.errors import GenConeError, InputError
+from ..core.errors import InputError
 from .cone import inputs_of
-from .properties import ensure_property
+from .properties import ensure_property, report_failure
 
 SCHEMA = 1
 
@@ -56,12 +54,7 @@ class ConeJunction:
                                "itself; place the second cone's start ahead of the first cone's end, in the direction "
                                "it leaves, with room for the bend")
         except Exception as err:
-            if not isinstance(err, GenConeError):
-                err = GenConeError("GenCone defect: unexpected %s (%s); the last good shape is kept, "
-                                   "please report it with this file" % (type(err).__name__, err))
-            obj.Status = str(err)
-            FreeCAD.Console.PrintError("%s: %s\n" % (obj.Label, err))
-            raise err
+            raise report_failure(obj, err)
         obj.Shape = shape
         obj.Status = "OK"
         obj.Samples = geometry.samples

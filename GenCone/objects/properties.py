@@ -26,3 +26,19 @@ def ensure_enumeration(obj, name, group, tooltip, values, default):
     if list(obj.getEnumerationsOfProperty(name)) != list(values):
         setattr(obj, name, list(values))
         setattr(obj, name, current if current in values else default)
+
+
+def report_failure(obj, err):
+    """A recompute failed: the error GenCone raises (a :class:`GenConeError`; anything else is
+    wrapped as a GenCone defect), written to ``obj.Status`` and the report view. The shape is
+    left alone, so the object keeps its last good one."""
+    import FreeCAD
+
+    from ..core.errors import GenConeError
+
+    if not isinstance(err, GenConeError):
+        err = GenConeError("GenCone defect: unexpected %s (%s); the last good shape is kept, "
+                           "please report it with this file" % (type(err).__name__, err))
+    obj.Status = str(err)
+    FreeCAD.Console.PrintError("%s: %s\n" % (obj.Label, err))
+    return err

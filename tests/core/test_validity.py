@@ -231,3 +231,41 @@ def test_segment_primitives():
     d, s, u = segment_distance(np.array([[0, 0, 0.0]]), np.array([[1, 0, 0.0]]), np.array([[0.5, -1, 2.0]]),
                                np.array([[0.5, 1, 2.0]]))
     assert d[0] == pytest.approx(2.0) and s[0] == pytest.approx(0.5) and u[0] == pytest.approx(0.5)
+
+
+# --------------------------------------------------------------------------- plain arrays
+
+
+@pytest.mark.parametrize("r, folds", [(4.5, False), (5.5, True)])
+def test_check_points_finds_the_fold_of_plain_arrays(r, folds):
+    """Points of an arc of radius 5 and of a circle of radius r: folds exactly when r > 5."""
+    from GenCone.core.validity import check_points
+
+    t = np.linspace(0.0, 2.0, 40)
+    trajectory = np.c_[5 * np.cos(t), 5 * np.sin(t), 0 * t]
+    a = np.linspace(0.0, 2 * math.pi, 32, endpoint=False)
+    section = np.c_[r * np.cos(a), r * np.sin(a)]
+    found = check_points(trajectory, section, smooth_section=True)
+    assert rules(found) == (["local-overlap"] if folds else [])
+    if folds:
+        assert all(0.0 <= f.p <= 1.0 and f.s is not None for f in found)
+
+
+def test_check_points_polyline_corner_and_input_findings():
+    from GenCone.core.validity import check_points
+
+    square = [(-1, -1), (1, -1), (1, 1), (-1, 1), (-1, -1)]  # closing point repeated: dropped
+    corner = [(0, 0, 0), (0, 0, 20), (20, 0, 20)]
+    assert check_points(corner, square, smooth_trajectory=False) == []
+    tight = [(0, 0, 0), (0, 0, 1.5), (1.5, 0, 1.5)]  # edges shorter than the section is wide
+    assert "local-overlap" in rules(check_points(tight, np.array(square) * 2, smooth_trajectory=False))
+    for kwargs, words in [(dict(profile=[(0, 1), (1.5, 1)]), "x must be within 0..1"),
+                          (dict(twist=[[0, 0, 0]]), "twist must be a number"),
+                          (dict(colour="red"), "unexpected keyword"),
+                          (dict(trajectory=[(0, 0, 0), (0, 0, 0)]), "repeats the one before"),
+                          (dict(section=[(0, 0), (1, float("nan")), (0, 1)]), "finite"),
+                          (dict(frame="Sideways"), "unknown FrameMode")]:
+        args = dict(trajectory=corner, section=square)
+        args.update(kwargs)
+        found = check_points(**args)
+        assert [f.rule for f in found] == ["input"] and words in found[0].message, (kwargs, found)

@@ -45,6 +45,28 @@ _JOIN_TOL = 1e-7
 DEGREE = 5
 
 
+def _cut_at_stops(curve):
+    """A section curve cut where it stops or turns inside itself: doubled or tripled control
+    points (thesis III.2.4.3 and the "C2 but not G2" sections of III.2.3.2.2), or a polynomial
+    curve's knot of full multiplicity. The pieces become edges of the section, so the surface
+    gets an edge where the section has a corner, as it does at a polygon's vertices. Curves
+    without repeated poles or full knots are returned whole, untested (no cost for circles,
+    ellipses and ordinary splines)."""
+    from .path import split_at_weak_knots
+
+    if curve.degree < 2:
+        return [curve]
+    repeated = np.any(np.linalg.norm(np.diff(curve.poles, axis=0), axis=1)
+                      <= 1e-12 * max(1.0, float(np.abs(curve.poles).max())))
+    lo, hi = curve.domain
+    inner = curve.knots[(curve.knots > lo) & (curve.knots < hi)]
+    full = (not curve.rational and len(inner) > 0
+            and np.unique(inner, return_counts=True)[1].max() >= curve.degree)
+    if not (repeated or full):
+        return [curve]
+    return [piece.curve for piece in split_at_weak_knots(curve)]
+
+
 @dataclass
 class Section:
     """The section: curves in its own local coordinates (x -> N, y -> B, z -> TG), in order."""
@@ -57,6 +79,7 @@ class Section:
         curves = [c if c.dim == 3 else Nurbs(c.degree, c.knots, np.c_[c.poles, np.zeros(len(c.poles))], c.weights) for c in curves]
         if not curves:
             raise InputError("the section has no edge")
+        curves = [piece for c in curves for piece in _cut_at_stops(c)]
         size = max(1.0, max(float(np.ptp(c.poles, axis=0).max()) for c in curves))
         for i in range(len(curves) - 1):
             a = curves[i](curves[i].domain[1])[0]

@@ -24,7 +24,7 @@ from typing import List
 import numpy as np
 
 from .errors import InputError
-from .path import Path
+from .path import Path, unit_tangent
 from .sampling import adaptive_segments
 
 _PROBES = 240  # points per section to measure the correspondence of two sections
@@ -81,9 +81,12 @@ class KeySection:
         joints = list(range(1, n)) + ([0] if self.closed else [])
         for j in joints:
             i = j - 1 if j else n - 1
-            a = path.fast[i].evaluate(np.array([path.fast[i].domain[1]]), 1, left=True)[1][0]
-            b = path.fast[j].evaluate(np.array([path.fast[j].domain[0]]), 1)[1][0]
-            if np.linalg.norm(a / np.linalg.norm(a) - b / np.linalg.norm(b)) > 1e-7:
+            # unit tangents from the first non-zero derivative: a C2 section whose tripled control
+            # points stop it (thesis III.2.3.2.2, "C2 but not G2") has its corners where C' = 0
+            fa, fb = path.fast[i], path.fast[j]
+            a = unit_tangent(fa.evaluate(np.array([fa.domain[1]]), 3, left=True), True, fa.scales)[0]
+            b = unit_tangent(fb.evaluate(np.array([fb.domain[0]]), 3), False, fb.scales)[0]
+            if np.linalg.norm(a - b) > 1e-7:
                 out.append(path.offsets[j] / path.length)
         if not self.closed:
             out.append(1.0)

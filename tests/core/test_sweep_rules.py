@@ -234,3 +234,30 @@ def test_junction_refuses_a_cone_with_a_crease():
     bent = Path([nurbs_line([0, 0, 0], [0, 0, 50]), nurbs_line([0, 0, 50], [30, 0, 80])])
     with pytest.raises(InputError, match="must be smooth"):
         join_cones(ConeSpec(bent, circle(3.0)), ConeSpec(Path([nurbs_line([40, 0, 100], [60, 0, 130])]), circle(3.0)))
+
+
+def c2_square(half=4.0):
+    """A closed uniform cubic B-spline with each corner of a square tripled (thesis III.2.3.2.2,
+    a section "C2 but not G2"): C2 in its parameter, it stops at the corners (C' = 0), so
+    geometrically it is the square."""
+    corners = np.array([[half, half, 0], [-half, half, 0], [-half, -half, 0], [half, -half, 0]], float)
+    poles = np.repeat(corners, 3, axis=0)
+    knots = np.arange(-3, len(poles) + 4, dtype=float)
+    return Section.from_curves([Nurbs(3, knots, np.concatenate([poles, poles[:3]]), periodic=True)])
+
+
+def test_morph_to_a_c2_section_that_is_not_g2_tracks_its_corners():
+    """Circle -> a C2 square whose corners are tripled control points: the morph finds the four
+    corners where the curve stops (from its higher derivatives) and moves the circle's points
+    facing them onto them, as it does for a polygon's vertices."""
+    plan = plan_morph([(0.0, one_edge_circle(5.0)), (1.0, c2_square())], 1e-4)
+    ends = [pieces[1][0] for pieces in plan.poles]
+    for corner in ([4, 4], [-4, 4], [-4, -4], [4, -4]):
+        k = int(np.argmin([np.linalg.norm(e[:2] - corner) for e in ends]))
+        assert np.linalg.norm(ends[k][:2] - corner) < 1e-9  # a piece starts at the corner
+        on_circle = plan.poles[k][0][0]
+        assert np.linalg.norm(on_circle) == pytest.approx(5.0, abs=1e-9)
+        angle = math.atan2(corner[0] * on_circle[1] - corner[1] * on_circle[0], np.dot(corner, on_circle[:2]))
+        assert abs(angle) < 0.01
+    geometry = build_cone(ConeSpec(axis(), one_edge_circle(5.0), sections=[(1.0, c2_square())]))
+    assert geometry.error_bound < 1e-3

@@ -227,3 +227,32 @@ def test_sections_without_positions_are_refused(doc):
     cone.SectionPositions = [1.0]
     doc.recompute()
     assert cone.Status == "OK" and cone.Shape.Volume < good
+
+
+def c2_square_wire(half=4.0):
+    """A periodic cubic Part B-spline with every corner of a square tripled: C2 in its
+    parameter, geometrically the square (thesis III.2.3.2.2, a section "C2 but not G2")."""
+    corners = [V(half, half, 0), V(-half, half, 0), V(-half, -half, 0), V(half, -half, 0)]
+    poles = [c for c in corners for _ in range(3)]
+    curve = Part.BSplineCurve()
+    curve.buildFromPolesMultsKnots(poles, [1] * (len(poles) + 1), list(range(len(poles) + 1)), True, 3)
+    return Part.Wire(curve.toShape())
+
+
+def test_a_c2_section_that_is_not_g2_gets_its_corners(doc):
+    """Swept plainly, the tripled control points become edges of the solid (four planar
+    sides, volume A L exactly); morphed from a circle, the end cap is the square."""
+    line = Part.makeLine(V(0, 0, 0), V(0, 0, 60))
+    plain = GenCone.make_cone(line, c2_square_wire(), doc=doc)
+    assert plain.Shape.isValid() and plain.Shape.Volume == pytest.approx(64.0 * 60.0, rel=1e-9)
+    sides = [f for f in plain.Shape.Faces if abs(f.normalAt(0.5, 0.5).z) < 1e-9]
+    assert sum(f.Area for f in sides) == pytest.approx(32.0 * 60.0, rel=1e-9)
+    for face in sides:  # every side is flat: its normal is the same everywhere
+        u0, u1, v0, v1 = face.ParameterRange
+        normals = [face.normalAt(u0 + (u1 - u0) * a, v0 + (v1 - v0) * b) for a in (0.1, 0.5, 0.9) for b in (0.1, 0.9)]
+        assert max((n - normals[0]).Length for n in normals) < 1e-9
+    morph = GenCone.make_cone(line, Part.Wire(Part.makeCircle(5.0)), sections=[(1.0, c2_square_wire())], doc=doc)
+    assert morph.Shape.isValid()
+    top = [f for f in morph.Shape.Faces if abs(f.CenterOfMass.z - 60.0) < 1e-6]
+    assert len(top) == 1 and top[0].Area == pytest.approx(64.0, rel=1e-9)
+    assert {(round(v.X, 6), round(v.Y, 6)) for v in top[0].Vertexes} >= {(4.0, 4.0), (-4.0, 4.0), (-4.0, -4.0), (4.0, -4.0)}

@@ -283,6 +283,7 @@ class _Checker:
             return self.findings
         self._local()
         self._global()
+        self._turnbacks()
         return self.findings
 
     # ------------------------------------------------------------------- curve rules
@@ -550,6 +551,81 @@ class _Checker:
         return best
 
     # ------------------------------------------------------------------- global and band overlap
+    def _turnbacks(self):
+        """Where the profile turns back (x(p) not monotone), the section passes the same place
+        on the trajectory twice, at two profile parameters: there the two sections lie in one
+        plane, and they must not cross. (A section around the trajectory point, like a vase's
+        circle, only grows or shrinks inside itself; one beside it, or one twisted along p,
+        crosses its other pass.) The window of the global check skips these pairs, which are
+        close along the cone; here every pair of monotone pieces of x(p) that overlap in x is
+        compared at equal x, in 2D, edge against edge."""
+        from .laws import turning_points
+
+        spec = self.spec
+        if type(spec.profile).__name__ == "ConstantProfile":
+            return
+        turns = [t for t, _ in turning_points(spec.profile)]
+        if not turns:
+            return
+        cuts = np.array([0.0] + turns + [1.0])
+        ends = spec.profile.evaluate(cuts)[0]
+        closed = self.spec.section.closed
+        u = np.unique(np.concatenate([np.linspace(0.0, 1.0, 49)[1:-1], 2.0 ** -np.arange(4, 21),
+                                      1.0 - 2.0 ** -np.arange(4, 21)]))
+        for i in range(len(cuts) - 1):
+            for j in range(i + 1, len(cuts) - 1):
+                lo = max(min(ends[i], ends[i + 1]), min(ends[j], ends[j + 1]))
+                hi = min(max(ends[i], ends[i + 1]), max(ends[j], ends[j + 1]))
+                if hi - lo <= 1e-9:
+                    continue
+                xs = lo + (hi - lo) * u
+                pa = self._invert_piece(cuts[i], cuts[i + 1], xs)
+                pb = self._invert_piece(cuts[j], cuts[j + 1], xs)
+                k = self._first_crossing(pa, pb, closed)
+                if k is None:
+                    continue
+                self.add("global-overlap",
+                         "the profile turns back, so the section passes x=%.4g (s=%.6g mm) twice, and there the "
+                         "section at p=%.4g and the one at p=%.4g cross each other: going back along the trajectory, "
+                         "the section must stay inside (or outside) its first pass, as a section around the "
+                         "trajectory does; make the profile monotone there, or centre the section on the trajectory"
+                         % (xs[k], xs[k] * self.length, pa[k], pb[k]),
+                         p=pa[k], x=xs[k], s=xs[k] * self.length)
+
+    def _invert_piece(self, p0, p1, xs, iterations=60):
+        """p in [p0, p1], a monotone piece of the profile, where x(p) = xs (bisection)."""
+        law = self.spec.profile
+        x0, x1 = law.evaluate(np.array([p0, p1]))[0]
+        rising = x1 >= x0
+        lo, hi = np.full(len(xs), p0), np.full(len(xs), p1)
+        for _ in range(iterations):
+            mid = 0.5 * (lo + hi)
+            below = law.evaluate(mid)[0] < xs
+            go_up = below if rising else ~below
+            lo, hi = np.where(go_up, mid, lo), np.where(go_up, hi, mid)
+        return 0.5 * (lo + hi)
+
+    def _first_crossing(self, pa, pb, closed):
+        """Index of the first pair of coplanar placed sections (at pa[k], pb[k]) whose
+        boundaries cross, or None."""
+        A, origin, normal = self._positions(pa)
+        B = self._positions(pb)[0]
+        size = max(float(np.linalg.norm(A - origin[:, None, :], axis=2).max()), 1e-300)
+        for k in range(len(pa)):
+            n = normal[k]
+            e1 = _unit(np.cross(n, [1.0, 0.0, 0.0] if abs(n[0]) < 0.9 else [0.0, 1.0, 0.0]))
+            e2 = np.cross(n, e1)
+            a = np.stack([(A[k] - origin[k]) @ e1, (A[k] - origin[k]) @ e2], axis=1)
+            b = np.stack([(B[k] - origin[k]) @ e1, (B[k] - origin[k]) @ e2], axis=1)
+            a0, a1 = (a, np.roll(a, -1, axis=0)) if closed else (a[:-1], a[1:])
+            b0, b1 = (b, np.roll(b, -1, axis=0)) if closed else (b[:-1], b[1:])
+            ia, ib = np.meshgrid(np.arange(len(a0)), np.arange(len(b0)), indexing="ij")
+            ia, ib = ia.ravel(), ib.ravel()
+            cross, _ = segments_cross_2d(a0[ia], a1[ia], b0[ib], b1[ib], 1e-9 * size)
+            if np.any(cross):
+                return k
+        return None
+
     def _global(self):
         spec = self.spec
         rows_p = np.concatenate(self.row_p)

@@ -12,7 +12,7 @@ from GenCone.core.errors import ValidityError
 from GenCone.core.laws import CurveProfile, LinearTwist, PointsProfile
 from GenCone.core.path import Path, nurbs_line
 from GenCone.core.validity import (RULES, _Checker, aabb_pairs, check_spec, require_valid, segment_distance,
-                                   segments_cross_2d, triangles_cross)
+                                   segments_cross_2d, surface_crossings, triangles_cross)
 
 from test_sweep_rules import VASE, axis, circle, polygon
 
@@ -269,3 +269,30 @@ def test_check_points_polyline_corner_and_input_findings():
         args.update(kwargs)
         found = check_points(**args)
         assert [f.rule for f in found] == ["input"] and words in found[0].message, (kwargs, found)
+
+
+# --------------------------------------------------------------------------- profile turning back
+
+TURNING = [(0.0, 1.0), (0.6, 0.8), (0.45, 0.6), (1.0, 0.4)]  # x goes back from 0.6 to 0.45
+
+
+@pytest.mark.parametrize("centre, crosses", [(0.0, False), (3.0, True)])
+def test_a_profile_turning_back_with_a_section_beside_the_trajectory(centre, crosses):
+    """The profile turns back, so the section passes the same place twice at two scales. A
+    circle around the trajectory point shrinks inside itself (valid, like a vase); a circle
+    beside it (centre 3, radius 2) crosses its first pass: the check says where, and the built
+    surface really crosses itself (and does not when centred)."""
+    from GenCone.core.cone import build_cone
+
+    spec = ConeSpec(axis(), offset_circle(2.0, centre), PointsProfile(TURNING))
+    found = check_spec(spec)
+    turned = [f for f in found if "twice" in f.message]
+    assert bool(found) == bool(turned) == crosses
+    geometry = build_cone(spec)
+    assert (surface_crossings(geometry.patches) > 0) == crosses
+    if crosses:
+        f = turned[0]
+        assert f.rule == "global-overlap"
+        assert "passes x=" in f.message and "twice" in f.message and "centre the section" in f.message
+        x0, x1 = PointsProfile(TURNING).evaluate(np.array([f.p]))[0][0], f.x
+        assert x0 == pytest.approx(x1, abs=1e-9)  # the reported p is at the reported place

@@ -8,7 +8,7 @@ import pytest
 
 import fuzz_cases
 
-SEEDS = range(100, 116)
+SEEDS = list(range(100, 116)) + [1032, 1461]  # and two cases benchmarks/fuzz_validity.py found (OCC gave up; a section crossing its second pass)
 
 
 @pytest.fixture(scope="module")

@@ -305,22 +305,18 @@ def turning_points(law, samples=4001):
     dx = np.diff(x)
     keep = np.abs(dx) > 1e-14
     idx = np.nonzero(keep)[0]
-    turns = []
-    for a, b in zip(idx[:-1], idx[1:]):
-        s_a, s_b = np.sign(dx[a]), np.sign(dx[b])
-        if s_a == s_b:
-            continue
-        lo, hi = p[a], p[b + 1]
-        sign = s_a  # +1: x rises then falls (a maximum)
-        for _ in range(80):  # ternary search for the extremum of x on [lo, hi]
-            m1, m2 = lo + (hi - lo) / 3, hi - (hi - lo) / 3
-            f1, f2 = law.evaluate(np.array([m1, m2]))[0] * sign
-            if f1 < f2:
-                lo = m1
-            else:
-                hi = m2
-        t = 0.5 * (lo + hi)
-        turns.append((t, float(law.evaluate(np.array([t]))[0][0])))
+    brackets = [(p[a], p[b + 1], np.sign(dx[a])) for a, b in zip(idx[:-1], idx[1:])
+                if np.sign(dx[a]) != np.sign(dx[b])]  # sign +1: x rises then falls (a maximum)
+    if not brackets:
+        return []
+    lo, hi, sign = (np.array(column) for column in zip(*brackets))
+    for _ in range(80):  # ternary search for the extremum of x, all turns at once
+        m1, m2 = lo + (hi - lo) / 3, hi - (hi - lo) / 3
+        f = law.evaluate(np.concatenate([m1, m2]))[0]
+        rising = f[:len(m1)] * sign < f[len(m1):] * sign
+        lo, hi = np.where(rising, m1, lo), np.where(rising, hi, m2)
+    t = 0.5 * (lo + hi)
+    turns = [(float(ti), float(xi)) for ti, xi in zip(t, law.evaluate(t)[0])]
     return turns
 
 

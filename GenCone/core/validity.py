@@ -564,7 +564,9 @@ class _Checker:
         spec = self.spec
         if type(spec.profile).__name__ == "ConstantProfile":
             return
-        turns = [t for t, _ in turning_points(spec.profile)]
+        if "profile-turns" not in spec.cache:
+            spec.cache["profile-turns"] = [t for t, _ in turning_points(spec.profile)]
+        turns = spec.cache["profile-turns"]
         if not turns:
             return
         cuts = np.array([0.0] + turns + [1.0])
@@ -592,38 +594,66 @@ class _Checker:
                          % (xs[k], xs[k] * self.length, pa[k], pb[k]),
                          p=pa[k], x=xs[k], s=xs[k] * self.length)
 
-    def _invert_piece(self, p0, p1, xs, iterations=60):
-        """p in [p0, p1], a monotone piece of the profile, where x(p) = xs (bisection)."""
+    def _invert_piece(self, p0, p1, xs, grid=2049, iterations=40):
+        """p in [p0, p1], a monotone piece of the profile, where x(p) = xs: bracketed on a grid
+        of the piece (one evaluation), then the Illinois variant of regula falsi, which keeps
+        the bracket and converges superlinearly (stops when every x is met to 1e-15)."""
         law = self.spec.profile
-        x0, x1 = law.evaluate(np.array([p0, p1]))[0]
-        rising = x1 >= x0
-        lo, hi = np.full(len(xs), p0), np.full(len(xs), p1)
+        ps = np.linspace(p0, p1, grid)
+        xg = law.evaluate(ps)[0]
+        if xg[-1] < xg[0]:
+            ps, xg = ps[::-1], xg[::-1]
+        xg = np.maximum.accumulate(xg)  # monotone by construction; clears round-off wiggles
+        j = np.clip(np.searchsorted(xg, xs) - 1, 0, grid - 2)
+        lo, hi = ps[j], ps[j + 1]
+        f_lo, f_hi = xg[j] - xs, xg[j + 1] - xs
+        side = np.zeros(len(xs))
         for _ in range(iterations):
-            mid = 0.5 * (lo + hi)
-            below = law.evaluate(mid)[0] < xs
-            go_up = below if rising else ~below
-            lo, hi = np.where(go_up, mid, lo), np.where(go_up, hi, mid)
-        return 0.5 * (lo + hi)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                mid = np.where(f_hi != f_lo, (lo * f_hi - hi * f_lo) / (f_hi - f_lo), 0.5 * (lo + hi))
+            mid = np.where(np.isfinite(mid) & (mid - np.minimum(lo, hi) >= 0) & (np.maximum(lo, hi) - mid >= 0),
+                           mid, 0.5 * (lo + hi))
+            f = law.evaluate(mid)[0] - xs
+            left = np.sign(f) == np.sign(f_lo)
+            lo, f_lo = np.where(left, mid, lo), np.where(left, f, f_lo)
+            hi, f_hi = np.where(left, hi, mid), np.where(left, f_hi, f)
+            # Illinois: halve the value kept twice in a row, so both ends move
+            f_hi = np.where(left & (side == 1), 0.5 * f_hi, f_hi)
+            f_lo = np.where(~left & (side == -1), 0.5 * f_lo, f_lo)
+            side = np.where(left, 1, -1)
+            if np.all((np.abs(f) <= 1e-15) | (np.abs(hi - lo) <= 1e-15)):
+                break
+        return np.where(np.abs(f_lo) <= np.abs(f_hi), lo, hi)
 
     def _first_crossing(self, pa, pb, closed):
         """Index of the first pair of coplanar placed sections (at pa[k], pb[k]) whose
-        boundaries cross, or None."""
+        boundaries cross, or None. All pairs of places are tested at once (edge against edge,
+        in the plane's own 2D coordinates), a few places per numpy call."""
         A, origin, normal = self._positions(pa)
         B = self._positions(pb)[0]
         size = max(float(np.linalg.norm(A - origin[:, None, :], axis=2).max()), 1e-300)
-        for k in range(len(pa)):
-            n = normal[k]
-            e1 = _unit(np.cross(n, [1.0, 0.0, 0.0] if abs(n[0]) < 0.9 else [0.0, 1.0, 0.0]))
-            e2 = np.cross(n, e1)
-            a = np.stack([(A[k] - origin[k]) @ e1, (A[k] - origin[k]) @ e2], axis=1)
-            b = np.stack([(B[k] - origin[k]) @ e1, (B[k] - origin[k]) @ e2], axis=1)
-            a0, a1 = (a, np.roll(a, -1, axis=0)) if closed else (a[:-1], a[1:])
-            b0, b1 = (b, np.roll(b, -1, axis=0)) if closed else (b[:-1], b[1:])
-            ia, ib = np.meshgrid(np.arange(len(a0)), np.arange(len(b0)), indexing="ij")
-            ia, ib = ia.ravel(), ib.ravel()
-            cross, _ = segments_cross_2d(a0[ia], a1[ia], b0[ib], b1[ib], 1e-9 * size)
-            if np.any(cross):
-                return k
+        helper = np.where(np.abs(normal[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+        e1 = _unit(np.cross(normal, helper))
+        e2 = np.cross(normal, e1)
+        rel_a, rel_b = A - origin[:, None, :], B - origin[:, None, :]
+        a = np.stack([np.einsum("mkd,md->mk", rel_a, e1), np.einsum("mkd,md->mk", rel_a, e2)], axis=2)
+        b = np.stack([np.einsum("mkd,md->mk", rel_b, e1), np.einsum("mkd,md->mk", rel_b, e2)], axis=2)
+        if closed:
+            a0, a1, b0, b1 = a, np.roll(a, -1, axis=1), b, np.roll(b, -1, axis=1)
+        else:
+            a0, a1, b0, b1 = a[:, :-1], a[:, 1:], b[:, :-1], b[:, 1:]
+        na, nb = a0.shape[1], b0.shape[1]
+        ia, ib = np.meshgrid(np.arange(na), np.arange(nb), indexing="ij")
+        ia, ib = ia.ravel(), ib.ravel()
+        step = max(1, 400000 // max(len(ia), 1))
+        for k0 in range(0, len(pa), step):
+            sl = slice(k0, k0 + step)
+            m = len(pa[sl])
+            cross, _ = segments_cross_2d(a0[sl][:, ia].reshape(-1, 2), a1[sl][:, ia].reshape(-1, 2),
+                                         b0[sl][:, ib].reshape(-1, 2), b1[sl][:, ib].reshape(-1, 2), 1e-9 * size)
+            hit = np.nonzero(cross.reshape(m, -1).any(axis=1))[0]
+            if len(hit):
+                return k0 + int(hit[0])
         return None
 
     def _global(self):

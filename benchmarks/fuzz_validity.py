@@ -64,7 +64,7 @@ def main():
     rejected = counts["rejected-invalid"] + counts["rejected-valid"]
     print()
     print("cases %d in %.0f s (%d jobs)" % (args.count, time.time() - t0, args.jobs))
-    print("passed %d (of which %d decided by GenCone's grid because OCC's boolean check gave up), rejected %d "
+    print("passed %d (of which %d kept after a second look because OCC's boolean check gave up or saw a false self-intersection), rejected %d "
           "(invalid %d, valid %d), input %d, build-refused %d" % (
         counts["passed"] + counts["passed-by-grid"], counts["passed-by-grid"], rejected, counts["rejected-invalid"], counts["rejected-valid"], counts["input"],
         counts["build-refused"]))

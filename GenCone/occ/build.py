@@ -133,6 +133,64 @@ def cone_shape(geometry, solid=True, sew_tol=1e-6):
     return Part.Solid(shell)  # Part.Solid orients a closed shell outwards itself
 
 
+def _check_ok(shape):
+    try:
+        shape.check(True)
+    except Exception:  # noqa: BLE001 - Part raises ValueError/RuntimeError with OCC's list
+        return False
+    return True
+
+
+def _meets_only_on(a, b, allowed, tol=1e-6):
+    """Whether faces a and b intersect in nothing longer than ``allowed`` (the length of the
+    edges they share) and nothing off those edges."""
+    common = a.section(b)
+    if common.Length > allowed * (1 + 1e-6) + tol:
+        return False
+    return all(v.distToShape(a)[0] <= tol and v.distToShape(b)[0] <= tol for v in common.Vertexes)
+
+
+def _face_ok_by_halves(face, depth=3):
+    """OCC's boolean check of one face, double-checked: the face cut in two halves along u; each
+    half must pass (or, recursively, its halves), and the halves must meet only along their
+    common iso-line. OCC's check gives false self-intersections on long faces that run into a
+    point (seen on a helix closing to an apex: the whole face fails, every part of it passes
+    and the parts meet only on their common lines)."""
+    surface = face.Surface
+    u0, u1, v0, v1 = face.ParameterRange
+    um = 0.5 * (u0 + u1)
+    halves = [surface.toShape(u0, um, v0, v1), surface.toShape(um, u1, v0, v1)]
+    for half in halves:
+        if not _check_ok(half) and (depth == 0 or not _face_ok_by_halves(half, depth - 1)):
+            return False
+    iso = Part.Edge(surface.uIso(um), v0, v1)
+    return _meets_only_on(halves[0], halves[1], iso.Length)
+
+
+def _faces_meet_only_at_their_edges(shape):
+    """The second look behind :func:`final_guard` when OCC's boolean check reports only faces
+    running into themselves: the faces that fail alone must pass :func:`_face_ok_by_halves`,
+    meet every other face only on the edges they share, and the other faces together must pass
+    OCC's check."""
+    faces = shape.Faces
+    failing = [i for i, f in enumerate(faces) if not _check_ok(f)]
+    if not failing:
+        return False  # the faces are fine alone: what OCC saw is between faces
+    for i in failing:
+        if not _face_ok_by_halves(faces[i]):
+            return False
+        box = faces[i].BoundBox
+        box.enlarge(1e-6)
+        for j, other in enumerate(faces):
+            if j == i or not box.intersect(other.BoundBox):
+                continue
+            shared = sum(e.Length for e in faces[i].Edges if any(e.isSame(o) for o in other.Edges))
+            if not _meets_only_on(faces[i], other, shared):
+                return False
+    others = [f for i, f in enumerate(faces) if i not in failing]
+    return not others or _check_ok(Part.Compound(others))
+
+
 def final_guard(shape, what=None, patches=None):
     """The built shape must pass OCC's own checks, or GenCone has a defect: BRepCheck
     (``isValid``) and the boolean operations' argument check (``check(True)``: self-
@@ -156,7 +214,13 @@ def final_guard(shape, what=None, patches=None):
             lines = [ln.strip() for ln in str(err).splitlines() if ln.strip()]
             found = sorted(set(lines[1:] or lines))
             problem = "OCC's boolean check fails (%s)" % "; ".join(found[:4])
-            if patches is not None and found and all(ln.endswith("BOPAlgo OperationAborted") for ln in found):
+            if found and all(ln == "Error in Face: BOPAlgo SelfIntersect" for ln in found) \
+                    and _faces_meet_only_at_their_edges(shape):
+                problem = None
+                note = ("OCC's boolean check reported a face running into itself; a second look (the face cut "
+                        "in halves: each passes, they meet only on their common line, and the face meets the "
+                        "others only on its edges) finds none, so the solid is kept")
+            elif patches is not None and found and all(ln.endswith("BOPAlgo OperationAborted") for ln in found):
                 from ..core.validity import surface_crossings
 
                 crossings = surface_crossings(patches)

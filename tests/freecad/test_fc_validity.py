@@ -303,3 +303,34 @@ def test_final_guard_lets_the_grid_decide_when_occ_gives_up():
                          check=False, guard=False)[1]
     with pytest.raises(ValidityError, match="gave up .* crossing facets"):
         final_guard(shape, patches=folded.patches)
+
+
+def test_final_guard_second_look_at_a_false_face_self_intersection():
+    """OCC's boolean check reports a face running into itself on this solid (fuzz case 1661: a
+    rectangle along a helix, closing to a point), but the face cut in halves passes, the halves
+    meet only on their common line (their intersection is 1.92 mm long, the scaled section's
+    side) and the parts away from the cut are 4.8 mm apart: the guard keeps it, with a note.
+    Faces that do cross are still refused."""
+    from GenCone.occ.build import _faces_meet_only_at_their_edges, _meets_only_on
+
+    shape = Part.read(os.path.join(os.path.dirname(__file__), "data", "occ_false_self_intersection.brep"))
+    try:
+        shape.check(True)
+        flagged = False
+    except Exception as err:  # noqa: BLE001
+        assert "Error in Face: BOPAlgo SelfIntersect" in str(err)
+        flagged = True
+    note = final_guard(shape)
+    assert (note is not None) == flagged and (not flagged or "second look" in note)
+    def square(*corners):
+        return Part.Face(Part.makePolygon([V(*c) for c in corners + corners[:1]]))
+
+    a = square((0, 0, 0), (10, 0, 0), (10, 10, 0), (0, 10, 0))
+    b = square((5, 2, -5), (5, 8, -5), (5, 8, 5), (5, 2, 5))  # crosses a along a 6 mm line
+    assert a.section(b).Length == pytest.approx(6.0)
+    assert not _meets_only_on(a, b, 0.0)
+    assert _meets_only_on(a, square((0, 0, 1), (10, 0, 1), (10, 10, 1), (0, 10, 1)), 0.0)  # parallel, apart
+    crossing = Part.Compound([a, b])
+    assert not _faces_meet_only_at_their_edges(crossing)  # each face is fine alone: refused
+    with pytest.raises(ValidityError, match="final-guard"):
+        final_guard(crossing)

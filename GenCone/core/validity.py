@@ -200,7 +200,21 @@ def triangles_cross(ta, tb, eps):
     return hit
 
 
-def surface_crossings(patches, per_span=4, min_cols=48):
+def surface_crossings(patches, per_span=4, min_cols=48, confirm_below=200):
+    """The number of crossing triangle pairs of a fine grid on B-spline patches, confirmed: a
+    few crossings (fewer than ``confirm_below``) are looked for again on a grid twice as fine,
+    whose count is returned. Flat triangles on curved faces that pass close to each other can
+    cross where the faces do not; a true crossing stays at every resolution (fuzz case 1944:
+    18, 9, then 0 crossings at 2, 4 and 8 cuts per span, and OCC's check passes). A true fold
+    gives many crossings, which are not refined (the finer grid would take much memory).
+    See :func:`_grid_crossings`."""
+    count = _grid_crossings(patches, per_span, min_cols)
+    if 0 < count < confirm_below:
+        count = _grid_crossings(patches, 2 * per_span, 2 * min_cols)
+    return count
+
+
+def _grid_crossings(patches, per_span=4, min_cols=48):
     """The number of crossing triangle pairs of a fine grid on B-spline patches (each knot span
     cut in ``per_span``, at least ``min_cols`` columns around), pairs sharing a vertex excepted
     (vertices are identified by position, so neighbours across patch boundaries are known).

@@ -8,7 +8,8 @@ import pytest
 
 import fuzz_cases
 
-SEEDS = list(range(100, 116)) + [1032, 1461]  # and two cases benchmarks/fuzz_validity.py found (OCC gave up; a section crossing its second pass)
+SEEDS = list(range(100, 116)) + [1032, 1461, 1661, 1944]  # cases benchmarks/fuzz_validity.py found:
+# OCC gave up; a section crossing its second pass; an OCC false self-intersection; a coarse-grid false crossing
 
 
 @pytest.fixture(scope="module")

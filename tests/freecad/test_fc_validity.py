@@ -277,6 +277,18 @@ def test_a_hand_edited_or_truncated_fcstd_gives_errors_not_a_crash(doc, tmp_path
     assert out["truncated"]  # opened what it could or refused; either way the process went on
 
 
+def occ_complaint(name, words):
+    """A stored solid of tests/freecad/data, and whether OCC's boolean check complains about it
+    (with ``words`` in its message; a later OCC may not complain at all)."""
+    shape = Part.read(os.path.join(os.path.dirname(__file__), "data", name))
+    try:
+        shape.check(True)
+    except Exception as err:  # noqa: BLE001 - Part raises ValueError/RuntimeError
+        assert words in str(err)
+        return shape, True
+    return shape, False
+
+
 def test_final_guard_lets_the_grid_decide_when_occ_gives_up():
     """OCC's boolean check gives up ("BOPAlgo OperationAborted") on some faces closing to a
     point, decided by the 16th digit of a pole: this solid (fuzz case 1032, built before the
@@ -284,15 +296,9 @@ def test_final_guard_lets_the_grid_decide_when_occ_gives_up():
     the built faces decide and records a warning; were the faces crossing, it would refuse."""
     import fuzz_cases
 
-    shape = Part.read(os.path.join(os.path.dirname(__file__), "data", "occ_check_aborts.brep"))
+    shape, aborted = occ_complaint("occ_check_aborts.brep", "OperationAborted")
     geometry = build_shape(cone_spec(**fuzz_cases.case(1032)[1]), check=False, guard=False)[1]
     patches = geometry.patches + geometry.cap_patches
-    try:
-        shape.check(True)
-        aborted = False
-    except Exception as err:  # noqa: BLE001
-        assert "OperationAborted" in str(err)
-        aborted = True
     if not aborted:  # a later OCC may finish on it: then the guard simply passes
         assert final_guard(shape, patches=patches) is None
         return
@@ -313,13 +319,7 @@ def test_final_guard_second_look_at_a_false_face_self_intersection():
     Faces that do cross are still refused."""
     from GenCone.occ.build import _faces_meet_only_at_their_edges, _meets_only_on
 
-    shape = Part.read(os.path.join(os.path.dirname(__file__), "data", "occ_false_self_intersection.brep"))
-    try:
-        shape.check(True)
-        flagged = False
-    except Exception as err:  # noqa: BLE001
-        assert "Error in Face: BOPAlgo SelfIntersect" in str(err)
-        flagged = True
+    shape, flagged = occ_complaint("occ_false_self_intersection.brep", "Error in Face: BOPAlgo SelfIntersect")
     note = final_guard(shape)
     assert (note is not None) == flagged and (not flagged or "second look" in note)
     def square(*corners):

@@ -19,15 +19,13 @@ def build_shape(spec, warn=(), check=True, guard=True):
     """
     from ..core.cone import build_cone
     from ..core.errors import ValidityError
-    from ..core.validity import require_valid, surface_crossings
+    from ..core.validity import Finding, require_valid, surface_crossings
 
     findings = require_valid(spec, warn) if check else []
     geometry = build_cone(spec)
     geometry.findings = findings
     shape = cone_shape(geometry, solid=spec.solid)
     if guard:
-        from ..core.validity import Finding
-
         patches = geometry.patches + list(geometry.cap_patches)
         warned = sorted({f.rule for f in findings if f.severity == "warning"})
         where = None

@@ -202,7 +202,9 @@ def final_guard(shape, what=None, patches=None):
     face closing to a point, where a change in the 16th digit of a pole decides it): that is
     no finding. When it is OCC's only complaint and the B-spline ``patches`` of the shape are
     given, GenCone's grid of the built faces (:func:`GenCone.core.validity.surface_crossings`)
-    decides instead, and the returned note says so; otherwise returns None."""
+    decides instead. When OCC's only complaints are faces running into themselves, a second
+    look (:func:`_faces_meet_only_at_their_edges`) decides. Either way the returned note says
+    so; otherwise returns None."""
     problem = None
     note = None
     if shape.isNull() or not shape.isValid():

@@ -200,6 +200,32 @@ def triangles_cross(ta, tb, eps):
     return hit
 
 
+def crossing_pairs(tris, a, b, eps):
+    """Mask of the candidate pairs (a[i], b[i]) of triangles ``tris`` (n, 3, 3) that cross
+    (:func:`triangles_cross`). A pair can only cross where one triangle has vertices more than
+    ``eps`` on both sides of the other's plane; that is tested first with each triangle's unit
+    normal computed once, and only the pairs left go through the full test. (Neighbours on a
+    smooth surface, most candidates of a fine grid, lie on one side of each other's plane.)"""
+    hit = np.zeros(len(a), dtype=bool)
+    if not len(a):
+        return hit
+    origin = tris[:, 0]
+    normal = np.cross(tris[:, 1] - origin, tris[:, 2] - origin)
+    area2 = np.linalg.norm(normal, axis=1)
+    unit = normal / np.where(area2 > 1e-300, area2, 1.0)[:, None]
+    step = 400000
+    for k in range(0, len(a), step):
+        ia, ib = a[k:k + step], b[k:k + step]
+        maybe = np.zeros(len(ia), dtype=bool)
+        for one, other in ((ia, ib), (ib, ia)):
+            d = np.einsum("mkj,mj->mk", tris[one] - origin[other][:, None, :], unit[other])
+            maybe |= (d.max(axis=1) > eps) & (d.min(axis=1) < -eps)
+        idx = np.nonzero(maybe)[0]
+        if len(idx):
+            hit[k + idx] = triangles_cross(tris[ia[idx]], tris[ib[idx]], eps)
+    return hit
+
+
 def surface_crossings(patches, per_span=4, min_cols=48, confirm_below=200):
     """The number of crossing triangle pairs of a fine grid on B-spline patches, confirmed: a
     few crossings (fewer than ``confirm_below``) are looked for again on a grid twice as fine,
@@ -232,10 +258,21 @@ def _grid_crossings(patches, per_span=4, min_cols=48):
         ku = np.unique(patch.u_knots[patch.u_degree:len(patch.u_knots) - patch.u_degree])
         kv = np.unique(patch.v_knots[patch.v_degree:len(patch.v_knots) - patch.v_degree])
         us = np.unique(np.concatenate([np.linspace(a, b, per_span + 1) for a, b in zip(ku[:-1], ku[1:])]))
-        nv = max(min_cols // max(len(kv) - 1, 1), per_span)
+        rows = evaluate_poles(patch.u_knots, patch.u_degree, patch.poles, us)[0].transpose(1, 0, 2)
+        spans = max(len(kv) - 1, 1)
+        nv = max(min_cols // spans, per_span)
+        if nv > per_span:
+            # no finer across than along: long thin triangles have boxes that overlap many others,
+            # which made the pairs, not the triangles, the cost (a star swept along an arc: 36
+            # candidate pairs per triangle, 10 s). The step along is measured on a coarse grid.
+            vs = np.unique(np.concatenate([np.linspace(a, b, per_span + 1) for a, b in zip(kv[:-1], kv[1:])]))
+            coarse = evaluate_poles(patch.v_knots, patch.v_degree, rows, vs)[0]
+            along = float(np.median(np.linalg.norm(np.diff(coarse, axis=1), axis=2)))
+            across = float(np.median(np.linalg.norm(np.diff(coarse, axis=0), axis=2).sum(axis=0))) / spans
+            if along > 0:
+                nv = int(np.clip(np.ceil(across / along), per_span, nv))
         vs = np.unique(np.concatenate([np.linspace(a, b, nv + 1) for a, b in zip(kv[:-1], kv[1:])]))
-        rows = evaluate_poles(patch.u_knots, patch.u_degree, patch.poles, us)[0]
-        grid = evaluate_poles(patch.v_knots, patch.v_degree, rows.transpose(1, 0, 2), vs)[0].transpose(1, 0, 2)
+        grid = evaluate_poles(patch.v_knots, patch.v_degree, rows, vs)[0].transpose(1, 0, 2)
         a, b, c, d = grid[:-1, :-1], grid[1:, :-1], grid[1:, 1:], grid[:-1, 1:]
         tris.append(np.stack([a, b, c], axis=2).reshape(-1, 3, 3))
         tris.append(np.stack([a, c, d], axis=2).reshape(-1, 3, 3))
@@ -245,16 +282,16 @@ def _grid_crossings(patches, per_span=4, min_cols=48):
     tris = tris[area > 1e-16 * size ** 2]
     flat = np.round(tris.reshape(-1, 3) / (1e-7 * size)).astype(np.int64)
     ids = np.unique(flat, axis=0, return_inverse=True)[1].reshape(-1, 3)
-    a, b = aabb_pairs(tris.min(axis=1), tris.max(axis=1))
+    lo, hi = tris.min(axis=1), tris.max(axis=1)
+    # cells of the median box: the default (90th percentile) crowds a folded grid's cells (2 s
+    # instead of 6 s on fuzz case 2011)
+    a, b = aabb_pairs(lo, hi, cell=float(np.median(np.max(hi - lo, axis=1))))
     shared = np.zeros(len(a), dtype=bool)
     for i in range(3):
         for j in range(3):
             shared |= ids[a, i] == ids[b, j]
     a, b = a[~shared], b[~shared]
-    count = 0
-    for k in range(0, len(a), 200000):
-        count += int(triangles_cross(tris[a[k:k + 200000]], tris[b[k:k + 200000]], 1e-9 * size).sum())
-    return count
+    return int(crossing_pairs(tris, a, b, 1e-9 * size).sum())
 
 
 def _unit(v):
@@ -804,7 +841,7 @@ class _Checker:
         a, b = a[ok], b[ok]
         if not len(a):
             return []
-        hit = triangles_cross(t[a], t[b], 1e-9 * self.size)
+        hit = crossing_pairs(t, a, b, 1e-9 * self.size)
         rows = sorted(set(zip(tri_row[idx[a[hit]]].tolist(), tri_row[idx[b[hit]]].tolist())))
         return rows[:64]
 

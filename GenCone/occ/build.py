@@ -167,18 +167,26 @@ def _face_ok_by_halves(face, depth=3):
     return _meets_only_on(halves[0], halves[1], iso.Length)
 
 
-def _faces_meet_only_at_their_edges(shape):
+def _faces_meet_only_at_their_edges(shape, patches=None):
     """The second look behind :func:`final_guard` when OCC's boolean check reports only faces
     running into themselves: the faces that fail alone must pass :func:`_face_ok_by_halves`,
     meet every other face only on the edges they share, and the other faces together must pass
-    OCC's check."""
+    OCC's check. When the B-spline ``patches`` of the shape are given, GenCone's grid of the
+    built faces (:func:`GenCone.core.validity.surface_crossings`, which compares every face with
+    itself and with every other) stands for those last two OCC tests: they sectioned each failing
+    face with each other face, 22 s on a star swept along an arc (fuzz case 2009), the grid
+    0.2 s."""
     faces = shape.Faces
     failing = [i for i, f in enumerate(faces) if not _check_ok(f)]
     if not failing:
         return False  # the faces are fine alone: what OCC saw is between faces
+    if not all(_face_ok_by_halves(faces[i]) for i in failing):
+        return False
+    if patches is not None:
+        from ..core.validity import surface_crossings
+
+        return surface_crossings(patches) == 0
     for i in failing:
-        if not _face_ok_by_halves(faces[i]):
-            return False
         box = faces[i].BoundBox
         box.enlarge(1e-6)
         for j, other in enumerate(faces):
@@ -217,11 +225,12 @@ def final_guard(shape, what=None, patches=None):
             found = sorted(set(lines[1:] or lines))
             problem = "OCC's boolean check fails (%s)" % "; ".join(found[:4])
             if found and all(ln == "Error in Face: BOPAlgo SelfIntersect" for ln in found) \
-                    and _faces_meet_only_at_their_edges(shape):
+                    and _faces_meet_only_at_their_edges(shape, patches):
                 problem = None
                 note = ("OCC's boolean check reported a face running into itself; a second look (the face cut "
-                        "in halves: each passes, they meet only on their common line, and the face meets the "
-                        "others only on its edges) finds none, so the solid is kept")
+                        "in halves: each passes and they meet only on their common line; and %s) finds none, so "
+                        "the solid is kept" % ("GenCone's grid of the built faces finds no crossing" if patches is not None
+                                               else "the face meets the others only on its edges"))
             elif patches is not None and found and all(ln.endswith("BOPAlgo OperationAborted") for ln in found):
                 from ..core.validity import surface_crossings
 

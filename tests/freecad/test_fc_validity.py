@@ -321,7 +321,16 @@ def test_final_guard_second_look_at_a_false_face_self_intersection():
 
     shape, flagged = occ_complaint("occ_false_self_intersection.brep", "Error in Face: BOPAlgo SelfIntersect")
     note = final_guard(shape)
-    assert (note is not None) == flagged and (not flagged or "second look" in note)
+    assert (note is not None) == flagged and (not flagged or "meets the others only on its edges" in note)
+    if flagged:  # with the faces' patches, GenCone's grid stands for OCC's face-by-face sections
+        import fuzz_cases
+
+        geometry = build_shape(cone_spec(**fuzz_cases.case(1661)[1]), check=False, guard=False)[1]
+        assert "grid of the built faces finds no crossing" in final_guard(shape, patches=geometry.patches)
+        folded = build_shape(cone_spec(trajectory=Part.makeHelix(4.0, 12.0, 15.0).Edges[0],
+                                       section=Part.makeCircle(3.0)), check=False, guard=False)[1]
+        with pytest.raises(ValidityError, match="final-guard"):
+            final_guard(shape, patches=folded.patches)
     def square(*corners):
         return Part.Face(Part.makePolygon([V(*c) for c in corners + corners[:1]]))
 

@@ -36,7 +36,13 @@ error, for information).
 Timing: ``time.perf_counter``, all configurations of a spine timed round-robin in the same
 process, best of --reps. Only ratios within one run are meaningful.
 
-Run:  /usr/bin/python3 benchmarks/bench_tube.py [--json out.json] [--reps 5] [--profile]
+Run:  /usr/bin/python3 benchmarks/bench_tube.py [--json out.json] [--reps 5] [--profile] [--stages]
+
+``--stages`` prints where GenCone's build time goes on each spine at the matched tolerance:
+cone_spec (FreeCAD edges to core curves, the trajectory's arc-length table, the section),
+build_cone (the section's B-splines, frames, adaptive sampling and interpolation of the pole
+tracks) and cone_shape (Part surfaces, caps, sewing, solid), and within cone_shape the sewing
+and ``Part.Solid`` (which orients the shell by classifying a point) alone.
 
 Target (issue): GenCone time <= 3x Part Sweep (default tolerances) at an error no larger,
 checked on every spine; prints TARGET MET or TARGET MISSED. The exit code is 0 unless
@@ -479,12 +485,45 @@ def profile_gencone(spine, r, tol, reps, log, top=25):
         log("\n".join(line for line in text.splitlines() if line.strip()))
 
 
+def stage_times(spine, r, tol, reps, log):
+    """Best-of-``reps`` times of the stages of one GenCone build (see ``--stages``)."""
+    from GenCone.core.cone import build_cone
+    from GenCone.occ.build import cone_shape
+
+    def best(fn):
+        out, value = float("inf"), None
+        for _ in range(reps):
+            t = time.perf_counter()
+            value = fn()
+            out = min(out, time.perf_counter() - t)
+        return out, value
+
+    circle = Part.makeCircle(r)
+    t_spec, spec = best(lambda: cone_spec(spine, circle, frame="Frenet", tolerance=tol))
+    t_cone, geometry = best(lambda: build_cone(spec))
+    t_shape, shape = best(lambda: cone_shape(geometry))
+    faces = [f.copy() for f in shape.Faces]  # copies share no edges: loose faces, as before sewing
+
+    def sew():
+        compound = Part.Compound(faces)
+        compound.sewShape()
+        return compound.Shells[0]
+
+    t_sew, shell = best(sew)
+    t_solid, _ = best(lambda: Part.Solid(shell))
+    total = t_spec + t_cone + t_shape
+    log("  stages at Tolerance %.3g (%d faces): cone_spec %.1f ms, build_cone %.1f ms, cone_shape %.1f ms "
+        "(sewing %.1f, Part.Solid %.1f); total %.1f ms (the ratios are in the table above, timed round-robin)"
+        % (tol, len(faces), 1e3 * t_spec, 1e3 * t_cone, 1e3 * t_shape, 1e3 * t_sew, 1e3 * t_solid, 1e3 * total))
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", help="write a JSON summary to this path")
     parser.add_argument("--reps", type=int, default=5, help="timing repetitions (best of)")
     parser.add_argument("--grid", type=int, default=60, help="(u, v) samples per face direction for the tube error")
     parser.add_argument("--profile", action="store_true", help="cProfile GenCone on the B-spline spine at the matched tolerance")
+    parser.add_argument("--stages", action="store_true", help="time GenCone's build stages on each spine")
     args = parser.parse_args(argv)
 
     lines = []
@@ -513,6 +552,14 @@ def main(argv=None):
                               "met" if s["target_met"] else "missed"))
     overall = all(s["target_met"] for s in spines)
     log("TARGET MET" if overall else "TARGET MISSED")
+
+    if args.stages:
+        log("")
+        log("GenCone's build stages (best of %d):" % max(args.reps, 5))
+        for s in spines:
+            if s["_matched_tol"] is not None:
+                log("%s:" % s["name"])
+                stage_times(s["_spine_edge"], RADIUS, s["_matched_tol"], max(args.reps, 5), log)
 
     if args.profile:
         s = spines[0]

@@ -90,7 +90,78 @@ def format_findings(findings):
 
 
 def aabb_pairs(lo, hi, cell=None):
-    """Index pairs (a, b), a < b, of boxes [lo, hi] (n, d) that overlap, from a uniform grid."""
+    """Index pairs (a, b), a < b, of boxes [lo, hi] (n, d) that overlap, from uniform grids.
+
+    One grid suits boxes of about one size. Many boxes far smaller than the cells crowd into a
+    few of them and make every pair there a candidate (the 1,600 tiny triangles of a cone
+    closing to a point: 1.3 million candidates for 0.1 million pairs). So boxes smaller than an
+    eighth of the median (when there are at least 64) get their own grid, and the pairs between
+    the two sizes are joined on the large boxes' cells without pairing small with small."""
+    n, d = lo.shape
+    if n < 2:
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    extent = np.max(hi - lo, axis=1)
+    small = extent < 0.125 * float(np.median(extent))
+    if small.sum() < 64 or small.all():
+        return _grid_pairs(lo, hi, cell)
+    si, li = np.flatnonzero(small), np.flatnonzero(~small)
+    a1, b1 = aabb_pairs(lo[si], hi[si])
+    a2, b2 = aabb_pairs(lo[li], hi[li], cell)
+    a3, b3 = _cross_pairs(lo[si], hi[si], lo[li], hi[li])
+    a = np.concatenate([si[a1], li[a2], si[a3]])
+    b = np.concatenate([si[b1], li[b2], li[b3]])
+    return np.minimum(a, b), np.maximum(a, b)
+
+
+def _cells(lo, hi, cell):
+    """(owner, key) of every grid cell each box [lo, hi] touches (keys comparable across calls
+    with the same ``cell`` and ``origin``)."""
+    c0 = np.floor(lo / cell).astype(np.int64)
+    c1 = np.floor(hi / cell).astype(np.int64)
+    span = c1 - c0 + 1
+    count = np.prod(span, axis=1)
+    owner = np.repeat(np.arange(len(lo)), count)
+    local = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
+    cells = np.empty((len(owner), lo.shape[1]), dtype=np.int64)
+    for axis in range(lo.shape[1]):
+        size = span[owner, axis]
+        cells[:, axis] = c0[owner, axis] + local % size
+        local //= size
+    return owner, cells
+
+
+def _cross_pairs(slo, shi, llo, lhi):
+    """Overlapping pairs (i small, j large) of two box sets, on a grid of the large boxes'
+    median size: each small box meets the large boxes of its few cells, never the other small
+    ones."""
+    cell = max(float(np.median(np.max(lhi - llo, axis=1))), 1e-300)
+    so, sc = _cells(slo, shi, cell)
+    lo_, lc = _cells(llo, lhi, cell)
+    both = np.concatenate([sc, lc])
+    base = both.min(axis=0)
+    dims = both.max(axis=0) - base + 1
+    def key(c):
+        k = np.zeros(len(c), dtype=np.int64)
+        for axis in range(c.shape[1]):
+            k = k * dims[axis] + (c[:, axis] - base[axis])
+        return k
+    sk, lk = key(sc), key(lc)
+    order = np.argsort(lk, kind="stable")
+    lk, lo_ = lk[order], lo_[order]
+    first = np.searchsorted(lk, sk, side="left")
+    last = np.searchsorted(lk, sk, side="right")
+    count = last - first
+    i = np.repeat(so, count)
+    j = lo_[np.repeat(first, count) + (np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count))]
+    pair = np.unique(i * len(llo) + j)
+    i, j = pair // len(llo), pair % len(llo)
+    ok = np.all((slo[i] <= lhi[j]) & (llo[j] <= shi[i]), axis=1)
+    return i[ok], j[ok]
+
+
+def _grid_pairs(lo, hi, cell=None):
+    """:func:`aabb_pairs` on one uniform grid (cells of ``cell``, by default the 90th percentile
+    of the box sizes)."""
     n, d = lo.shape
     if n < 2:
         return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
@@ -291,7 +362,25 @@ def _grid_crossings(patches, per_span=4, min_cols=48):
         for j in range(3):
             shared |= ids[a, i] == ids[b, j]
     a, b = a[~shared], b[~shared]
-    return int(crossing_pairs(tris, a, b, 1e-9 * size).sum())
+    hit = crossing_pairs(tris, a, b, 1e-9 * size)
+    a, b = a[hit], b[hit]
+    # neighbours once removed (a vertex of one joined by a grid edge to a vertex of the other)
+    # are not counted: where two faces meet at a concave crease, their flat triangles next to
+    # the common edge cut through each other by their chord error at any resolution, while the
+    # faces meet only on the edge (fuzz case 2559, a twisted star: 31 then 30 crossings, all
+    # along two shared edges; OCC's sections of those faces are exactly the shared edges). A
+    # real crossing goes on past one ring of triangles.
+    if len(a):
+        edges = np.concatenate([ids[:, [0, 1]], ids[:, [1, 2]], ids[:, [2, 0]]])
+        n_ids = int(ids.max()) + 1
+        keys = np.unique(np.minimum(edges[:, 0], edges[:, 1]) * n_ids + np.maximum(edges[:, 0], edges[:, 1]))
+        near = np.zeros(len(a), dtype=bool)
+        for i in range(3):
+            for j in range(3):
+                u, v = ids[a, i], ids[b, j]
+                near |= np.isin(np.minimum(u, v) * n_ids + np.maximum(u, v), keys)
+        a = a[~near]
+    return int(len(a))
 
 
 def _unit(v):
@@ -766,6 +855,26 @@ class _Checker:
         ba, bb = aabb_pairs(band_lo, band_hi)
         if len(ba):
             far = apart(ba, bb) & apart((ba + 1) % n_rows, bb) & apart(ba, (bb + 1) % n_rows)
+            # and bands closer than that along the cone where the trajectory has turned between
+            # them (chord under 0.9 of the way): the local check only compares consecutive rows,
+            # so a large section beside a helix, running into itself one turn (32.9 mm) later,
+            # within two radii (16.5 mm), was in neither check (fuzz case 2525; chord/way 0.52).
+            # Where the way is nearly straight, only the local check's folds can happen.
+            gap = np.abs(ba - bb)
+            way = np.abs(travel[ba] - travel[bb])
+            if ring:
+                gap = np.minimum(gap, n_bands - gap)
+                way = np.minimum(way, loop - way)
+            chord = np.linalg.norm(origin[ba] - origin[bb], axis=1)
+            turned = ~far & (gap >= 2) & (chord < 0.9 * way)
+            # a local fold also makes the bands next to it cross: those are that finding already
+            folds = [f.p for f in self.findings if f.rule == "local-overlap" and f.p is not None]
+            if folds and np.any(turned):
+                at = travel[np.clip(np.searchsorted(rows_p, np.asarray(folds)), 0, n_rows - 1)]
+                reach = 2.0 * np.maximum(radius[ba], radius[bb])
+                for t in at:
+                    turned &= (np.abs(travel[ba] - t) > reach) & (np.abs(travel[bb] - t) > reach)
+            far |= turned
             ba, bb = ba[far], bb[far]
         if len(ba):
             for i, k in self._band_hits(pts, ba, bb, ring, closed_section):
@@ -829,14 +938,14 @@ class _Checker:
         if len(idx) < 2:
             return []
         t = tris[idx]
-        a, b = aabb_pairs(t.min(axis=1), t.max(axis=1))
+        lo, hi = t.min(axis=1), t.max(axis=1)
+        a, b = aabb_pairs(lo, hi, cell=float(np.median(np.max(hi - lo, axis=1))))  # see _grid_crossings
         ra, rb = tri_row[idx[a]], tri_row[idx[b]]
-        # only the band pairs found far apart; then no shared vertices
-        allowed = set(zip(ba.tolist(), bb.tolist())) | set(zip(bb.tolist(), ba.tolist()))
+        # only the band pairs given (bands sharing no row); then no shared vertices
         if not len(a):
             return []
         keys = ra.astype(np.int64) * n_rows + rb
-        allowed_keys = np.array(sorted(i * n_rows + k for i, k in allowed), dtype=np.int64)
+        allowed_keys = np.unique(np.concatenate([ba.astype(np.int64) * n_rows + bb, bb.astype(np.int64) * n_rows + ba]))
         ok = np.isin(keys, allowed_keys)
         a, b = a[ok], b[ok]
         if not len(a):

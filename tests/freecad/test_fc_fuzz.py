@@ -8,8 +8,10 @@ import pytest
 
 import fuzz_cases
 
-SEEDS = list(range(100, 116)) + [1032, 1461, 1661, 1944]  # cases benchmarks/fuzz_validity.py found:
-# OCC gave up; a section crossing its second pass; an OCC false self-intersection; a coarse-grid false crossing
+SEEDS = list(range(100, 116)) + [1032, 1461, 1661, 1944, 2525, 2559]  # cases benchmarks/fuzz_validity.py found:
+# OCC gave up; a section crossing its second pass; an OCC false self-intersection; a coarse-grid false crossing;
+# a large section beside a helix running into itself one turn later (closer than two radii along the cone);
+# flat triangles of two faces crossing along their concave shared edge (the grid oracle's, not the faces')
 
 
 @pytest.fixture(scope="module")

@@ -13,13 +13,13 @@ from typing import Optional
 
 import numpy as np
 
-from .linalg import solve_banded, solve_cyclic_banded, solve_small, solve_tridiagonal
+from .linalg import clip, solve_banded, solve_cyclic_banded, solve_lower_triangular, solve_tridiagonal
 
 
 def find_span(knots, degree, n_poles, u):
     """Index k of the knot span with ``knots[k] <= u < knots[k+1]`` (clamped to the domain)."""
     k = np.searchsorted(knots, u, side="right") - 1
-    return np.clip(k, degree, n_poles - 1)
+    return clip(k, degree, n_poles - 1)
 
 
 def basis_values(knots, degree, spans, u):
@@ -191,7 +191,7 @@ class Nurbs:
         pw = self.poles if not self.rational else np.c_[self.poles * self.weights[:, None], self.weights]
         for _ in range(times):
             n = len(pw)
-            k = int(np.clip(np.searchsorted(knots, u, side="right") - 1, p, n - 1))
+            k = int(clip(np.searchsorted(knots, u, side="right") - 1, p, n - 1))
             new = np.empty((n + 1, pw.shape[1]))
             new[: k - p + 1] = pw[: k - p + 1]
             new[k + 1:] = pw[k:]
@@ -299,9 +299,9 @@ class PolyCurve:
         """
         t = np.atleast_1d(np.asarray(t, dtype=float))
         if left:
-            j = np.clip(np.searchsorted(self.b, t, side="left"), 0, len(self.a) - 1)
+            j = clip(np.searchsorted(self.b, t, side="left"), 0, len(self.a) - 1)
         else:
-            j = np.clip(np.searchsorted(self.a, t, side="right") - 1, 0, len(self.a) - 1)
+            j = clip(np.searchsorted(self.a, t, side="right") - 1, 0, len(self.a) - 1)
         tau = ((t - self.mid[j]) / self.h[j])[None, :, None]
         p = self.degree
         r = min(nd, p) + 1
@@ -387,11 +387,31 @@ def end_derivatives(params, values, orders):
     y = np.asarray(values[:k], dtype=float)
     scale = x[-1] - x[0]
     xs = (x - x[0]) / scale
-    coef = solve_small(np.vander(xs, k, increasing=True), y.reshape(k, -1))
+    coef = _taylor_coefficients(xs, y.reshape(k, -1))
     out = np.zeros((orders + 1, coef.shape[1]))
     for r in range(1, min(orders, k - 1) + 1):
         out[r] = coef[r] * factorial(r) / scale ** r
     return out[1:].reshape((orders,) + y.shape[1:])
+
+
+def _taylor_coefficients(xs, y):
+    """Coefficients (k, F) of x^0..x^(k-1) of the polynomials through (xs[i], y[i]), xs[0] = 0:
+    Newton's divided differences, then the Newton basis (x - xs[0])...(x - xs[m-1]) expanded.
+    The same as solving the Vandermonde system, in about 2k small numpy steps and without
+    LAPACK, whose solve OpenBLAS threads over the right-hand sides (a call then waits now and
+    then when the other core is busy)."""
+    k = len(xs)
+    dd = y.copy()
+    newton = [dd[0]]
+    for level in range(1, k):
+        dd = (dd[1:] - dd[:-1]) / (xs[level:] - xs[:-level])[:, None]
+        newton.append(dd[0])
+    basis = np.zeros((k, k))  # column m: monomial coefficients of the m-th Newton basis polynomial
+    basis[0, 0] = 1.0
+    for m in range(1, k):
+        basis[1:m + 1, m] = basis[:m, m - 1]
+        basis[:m, m] -= xs[m - 1] * basis[:m, m - 1]
+    return basis @ np.stack(newton)
 
 
 def spline_interpolation(params, values, degree=3, periodic=False):
@@ -437,7 +457,13 @@ def spline_interpolation(params, values, degree=3, periodic=False):
         xs, ds = (x, d) if side == 0 else (x[::-1], d[::-1])
         conditions = np.concatenate([ds[:1], end_derivatives(xs, ds, k)], axis=0) if k else ds[:1]
         block = _clamped_end_block(knots, p, k, side)
-        sol = solve_small(block, conditions.reshape(k + 1, -1)).reshape((k + 1,) + d.shape[1:])
+        # derivative r at the end involves the r + 1 end poles only: triangular (side 1 reversed)
+        flat = conditions.reshape(k + 1, -1)
+        if side == 0:
+            sol = solve_lower_triangular(block, flat)
+        else:
+            sol = solve_lower_triangular(block[:, ::-1], flat)[::-1]
+        sol = sol.reshape((k + 1,) + d.shape[1:])
         if side == 0:
             poles[: k + 1] = sol
         else:
@@ -447,19 +473,19 @@ def spline_interpolation(params, values, degree=3, periodic=False):
         sites = x[1:-1]
         spans = np.arange(p + 1, p + 1 + inner)
         ders = basis_derivatives(knots, p, spans, sites, 0)[:, 0, :p]  # row i: poles c_i .. c_{i+p-1}
-        rhs = d[1:-1].copy()
-        rows = np.zeros((inner, 2 * k + 1))
         first = k + 1
-        for r in range(inner):
-            i = r + 1
-            for j in range(p):
-                col = i + j  # pole index
-                coef = ders[r, j]
-                if first <= col < first + inner:
-                    rows[r, k + (col - first) - r] = coef
-                else:
-                    rhs[r] = rhs[r] - coef * poles[col]
-        poles[first:first + inner] = solve_banded(rows, k, rhs)
+        r = np.arange(inner)[:, None]
+        col = r + 1 + np.arange(p)[None, :]  # row r touches poles r + 1 .. r + p
+        unknown = (col >= first) & (col < first + inner)
+        rows = np.zeros((inner, 2 * k + 1))
+        rows[np.broadcast_to(r, col.shape)[unknown], (k + col - first - r)[unknown]] = ders[unknown]
+        # the end poles are known: their terms go to the right-hand side
+        known = np.zeros((inner, count))
+        np.put_along_axis(known, col, np.where(unknown, 0.0, ders), axis=1)
+        ends = np.r_[0:first, first + inner:count]
+        flat = poles.reshape(count, -1)
+        rhs = d[1:-1].reshape(inner, -1) - known[:, ends] @ flat[ends]
+        poles[first:first + inner] = solve_banded(rows, k, rhs).reshape((inner,) + d.shape[1:])
     return knots, poles
 
 

@@ -31,6 +31,7 @@ import numpy as np
 
 from .bspline import Nurbs, spline_interpolation
 from .errors import InputError, NonPlanarSectionError, OpenSectionError, ProfileError, ValidityError
+from .linalg import clip
 from .frames import FRAME_MODES, make_frames, unit_tangent
 from .laws import TWIST_ALONG, ConstantProfile, LinearTwist, MatchedProfile, OrientationLaw, ProfileLaw, TwistLaw
 from .path import Path
@@ -230,7 +231,7 @@ class ConeSampler:
         x, y = spec.profile.evaluate(p)
         q = x if spec.twist_along == "Trajectory" else p
         theta = spec.twist.evaluate(q)
-        s = np.clip(x, 0.0, 1.0) * self.path.length
+        s = clip(x, 0.0, 1.0) * self.path.length
         located = self.path.locate_evaluate(s, 2)
         origin = located[2][0]
         frames = self.frames.at(s, located)
@@ -258,7 +259,7 @@ class ConeSampler:
         start, end = self._miters
         offsets = self.path.offsets
         i = idx
-        u = np.clip((s - offsets[i]) / (offsets[i + 1] - offsets[i]), 0.0, 1.0)[:, None]
+        u = clip((s - offsets[i]) / (offsets[i + 1] - offsets[i]), 0.0, 1.0)[:, None]
         c = (1.0 - u) * start[i] + u * end[i]
         if not np.any(c):
             return frames

@@ -30,6 +30,7 @@ import numpy as np
 
 from . import quaternion as quat
 from .errors import InputError, TrajectoryError
+from .linalg import clip
 from .path import unit_tangent
 
 FRAME_MODES = ("Frenet", "RotationMinimizing", "Fixed", "UpVector")
@@ -160,7 +161,7 @@ class FrameField:
             fi, fj = path.fast[i], path.fast[j]
             a = unit_tangent(fi.evaluate(np.array([fi.domain[1]]), 3, left=True), True, fi.scales)[0]
             b = unit_tangent(fj.evaluate(np.array([fj.domain[0]]), 3), False, fj.scales)[0]
-            angle = float(np.arccos(np.clip(a @ b, -1.0, 1.0)))
+            angle = float(np.arccos(clip(a @ b, -1.0, 1.0)))
             if angle > np.pi - 1e-6:
                 s = path.offsets[j] if j else path.length
                 raise TrajectoryError(
@@ -208,7 +209,7 @@ class FrameField:
             lo, hi = curve.domain
             probe = np.linspace(lo, hi, 8 * len(curve.a) + 2)
             tang = unit_tangent(curve.evaluate(probe, 3), False, curve.scales)
-            turning = float(np.sum(np.arccos(np.clip(np.sum(tang[1:] * tang[:-1], axis=1), -1.0, 1.0))))
+            turning = float(np.sum(np.arccos(clip(np.sum(tang[1:] * tang[:-1], axis=1), -1.0, 1.0))))
             count = int(min(max(np.ceil(turning / _NODE_TURN), 2), 20000)) + 1
             s_local = np.linspace(0.0, table.length, count)
             t = table.parameter_at(s_local)
@@ -263,7 +264,7 @@ class FrameField:
     def _rmf_at(self, index, s, x, tangent):
         """RMF frames on curve ``index`` at arc lengths s with positions x and unit tangents."""
         ns = self.node_s[index]
-        k = np.clip(np.searchsorted(ns, s, side="right") - 1, 0, len(ns) - 1)
+        k = clip(np.searchsorted(ns, s, side="right") - 1, 0, len(ns) - 1)
         step = double_reflection(self.node_x[index][k], self.node_t[index][k], x, tangent)
         q = quat.multiply(step, self.node_q[index][k])
         frames = quat.to_matrix(q)
@@ -385,7 +386,7 @@ class FrameField:
         r = self._roll[index]
         ns = self.node_s[index]
         guide = np.interp(s, ns, r["phi"])
-        k = np.clip(np.searchsorted(ns, s, side="right") - 1, 0, len(ns) - 2)
+        k = clip(np.searchsorted(ns, s, side="right") - 1, 0, len(ns) - 2)
         rule_ok = r["ok"][k] & r["ok"][k + 1]
         phi = guide.copy()
         if np.any(rule_ok):

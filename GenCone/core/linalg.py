@@ -175,3 +175,27 @@ def solve_cyclic_banded(rows, lower, rhs):
     flat = y.reshape(n, -1)
     correction = z @ solve_small(small, flat[cols, :])
     return (flat - correction).reshape(rhs.shape)
+
+
+def clip(x, lo, hi):
+    """``np.clip(x, lo, hi)`` for the hot paths: numpy 1.24's clip spends ~10 us per call in
+    argument checks, about a twentieth of a build of 100 calls; maximum then minimum give the
+    same values (NaN stays NaN)."""
+    return np.minimum(np.maximum(x, lo), hi)
+
+
+def solve_lower_triangular(matrix, rhs):
+    """Forward substitution for a lower-triangular ``matrix`` (n small), many right-hand sides
+    (``rhs`` (n, ...)): n steps of numpy, no pivoting needed. (LAPACK through OpenBLAS threads
+    even tiny solves over their right-hand sides; with the other core busy a call then waits
+    now and then, up to milliseconds.)"""
+    a = np.asarray(matrix, dtype=float)
+    b = np.asarray(rhs, dtype=float)
+    n = a.shape[0]
+    flat = b.reshape(n, -1)
+    x = np.empty_like(flat)
+    for row in range(n):
+        if a[row, row] == 0.0:
+            raise np.linalg.LinAlgError("singular triangular system (zero pivot at row %d)" % row)
+        x[row] = (flat[row] - a[row, :row] @ x[:row]) / a[row, row]
+    return x.reshape(b.shape)

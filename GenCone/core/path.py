@@ -12,6 +12,7 @@ import numpy as np
 
 from .bspline import Nurbs, PolyCurve
 from .errors import TrajectoryError, ZeroLengthError
+from .linalg import clip
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
 _GL_X = 0.5 * (_GL_X + 1.0)
@@ -36,7 +37,7 @@ def _hermite(piece, j, ds):
     """t at arc length ``ds`` past the start of interval j of a table (quintic Hermite in s)."""
     a, b, ell, tp0, tpp0, tp1, tpp1 = (column[j] for column in piece[:7])
     with np.errstate(divide="ignore", invalid="ignore"):
-        x = np.where(ell > 0, np.clip(ds / np.where(ell > 0, ell, 1.0), 0.0, 1.0), 0.0)
+        x = np.where(ell > 0, clip(ds / np.where(ell > 0, ell, 1.0), 0.0, 1.0), 0.0)
     x2 = x * x
     x3 = x2 * x
     x4 = x3 * x
@@ -119,13 +120,13 @@ class ArcLength:
     def length_at(self, t):
         """Arc length from the start of the curve to parameter ``t``."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
-        j = np.clip(np.searchsorted(self.a, t, side="right") - 1, 0, len(self.a) - 1)
-        return self.cumulative[j] + _gauss(self.curve, self.a[j], np.clip(t, self.a[j], self.b[j]))
+        j = clip(np.searchsorted(self.a, t, side="right") - 1, 0, len(self.a) - 1)
+        return self.cumulative[j] + _gauss(self.curve, self.a[j], clip(t, self.a[j], self.b[j]))
 
     def parameter_at(self, s, iterations=30):
         """Parameter t where the arc length from the start equals ``s`` (vectorised)."""
-        s = np.clip(np.atleast_1d(np.asarray(s, dtype=float)), 0.0, self.length)
-        j = np.clip(np.searchsorted(self.cumulative, s, side="right") - 1, 0, len(self.a) - 1)
+        s = clip(np.atleast_1d(np.asarray(s, dtype=float)), 0.0, self.length)
+        j = clip(np.searchsorted(self.cumulative, s, side="right") - 1, 0, len(self.a) - 1)
         target = s - self.cumulative[j]
         t = _hermite(self._piece, j, target)
         hard = np.nonzero(self._newton[j])[0]
@@ -136,7 +137,7 @@ class ArcLength:
     def _newton_solve(self, j, target, t, iterations):
         """Safeguarded Newton on the arc length, for intervals touching a zero of the speed."""
         lo, hi = self.a[j].copy(), self.b[j].copy()
-        t = np.clip(t, lo, hi)
+        t = clip(t, lo, hi)
         scale = max(self.length, 1e-300)
         active = np.ones(len(t), dtype=bool)
         for _ in range(iterations):
@@ -326,8 +327,8 @@ class Path:
 
     def locate(self, s):
         """(curve index, curve parameter) of each arc length ``s``."""
-        s = np.clip(np.atleast_1d(np.asarray(s, dtype=float)), 0.0, self.length)
-        idx = np.clip(np.searchsorted(self.offsets, s, side="right") - 1, 0, len(self.curves) - 1)
+        s = clip(np.atleast_1d(np.asarray(s, dtype=float)), 0.0, self.length)
+        idx = clip(np.searchsorted(self.offsets, s, side="right") - 1, 0, len(self.curves) - 1)
         t = np.empty_like(s)
         for i in np.unique(idx):
             m = idx == i

@@ -12,6 +12,7 @@ import numpy as np
 
 from .bspline import evaluate_poles, spline_interpolation
 from .errors import InputError
+from .linalg import clip
 
 MAX_SAMPLES = 20000
 
@@ -88,7 +89,7 @@ def adaptive_segments(fn, segments, tol, degree=5, periodic=False, counts=None, 
             if widths.min() < 1e-9 * (segs[-1].b - segs[0].a):
                 narrow = bad[np.argmin(widths)]
                 raise _too_hard(what, tol, err[narrow], m[narrow], "the input is not smooth enough there")
-            pieces = np.clip(np.ceil(1.25 * (err[bad] / tol) ** (1.0 / (degree + 1))), 2, 16).astype(int)
+            pieces = clip(np.ceil(1.25 * (err[bad] / tol) ** (1.0 / (degree + 1))), 2, 16).astype(int)
             halves = pieces == 2  # a split in two reuses the midpoint just evaluated
             fresh = [seg.params[i] + (seg.params[i + 1] - seg.params[i]) * np.arange(1, k) / k
                      for i, k in zip(bad[~halves], pieces[~halves])]

@@ -2,6 +2,8 @@
 
 import numbers
 
+import numpy as np
+
 from ..core.cone import ConeSpec, Section
 from ..core.errors import InputError
 from ..core.laws import ConstantProfile, CurveProfile, LinearTwist, OrientationLaw, PointsProfile, PointsTwist
@@ -71,6 +73,21 @@ def vector3(value, name):
     return tuple(float(c) for c in v)
 
 
+def arc_length_accuracy(tolerance):
+    """How close (relative to L) the trajectory's arc-length inverse must be: 1e-6 of the
+    Tolerance per mm (a thousandth of it over a metre-long path), between 1e-11 and 1e-8. A
+    point found at arc length s + e slides along the trajectory by e, so the cone moves by far
+    less than its Tolerance; the table behind the inverse is then a third of the size (1e-11
+    took 10.6 ms on the benchmark's B-spline spine, 1e-9 6.3 ms, 1e-7 3.6 ms)."""
+    try:
+        tol = float(tolerance)
+    except (TypeError, ValueError):
+        return 1e-11
+    if not np.isfinite(tol) or tol <= 0:
+        return 1e-11  # validate() reports the bad Tolerance
+    return float(np.clip(tol * 1e-6, 1e-11, 1e-8))
+
+
 def cone_spec(trajectory, section, profile=None, twist=None, twist_along="Trajectory", frame="Frenet",
               solid=True, tolerance=1e-3, up=None, spread_closing_twist=True, orientation=None,
               profile2=None, profile3=None, sections=None):
@@ -79,7 +96,7 @@ def cone_spec(trajectory, section, profile=None, twist=None, twist_along="Trajec
         raise InputError("no trajectory given: pick a sketch, edge or wire to sweep along")
     if section is None:
         raise InputError("no section given: pick a closed sketch or wire to sweep")
-    path = Path(trajectory_curves(trajectory))
+    path = Path(trajectory_curves(trajectory), accuracy=arc_length_accuracy(tolerance))
     sec = Section.from_curves(planar_local_curves(section, "section", allow_3d=True))
     return ConeSpec(
         trajectory=path,

@@ -392,7 +392,10 @@ def _initial_count(spec, sampler, p0, p1):
     spans = sum(max(1, len(np.unique(c.knots)) - 1) for c in sampler.path.curves)
     q = x if spec.twist_along == "Trajectory" else p
     turn = float(np.sum(np.abs(np.diff(spec.twist.evaluate(q)))))
-    return int(min(6 + np.ceil(2 * spans * travel) + np.ceil(turn / (np.pi / 8)), 400))
+    # the interpolation error falls like h^(DEGREE + 1): below 1e-3 mm, start with as many more
+    # samples as that law asks for, instead of finding it out in one more round
+    finer = max(1.0, (1e-3 / float(spec.tolerance)) ** (1.0 / (DEGREE + 1)))
+    return int(min(np.ceil((6 + np.ceil(2 * spans * travel) + np.ceil(turn / (np.pi / 8))) * finer), 400))
 
 
 def _collapsed(tracks, tol):

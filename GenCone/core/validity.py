@@ -114,11 +114,10 @@ def aabb_pairs(lo, hi, cell=None):
 
 
 def _cells(lo, hi, cell):
-    """(owner, key) of every grid cell each box [lo, hi] touches (keys comparable across calls
-    with the same ``cell`` and ``origin``)."""
+    """(owner, cells): the integer cell (m, d) of each grid cell of size ``cell`` that a box
+    [lo, hi] touches, and the index of its box (m,)."""
     c0 = np.floor(lo / cell).astype(np.int64)
-    c1 = np.floor(hi / cell).astype(np.int64)
-    span = c1 - c0 + 1
+    span = np.floor(hi / cell).astype(np.int64) - c0 + 1
     count = np.prod(span, axis=1)
     owner = np.repeat(np.arange(len(lo)), count)
     local = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
@@ -130,6 +129,20 @@ def _cells(lo, hi, cell):
     return owner, cells
 
 
+def _cell_keys(*cell_sets):
+    """One int64 key per cell, comparable across the given arrays of cells (m_i, d)."""
+    both = np.concatenate(cell_sets)
+    base = both.min(axis=0)
+    dims = both.max(axis=0) - base + 1
+    out = []
+    for cells in cell_sets:
+        key = np.zeros(len(cells), dtype=np.int64)
+        for axis in range(cells.shape[1]):
+            key = key * dims[axis] + (cells[:, axis] - base[axis])
+        out.append(key)
+    return out
+
+
 def _cross_pairs(slo, shi, llo, lhi):
     """Overlapping pairs (i small, j large) of two box sets, on a grid of the large boxes'
     median size: each small box meets the large boxes of its few cells, never the other small
@@ -137,15 +150,7 @@ def _cross_pairs(slo, shi, llo, lhi):
     cell = max(float(np.median(np.max(lhi - llo, axis=1))), 1e-300)
     so, sc = _cells(slo, shi, cell)
     lo_, lc = _cells(llo, lhi, cell)
-    both = np.concatenate([sc, lc])
-    base = both.min(axis=0)
-    dims = both.max(axis=0) - base + 1
-    def key(c):
-        k = np.zeros(len(c), dtype=np.int64)
-        for axis in range(c.shape[1]):
-            k = k * dims[axis] + (c[:, axis] - base[axis])
-        return k
-    sk, lk = key(sc), key(lc)
+    sk, lk = _cell_keys(sc, lc)
     order = np.argsort(lk, kind="stable")
     lk, lo_ = lk[order], lo_[order]
     first = np.searchsorted(lk, sk, side="left")
@@ -170,26 +175,13 @@ def _grid_pairs(lo, hi, cell=None):
         cell = float(np.percentile(extent, 90))
     whole = float(np.max(np.max(hi, axis=0) - np.min(lo, axis=0)))
     cell = max(cell, whole / 256.0, 1e-300)
-    while True:
-        c0 = np.floor(lo / cell).astype(np.int64)
-        c1 = np.floor(hi / cell).astype(np.int64)
-        span = c1 - c0 + 1
-        count = np.prod(span, axis=1)
-        if count.sum() <= 16 * n + 64:
+    while True:  # coarser cells until the boxes touch at most ~16 cells each on average
+        span = np.floor(hi / cell).astype(np.int64) - np.floor(lo / cell).astype(np.int64) + 1
+        if np.prod(span, axis=1).sum() <= 16 * n + 64:
             break
         cell *= 2.0
-    owner = np.repeat(np.arange(n), count)
-    local = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
-    cells = np.empty((len(owner), d), dtype=np.int64)
-    for axis in range(d):
-        size = span[owner, axis]
-        cells[:, axis] = c0[owner, axis] + local % size
-        local //= size
-    cells -= cells.min(axis=0)
-    dims = cells.max(axis=0) + 1
-    key = np.zeros(len(owner), dtype=np.int64)
-    for axis in range(d):
-        key = key * dims[axis] + cells[:, axis]
+    owner, cells = _cells(lo, hi, cell)
+    key = _cell_keys(cells)[0]
     order = np.argsort(key, kind="stable")
     key, owner = key[order], owner[order]
     starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])

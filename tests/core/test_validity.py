@@ -224,6 +224,39 @@ def test_aabb_pairs_matches_brute_force():
     assert got == set(zip(i[overlap].tolist(), j[overlap].tolist()))
 
 
+@pytest.mark.parametrize("d", [2, 3])
+def test_aabb_pairs_with_a_crowd_of_tiny_boxes_matches_brute_force(d):
+    """Tiny boxes crowded in one place (a cone closing to a point) get their own grid."""
+    rng = np.random.default_rng(d)
+    n = 700
+    lo = rng.uniform(0, 50, (n, d))
+    lo[:250] = rng.uniform(20, 21, (250, d))
+    size = np.where(np.arange(n) < 300, rng.uniform(0, 0.05, n), rng.uniform(1, 8, n))
+    hi = lo + size[:, None] * rng.uniform(0.5, 1, (n, d))
+    a, b = aabb_pairs(lo, hi)
+    i, j = np.triu_indices(n, 1)
+    overlap = np.all((lo[i] <= hi[j]) & (lo[j] <= hi[i]), axis=1)
+    assert len(a) == len(set(zip(a.tolist(), b.tolist())))
+    assert set(zip(a.tolist(), b.tolist())) == set(zip(i[overlap].tolist(), j[overlap].tolist()))
+
+
+@pytest.mark.parametrize("radius, crosses", [(6.0, False), (16.0, True)])
+def test_a_section_beside_a_helix_running_into_the_next_turn(radius, crosses):
+    """Fuzz case 2525, in plain arrays: a circle beside a helix (radius 4.5 mm, pitch 17 mm),
+    its centre 1.2 radii off the trajectory, on the outside of the bend (no local fold). Of
+    radius 6 it clears the next turn; of radius 16 it runs into it, one turn (33 mm) later,
+    closer along the cone than two radii: the band check finds it."""
+    from GenCone.core.validity import check_points
+
+    t = np.linspace(0.0, 2.5 * 2 * math.pi, 300)
+    helix = np.c_[4.5 * np.cos(t), 4.5 * np.sin(t), 17.0 / (2 * math.pi) * t]
+    a = np.linspace(0.0, 2 * math.pi, 48, endpoint=False)
+    section = np.c_[-1.2 * radius + radius * np.cos(a), radius * np.sin(a)]
+    found = check_points(helix, section, smooth_section=True)
+    assert ("band-overlap" in rules(found)) == crosses
+    assert "local-overlap" not in rules(found)
+
+
 def test_segment_primitives():
     cross, t = segments_cross_2d(np.array([[0, 0.0]]), np.array([[2, 2.0]]), np.array([[0, 2.0]]),
                                  np.array([[2, 0.0]]), 1e-9)

@@ -479,12 +479,11 @@ def spline_interpolation(params, values, degree=3, periodic=False):
         unknown = (col >= first) & (col < first + inner)
         rows = np.zeros((inner, 2 * k + 1))
         rows[np.broadcast_to(r, col.shape)[unknown], (k + col - first - r)[unknown]] = ders[unknown]
-        # the end poles are known: their terms go to the right-hand side
-        known = np.zeros((inner, count))
-        np.put_along_axis(known, col, np.where(unknown, 0.0, ders), axis=1)
-        ends = np.r_[0:first, first + inner:count]
-        flat = poles.reshape(count, -1)
-        rhs = d[1:-1].reshape(inner, -1) - known[:, ends] @ flat[ends]
+        # the end poles are known: their terms (in the first and last k rows) go to the
+        # right-hand side
+        rr, jj = np.nonzero(~unknown)
+        rhs = d[1:-1].reshape(inner, -1).copy()
+        np.subtract.at(rhs, rr, ders[rr, jj][:, None] * poles.reshape(count, -1)[col[rr, jj]])
         poles[first:first + inner] = solve_banded(rows, k, rhs).reshape((inner,) + d.shape[1:])
     return knots, poles
 

@@ -567,3 +567,90 @@ def interpolate_uniform(points, closed=False):
     n = len(pts)
     knots, poles = cubic_interpolation(np.arange(n, dtype=float), pts, end="natural")
     return Nurbs(3, knots, poles)
+
+
+def spline_interpolations(params_list, values_list, degree=3):
+    """:func:`spline_interpolation` (open curves) of several independent data sets at once.
+
+    The data sets (the faces of one cone, refined together) share the trailing shape of their
+    values. Their end conditions are computed together, and their interior systems are solved
+    as one block-diagonal banded system, so a round of refinement costs a handful of numpy
+    steps instead of that many per face. Returns one (knots, poles) per data set, the same as
+    :func:`spline_interpolation` gives each (to rounding)."""
+    if degree < 1 or degree % 2 == 0:
+        raise ValueError("interpolation degree must be odd, got %r" % (degree,))
+    if len(params_list) == 1:
+        return [spline_interpolation(params_list[0], values_list[0], degree)]
+    p, k = degree, (degree - 1) // 2
+    xs = [np.asarray(x, dtype=float) for x in params_list]
+    ds = [np.asarray(d, dtype=float) for d in values_list]
+    trailing = ds[0].shape[1:]
+    width = int(np.prod(trailing)) if trailing else 1
+    for x, d in zip(xs, ds):
+        if len(x) < 2 or len(d) != len(x) or d.shape[1:] != trailing:
+            raise ValueError("interpolation needs at least 2 points and one value per parameter")
+        if np.any(np.diff(x) <= 0):
+            raise ValueError("interpolation parameters must increase strictly")
+    flat = [d.reshape(len(d), width) for d in ds]
+    n = np.array([len(x) for x in xs])
+    counts = n + p - 1
+    knots_list = [np.concatenate([[x[0]] * (p + 1), x[1:-1], [x[-1]] * (p + 1)]) for x in xs]
+    pole_off = np.concatenate([[0], np.cumsum(counts)])
+    poles = np.empty((int(pole_off[-1]), width))
+    # end conditions of every set and side, grouped by how many end points they use
+    for side in (0, 1):
+        ends = [(x, f) if side == 0 else (x[::-1], f[::-1]) for x, f in zip(xs, flat)]
+        conditions = np.zeros((len(xs), k + 1, width))
+        conditions[:, 0] = [f[0] for _, f in ends]
+        if k:
+            used = np.minimum(2 * k + 2, n)
+            for kk in np.unique(used):
+                group = np.flatnonzero(used == kk)
+                x = np.stack([ends[g][0][:kk] for g in group])
+                y = np.stack([ends[g][1][:kk] for g in group])
+                scale = x[:, -1] - x[:, 0]
+                xs_ = (x - x[:, :1]) / scale[:, None]
+                dd = y.copy()
+                newton = [dd[:, 0]]
+                for level in range(1, kk):
+                    dd = (dd[:, 1:] - dd[:, :-1]) / (xs_[:, level:] - xs_[:, :-level])[:, :, None]
+                    newton.append(dd[:, 0])
+                basis = np.zeros((len(group), kk, kk))
+                basis[:, 0, 0] = 1.0
+                for m in range(1, kk):
+                    basis[:, 1:m + 1, m] = basis[:, :m, m - 1]
+                    basis[:, :m, m] -= xs_[:, m - 1, None] * basis[:, :m, m - 1]
+                coef = np.einsum("bij,bjf->bif", basis, np.stack(newton, axis=1))
+                for r in range(1, min(k, int(kk) - 1) + 1):
+                    conditions[group, r] = coef[:, r] * (factorial(r) / scale ** r)[:, None]
+        blocks = np.stack([_clamped_end_block(kn, p, k, side) for kn in knots_list])
+        if side == 1:
+            blocks = blocks[:, :, ::-1]
+        sol = np.empty_like(conditions)
+        for row in range(k + 1):  # forward substitution, all sets at once
+            sol[:, row] = (conditions[:, row] - np.einsum("bj,bjf->bf", blocks[:, row, :row], sol[:, :row])) \
+                / blocks[:, row, row, None]
+        if side == 1:
+            sol = sol[:, ::-1]
+        for s in range(len(xs)):
+            at = pole_off[s] if side == 0 else pole_off[s + 1] - k - 1
+            poles[at:at + k + 1] = sol[s]
+    inner = n - 2
+    if np.any(inner > 0):
+        first = k + 1
+        knot_off = np.concatenate([[0], np.cumsum([len(kn) for kn in knots_list])])
+        seg = np.repeat(np.arange(len(xs)), np.maximum(inner, 0))
+        r = np.concatenate([np.arange(i) for i in inner if i > 0])
+        sites = np.concatenate([x[1:-1] for x in xs])
+        ders = basis_values(np.concatenate(knots_list), p, knot_off[seg] + p + 1 + r, sites)[:, :p]
+        col = r[:, None] + 1 + np.arange(p)[None, :]
+        unknown = (col >= first) & (col < first + inner[seg][:, None])
+        rows = np.zeros((len(r), 2 * k + 1))
+        rr, jj = np.nonzero(unknown)
+        rows[rr, k + col[rr, jj] - first - r[rr]] = ders[rr, jj]
+        rhs = np.concatenate([f[1:-1] for f in flat])
+        rr, jj = np.nonzero(~unknown)
+        np.subtract.at(rhs, rr, ders[rr, jj][:, None] * poles[pole_off[seg[rr]] + col[rr, jj]])
+        poles[pole_off[seg] + first + r] = solve_banded(rows, k, rhs)
+    return [(kn, poles[pole_off[s]:pole_off[s + 1]].reshape((counts[s],) + trailing))
+            for s, kn in enumerate(knots_list)]

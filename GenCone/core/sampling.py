@@ -10,7 +10,7 @@ cone) are refined together, so the exact function is evaluated once per round fo
 
 import numpy as np
 
-from .bspline import evaluate_poles, spline_interpolation
+from .bspline import basis_values, evaluate_poles, spline_interpolation, spline_interpolations
 from .errors import InputError
 from .linalg import clip
 
@@ -67,17 +67,19 @@ def adaptive_segments(fn, segments, tol, degree=5, periodic=False, counts=None, 
     active = list(segs)
     total = sum(len(s.params) for s in segs)
     while active:
-        fits, mids = [], []
-        for seg in active:
-            knots, poles = spline_interpolation(seg.params, seg.values, degree, seg.periodic)
-            fits.append((knots, poles))
-            mids.append(0.5 * (seg.params[:-1] + seg.params[1:]))
+        mids = [0.5 * (seg.params[:-1] + seg.params[1:]) for seg in active]
+        if periodic:
+            fits = [spline_interpolation(seg.params, seg.values, degree, True) for seg in active]
+            approx = [evaluate_poles(kn, degree, po, m)[0] for (kn, po), m in zip(fits, mids)]
+        else:  # all faces of the round at once (one banded solve, one evaluation)
+            fits = spline_interpolations([seg.params for seg in active], [seg.values for seg in active], degree)
+            approx = _at_midpoints(fits, degree)
         exact_all = fn(np.concatenate(mids))
         offsets = np.cumsum([0] + [len(m) for m in mids])
         still, additions = [], []
-        for seg, (knots, poles), m, lo, hi in zip(active, fits, mids, offsets[:-1], offsets[1:]):
+        for seg, (knots, poles), m, lo, hi, value in zip(active, fits, mids, offsets[:-1], offsets[1:], approx):
             exact = exact_all[lo:hi]
-            err = MIDPOINT_MARGIN * _norm_error(evaluate_poles(knots, degree, poles, m)[0], exact)
+            err = MIDPOINT_MARGIN * _norm_error(value, exact)
             bad = np.nonzero(err > tol)[0]
             if len(bad) == 0:
                 seg.result = (seg.params, knots, poles, float(err.max(initial=0.0)))
@@ -108,6 +110,26 @@ def adaptive_segments(fn, segments, tol, degree=5, periodic=False, counts=None, 
             total += len(new_p)
         active = still
     return [s.result for s in segs]
+
+
+def _at_midpoints(fits, degree):
+    """Values of clamped interpolants (:func:`spline_interpolations`, knots at their sites) at
+    the midpoints between their sites, all in one evaluation: the midpoint after site i lies in
+    knot span degree + i, whose poles are i .. i + degree."""
+    knots = np.concatenate([kn for kn, _ in fits])
+    knot_off = np.concatenate([[0], np.cumsum([len(kn) for kn, _ in fits])])
+    pole_off = np.concatenate([[0], np.cumsum([len(po) for _, po in fits])])
+    trailing = fits[0][1].shape[1:]
+    poles = np.concatenate([po.reshape(len(po), -1) for _, po in fits])
+    sites = [kn[degree:len(kn) - degree] for kn, _ in fits]  # x_0 .. x_{n-1}
+    seg = np.repeat(np.arange(len(fits)), [len(x) - 1 for x in sites])
+    i = np.concatenate([np.arange(len(x) - 1) for x in sites])
+    u = np.concatenate([0.5 * (x[:-1] + x[1:]) for x in sites])
+    basis = basis_values(knots, degree, knot_off[seg] + degree + i, u)
+    idx = (pole_off[seg] + i)[:, None] + np.arange(degree + 1)[None, :]
+    values = np.einsum("mj,mjf->mf", basis, poles[idx])
+    counts = np.cumsum([0] + [len(x) - 1 for x in sites])
+    return [values[a:b].reshape((b - a,) + trailing) for a, b in zip(counts[:-1], counts[1:])]
 
 
 def _fill(fn, segs, sites):

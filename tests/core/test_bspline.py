@@ -706,3 +706,24 @@ def test_polycurve_of_the_rational_circle():
     fast = PolyCurve(full_circle_9(2.0))
     p = fast(np.linspace(0, 2 * np.pi, 1001))
     np.testing.assert_allclose(np.linalg.norm(p, axis=1), 2.0, rtol=1e-14)
+
+
+@pytest.mark.parametrize("degree", [1, 3, 5, 7])
+def test_batched_interpolations_equal_one_at_a_time(degree):
+    """spline_interpolations (every face of a refinement round at once) gives each data set the
+    knots and poles spline_interpolation gives it alone, down to 2 points per set; and the
+    sampler's midpoint evaluation of them equals evaluate_poles."""
+    from GenCone.core.bspline import evaluate_poles, spline_interpolation, spline_interpolations
+    from GenCone.core.sampling import _at_midpoints
+
+    rng = np.random.default_rng(degree)
+    sizes = [2, 3, 6, 9, 31]
+    params = [np.cumsum(rng.uniform(0.1, 1.0, m)) + 10.0 * i for i, m in enumerate(sizes)]
+    values = [rng.normal(size=(m, 4, 3)) for m in sizes]
+    fits = spline_interpolations(params, values, degree)
+    for (knots, poles), x, v, mid in zip(fits, params, values, _at_midpoints(fits, degree)):
+        k0, p0 = spline_interpolation(x, v, degree)
+        assert np.array_equal(knots, k0)
+        np.testing.assert_allclose(poles, p0, rtol=0, atol=1e-10 * np.abs(p0).max())
+        np.testing.assert_allclose(evaluate_poles(knots, degree, poles, x)[0], v, atol=1e-9)  # hits its points
+        np.testing.assert_allclose(mid, evaluate_poles(knots, degree, poles, 0.5 * (x[1:] + x[:-1]))[0], atol=1e-12)

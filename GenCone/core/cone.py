@@ -34,7 +34,7 @@ from .errors import InputError, NonPlanarSectionError, OpenSectionError, Profile
 from .linalg import clip
 from .frames import FRAME_MODES, make_frames, unit_tangent
 from .laws import TWIST_ALONG, ConstantProfile, LinearTwist, MatchedProfile, OrientationLaw, ProfileLaw, TwistLaw
-from .path import Path
+from .path import CircularArc, Path
 from .morph import plan_morph
 from .sampling import adaptive_interpolation, adaptive_segments
 
@@ -195,7 +195,7 @@ def prepare_section(section, tol):
             continue
         # near-arc-length is enough here (the interpolation is checked against exact points);
         # 1e-9 needs no more samples than the trajectory's 1e-11 at tolerances down to 1e-6
-        path = Path([curve], accuracy=1e-9)
+        path = CircularArc.of(curve) or Path([curve], accuracy=1e-9)
         knots_count = len(np.unique(curve.knots))
         params, knots, poles, err = adaptive_interpolation(
             path.point, 0.0, path.length, tol, DEGREE, periodic=single_closed, n0=2 * knots_count + 4,

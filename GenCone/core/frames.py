@@ -38,6 +38,7 @@ FRAME_MODES = ("Frenet", "RotationMinimizing", "Fixed", "UpVector")
 _CORNER_ANGLE = 1e-6  # radians: tangents that differ by more make a sharp corner
 _NODE_TURN = 0.04  # radians of tangent turning between RMF nodes (RMF error ~ 3e-9 rad on a helix)
 _FLAT = 1e-9  # curvature times length below which the Frenet normal is not trusted
+_POINTWISE_JUMP = 1e-3  # radians: a larger jump of the Frenet normal at a vertex goes the RMF way
 
 
 def unit(v):
@@ -138,6 +139,7 @@ class FrameField:
         if mode == "Fixed":
             self.first = FrameField(path, "Frenet").at(np.array([0.0]))[0]
             return
+        self._joint_ramps = None
         self.pointwise = mode == "Frenet" and self._regular_frenet()
         if self.pointwise:
             return
@@ -195,10 +197,22 @@ class FrameField:
                 return False
             d_end = curve.evaluate(np.array([hi]), 3, left=True)
             t_end = unit_tangent(d_end, True, curve.scales)[0]
-            ends.append((normal[0], unit(d_end[2][0] - (d_end[2][0] @ t_end) * t_end)))
+            ends.append((normal[0], unit(d_end[2][0] - (d_end[2][0] @ t_end) * t_end), tangent[0]))
         n = len(ends)
         joints = [(i, i + 1) for i in range(n - 1)] + ([(n - 1, 0)] if path.closed else [])
-        return all(ends[i][1] @ ends[j][0] > np.cos(1e-6) for i, j in joints)
+        jumps = [float(signed_angle(ends[i][1], ends[j][0], ends[j][2])) for i, j in joints]
+        if not all(abs(a) < _POINTWISE_JUMP for a in jumps):
+            return False
+        # a small jump of the normal at a vertex (FreeCAD's helix: 1.1e-5 rad at its middle
+        # knot) is ramped away half on each side, linear in arc length, as _vertex_ramps does
+        # for the RMF-based frame: the frame is then continuous and the ramp turns it by
+        # jump / (2 length) per mm at most
+        ramps = [[0.0, 0.0] for _ in range(n)]  # per curve: rotation at its start, at its end
+        for (i, j), jump in zip(joints, jumps):
+            ramps[i][1] += 0.5 * jump
+            ramps[j][0] -= 0.5 * jump
+        self._joint_ramps = ramps if any(a != 0.0 for r in ramps for a in r) else None
+        return True
 
     # ----------------------------------------------------------------------- RMF
     def _build_nodes(self):
@@ -417,6 +431,11 @@ class FrameField:
                 m = idx == i
                 tangent[m] = self._tangents(i, t[m], d[:, m])
             normal = unit(d[2] - np.sum(d[2] * tangent, axis=-1, keepdims=True) * tangent)
+            if self._joint_ramps is not None:
+                path = self.path
+                ramps = np.asarray(self._joint_ramps)[idx]
+                w = clip((s - path.offsets[idx]) / np.diff(path.offsets)[idx], 0.0, 1.0)
+                normal = rotate_about(normal, tangent, ramps[:, 0] * (1.0 - w) + ramps[:, 1] * w)
             return frame_matrix(normal, np.cross(tangent, normal), tangent)
         normal = np.empty((len(s), 3))
         tangent = np.empty((len(s), 3))

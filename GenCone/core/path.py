@@ -360,6 +360,62 @@ class Path:
         return self.offsets[index] + self.tables[index].length_at(t)
 
 
+class CircularArc:
+    """A curve that is exactly an arc of a circle, by arc length: ``point(s)``, ``length``.
+
+    OCC hands circles and arcs over as rational quadratic B-splines, whose parameter is not
+    proportional to the angle; their arc length is r times the angle, so nothing needs the
+    numerical arc-length table of :class:`Path` (which costs ~5 ms on a circle).
+    """
+
+    def __init__(self, center, e1, e2, radius, angle):
+        self.center, self.e1, self.e2 = center, e1, e2
+        self.radius, self.angle = float(radius), float(angle)
+        self.length = self.radius * self.angle
+
+    @classmethod
+    def of(cls, curve, rtol=1e-12):
+        """The arc ``curve`` is, or None: a rational quadratic whose points at 16 parameters per
+        knot span lie on one circle within ``rtol`` of its radius, turning one way."""
+        if not (curve.rational and curve.degree == 2 and curve.dim == 3):
+            return None
+        lo, hi = curve.domain
+        knots = np.unique(curve.knots)
+        knots = knots[(knots >= lo) & (knots <= hi)]
+        t = np.unique(np.concatenate([np.linspace(a, b, 17) for a, b in zip(knots[:-1], knots[1:])]))
+        d = curve.evaluate(t, 1)
+        x = d[0]
+        a, b, c = x[0], x[len(x) // 3], x[(2 * len(x)) // 3]
+        normal = np.cross(b - a, c - a)
+        if not np.linalg.norm(normal) > 0:
+            return None
+        normal = normal / np.linalg.norm(normal)
+        # circumcentre of a, b, c
+        ab, ac = b - a, c - a
+        center = a + (np.dot(ac, ac) * np.cross(normal, ab) - np.dot(ab, ab) * np.cross(normal, ac)) / (
+            2.0 * np.dot(np.cross(ab, ac), normal))
+        rel = x - center
+        radius = float(np.linalg.norm(rel[0]))
+        if not radius > 0:
+            return None
+        if np.max(np.abs(np.linalg.norm(rel, axis=1) - radius)) > rtol * radius * 100 or \
+                np.max(np.abs(rel @ normal)) > rtol * radius * 100:
+            return None
+        e1 = rel[0] / radius
+        e2 = d[1][0] - np.dot(d[1][0], e1) * e1 - np.dot(d[1][0], normal) * normal
+        if not np.linalg.norm(e2) > 0:
+            return None
+        e2 = e2 / np.linalg.norm(e2)
+        steps = np.arctan2(np.cross(rel[:-1], rel[1:]) @ np.cross(e1, e2), np.sum(rel[:-1] * rel[1:], axis=1))
+        if np.any(steps <= 0) or np.any(steps > np.pi / 2):
+            return None
+        return cls(center, e1, e2, radius, float(np.sum(steps)))
+
+    def point(self, s):
+        theta = np.atleast_1d(np.asarray(s, dtype=float)) / self.radius
+        return self.center + self.radius * (np.cos(theta)[:, None] * self.e1 + np.sin(theta)[:, None] * self.e2)
+
+
 def nurbs_line(a, b):
     """The straight segment from a to b as a degree-1 B-spline."""
     return Nurbs(1, [0.0, 0.0, 1.0, 1.0], np.array([a, b], dtype=float))

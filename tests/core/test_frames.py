@@ -292,3 +292,56 @@ def test_fixed_frames_when_frenet_is_undefined_at_start():
     expected = np.array([[0, 0, 1], [1, 0, 0], [0, 1, 0]], float)  # columns N=Y, B=Z, TG=X
     np.testing.assert_allclose(f, np.broadcast_to(expected, f.shape), atol=1e-7)
     assert_orthonormal_right_handed(f)
+
+
+# --------------------------------------------------------------------------- Frenet normal jumping at a vertex
+
+
+def bent_pair(delta):
+    """Two cubics joined with the same tangent and speed and the same curvature, the second
+    one's osculating plane turned by ``delta`` about the tangent at the joint (as FreeCAD's
+    helix, whose Frenet normal jumps by 1.1e-5 rad at its middle knot)."""
+    p = np.array([[0, 0, 0], [1, 0, 0], [2, 0.5, 0], [3, 1.5, 0.3]], float)
+    tangent = (p[3] - p[2]) / np.linalg.norm(p[3] - p[2])
+    q0, q1 = p[3], 2 * p[3] - p[2]
+    w = rotate_about(p[3] - 2 * p[2] + p[1], tangent, delta)
+    q2 = 2 * q1 - q0 + w
+    q = np.array([q0, q1, q2, q2 + [1.0, 0.2, 0.5]])
+    knots = [0, 0, 0, 0, 1, 1, 1, 1]
+    n_a = p[3] - 2 * p[2] + p[1]
+    n_a = n_a - (n_a @ tangent) * tangent
+    return Path([Nurbs(3, knots, p), Nurbs(3, knots, q)]), tangent, n_a / np.linalg.norm(n_a)
+
+
+@pytest.mark.parametrize("delta", [2e-4, -5e-4])
+def test_small_jump_of_the_frenet_normal_is_ramped_like_the_rmf_way(delta, monkeypatch):
+    """A jump below 1e-3 rad keeps the cheap pointwise Frenet frame, ramped half on each side;
+    it equals the RMF-based frame (the way larger jumps go) and is continuous at the joint,
+    where its normal is halfway between the two Frenet normals; the ends are plain Frenet."""
+    path, tangent, n_a = bent_pair(delta)
+    fast = FrameField(path, "Frenet")
+    assert fast.pointwise
+    monkeypatch.setattr(FrameField, "_regular_frenet", lambda self: False)
+    slow = FrameField(path, "Frenet")
+    assert not slow.pointwise
+    joint = path.offsets[1]
+    s = np.union1d(np.linspace(0, path.length, 401), [joint - 1e-9, joint, joint + 1e-9])
+    f, g = fast.at(s), slow.at(s)
+    assert_orthonormal_right_handed(f)
+    np.testing.assert_allclose(f, g, atol=1e-9)
+    k = np.searchsorted(s, joint)
+    assert np.abs(f[k + 1] - f[k - 1]).max() < 1e-8
+    np.testing.assert_allclose(f[k][:, 0], rotate_about(n_a, tangent, delta / 2), atol=1e-9)
+    monkeypatch.undo()
+    plain = FrameField(Path([path.curves[0]]), "Frenet").at(np.array([0.0]))[0]
+    np.testing.assert_allclose(f[0], plain, atol=1e-12)
+
+
+def test_larger_jump_of_the_frenet_normal_goes_the_rmf_way():
+    path, tangent, n_a = bent_pair(0.05)
+    frames = FrameField(path, "Frenet")
+    assert not frames.pointwise
+    joint = path.offsets[1]
+    f = frames.at(np.array([joint - 1e-9, joint + 1e-9]))
+    assert np.abs(f[1] - f[0]).max() < 1e-7
+    np.testing.assert_allclose(f[0][:, 0], rotate_about(n_a, tangent, 0.025), atol=1e-7)

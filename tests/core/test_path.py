@@ -12,7 +12,7 @@ import pytest
 
 from GenCone.core.bspline import Nurbs
 from GenCone.core.errors import InputError, TrajectoryError, ZeroLengthError
-from GenCone.core.path import ArcLength, Path, nurbs_line
+from GenCone.core.path import ArcLength, CircularArc, Path, nurbs_line
 
 
 def arc(radius, angle, start=0.0, center=(0.0, 0.0)):
@@ -261,3 +261,45 @@ def test_breaks_are_joints_and_weak_knots():
     assert np.all((breaks > 0) & (breaks < path.length))
     # a single straight line has none
     assert len(Path([line]).breaks) == 0
+
+
+# --------------------------------------------------------------------------- circular arcs by arc length
+
+
+def lifted(curve, tilt=0.3):
+    """A planar 2D curve placed in 3D in a tilted plane through (1, 2, 3)."""
+    c, s = math.cos(tilt), math.sin(tilt)
+    axes = np.array([[1.0, 0.0, 0.0], [0.0, c, s]])
+    return Nurbs(curve.degree, curve.knots, curve.poles @ axes + [1.0, 2.0, 3.0], curve.weights)
+
+
+def nine_pole_circle(radius):
+    w = math.sqrt(0.5)
+    sq = np.array([[1, 0], [1, 1], [0, 1], [-1, 1], [-1, 0], [-1, -1], [0, -1], [1, -1], [1, 0]], float)
+    knots = np.array([0, 0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 4], float)
+    return Nurbs(2, knots, radius * sq, [1, w, 1, w, 1, w, 1, w, 1])
+
+
+@pytest.mark.parametrize("curve", [
+    lifted(nine_pole_circle(2.0)),
+    lifted(arc(3.0, 2.5, start=0.4, center=(1.0, -1.0))),
+    lifted(arc(0.5, 0.05, start=-1.0)),
+], ids=["circle", "arc", "small-arc"])
+def test_circular_arc_by_arc_length_equals_the_numerical_table(curve):
+    """An exact rational circle or arc is recognised; its analytic arc length r * angle and its
+    points by arc length agree with Path's numerical table (Gauss-Legendre and its inverse)."""
+    arc_path = CircularArc.of(curve)
+    assert arc_path is not None
+    table = Path([curve], accuracy=1e-13)
+    assert arc_path.length == pytest.approx(table.length, rel=1e-13)
+    s = np.linspace(0.0, table.length, 301)
+    np.testing.assert_allclose(arc_path.point(s), table.point(s), atol=1e-11 * table.length + 1e-13)
+
+
+def test_curves_that_are_not_circular_arcs_are_not_recognised():
+    """An ellipse (a circle stretched in one direction), a polynomial quadratic and a line
+    keep the numerical arc-length table."""
+    circle = nine_pole_circle(2.0)
+    ellipse = Nurbs(2, circle.knots, circle.poles * [1.0, 1.0 + 1e-7], circle.weights)
+    for curve in (ellipse, parabola(1.0), nurbs_line([0, 0], [1, 1])):
+        assert CircularArc.of(lifted(curve)) is None

@@ -160,6 +160,58 @@ class ConeGeometry:
     cap_patches: List[SurfacePatch] = field(default_factory=list)
 
 
+def _closed_net(poles, degree, periodic, axis):
+    """The control polygon of one direction, closed when it is periodic (poles stored
+    unwrapped: the last ``degree`` repeat the first)."""
+    if not periodic:
+        return poles
+    n = poles.shape[axis] - degree
+    keep = np.take(poles, np.arange(n), axis=axis)
+    return np.concatenate([keep, np.take(poles, [0], axis=axis)], axis=axis)
+
+
+def net_volume(geometry):
+    """Signed volume enclosed by the control nets of the cone's faces, every lateral face
+    taken with its natural normal S_u x S_v, and the planar caps or apex points closing them
+    (None for open cones and ruled caps). Returns (volume, scale): the sum of the magnitudes
+    of the terms, which tells how far the sign can be trusted.
+
+    The lateral faces are all parametrised the same way (u along p, v along the section), so
+    their natural normals all point out of the solid or all into it: the sign says which,
+    without OCC's point classification (``Part.Solid``: ~1.4 ms a face). The nets are within
+    a few tolerances of the surfaces, so the sign is that of the solid unless the cone is
+    nearly flat, which ``scale`` shows. Caps close the net: on u = u0 the lateral boundary runs
+    with v decreasing, so the start cap's polygon is taken with v increasing, the end cap's
+    reversed.
+    """
+    if geometry.cap_patches or not (geometry.ring or "none" not in (geometry.start_cap, geometry.end_cap)):
+        return None
+    origin = np.concatenate([p.poles.reshape(-1, 3) for p in geometry.patches]).mean(axis=0)
+    total, scale = 0.0, 0.0
+    for patch in geometry.patches:
+        net = _closed_net(patch.poles - origin, patch.u_degree, patch.u_periodic, 0)
+        net = _closed_net(net, patch.v_degree, patch.v_periodic, 1)
+        a, b, c, d = net[:-1, :-1], net[1:, :-1], net[:-1, 1:], net[1:, 1:]
+        # quad (i, j) as triangles (a, b, c) and (b, d, c): normals along S_u x S_v
+        terms = np.concatenate([np.einsum("...k,...k->...", a, np.cross(b, c)).ravel(),
+                                np.einsum("...k,...k->...", b, np.cross(d, c)).ravel()]) / 6.0
+        total += float(terms.sum())
+        scale += float(np.abs(terms).sum())
+    for cap, row_index, sign in ((geometry.start_cap, 0, 1.0), (geometry.end_cap, -1, -1.0)):
+        if cap != "planar":
+            continue
+        segment = geometry.segments[0] if row_index == 0 else geometry.segments[-1]
+        ends = [p for p in geometry.patches if p.u_range == segment]
+        rows = [_closed_net(p.poles[row_index] - origin, p.v_degree, p.v_periodic, 0) for p in ends]
+        ring = np.concatenate([r[:-1] for r in rows])  # pieces share their end points
+        centre = ring.mean(axis=0)
+        nxt = np.roll(ring, -1, axis=0)
+        terms = sign * np.einsum("k,ik->i", centre, np.cross(ring, nxt)) / 6.0
+        total += float(terms.sum())
+        scale += float(np.abs(terms).sum())
+    return total, scale
+
+
 def ruled_caps(patches, end):
     """Caps for a non-planar end section (3D sections, third profile): one patch per section
     piece, ruled from the end section's centroid (u = 0, a point) to the piece's end row (u = 1),

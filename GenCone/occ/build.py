@@ -4,6 +4,7 @@ import numpy as np
 
 import Part
 
+from ..core.cone import net_volume
 from ..core.errors import ValidityError
 
 
@@ -130,7 +131,42 @@ def cone_shape(geometry, solid=True, sew_tol=1e-6):
     closed = geometry.ring or geometry.start_cap != "none" and geometry.end_cap != "none"
     if not (solid and closed):
         return shell
-    return Part.Solid(shell)  # Part.Solid orients a closed shell outwards itself
+    return oriented_solid(shell, geometry)
+
+
+# Below this |volume| / sum of |terms| of the control nets (net_volume), the sign is not trusted.
+_NET_SIGN_TRUST = 1e-4
+
+
+def oriented_solid(shell, geometry):
+    """The solid of a closed ``shell`` of the cone's faces, its faces pointing out.
+
+    ``Part.Solid`` orients the shell by classifying a point against every face (OCC's
+    BRepLib::OrientClosedSolid), which measured 12.5 ms on the 9 faces of the B-spline tube of
+    bench_tube, more than 1.5x Part Sweep's whole build. GenCone knows the answer from its
+    own nets (:func:`GenCone.core.cone.net_volume`): the lateral faces' natural normals point
+    out when the signed volume is positive. The sewn shell's faces are consistent, so one
+    B-spline face's orientation in it tells which way the shell points. The solid is then made
+    by putting the shell into a solid (``replaceShape`` on a box, 0.07 ms). Where the sign
+    cannot be trusted (ruled caps, a nearly flat cone, lateral faces of both orientations),
+    ``Part.Solid`` decides as before.
+    """
+    measured = net_volume(geometry)
+    lateral = [f for f in shell.Faces if isinstance(f.Surface, Part.BSplineSurface)]
+    orientations = {f.Orientation for f in lateral}
+    if measured is None or abs(measured[0]) < _NET_SIGN_TRUST * measured[1] or len(orientations) != 1 \
+            or orientations.pop() not in ("Forward", "Reversed"):
+        return Part.Solid(shell)
+    natural_out = measured[0] > 0
+    forward = lateral[0].Orientation == "Forward"
+    if natural_out != forward:
+        shell = shell.copy()
+        shell.reverse()
+    box = Part.makeBox(1.0, 1.0, 1.0)
+    solid = box.replaceShape([(box.Shells[0], shell)])
+    if solid.ShapeType != "Solid" or len(solid.Faces) != len(shell.Faces):
+        return Part.Solid(shell)
+    return solid
 
 
 def _check_ok(shape):
@@ -141,13 +177,31 @@ def _check_ok(shape):
     return True
 
 
-def _meets_only_on(a, b, allowed, tol=1e-6):
-    """Whether faces a and b intersect in nothing longer than ``allowed`` (the length of the
-    edges they share) and nothing off those edges."""
+def _meets_only_on(a, b, allowed, tol=1e-6, samples=16):
+    """Whether faces a and b intersect only on the ``allowed`` edges and vertices (those they
+    share): every vertex of their section, and ``samples`` points along each of its edges,
+    lie within ``tol`` (plus the edge's own tolerance) of them.
+
+    Points, not lengths: OCC's section of two faces meeting along an iso-line near a cone's
+    apex is that iso-line to 4e-15 mm, yet its Length came out 1.8e-5 mm longer than the
+    iso-line's (fuzz case 3576), which a length comparison took for a crossing."""
     common = a.section(b)
-    if common.Length > allowed * (1 + 1e-6) + tol:
+    if not common.Vertexes and not common.Edges:
+        return True
+    if not allowed:
         return False
-    return all(v.distToShape(a)[0] <= tol and v.distToShape(b)[0] <= tol for v in common.Vertexes)
+    where = Part.Compound(list(allowed))
+
+    def near(point, slack=0.0):
+        return where.distToShape(Part.Vertex(point))[0] <= tol + slack
+
+    if not all(near(v.Point, v.Tolerance) for v in common.Vertexes):
+        return False
+    for edge in common.Edges:
+        t0, t1 = edge.FirstParameter, edge.LastParameter
+        if not all(near(edge.valueAt(t0 + (t1 - t0) * (k + 0.5) / samples), edge.Tolerance) for k in range(samples)):
+            return False
+    return True
 
 
 def _face_ok_by_halves(face, depth=3):
@@ -164,7 +218,7 @@ def _face_ok_by_halves(face, depth=3):
         if not _check_ok(half) and (depth == 0 or not _face_ok_by_halves(half, depth - 1)):
             return False
     iso = Part.Edge(surface.uIso(um), v0, v1)
-    return _meets_only_on(halves[0], halves[1], iso.Length)
+    return _meets_only_on(halves[0], halves[1], [iso])
 
 
 def _faces_meet_only_at_their_edges(shape, patches=None):
@@ -192,7 +246,8 @@ def _faces_meet_only_at_their_edges(shape, patches=None):
         for j, other in enumerate(faces):
             if j == i or not box.intersect(other.BoundBox):
                 continue
-            shared = sum(e.Length for e in faces[i].Edges if any(e.isSame(o) for o in other.Edges))
+            shared = [e for e in faces[i].Edges if any(e.isSame(o) for o in other.Edges)]
+            shared += [v for v in faces[i].Vertexes if any(v.isSame(o) for o in other.Vertexes)]
             if not _meets_only_on(faces[i], other, shared):
                 return False
     others = [f for i, f in enumerate(faces) if i not in failing]
@@ -217,6 +272,9 @@ def final_guard(shape, what=None, patches=None):
     note = None
     if shape.isNull() or not shape.isValid():
         problem = "OCC's shape check (BRepCheck) fails"
+    elif any(solid.Volume <= 0 for solid in shape.Solids):
+        # BRepCheck accepts a solid whose faces point in; booleans and STEP readers do not
+        problem = "a solid is inside out (its volume is negative)"
     else:
         try:
             shape.check(True)

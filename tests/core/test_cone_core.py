@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from GenCone.core.bspline import Nurbs, evaluate_poles, spline_interpolation
-from GenCone.core.cone import ConeGeometry, ConeSampler, ConeSpec, Section, build_cone, prepare_section
+from GenCone.core.cone import ConeGeometry, ConeSampler, ConeSpec, Section, build_cone, net_volume, prepare_section
 from GenCone.core.errors import InputError, NonPlanarSectionError, OpenSectionError, ProfileError, ValidityError
 from GenCone.core.frames import rotate_about
 from GenCone.core.laws import ConstantProfile, LinearTwist, PointsProfile
@@ -370,3 +370,57 @@ def test_closed_trajectory_with_different_end_section_raises_validity_error():
     spec.profile = PointsProfile([(0, 1), (1, 0.5)])
     with pytest.raises(ValidityError, match="overlap"):
         build_cone(spec)
+
+
+# --------------------------------------------------------------------------- orientation from the nets
+
+
+def reversed_curves(curves):
+    return [c.reversed() for c in reversed(curves)]
+
+
+@pytest.mark.parametrize("clockwise", [False, True])
+@pytest.mark.parametrize("backward", [False, True])
+def test_net_volume_sign_follows_section_and_profile_direction(clockwise, backward):
+    """The natural normals S_u x S_v of a counter-clockwise section swept forwards point into
+    the solid (net volume about -pi r^2 L); a clockwise section or a profile running from
+    x=1 back to x=0 turns them out (+pi r^2 L). The control net is within a few % of the
+    surface."""
+    r, L = 1.5, 4.0
+    curves = quarter_arcs(r, dim=2)
+    if clockwise:
+        curves = reversed_curves(curves)
+    profile = PointsProfile([(1, 1), (0, 1)]) if backward else ConstantProfile()
+    volume, scale = net_volume(build_cone(line_spec(curves, profile, L, 1e-4)))
+    sign = -1.0 if clockwise == backward else 1.0
+    assert volume == pytest.approx(sign * math.pi * r * r * L, rel=0.03)
+    assert abs(volume) > 1e-2 * scale
+
+
+def test_net_volume_of_a_square_prism_is_exact():
+    """Straight edges are used exactly, so the net is the prism: -side^2 L to rounding."""
+    geometry = build_cone(line_spec(square(2.0), ConstantProfile(), 3.0))
+    assert len(geometry.patches) == 4
+    assert net_volume(geometry)[0] == pytest.approx(-12.0, rel=1e-12)
+
+
+def test_net_volume_of_a_ring_and_of_a_cone_closing_to_a_point():
+    """A torus (no caps, closed in u): -2 pi^2 R r^2; a cone with an apex (no end cap):
+    -pi r^2 L / 3; an open shell has no volume (None)."""
+    R, r = 5.0, 1.0
+    ring = build_cone(ring_spec(quarter_arcs(r, dim=2), R, 1e-4))
+    assert net_volume(ring)[0] == pytest.approx(-2 * math.pi ** 2 * R * r * r, rel=0.03)
+    apex = build_cone(line_spec(quarter_arcs(r, dim=2), PointsProfile([(0, 1), (1, 0)]), 3.0, 1e-4))
+    assert apex.end_cap == "point"
+    assert net_volume(apex)[0] == pytest.approx(-math.pi * 3.0 / 3, rel=0.03)
+    shell = build_cone(line_spec(quarter_arcs(r, dim=2), ConstantProfile(), 3.0, solid=False))
+    assert net_volume(shell) is None
+
+
+def test_net_volume_keeps_its_sign_on_a_non_monotone_profile():
+    """Going back in x (0 -> 0.6 -> 0.4 -> 1) turns S_u round on the way back, but the surface
+    stays one smooth sheet: the natural normals still all point in, and the net volume keeps
+    the sign of the forward cone."""
+    profile = PointsProfile([(0, 1), (0.6, 1), (0.4, 1.5), (1, 1)])
+    volume, scale = net_volume(build_cone(line_spec(quarter_arcs(1.0, dim=2), profile, 5.0, 1e-3)))
+    assert volume < -1e-2 * scale

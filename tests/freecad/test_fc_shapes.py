@@ -197,3 +197,57 @@ def test_multi_edge_tangent_trajectory_is_one_smooth_tube():
     assert len(geometry.segments) == 3
     expected = math.pi * 16 * wire.Length
     assert abs(shape.Volume / expected - 1) < 1e-5
+
+
+class _CountingPart:
+    """Part as GenCone.occ.build sees it, counting Part.Solid calls (OCC's orientation by
+    point classification, the fallback of oriented_solid)."""
+
+    def __init__(self):
+        self.solid_calls = 0
+
+    def __getattr__(self, name):
+        return getattr(Part, name)
+
+    def Solid(self, *args):  # noqa: N802 - Part's name
+        self.solid_calls += 1
+        return Part.Solid(*args)
+
+
+@pytest.mark.parametrize("case", ["forward", "clockwise", "backward", "ring", "apex", "square"])
+def test_solids_point_out_without_occ_classifying_a_point(case, monkeypatch):
+    """GenCone orients the shell from the signed volume of its own control nets: whichever way
+    the section runs and the profile goes, the solid's volume is positive, equals the one of
+    Part.Solid (OCC's classification) and the analytic one, and Part.Solid was not called."""
+    import GenCone.occ.build as build_module
+
+    spy = _CountingPart()
+    monkeypatch.setattr(build_module, "Part", spy)
+    r, L = 3.0, 40.0
+    line = Part.makeLine(V(0, 0, 0), V(0, 0, L))
+    circle = Part.makeCircle(r)
+    expected = math.pi * r * r * L
+    kwargs = {"tolerance": 1e-5}
+    if case == "forward":
+        args = (line, circle)
+    elif case == "clockwise":
+        args = (line, Part.makeCircle(r, V(0, 0, 0), V(0, 0, -1)))
+    elif case == "backward":
+        args = (line, circle)
+        kwargs["profile"] = [(1, 1), (0, 1)]
+    elif case == "ring":
+        args = (Part.makeCircle(20.0), circle)
+        expected = 2 * math.pi ** 2 * 20.0 * r * r
+    elif case == "apex":
+        args = (line, circle)
+        kwargs["profile"] = [(0, 1), (1, 0)]
+        expected /= 3
+    else:
+        args = (line, Part.makePolygon([V(-2, -2, 0), V(2, -2, 0), V(2, 2, 0), V(-2, 2, 0), V(-2, -2, 0)]))
+        expected = 16.0 * L
+    shape, geometry = build(*args, **kwargs)
+    assert spy.solid_calls == 0
+    check_solid(shape)
+    assert shape.Volume > 0
+    assert shape.Volume == pytest.approx(expected, rel=1e-5)
+    assert shape.Volume == pytest.approx(Part.Solid(shape.Shells[0]).Volume, rel=1e-12)

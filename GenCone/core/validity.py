@@ -383,6 +383,72 @@ def _unit(v):
 # --------------------------------------------------------------------------- the checker
 
 
+def _face_crossings(face, first, second, eps, margin):
+    """Which bands between rows ``first[i]`` and ``second[i]`` (each (K, 3), closed polygons)
+    cross a planar polygonal face, and which come within ``margin`` of crossing it.
+
+    ``face`` is (centre, unit normal, e1, e2, polygon (K, 3)). A band's triangles that have
+    vertices on both sides of the plane meet it in a segment; the band crosses the face when
+    a segment has an end inside the polygon (even-odd) or crosses one of its sides. "Near":
+    the same with the plane moved ``margin`` to either side and the polygon grown by
+    ``margin``."""
+    c, n, e1, e2, poly = face
+    m, k = first.shape[:2]
+    j = np.arange(k)
+    j1 = (j + 1) % k
+    tris = np.concatenate([np.stack([first[:, j], second[:, j], second[:, j1]], axis=2),
+                           np.stack([first[:, j], second[:, j1], first[:, j1]], axis=2)], axis=1)  # (m, 2k, 3, 3)
+    tri_band = np.repeat(np.arange(m), 2 * k)
+    tris = tris.reshape(-1, 3, 3)
+    d = (tris - c) @ n
+    d = np.where(np.abs(d) <= eps, eps, d)  # a vertex on the plane counts on its + side
+    p2 = np.stack([(poly - c) @ e1, (poly - c) @ e2], axis=1)
+    q0, q1 = p2, np.roll(p2, -1, axis=0)
+    kp = len(p2)
+    results = []
+    for shift in ((0.0,) if margin <= 0 else (0.0, margin)):
+        hit = np.zeros(m, dtype=bool)
+        for sign in ((1.0,) if shift == 0 else (1.0, -1.0)):
+            dd = d - sign * shift
+            crossing = (dd.max(axis=1) > 0) & (dd.min(axis=1) < 0)
+            if not np.any(crossing):
+                continue
+            t, dc, bands = tris[crossing], dd[crossing], tri_band[crossing]
+            cuts, has = [], []
+            for a, b in ((0, 1), (1, 2), (2, 0)):
+                flip = dc[:, a] * dc[:, b] < 0
+                w = dc[:, a] / np.where(flip, dc[:, a] - dc[:, b], 1.0)
+                cuts.append(t[:, a] + (t[:, b] - t[:, a]) * w[:, None])
+                has.append(flip)
+            cuts, has = np.stack(cuts, axis=1), np.stack(has, axis=1)
+            order = np.argsort(~has, axis=1, kind="stable")[:, :2]
+            seg = np.take_along_axis(cuts, order[:, :, None], axis=1) - c  # (r, 2, 3)
+            s2 = np.stack([seg @ e1, seg @ e2], axis=2)  # (r, 2, 2)
+            inside_any = np.zeros(len(s2), dtype=bool)
+            step = max(1, 200000 // kp)
+            for lo in range(0, len(s2), step):
+                part = s2[lo:lo + step]
+                r = len(part)
+                inside = np.zeros(r, dtype=bool)
+                for v in range(2):
+                    x, y = part[:, v, 0:1], part[:, v, 1:2]
+                    straddle = (q0[None, :, 1] > y) != (q1[None, :, 1] > y)
+                    with np.errstate(divide="ignore", invalid="ignore"):
+                        xint = q0[None, :, 0] + (y - q0[None, :, 1]) * (q1[None, :, 0] - q0[None, :, 0]) / (q1[None, :, 1] - q0[None, :, 1])
+                    inside |= (np.sum(straddle & (x < xint), axis=1) % 2) == 1
+                a0, a1 = np.repeat(part[:, 0], kp, axis=0), np.repeat(part[:, 1], kp, axis=0)
+                b0, b1 = np.tile(q0, (r, 1)), np.tile(q1, (r, 1))
+                if shift == 0:
+                    crosses = segments_cross_2d(a0, a1, b0, b1, 1e-9)[0]
+                else:  # within the margin of a side of the polygon counts too
+                    z = np.zeros((len(a0), 1))
+                    crosses = segment_distance(np.c_[a0, z], np.c_[a1, z], np.c_[b0, z], np.c_[b1, z])[0] < shift
+                inside_any[lo:lo + r] = inside | crosses.reshape(r, kp).any(axis=1)
+            hit[np.unique(bands[inside_any])] = True
+        results.append(hit)
+    return results[0], (results[1] if len(results) > 1 else results[0])
+
+
 class _Checker:
     MAX_ROWS = 720
 
@@ -512,8 +578,9 @@ class _Checker:
                      % (where[0], where[1], where[2], lo_s, hi_s, lo_s / L, hi_s / L), x=lo_s / L, s=lo_s)
 
     # ------------------------------------------------------------------- placed sections
-    def _section_points(self):
-        """Boundary points of the section in its own coordinates, or the morph's basis."""
+    def _section_points(self, factor=1):
+        """Boundary points of the section in its own coordinates, or the morph's basis;
+        ``factor`` times denser than the check's own (for the end faces' second look)."""
         from .cone import SectionPiece
         from .morph import plan_morph
 
@@ -528,7 +595,7 @@ class _Checker:
             for pc in pieces:
                 lo, hi = pc.knots[pc.degree], pc.knots[len(pc.knots) - pc.degree - 1]
                 spans = max(1, len(np.unique(pc.knots[pc.degree:len(pc.knots) - pc.degree])) - 1)
-                u = np.linspace(lo, hi, min(8 * spans, 64) + 1)
+                u = np.linspace(lo, hi, factor * min(8 * spans, 64) + 1)
                 eye = np.eye(len(pc.poles))
                 from .bspline import evaluate_poles
                 basis.append(evaluate_poles(pc.knots, pc.degree, eye, u)[0])  # (n_u, K_piece)
@@ -537,10 +604,10 @@ class _Checker:
         for curve in spec.section.curves:
             lo, hi = curve.domain
             if curve.is_straight():
-                u = np.linspace(lo, hi, 5)
+                u = np.linspace(lo, hi, 4 * factor + 1)
             else:
                 spans = max(1, len(np.unique(curve.knots[(curve.knots >= lo) & (curve.knots <= hi)])) - 1)
-                u = np.linspace(lo, hi, int(np.clip(8 * spans, 24, 96)) + 1)
+                u = np.linspace(lo, hi, factor * int(np.clip(8 * spans, 24, 96)) + 1)
             pts.append(curve(u))
         pts = np.concatenate(pts)
         keep = np.r_[True, np.linalg.norm(np.diff(pts, axis=0), axis=1) > 1e-12 * max(1.0, float(np.abs(pts).max()))]
@@ -550,15 +617,17 @@ class _Checker:
         piece = SectionPiece(1, np.r_[0.0, np.arange(len(pts)), len(pts) - 1.0], pts, False, 0.0)
         return [piece], None, None
 
-    def _positions(self, p):
-        """Placed boundary points (m, K, 3), spine points (m, 3), section-plane normals (m, 3)."""
+    def _positions(self, p, section=None):
+        """Placed boundary points (m, K, 3), spine points (m, 3), section-plane normals (m, 3).
+        ``section``: other (pieces, plan, basis) of :meth:`_section_points` than the check's."""
+        pieces, plan, basis = section if section is not None else (self.pieces, self.plan, self.basis)
         origin, maps = self.sampler.placement(p)
-        if self.plan is None:
-            pts = origin[:, None, :] + np.einsum("mij,kj->mki", maps, self.pieces[0].poles)
+        if plan is None:
+            pts = origin[:, None, :] + np.einsum("mij,kj->mki", maps, pieces[0].poles)
         else:
             tracks = self.sampler.tracks(p)
             pts = np.concatenate([np.einsum("uk,mkd->mud", B, tracks[:, sl]) for B, sl in
-                                  zip(self.basis, self.sampler.slices)], axis=1)
+                                  zip(basis, self.sampler.slices)], axis=1)
         normal = _unit(np.cross(maps[:, :, 0], maps[:, :, 1]))
         return pts, origin, normal
 
@@ -871,7 +940,76 @@ class _Checker:
         if len(ba):
             for i, k in self._band_hits(pts, ba, bb, ring, closed_section):
                 overlaps.append(("band-overlap", int(i), int(k)))
+        # the planar end faces against the bands: another part of the cone passing through the
+        # cone's open end crosses no section and no band, only the cap (fuzz cases 3708, 4259,
+        # 4286: a helix whose earlier turn runs through its end face)
+        if closed_section and spec.solid and not ring and spec.profile3 is None:
+            for end, k in self._end_face_hits(pts, origin, normal, travel, radius, rows_p):
+                overlaps.append(("end-overlap", end, int(k)))
         self._report_overlaps(overlaps, rows_p, x, travel)
+
+    def _end_face_hits(self, pts, origin, normal, travel, radius, rows_p):
+        """(end row, band row) where a triangle of a band between consecutive sections crosses
+        the planar face filling the first or last section (even-odd inside its polygon). The
+        bands next to the end along the cone are left out as in the band check (within two
+        section radii, unless the trajectory has turned between them). Bands and face are flat
+        between their points, off the cone by up to the 2 % of the section size the rows are
+        refined to (and the sections' chords): bands that come that close to the face are
+        sampled again 8 times finer along p and along the section, and what comes within 1e-3
+        of the size of the face is taken for a crossing (fuzz case 4286: an earlier turn of a
+        helix running 0.13 mm inside the rim of the end face of sections 15 mm across)."""
+        n_rows, n_cols = pts.shape[:2]
+        eps = 1e-9 * self.size
+        margin = 0.02 * self.size
+        out = []
+        folds = [f.p for f in self.findings if f.rule == "local-overlap" and f.p is not None]
+        folds = travel[np.clip(np.searchsorted(rows_p, np.asarray(folds)), 0, n_rows - 1)] if folds else []
+        bands = np.arange(n_rows - 1)
+        for end in (0, n_rows - 1):
+            poly = pts[end]
+            if radius[end] <= 1e-9 * self.size:
+                continue  # the cone closes to a point there: no face
+            n = normal[end]
+            c = poly.mean(axis=0)
+            gap = np.minimum(np.abs(bands - end), np.abs(bands + 1 - end))
+            way = np.minimum(np.abs(travel[bands] - travel[end]), np.abs(travel[bands + 1] - travel[end]))
+            chord = np.minimum(np.linalg.norm(origin[bands] - origin[end], axis=1),
+                               np.linalg.norm(origin[bands + 1] - origin[end], axis=1))
+            reach = 2.0 * np.maximum(radius[end], np.maximum(radius[bands], radius[bands + 1])) + 1e-9 * self.size
+            if self.spec.trajectory.closed:
+                # the two ends meet (a closed trajectory with different end sections, which the
+                # build refuses by its own rule): what is near one end is near the other
+                loop = travel[-1] + float(np.linalg.norm(origin[-1] - origin[0]))
+                way = np.minimum(way, loop - way)
+                gap = np.minimum(gap, n_rows - 1 - gap)
+            keep = (gap >= 1) & ((way > reach) | ((gap >= 2) & (chord < 0.9 * way)))
+            # a local fold also runs through the end faces near it: that is its finding already
+            for t in folds:
+                keep &= (np.abs(travel[bands] - t) > reach) & (np.abs(travel[bands + 1] - t) > reach)
+            lo, hi = poly.min(axis=0) - margin, poly.max(axis=0) + margin
+            band_lo = np.minimum(pts[bands], pts[bands + 1]).min(axis=1)
+            band_hi = np.maximum(pts[bands], pts[bands + 1]).max(axis=1)
+            keep &= np.all(band_lo <= hi, axis=1) & np.all(band_hi >= lo, axis=1)
+            rows = bands[keep]
+            if not len(rows):
+                continue
+            e1 = _unit(poly[np.argmax(np.linalg.norm(poly - c, axis=1))] - c)
+            face = (c, n, e1, np.cross(n, e1), poly)
+            hit, near = _face_crossings(face, pts[rows], pts[rows + 1], eps, margin)
+            found = set(rows[hit].tolist())
+            if np.any(near & ~hit):
+                # 8 times finer along p and along the section: chords within ~3e-4 of the size;
+                # what comes within 1e-3 of the size of the face is taken as running into it
+                dense = self._section_points(8)
+                fine_face = self._positions(np.array([rows_p[end]]), dense)[0][0]
+                face = (c, n, e1, np.cross(n, e1), fine_face)
+                for k in rows[near & ~hit]:
+                    fine = self._positions(np.linspace(rows_p[k], rows_p[k + 1], 9), dense)[0]
+                    if np.any(_face_crossings(face, fine[:-1], fine[1:], eps, 1e-3 * self.size)[1]):
+                        found.add(int(k))
+            for k in sorted(found)[:16]:
+                out.append((end, int(k)))
+        return out
 
     @staticmethod
     def _sections_overlap(pi, ni, pk, nk):
@@ -957,7 +1095,13 @@ class _Checker:
             reported.append((pi, pk))
             xi, xk = float(x[i]), float(x[k])
             apart = abs(float(travel[k] - travel[i]))
-            if rule == "global-overlap":
+            if rule == "end-overlap":
+                which = "start" if i == 0 else "end"
+                message = ("the surface near p=%.4g (x=%.4g) passes through the cone's %s face (p=%.4g), %.4g mm "
+                           "along the cone from it: the cone runs into its own open %s; move those parts of the "
+                           "trajectory apart or shrink the profile there" % (pk, xk, which, pi, apart, which))
+                rule = "band-overlap"
+            elif rule == "global-overlap":
                 message = ("the section at p=%.4g (x=%.4g) overlaps the section at p=%.4g (x=%.4g), %.4g mm further along "
                            "the cone: the cone runs into itself (thesis IV.5); move those parts of the trajectory apart "
                            "or shrink the profile there" % (pi, xi, pk, xk, apart))

@@ -329,3 +329,41 @@ def test_a_profile_turning_back_with_a_section_beside_the_trajectory(centre, cro
         assert "passes x=" in f.message and "twice" in f.message and "centre the section" in f.message
         x0, x1 = PointsProfile(TURNING).evaluate(np.array([f.p]))[0][0], f.x
         assert x0 == pytest.approx(x1, abs=1e-9)  # the reported p is at the reported place
+
+
+# --------------------------------------------------------------------------- end faces
+
+
+def square_face(side=10.0):
+    poly = np.array([[0, 0, 0], [side, 0, 0], [side, side, 0], [0, side, 0]], float)
+    c = poly.mean(axis=0)
+    return (c, np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]), poly)
+
+
+def tube_band(centre, axis_dir, radius, length, k=16):
+    """Two rows of k points: circles of ``radius`` about a straight axis, ``length`` apart."""
+    axis_dir = np.asarray(axis_dir, float) / np.linalg.norm(axis_dir)
+    e1 = np.cross(axis_dir, [0.0, 0.0, 1.0] if abs(axis_dir[2]) < 0.9 else [1.0, 0.0, 0.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(axis_dir, e1)
+    a = np.linspace(0, 2 * np.pi, k, endpoint=False)
+    ring = radius * (np.cos(a)[:, None] * e1 + np.sin(a)[:, None] * e2)
+    c = np.asarray(centre, float)
+    return (c - 0.5 * length * axis_dir + ring)[None], (c + 0.5 * length * axis_dir + ring)[None]
+
+
+@pytest.mark.parametrize("centre, radius, hit, near", [
+    ((5.0, 5.0, 0.0), 1.0, True, True),      # through the middle of the face
+    ((5.0, 5.0, 1.02), 1.0, False, True),    # 0.02 above it: within the 0.05 margin
+    ((5.0, 5.0, 1.2), 1.0, False, False),    # 0.2 above it
+    ((10.5, 5.0, 0.0), 0.4, False, False),   # through the plane beside the face
+    ((10.44, 5.0, 0.0), 0.4, False, True),   # beside it, within the margin of its side
+    ((9.9, 5.0, 0.0), 0.4, True, True),      # across its side
+])
+def test_face_crossings_of_a_band_and_a_square_face(centre, radius, hit, near):
+    """A band of a tube running along x (parallel to the face z = 0, 0 <= x, y <= 10)."""
+    from GenCone.core.validity import _face_crossings
+
+    first, second = tube_band(centre, (0.0, 1.0, 0.0), radius, 2.0)
+    h, n = _face_crossings(square_face(), first, second, 1e-9, 0.05)
+    assert (bool(h[0]), bool(n[0])) == (hit, near)

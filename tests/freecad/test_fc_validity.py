@@ -204,6 +204,18 @@ def test_final_guard_refuses_a_self_intersecting_solid():
         final_guard(overlap)
 
 
+def test_final_guard_refuses_an_inside_out_solid():
+    """BRepCheck and OCC's boolean check both accept a solid whose faces point in: the guard
+    measures its volume too."""
+    box = Part.makeBox(10, 10, 10)
+    shell = box.Shells[0].copy()
+    shell.reverse()
+    inside_out = box.replaceShape([(box.Shells[0], shell)])
+    assert inside_out.isValid() and inside_out.Volume < 0
+    with pytest.raises(ValidityError, match="inside out"):
+        final_guard(inside_out)
+
+
 def test_old_objects_gain_checks_and_findings(doc):
     cone = GenCone.make_cone(line_sketch(doc), circle_sketch(doc), doc=doc)
     cone.removeProperty("Checks")
@@ -337,8 +349,13 @@ def test_final_guard_second_look_at_a_false_face_self_intersection():
     a = square((0, 0, 0), (10, 0, 0), (10, 10, 0), (0, 10, 0))
     b = square((5, 2, -5), (5, 8, -5), (5, 8, 5), (5, 2, 5))  # crosses a along a 6 mm line
     assert a.section(b).Length == pytest.approx(6.0)
-    assert not _meets_only_on(a, b, 0.0)
-    assert _meets_only_on(a, square((0, 0, 1), (10, 0, 1), (10, 10, 1), (0, 10, 1)), 0.0)  # parallel, apart
+    assert not _meets_only_on(a, b, [])
+    assert not _meets_only_on(a, b, a.Edges)  # the crossing is not on a's sides
+    assert _meets_only_on(a, square((0, 0, 1), (10, 0, 1), (10, 10, 1), (0, 10, 1)), [])  # parallel, apart
+    hinge = square((0, 0, 0), (0, 0, 5), (0, 10, 5), (0, 10, 0))  # meets a along its side x = 0
+    shared = [e for e in a.Edges if abs(e.BoundBox.XMax) < 1e-9 and abs(e.BoundBox.XMin) < 1e-9]
+    assert _meets_only_on(a, hinge, shared)
+    assert not _meets_only_on(a, hinge, [e for e in a.Edges if not any(e.isSame(x) for x in shared)])
     crossing = Part.Compound([a, b])
     assert not _faces_meet_only_at_their_edges(crossing)  # each face is fine alone: refused
     with pytest.raises(ValidityError, match="final-guard"):

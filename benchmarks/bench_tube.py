@@ -41,8 +41,9 @@ Run:  /usr/bin/python3 benchmarks/bench_tube.py [--json out.json] [--reps 5] [--
 ``--stages`` prints where GenCone's build time goes on each spine at the matched tolerance:
 cone_spec (FreeCAD edges to core curves, the trajectory's arc-length table, the section),
 build_cone (the section's B-splines, frames, adaptive sampling and interpolation of the pole
-tracks) and cone_shape (Part surfaces, caps, sewing, solid), and within cone_shape the sewing
-and ``Part.Solid`` (which orients the shell by classifying a point) alone.
+tracks) and cone_shape (Part surfaces, caps, sewing, solid), and within cone_shape the sewing and
+the solid (GenCone orients the shell from its own nets; ``Part.Solid``, which classifies a
+point against every face, is timed too for comparison).
 
 Target (issue): GenCone time <= 3x Part Sweep (default tolerances) at an error no larger,
 checked on every spine; prints TARGET MET or TARGET MISSED. The exit code is 0 unless
@@ -488,7 +489,7 @@ def profile_gencone(spine, r, tol, reps, log, top=25):
 def stage_times(spine, r, tol, reps, log):
     """Best-of-``reps`` times of the stages of one GenCone build (see ``--stages``)."""
     from GenCone.core.cone import build_cone
-    from GenCone.occ.build import cone_shape
+    from GenCone.occ.build import cone_shape, oriented_solid
 
     def best(fn):
         out, value = float("inf"), None
@@ -510,11 +511,14 @@ def stage_times(spine, r, tol, reps, log):
         return compound.Shells[0]
 
     t_sew, shell = best(sew)
-    t_solid, _ = best(lambda: Part.Solid(shell))
+    t_solid, _ = best(lambda: oriented_solid(shell, geometry))
+    t_classify, _ = best(lambda: Part.Solid(shell))
     total = t_spec + t_cone + t_shape
     log("  stages at Tolerance %.3g (%d faces): cone_spec %.1f ms, build_cone %.1f ms, cone_shape %.1f ms "
-        "(sewing %.1f, Part.Solid %.1f); total %.1f ms (the ratios are in the table above, timed round-robin)"
-        % (tol, len(faces), 1e3 * t_spec, 1e3 * t_cone, 1e3 * t_shape, 1e3 * t_sew, 1e3 * t_solid, 1e3 * total))
+        "(sewing %.1f, solid %.2f; Part.Solid, which GenCone no longer calls, would take %.1f); total %.1f ms "
+        "(the ratios are in the table above, timed round-robin)"
+        % (tol, len(faces), 1e3 * t_spec, 1e3 * t_cone, 1e3 * t_shape, 1e3 * t_sew, 1e3 * t_solid, 1e3 * t_classify,
+           1e3 * total))
 
 
 def main(argv=None):

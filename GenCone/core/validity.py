@@ -408,7 +408,9 @@ def _face_crossings(face, first, second, eps, margin):
     results = []
     for shift in ((0.0,) if margin <= 0 else (0.0, margin)):
         hit = np.zeros(m, dtype=bool)
-        for sign in ((1.0,) if shift == 0 else (1.0, -1.0)):
+        # near: the plane moved either way, and left where it is (a band crossing it just
+        # outside the polygon, thinner than the margin, crosses neither moved plane)
+        for sign in ((0.0,) if shift == 0 else (1.0, 0.0, -1.0)):
             dd = d - sign * shift
             crossing = (dd.max(axis=1) > 0) & (dd.min(axis=1) < 0)
             if not np.any(crossing):

@@ -359,6 +359,7 @@ def tube_band(centre, axis_dir, radius, length, k=16):
     ((10.5, 5.0, 0.0), 0.4, False, False),   # through the plane beside the face
     ((10.44, 5.0, 0.0), 0.4, False, True),   # beside it, within the margin of its side
     ((9.9, 5.0, 0.0), 0.4, True, True),      # across its side
+    ((10.04, 5.0, 0.0), 0.03, False, True),  # thinner than the margin, through the plane just beside it
 ])
 def test_face_crossings_of_a_band_and_a_square_face(centre, radius, hit, near):
     """A band of a tube running along x (parallel to the face z = 0, 0 <= x, y <= 10)."""

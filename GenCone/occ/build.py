@@ -154,8 +154,8 @@ def oriented_solid(shell, geometry):
     measured = net_volume(geometry)
     lateral = [f for f in shell.Faces if isinstance(f.Surface, Part.BSplineSurface)]
     orientations = {f.Orientation for f in lateral}
-    if measured is None or abs(measured[0]) < _NET_SIGN_TRUST * measured[1] or len(orientations) != 1 \
-            or orientations.pop() not in ("Forward", "Reversed"):
+    if measured is None or abs(measured[0]) < _NET_SIGN_TRUST * measured[1] \
+            or orientations not in ({"Forward"}, {"Reversed"}):
         return Part.Solid(shell)
     natural_out = measured[0] > 0
     forward = lateral[0].Orientation == "Forward"

@@ -41,6 +41,8 @@ EXAMPLES = ["vase", "twisted_bar", "ring", "tapered_spring", "horn", "picture_fr
 def tube_cases():
     return {
         "tube on helix": dict(trajectory=Part.makeHelix(15.0, 30.0, 20.0).Edges[0], section=Part.makeCircle(2.0)),
+        # turns 0.29 mm apart (4 % of the section radius): the band pairs of consecutive turns get the fine look
+        "close spring": dict(trajectory=Part.makeHelix(15.0, 45.0, 20.0).Edges[0], section=Part.makeCircle(7.3)),
         "tube on arc": dict(trajectory=Part.Edge(Part.ArcOfCircle(Part.Circle(V(0, 0, 0), V(0, 0, 1), 30.0), 0, 2.0)),
                             section=Part.makeCircle(5.0)),
     }

@@ -143,11 +143,20 @@ def _cell_keys(*cell_sets):
     return out
 
 
+_CROSS_RUN = 4000000  # candidates of _cross_pairs in memory at once
+
+
 def _cross_pairs(slo, shi, llo, lhi):
     """Overlapping pairs (i small, j large) of two box sets, on a grid of the large boxes'
     median size: each small box meets the large boxes of its few cells, never the other small
     ones."""
     cell = max(float(np.median(np.max(lhi - llo, axis=1))), 1e-300)
+    while True:  # coarser cells until the boxes touch at most ~16 cells each on average (see _grid_pairs)
+        touched = sum(int(np.prod(np.floor(h / cell).astype(np.int64) - np.floor(l / cell).astype(np.int64) + 1,
+                                  axis=1).sum()) for l, h in ((slo, shi), (llo, lhi)))
+        if touched <= 16 * (len(slo) + len(llo)) + 64:
+            break
+        cell *= 2.0
     so, sc = _cells(slo, shi, cell)
     lo_, lc = _cells(llo, lhi, cell)
     sk, lk = _cell_keys(sc, lc)
@@ -156,12 +165,25 @@ def _cross_pairs(slo, shi, llo, lhi):
     first = np.searchsorted(lk, sk, side="left")
     last = np.searchsorted(lk, sk, side="right")
     count = last - first
-    i = np.repeat(so, count)
-    j = lo_[np.repeat(first, count) + (np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count))]
-    pair = np.unique(i * len(llo) + j)
-    i, j = pair // len(llo), pair % len(llo)
-    ok = np.all((slo[i] <= lhi[j]) & (llo[j] <= shi[i]), axis=1)
-    return i[ok], j[ok]
+    # in runs of at most ~4 million candidates: boxes crowding into a few cells (a cone closing
+    # to a point) give many more, which must not all be in memory at once
+    total = np.cumsum(count)
+    out_i, out_j = [], []
+    start = 0
+    while start < len(count):
+        done = total[start - 1] if start else 0
+        stop = max(start + 1, int(np.searchsorted(total, done + _CROSS_RUN, side="right")))
+        c, f = count[start:stop], first[start:stop]
+        i = np.repeat(so[start:stop], c)
+        j = lo_[np.repeat(f, c) + (np.arange(int(c.sum())) - np.repeat(np.cumsum(c) - c, c))]
+        ok = np.all((slo[i] <= lhi[j]) & (llo[j] <= shi[i]), axis=1)
+        out_i.append(i[ok])
+        out_j.append(j[ok])
+        start = stop
+    if not out_i:
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    pair = np.unique(np.concatenate(out_i).astype(np.int64) * len(llo) + np.concatenate(out_j))
+    return pair // len(llo), pair % len(llo)
 
 
 def _grid_pairs(lo, hi, cell=None):
@@ -231,6 +253,34 @@ def segment_distance(p0, p1, q0, q1):
     t = np.clip(t, 0, 1)
     gap = (p0 + d1 * s[:, None]) - (q0 + d2 * t[:, None])
     return np.linalg.norm(gap, axis=1), s, t
+
+
+def triangle_distances(ta, tb):
+    """Distances between triangles ta[i] and tb[i] (arrays (m, 3, 3)) that do not cross: the
+    least of their nine edge-edge distances and of each vertex's distance to the other's plane
+    where it falls inside the other (a vertex's distance to an edge is an edge-edge distance
+    already). Triangles that cross (:func:`triangles_cross`) get a distance above 0."""
+    best = np.full(len(ta), np.inf)
+    if not len(ta):
+        return best
+    sides = ((0, 1), (1, 2), (2, 0))
+    for i, j in sides:
+        for k, l in sides:
+            best = np.minimum(best, segment_distance(ta[:, i], ta[:, j], tb[:, k], tb[:, l])[0])
+    for tri, other in ((ta, tb), (tb, ta)):
+        a, b, c = other[:, 0], other[:, 1], other[:, 2]
+        normal = np.cross(b - a, c - a)
+        area2 = np.linalg.norm(normal, axis=1)
+        ok = area2 > 1e-300
+        unit = normal / np.where(ok, area2, 1.0)[:, None]
+        for v in range(3):
+            x = tri[:, v]
+            d = np.sum((x - a) * unit, axis=1)
+            inside = ok.copy()
+            for u, w in ((a, b), (b, c), (c, a)):
+                inside &= np.sum(np.cross(w - u, x - u) * unit, axis=1) >= 0
+            best = np.where(inside, np.minimum(best, np.abs(d)), best)
+    return best
 
 
 def triangles_cross(ta, tb, eps):
@@ -582,7 +632,13 @@ class _Checker:
     # ------------------------------------------------------------------- placed sections
     def _section_points(self, factor=1):
         """Boundary points of the section in its own coordinates, or the morph's basis;
-        ``factor`` times denser than the check's own (for the end faces' second look)."""
+        ``factor`` times denser than the check's own (for the second looks), computed once."""
+        memo = self.__dict__.setdefault("_section_memo", {})
+        if factor not in memo:
+            memo[factor] = self._sample_section(factor)
+        return memo[factor]
+
+    def _sample_section(self, factor):
         from .cone import SectionPiece
         from .morph import plan_morph
 
@@ -618,6 +674,73 @@ class _Checker:
             pts = pts[:-1]
         piece = SectionPiece(1, np.r_[0.0, np.arange(len(pts)), len(pts) - 1.0], pts, False, 0.0)
         return [piece], None, None
+
+    def _section_midpoints(self):
+        """A section (as :meth:`_section_points` gives) of the points halfway along each side of
+        the check's section polygon, in its order (side j joins points j and j + 1; closed: the
+        last joins the first); None where they do not line up with the polygon's sides."""
+        spec = self.spec
+        pieces, plan, basis = self.pieces, self.plan, self.basis
+        k = sum(len(b) for b in basis) if plan is not None else len(pieces[0].poles)
+        sides = k if spec.section.closed else k - 1
+        if plan is not None:
+            from .bspline import evaluate_poles
+
+            mids = []
+            for n, (pc, b) in enumerate(zip(pieces, basis)):
+                lo, hi = pc.knots[pc.degree], pc.knots[len(pc.knots) - pc.degree - 1]
+                u = np.linspace(lo, hi, len(b))
+                eye = np.eye(len(pc.poles))
+                rows = [evaluate_poles(pc.knots, pc.degree, eye, 0.5 * (u[:-1] + u[1:]))[0]]
+                if spec.section.closed or n + 1 < len(pieces):
+                    rows.append(b[-1:])  # the side from this piece's end to the next one's start
+                mids.append(np.concatenate(rows))
+            if sum(len(m) for m in mids) != sides:
+                return None
+            return pieces, plan, mids
+        pts = []
+        for curve in spec.section.curves:
+            lo, hi = curve.domain
+            if curve.is_straight():
+                u = np.linspace(lo, hi, 5)
+            else:
+                spans = max(1, len(np.unique(curve.knots[(curve.knots >= lo) & (curve.knots <= hi)])) - 1)
+                u = np.linspace(lo, hi, int(np.clip(8 * spans, 24, 96)) + 1)
+            pts.append(curve(0.5 * (u[:-1] + u[1:])))
+        pts = np.concatenate(pts)
+        if len(pts) != sides:
+            return None  # a side dropped as too short: the sides no longer line up
+        from .cone import SectionPiece
+
+        return [SectionPiece(1, np.r_[0.0, np.arange(len(pts)), len(pts) - 1.0], pts, False, 0.0)], None, None
+
+    def _band_slack(self, pts, rows_p, ring):
+        """How far the check's bands between consecutive rows ``pts`` (n, K, 3) can be off the
+        cone, per band: 1.25 times the sum of the middle row's distance from the average of the
+        two rows, the sections' sides' distance from their chords at their middle, and the
+        quads' twist (a quad's two triangles against its bilinear patch, a quarter of
+        P00 - P10 - P01 + P11). Each is the largest deviation of its kind for smooth surfaces
+        (which are close to quadratic at this spacing); at most 4 times BAND_SLACK of the size
+        and BAND_SLACK of the size where the sections' sides cannot be lined up."""
+        n_rows = len(rows_p)
+        ends = np.r_[rows_p[1:], 1.0] if ring else rows_p[1:]
+        mid_rows = self._positions(0.5 * (rows_p[:len(ends)] + ends))[0]
+        nxt = np.roll(pts, -1, axis=0)[:len(ends)]
+        row_dev = np.linalg.norm(mid_rows - 0.5 * (pts[:len(ends)] + nxt), axis=2).max(axis=1)
+        quad = pts[:len(ends)] - np.roll(pts[:len(ends)], -1, axis=1) - nxt + np.roll(nxt, -1, axis=1)
+        closed_section = self.spec.section.closed
+        if not closed_section:
+            quad = quad[:, :-1]
+        twist = 0.25 * np.linalg.norm(quad, axis=2).max(axis=1)
+        mids = self._section_midpoints()
+        if mids is None:
+            return np.full(len(ends), self.BAND_SLACK * self.size)
+        side_mid = self._positions(rows_p, mids)[0]
+        chord = 0.5 * (pts + np.roll(pts, -1, axis=1))
+        sag = np.linalg.norm(side_mid - chord[:, :side_mid.shape[1]], axis=2).max(axis=1)
+        sag = np.maximum(sag, np.roll(sag, -1))[:len(ends)] if ring else np.maximum(sag[:-1], sag[1:])
+        slack = 1.25 * (row_dev + sag + twist) + 1e-6 * self.size
+        return np.minimum(slack, 4.0 * self.BAND_SLACK * self.size)
 
     def _positions(self, p, section=None):
         """Placed boundary points (m, K, 3), spine points (m, 3), section-plane normals (m, 3).
@@ -915,7 +1038,10 @@ class _Checker:
         n_bands = n_rows if ring else n_rows - 1
         band_lo = np.minimum(pts, np.roll(pts, -1, axis=0)).min(axis=1)[:n_bands]
         band_hi = np.maximum(pts, np.roll(pts, -1, axis=0)).max(axis=1)[:n_bands]
-        ba, bb = aabb_pairs(band_lo, band_hi)
+        # grown by the bands' slack: bands that touch on the cone can be apart by it (_band_hits)
+        slack = self._band_slack(pts, rows_p, ring)
+        grow = (slack + 0.5 * self.TOUCH * self.size)[:, None]
+        ba, bb = aabb_pairs(band_lo - grow, band_hi + grow)
         if len(ba):
             far = apart(ba, bb) & apart((ba + 1) % n_rows, bb) & apart(ba, (bb + 1) % n_rows)
             # and bands closer than that along the cone where the trajectory has turned between
@@ -939,9 +1065,21 @@ class _Checker:
                     turned &= (np.abs(travel[ba] - t) > reach) & (np.abs(travel[bb] - t) > reach)
             far |= turned
             ba, bb = ba[far], bb[far]
+        # the near look leaves out the bands within two section radii of a local fold, as above,
+        # and of the ends of a closed trajectory that meet with different sections (which the
+        # build refuses by its own rule, "ends where it starts"), as the end faces' look does
+        quiet = np.ones(n_bands, dtype=bool)
+        reach = 2.0 * float(radius.max())
+        for f in self.findings:
+            if f.rule == "local-overlap" and f.p is not None:
+                t = travel[min(int(np.searchsorted(rows_p, f.p)), n_rows - 1)]
+                quiet &= np.abs(travel[:n_bands] - t) > reach
+        if spec.trajectory.closed and not ring:
+            quiet &= (travel[:n_bands] > reach) & (travel[-1] - travel[1:n_bands + 1] > reach)
         if len(ba):
-            for i, k in self._band_hits(pts, ba, bb, ring, closed_section):
-                overlaps.append(("band-overlap", int(i), int(k)))
+            for kind, i, k in self._band_hits(pts, rows_p, ba, bb, band_lo, band_hi, slack, quiet, ring,
+                                              closed_section):
+                overlaps.append((kind, int(i), int(k)))
         # the planar end faces against the bands: another part of the cone passing through the
         # cone's open end crosses no section and no band, only the cap (fuzz cases 3708, 4259,
         # 4286: a helix whose earlier turn runs through its end face)
@@ -1047,44 +1185,250 @@ class _Checker:
         hi = np.minimum(u[:, None, 1], v[None, :, 1])
         return bool(np.any(hi - lo > 1e-6 * scale))
 
-    def _band_hits(self, pts, ba, bb, ring, closed_section):
-        """(row, row) of band pairs whose triangles cross."""
+    @staticmethod
+    def _band_triangles(pts, closed_section, bands=None, cyclic=False):
+        """Triangles (T, 3, 3) of the bands between consecutive rows of ``pts`` (n, K, 3), two per
+        quad, with the row and column of their quad: the bands starting at ``bands`` (by default
+        all; the last joins the first when ``cyclic``)."""
         n_rows, n_cols = pts.shape[:2]
         cols = n_cols if closed_section else n_cols - 1
-        quads_i = np.repeat(np.arange(n_rows if ring else n_rows - 1), cols)
-        quads_j = np.tile(np.arange(cols), n_rows if ring else n_rows - 1)
+        if bands is None:
+            bands = np.arange(n_rows if cyclic else n_rows - 1)
+        quads_i = np.repeat(bands, cols)
+        quads_j = np.tile(np.arange(cols), len(bands))
         i1 = (quads_i + 1) % n_rows
         j1 = (quads_j + 1) % n_cols
         tris = np.concatenate([
             np.stack([pts[quads_i, quads_j], pts[i1, quads_j], pts[i1, j1]], axis=1),
             np.stack([pts[quads_i, quads_j], pts[i1, j1], pts[quads_i, j1]], axis=1)])
-        tri_row = np.concatenate([quads_i, quads_i])
-        tri_col = np.concatenate([quads_j, quads_j])
-        wanted = np.zeros(n_rows, dtype=bool)
-        wanted[ba] = True
-        wanted[bb] = True
-        use = wanted[tri_row]
+        return tris, np.concatenate([quads_i, quads_i]), np.concatenate([quads_j, quads_j])
+
+    # how far the check's bands can be off the cone, of the size, where _band_slack cannot measure
+    # it (the rows are refined to 2 %, a circle's 24-point chords are 0.86 % inside it)
+    BAND_SLACK = 0.03
+    # parts of the cone closer than this (of the size) count as touching: the solid is refused
+    TOUCH = 1e-3
+
+    def _band_hits(self, pts, rows_p, ba, bb, band_lo, band_hi, slack, quiet, ring, closed_section):
+        """("band-overlap", row, row) of the band pairs (ba, bb) whose triangles cross, and
+        ("band-touch", row, row) of those whose surfaces come within TOUCH of the size of each
+        other: pairs whose triangles come within both bands' ``slack`` (:meth:`_band_slack`)
+        get a second look, finer along p and along the section (:meth:`_touching_bands`), if
+        both bands are ``quiet`` (not next to a local fold) and of separate sheets. Fuzz case
+        7901: consecutive turns of a helix whose tubes overlap by 3 um at one place, 0.05 mm
+        inside the chords of the check's sections. ``band_lo``, ``band_hi``: the bands' boxes."""
+        n_rows, n_cols = pts.shape[:2]
+        cols = n_cols if closed_section else n_cols - 1
+        tris, tri_row = self._band_triangles(pts, closed_section, cyclic=ring)[:2]
+        lo = np.minimum(np.minimum(tris[:, 0], tris[:, 1]), tris[:, 2])
+        hi = np.maximum(np.maximum(tris[:, 0], tris[:, 1]), tris[:, 2])
         area = np.linalg.norm(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]), axis=1)
-        use &= area > 1e-18 * self.size ** 2
-        idx = np.nonzero(use)[0]
-        if len(idx) < 2:
-            return []
-        t = tris[idx]
-        lo, hi = t.min(axis=1), t.max(axis=1)
-        a, b = aabb_pairs(lo, hi, cell=float(np.median(np.max(hi - lo, axis=1))))  # see _grid_crossings
-        ra, rb = tri_row[idx[a]], tri_row[idx[b]]
-        # only the band pairs given (bands sharing no row); then no shared vertices
-        if not len(a):
-            return []
-        keys = ra.astype(np.int64) * n_rows + rb
-        allowed_keys = np.unique(np.concatenate([ba.astype(np.int64) * n_rows + bb, bb.astype(np.int64) * n_rows + ba]))
-        ok = np.isin(keys, allowed_keys)
-        a, b = a[ok], b[ok]
-        if not len(a):
-            return []
-        hit = crossing_pairs(t, a, b, 1e-9 * self.size)
-        rows = sorted(set(zip(tri_row[idx[a[hit]]].tolist(), tri_row[idx[b[hit]]].tolist())))
-        return rows[:64]
+        flat = area <= 1e-18 * self.size ** 2
+        eps = 1e-9 * self.size
+        found = set()
+        # crossings: the triangles of the band pairs whose boxes meet
+        meet = np.all((band_lo[ba] <= band_hi[bb]) & (band_lo[bb] <= band_hi[ba]), axis=1)
+        if np.any(meet):
+            wanted = np.zeros(n_rows, dtype=bool)
+            wanted[ba[meet]] = True
+            wanted[bb[meet]] = True
+            idx = np.nonzero(wanted[tri_row] & ~flat)[0]
+            a, b = aabb_pairs(lo[idx], hi[idx], cell=float(np.median(np.max(hi[idx] - lo[idx], axis=1))))  # see _grid_crossings
+            ra, rb = tri_row[idx[a]], tri_row[idx[b]]
+            # only the band pairs given (bands sharing no row); then no shared vertices
+            keys = np.minimum(ra, rb).astype(np.int64) * n_rows + np.maximum(ra, rb)
+            pair_keys = np.minimum(ba, bb).astype(np.int64) * n_rows + np.maximum(ba, bb)
+            ok = np.isin(keys, pair_keys[meet])
+            hit = crossing_pairs(tris, idx[a[ok]], idx[b[ok]], eps)
+            found = set(zip(np.minimum(ra, rb)[ok][hit].tolist(), np.maximum(ra, rb)[ok][hit].tolist()))
+        # near: the band pairs not found crossing, whose triangles come within both bands' slack
+        thr = self.TOUCH * self.size
+        keep = np.array([(min(i, k), max(i, k)) not in found for i, k in zip(ba.tolist(), bb.tolist())], dtype=bool)
+        keep &= quiet[ba] & quiet[bb]
+        pi, pk = np.minimum(ba, bb)[keep], np.maximum(ba, bb)[keep]
+        if not len(pi):
+            return [("band-overlap", i, k) for i, k in sorted(found)[:64]]
+        near = slack[pi] + slack[pk] + thr  # per pair
+        # only bands of separate sheets: a short way along the surface between two bands means
+        # one sheet, not a contact. Near a cone closing to a point its last rows are far apart
+        # along the cone against their tiny radius, and yet within thr of each other (fuzz case
+        # 1661: bands 0.008 mm apart, 0.04 mm along the surface); a contact of two sheets has
+        # the whole cone between them (7901: 100 mm), or a fold (the local check's)
+        sheet = self._surface_way(pts, pi, pk, ring, closed_section) > 16.0 * near
+        pi, pk, near = pi[sheet], pk[sheet], near[sheet]
+        if not len(pi):
+            return [("band-overlap", i, k) for i, k in sorted(found)[:64]]
+        # the bands in chunks of 4 or more quads along the section, with their boxes: the chunk
+        # pairs of each band pair whose boxes come within its margin, then every triangle pair
+        # of those chunks (a band around a vase has a box holding most of the bands near it)
+        q = len(tri_row) // 2  # the band's triangles: its quads' first and second triangles
+        width = max(4, -(-cols // 16))
+        n_chunks = -(-cols // width)
+        col = np.arange(n_chunks * width).reshape(n_chunks, width)
+        valid = col < cols
+        col = np.minimum(col, cols - 1)
+        chunk = (np.arange(len(slack)) * cols)[:, None, None] + col[None]  # (bands, C, width) quads
+        chunk = np.concatenate([chunk, q + chunk], axis=2)  # their two triangles each
+        valid = np.concatenate([valid, valid], axis=1)[None] & ~flat[chunk]
+        big = (np.where(valid[..., None], lo[chunk], np.inf).min(axis=2),
+               np.where(valid[..., None], hi[chunk], -np.inf).max(axis=2))
+        g = near[:, None, None, None]
+        meet = np.all((big[0][pi][:, :, None] <= big[1][pk][:, None, :] + g)
+                      & (big[0][pk][:, None, :] <= big[1][pi][:, :, None] + g), axis=3)  # (P, C, C)
+        n_all, ci_all, ck_all = np.nonzero(meet)
+        xs, ys, owners = [], [], []
+        per = chunk.shape[2] ** 2
+        for start in range(0, len(n_all), max(1, 2000000 // per)):  # ~2 million triangle pairs at a time
+            n, ci, ck = (v[start:start + max(1, 2000000 // per)] for v in (n_all, ci_all, ck_all))
+            ta = np.broadcast_to(chunk[pi[n], ci][:, :, None], (len(n), chunk.shape[2], chunk.shape[2]))
+            tb = np.broadcast_to(chunk[pk[n], ck][:, None, :], ta.shape)
+            ok = valid[pi[n], ci][:, :, None] & valid[pk[n], ck][:, None, :]
+            owner = np.broadcast_to(n[:, None, None], ok.shape)[ok]
+            x, y = ta[ok], tb[ok]
+            gp = near[owner][:, None]
+            ok = np.all((lo[x] <= hi[y] + gp) & (lo[y] <= hi[x] + gp), axis=1)
+            x, y, owner = x[ok], y[ok], owner[ok]
+            close = triangle_distances(tris[x], tris[y]) < near[owner]
+            xs.append(x[close])
+            ys.append(y[close])
+            owners.append(owner[close])
+        x, y, owner = (np.concatenate(v) if v else np.zeros(0, dtype=np.int64) for v in (xs, ys, owners))
+        if len(x):
+            touching = self._touching_bands(rows_p, tris, x, y, pi[owner], pk[owner], slack, found, closed_section)
+            return ([("band-overlap", i, k) for i, k in sorted(found)[:64]]
+                    + [("band-touch", i, k) for i, k in sorted(touching - found)[:64]])
+        return [("band-overlap", i, k) for i, k in sorted(found)[:64]]
+
+    @staticmethod
+    def _surface_way(pts, first, second, wrap, closed_section):
+        """A way along the cone's surface between bands ``first[n]`` < ``second[n]`` (rows
+        i..i+1 and k..k+1 of ``pts`` (n, K, 3)), as long as a walk between any of their points
+        at most: across band i, along one column from row i+1 to row k (the shortest), across
+        band k, and half round the rows at both ends; with ``wrap``, also the other way round,
+        from the last row to the first (a ring, or the meeting ends of a closed trajectory)."""
+        step = np.linalg.norm(np.diff(pts, axis=0), axis=2)  # (n - 1, K): each column's steps
+        if wrap:
+            step = np.concatenate([step, np.linalg.norm(pts[:1] - pts[-1:], axis=2)])
+        along = np.concatenate([np.zeros((1, step.shape[1])), np.cumsum(step, axis=0)])  # (rows + 1, K)
+        sides = np.linalg.norm(np.diff(pts, axis=1), axis=2).sum(axis=1)
+        if closed_section:
+            sides = sides + np.linalg.norm(pts[:, 0] - pts[:, -1], axis=1)
+        n_rows = len(pts)
+        band = step.max(axis=1)  # across each band
+        i, k = first, second
+        way = (along[k] - along[i + 1]).min(axis=1) + 0.5 * (sides[(i + 1) % n_rows] + sides[k])
+        if wrap:
+            back = (along[-1] - along[k + 1] + along[i]).min(axis=1) + 0.5 * (sides[(k + 1) % n_rows] + sides[i])
+            way = np.minimum(way, back)
+        return way + band[i] + band[k]
+
+    def _touching_bands(self, rows_p, t, a, b, ra, rb, slack, found, closed_section):
+        """Band pairs (i, k), i < k, among bands ``ra``, ``rb`` of the close coarse triangle
+        pairs (t[a], t[b]) (a of band ra), whose bands sampled 8 times finer along p and along
+        the section cross or come within TOUCH of the size of each other (their triangles'
+        distance, plus the fine bands' slack: 1/64 of the coarse ``slack``). Only the fine
+        strips near the other band's close triangles are compared; and first on bands sampled
+        twice finer (slack / 4), whose close triangles the 8 times finer look then starts from
+        (most pairs of a spring wound with small gaps end there)."""
+        n_rows = len(rows_p)
+        i_all, k_all = np.minimum(ra, rb), np.maximum(ra, rb)
+        pairs = np.unique(i_all.astype(np.int64) * n_rows + k_all)
+        pairs = [(int(key // n_rows), int(key % n_rows)) for key in pairs]
+        pairs = [pk for pk in pairs if pk not in found]
+        index = {pk: n for n, pk in enumerate(pairs)}
+        owner = np.array([index.get(pk, -1) for pk in zip(i_all.tolist(), k_all.tolist())], dtype=np.int64)
+        swap = ra > rb
+        side_i, side_k = np.where(swap, b, a), np.where(swap, a, b)
+        out = set()
+        start = 0
+        while start < len(pairs):  # pairs of at most 96 bands at a time: their fine rows in memory at once
+            bands, stop = set(), start
+            while stop < len(pairs) and len(bands | set(pairs[stop])) <= 96:
+                bands |= set(pairs[stop])
+                stop += 1
+            stop = max(stop, start + 1)
+            sel = (owner >= start) & (owner < stop)
+            out |= self._touching_batch(rows_p, t, side_i[sel], side_k[sel], owner[sel] - start,
+                                        pairs[start:stop], slack, closed_section)
+            if len(out) >= 16:
+                break  # enough to report
+            start = stop
+        return out
+
+    def _touching_batch(self, rows_p, t, side_i, side_k, owner, pairs, slack, closed_section):
+        """:meth:`_touching_bands` for the band ``pairs`` (i, k): t[side_i[m]] and
+        t[side_k[m]] are close triangles of bands i and k of pair ``owner[m]``."""
+        n_rows = len(rows_p)
+        thr = self.TOUCH * self.size
+        pair_slack = np.array([slack[i] + slack[k] for i, k in pairs])
+        prev = slack  # how far the triangles t are off the cone, per band
+        for factor in (2, 8):
+            # every band's finer rows at once (one placement of all their parameters)
+            bands = sorted({i for n in np.unique(owner).tolist() for i in pairs[n]})
+            # (a ring's last band ends at p = 1)
+            ends = np.array([rows_p[i + 1] if i + 1 < n_rows else 1.0 for i in bands])
+            ps = np.linspace(rows_p[bands], ends, factor + 1, axis=1).ravel()
+            fine = self._positions(ps, self._section_points(factor))[0]
+            fine = fine.reshape(len(bands), factor + 1, fine.shape[1], 3)
+            n_cols = fine.shape[2]
+            cols = n_cols if closed_section else n_cols - 1
+            # the box of each column strip (factor quads along p) of each band
+            lo, hi = fine.min(axis=1), fine.max(axis=1)
+            lo = np.minimum(lo, np.roll(lo, -1, axis=1))[:, :cols]
+            hi = np.maximum(hi, np.roll(hi, -1, axis=1))[:, :cols]
+            slot = {band: n for n, band in enumerate(bands)}
+            # the strips of each pair near the other band's close triangles: a point of band i
+            # within thr of band k is within prev[k] + thr of a close triangle of band k
+            strips = ([], [], [], [], [], [])
+            order = np.argsort(owner, kind="stable")
+            cuts = np.searchsorted(owner[order], np.arange(len(pairs) + 1))
+            for n, (i, k) in enumerate(pairs):
+                sel = order[cuts[n]:cuts[n + 1]]
+                if not len(sel):
+                    continue
+                near_i, near_k = t[side_i[sel]], t[side_k[sel]]  # close triangles of band i, of band k
+                for side, band, other, reach in ((0, i, near_k, prev[k] + thr), (1, k, near_i, prev[i] + thr)):
+                    m = slot[band]
+                    j = np.nonzero(np.all((lo[m] <= other.max(axis=(0, 1)) + reach)
+                                          & (hi[m] >= other.min(axis=(0, 1)) - reach), axis=1))[0]
+                    strips[3 * side].append(np.full(len(j), m))
+                    strips[3 * side + 1].append(j)
+                    strips[3 * side + 2].append(np.full(len(j), n))
+            tris, owners = [], []
+            for side in (0, 1):
+                m, j, n = (np.concatenate(v) for v in strips[3 * side:3 * side + 3])
+                r = np.arange(factor)
+                m, j, n, r = (np.repeat(m, factor), np.repeat(j, factor), np.repeat(n, factor), np.tile(r, len(j)))
+                j1 = (j + 1) % n_cols
+                tri = np.concatenate([np.stack([fine[m, r, j], fine[m, r + 1, j], fine[m, r + 1, j1]], axis=1),
+                                      np.stack([fine[m, r, j], fine[m, r + 1, j1], fine[m, r, j1]], axis=1)])
+                tris.append(tri)
+                owners.append(np.concatenate([n, n]))
+            if not len(tris[0]) or not len(tris[1]):
+                return set()
+            within = thr + pair_slack / factor ** 2  # per pair: touching on the cone if this close here
+            # all pairs at once: each pair's boxes shifted along x by its own offset so pairs never meet
+            whole = float(np.ptp(t.reshape(-1, 3), axis=0).max()) + 4.0 * float(within.max()) + 1.0
+            boxes = []
+            for tri, n in zip(tris, owners):
+                shift = np.zeros((len(tri), 3))
+                shift[:, 0] = n * whole
+                grow = 0.5 * within[n][:, None]
+                boxes += [np.minimum(np.minimum(tri[:, 0], tri[:, 1]), tri[:, 2]) + shift - grow,
+                          np.maximum(np.maximum(tri[:, 0], tri[:, 1]), tri[:, 2]) + shift + grow]
+            x, y = _cross_pairs(*boxes)
+            if not len(x):
+                return set()
+            both = np.concatenate(tris)
+            touch = crossing_pairs(both, x, len(tris[0]) + y, 1e-9 * self.size)
+            rest = np.nonzero(~touch)[0]
+            touch[rest] = triangle_distances(tris[0][x[rest]], tris[1][y[rest]]) < within[owners[0][x[rest]]]
+            if not np.any(touch):
+                return set()
+            # the close triangles of this look are where the next one starts
+            t, side_i, side_k, owner = both, x[touch], len(tris[0]) + y[touch], owners[0][x[touch]]
+            prev = slack / factor ** 2
+        return {pairs[n] for n in np.unique(owner).tolist()}
 
     def _report_overlaps(self, overlaps, rows_p, x, travel):
         if not overlaps:
@@ -1102,6 +1446,12 @@ class _Checker:
                 message = ("the surface near p=%.4g (x=%.4g) passes through the cone's %s face (p=%.4g), %.4g mm "
                            "along the cone from it: the cone runs into its own open %s; move those parts of the "
                            "trajectory apart or shrink the profile there" % (pk, xk, which, pi, apart, which))
+                rule = "band-overlap"
+            elif rule == "band-touch":
+                message = ("the surface between the sections near p=%.4g (x=%.4g) touches the surface near p=%.4g "
+                           "(x=%.4g), %.4g mm further along the cone (they come within %.2g mm, a thousandth of the "
+                           "section's size): the solid would not be valid there; move those parts of the trajectory "
+                           "apart or shrink the profile there" % (pi, xi, pk, xk, apart, self.TOUCH * self.size))
                 rule = "band-overlap"
             elif rule == "global-overlap":
                 message = ("the section at p=%.4g (x=%.4g) overlaps the section at p=%.4g (x=%.4g), %.4g mm further along "

@@ -12,7 +12,7 @@ from GenCone.core.errors import ValidityError
 from GenCone.core.laws import CurveProfile, LinearTwist, PointsProfile
 from GenCone.core.path import Path, nurbs_line
 from GenCone.core.validity import (RULES, _Checker, aabb_pairs, check_spec, require_valid, segment_distance,
-                                   segments_cross_2d, surface_crossings, triangles_cross)
+                                   segments_cross_2d, surface_crossings, triangle_distances, triangles_cross)
 
 from test_sweep_rules import VASE, axis, circle, polygon
 
@@ -238,6 +238,117 @@ def test_aabb_pairs_with_a_crowd_of_tiny_boxes_matches_brute_force(d):
     overlap = np.all((lo[i] <= hi[j]) & (lo[j] <= hi[i]), axis=1)
     assert len(a) == len(set(zip(a.tolist(), b.tolist())))
     assert set(zip(a.tolist(), b.tolist())) == set(zip(i[overlap].tolist(), j[overlap].tolist()))
+
+
+def helix_turn_distance(radius, pitch):
+    """Closest distance between consecutive turns of the helix (R cos t, R sin t, c t): the
+    least |P(t) - P(t + 2 pi + d)| over d, found on a grid and refined."""
+    c = pitch / (2 * math.pi)
+    d = np.linspace(-0.5, 0.5, 20001)
+    for _ in range(3):
+        f = 4 * radius ** 2 * np.sin(d / 2) ** 2 + c ** 2 * (2 * math.pi + d) ** 2
+        best = d[np.argmin(f)]
+        d = np.linspace(best - 2 * (d[1] - d[0]), best + 2 * (d[1] - d[0]), 2001)
+    return math.sqrt(f.min())
+
+
+@pytest.mark.parametrize("gap, touching", [(-0.004, True), (0.03, False), (0.3, False)])
+def test_helix_turns_that_just_touch(gap, touching):
+    """A tube of radius r along a helix (radius 10 mm, pitch 6 mm), whose turns are D = 5.96 mm
+    apart (spine to spine), so the tubes are D - 2r apart: all along the turns, so some rows
+    meet there with vertices (the coarse check alone finds a 4 um overlap; the fuzz case 7901
+    below is the local contact it misses). 0.03 mm apart (1 % of the section), they pass
+    the near look."""
+    distance = helix_turn_distance(10.0, 6.0)
+    r = 0.5 * (distance - gap)
+    found = check_spec(ConeSpec(helix(10.0, 6.0, 2.5), circle(r)))
+    assert ("band-overlap" in rules(found)) == touching
+    assert rules(found) == (["band-overlap"] if touching else [])
+
+
+def one_curve_circle(r, centre=(0.0, 0.0)):
+    """A circle as one rational quadratic of three 120-degree spans, as FreeCAD gives it: the
+    check samples it at 24 points, whose chords are 0.86 % of r inside the circle."""
+    poles = []
+    for k in range(3):
+        a = 2 * math.pi * k / 3
+        poles.append([centre[0] + r * math.cos(a), centre[1] + r * math.sin(a), 0.0])
+        poles.append([centre[0] + 2 * r * math.cos(a + math.pi / 3), centre[1] + 2 * r * math.sin(a + math.pi / 3), 0.0])
+    poles.append(poles[0])
+    return Section.from_curves([Nurbs(2, [0, 0, 0, 1, 1, 2, 2, 3, 3, 3], np.array(poles), [1, .5, 1, .5, 1, .5, 1])])
+
+
+@pytest.mark.parametrize("grow, touching", [(0.003, True), (-0.02, False)])
+def test_helix_turns_touching_at_one_place(grow, touching):
+    """Fuzz case 7901 in core terms: a helix (radius 16.3 mm, pitch 15.9 mm, 2.97 turns), an
+    off-axis circle (radius 5.68 mm, centre 4.73 mm from the spine), rotation-minimising
+    frames, in which the circle turns about the spine from one turn to the next. Consecutive
+    turns then touch at one place only, by a few um: no section or band of the coarse check
+    crosses another there (its 24-point sections are 0.05 mm inside the circle), so the band
+    pairs that come within their slack get the fine look, which finds them touching. Grown by
+    3 um they cross (the grid oracle on the built faces agrees); shrunk by 20 um they are
+    0.03 mm apart and pass."""
+    from GenCone.core.cone import build_cone
+
+    k = 0.7947481858566872  # the case's constant profile
+    section = one_curve_circle(7.1414592002597255 * k + grow, (-0.35255960440169204 * k, 5.941052371050703 * k))
+    spec = ConeSpec(helix(16.3314170404329, 15.916025653875955, 2.9685397022170914), section,
+                    frame_mode="RotationMinimizing")
+    found = check_spec(spec)
+    assert rules(found) == (["band-overlap"] if touching else [])
+    if touching:
+        f = found[0]
+        assert "touches the surface" in f.message and 0.3 < f.p < 0.5
+    assert (surface_crossings(build_cone(spec).patches) > 0) == touching
+
+
+def test_triangle_distances():
+    """Against closed forms: parallel triangles 2 apart (vertex over face), skew edges 1 apart,
+    a vertex beside an edge, and a vertex on the face (0)."""
+    base = np.array([[0, 0, 0], [4, 0, 0], [0, 4, 0]], float)
+    cases = [
+        (np.array([[1, 1, 2], [5, 1, 9], [1, 5, 9]], float), 2.0),  # vertex (1, 1, 2) over the face
+        (np.array([[2, -1, -1], [2, -1, 1], [2, -3, 0]], float), 1.0),  # skew edges: (2, -1, 0) to (2, 0, 0)
+        (np.array([[6, -2, 0], [9, -2, 0], [9, -5, 0]], float), math.hypot(2, 2)),  # vertex to vertex (4, 0)
+        (np.array([[1, 1, 0], [1, 1, 3], [2, 1, 3]], float), 0.0),  # a vertex on the face
+    ]
+    got = triangle_distances(np.array([base] * len(cases)), np.array([c for c, _ in cases]))
+    assert got == pytest.approx([d for _, d in cases], abs=1e-12)
+    # symmetric; against a regular grid of n cuts per side on each triangle (any point of a
+    # triangle is within its longest edge / n of a grid point): d <= sampled <= d + slack
+    rng = np.random.default_rng(5)
+    ta, tb = rng.normal(size=(60, 3, 3)), rng.normal(size=(60, 3, 3)) + [2.5, 0, 0]
+    d = triangle_distances(ta, tb)
+    assert np.allclose(d, triangle_distances(tb, ta))
+    n = 30
+    i, j = np.meshgrid(np.arange(n + 1), np.arange(n + 1), indexing="ij")
+    keep = i + j <= n
+    w = np.stack([i[keep], j[keep], n - i[keep] - j[keep]], axis=1) / n
+    pa, pb = np.einsum("wk,tkd->twd", w, ta), np.einsum("wk,tkd->twd", w, tb)
+    sampled = np.linalg.norm(pa[:, :, None] - pb[:, None, :], axis=3).min(axis=(1, 2))
+    edge = lambda t: np.linalg.norm(t - np.roll(t, 1, axis=1), axis=2).max(axis=1)
+    apart = ~triangles_cross(ta, tb, 0.0)
+    assert apart.sum() > 40
+    assert np.all(d[apart] <= sampled[apart] + 1e-12)
+    assert np.all(sampled[apart] <= d[apart] + (edge(ta) + edge(tb))[apart] / n + 1e-12)
+
+
+def test_cross_pairs_in_runs(monkeypatch):
+    """Boxes crowding into a few cells (a cone closing to a point) give many candidates: they
+    are taken in runs, with the same pairs as at once."""
+    from GenCone.core import validity
+
+    rng = np.random.default_rng(3)
+    slo = rng.normal(size=(300, 3)) * 0.1
+    llo = rng.normal(size=(400, 3)) * 0.1
+    shi, lhi = slo + 0.05, llo + 0.05
+    whole = validity._cross_pairs(slo, shi, llo, lhi)
+    monkeypatch.setattr(validity, "_CROSS_RUN", 50)
+    runs = validity._cross_pairs(slo, shi, llo, lhi)
+    i, j = np.nonzero(np.all((slo[:, None] <= lhi[None]) & (llo[None] <= shi[:, None]), axis=2))
+    assert len(i) > 1000
+    expected = set(zip(i.tolist(), j.tolist()))
+    assert set(zip(*(x.tolist() for x in whole))) == expected == set(zip(*(x.tolist() for x in runs)))
 
 
 @pytest.mark.parametrize("radius, crosses", [(6.0, False), (16.0, True)])

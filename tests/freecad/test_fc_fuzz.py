@@ -8,13 +8,14 @@ import pytest
 
 import fuzz_cases
 
-SEEDS = list(range(100, 116)) + [1032, 1461, 1661, 1944, 2525, 2559, 3576, 3664, 3708, 4259, 4286]
+SEEDS = list(range(100, 116)) + [1032, 1461, 1661, 1944, 2525, 2559, 3576, 3664, 3708, 4259, 4286, 7901]
 # cases benchmarks/fuzz_validity.py found: OCC gave up; a section crossing its second pass; an OCC false
 # self-intersection; a coarse-grid false crossing; a large section beside a helix running into itself one turn
 # later (closer than two radii along the cone); flat triangles of two faces crossing along their concave shared
 # edge (the grid oracle's, not the faces'); two cones closing to a point whose apex face OCC finds running into
 # itself, its halves meeting on their common line (OCC's Length of that section is 1.8e-5 mm off); three helices
-# whose earlier turn runs through the cone's start or end face (4286: 0.13 mm inside its rim)
+# whose earlier turn runs through the cone's start or end face (4286: 0.13 mm inside its rim); consecutive turns of
+# a helix touching at one place by 3 um, inside the chords of the check's sections (7901)
 
 
 @pytest.fixture(scope="module")

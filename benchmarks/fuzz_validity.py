@@ -30,7 +30,18 @@ import traceback
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
+MEMORY_LIMIT = 8 << 30  # bytes of address space per worker: a runaway case is a crash, not the machine's OOM
+
+
 def _setup():
+    try:
+        import resource
+
+        soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+        if soft == resource.RLIM_INFINITY or soft > MEMORY_LIMIT:
+            resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT, hard))
+    except (ImportError, ValueError, OSError):
+        pass
     for p in (ROOT, os.path.join(ROOT, "tests", "freecad")):
         if p not in sys.path:
             sys.path.insert(0, p)

@@ -255,6 +255,14 @@ def segment_distance(p0, p1, q0, q1):
     return np.linalg.norm(gap, axis=1), s, t
 
 
+def _triangle_normals(tris):
+    """(ok, unit normal) of triangles (m, 3, 3): ok where the triangle has an area."""
+    normal = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
+    area2 = np.linalg.norm(normal, axis=1)
+    ok = area2 > 1e-300
+    return ok, normal / np.where(ok, area2, 1.0)[:, None]
+
+
 def triangle_distances(ta, tb):
     """Distances between triangles ta[i] and tb[i] (arrays (m, 3, 3)) that do not cross: the
     least of their nine edge-edge distances and of each vertex's distance to the other's plane
@@ -269,10 +277,7 @@ def triangle_distances(ta, tb):
             best = np.minimum(best, segment_distance(ta[:, i], ta[:, j], tb[:, k], tb[:, l])[0])
     for tri, other in ((ta, tb), (tb, ta)):
         a, b, c = other[:, 0], other[:, 1], other[:, 2]
-        normal = np.cross(b - a, c - a)
-        area2 = np.linalg.norm(normal, axis=1)
-        ok = area2 > 1e-300
-        unit = normal / np.where(ok, area2, 1.0)[:, None]
+        ok, unit = _triangle_normals(other)
         for v in range(3):
             x = tri[:, v]
             d = np.sum((x - a) * unit, axis=1)
@@ -289,10 +294,7 @@ def triangles_cross(ta, tb, eps):
     hit = np.zeros(len(ta), dtype=bool)
     for tri, other in ((ta, tb), (tb, ta)):
         a, b, c = other[:, 0], other[:, 1], other[:, 2]
-        normal = np.cross(b - a, c - a)
-        area2 = np.linalg.norm(normal, axis=1)
-        ok = area2 > 1e-300
-        unit = normal / np.where(ok, area2, 1.0)[:, None]
+        ok, unit = _triangle_normals(other)
         for i, j in ((0, 1), (1, 2), (2, 0)):
             p, q = tri[:, i], tri[:, j]
             dp = np.sum((p - a) * unit, axis=1)

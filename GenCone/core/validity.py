@@ -263,11 +263,28 @@ def _triangle_normals(tris):
     return ok, normal / np.where(ok, area2, 1.0)[:, None]
 
 
-def triangle_distances(ta, tb):
+def triangle_distances(ta, tb, below=None):
     """Distances between triangles ta[i] and tb[i] (arrays (m, 3, 3)) that do not cross: the
     least of their nine edge-edge distances and of each vertex's distance to the other's plane
     where it falls inside the other (a vertex's distance to an edge is an edge-edge distance
-    already). Triangles that cross (:func:`triangles_cross`) get a distance above 0."""
+    already). Triangles that cross (:func:`triangles_cross`) get a distance above 0.
+
+    ``below`` (a number or one per pair): only distances below it are wanted; pairs that are
+    surely farther (one triangle on one side of the other's plane, farther than that) get a
+    lower bound of their distance instead, at or above ``below``, without the full test."""
+    if below is not None and len(ta):
+        bound = np.zeros(len(ta))
+        for one, other in ((ta, tb), (tb, ta)):
+            ok, unit = _triangle_normals(one)
+            d = np.einsum("mkj,mj->mk", other - one[:, :1], unit)
+            side = np.where((d.min(axis=1) > 0) | (d.max(axis=1) < 0), np.abs(d).min(axis=1), 0.0)
+            bound = np.maximum(bound, np.where(ok, side, 0.0))
+        far = bound >= below
+        if np.any(far):
+            out = bound.copy()
+            near = ~far
+            out[near] = triangle_distances(ta[near], tb[near])
+            return out
     best = np.full(len(ta), np.inf)
     if not len(ta):
         return best
@@ -1290,7 +1307,7 @@ class _Checker:
             gp = near[owner][:, None]
             ok = np.all((lo[x] <= hi[y] + gp) & (lo[y] <= hi[x] + gp), axis=1)
             x, y, owner = x[ok], y[ok], owner[ok]
-            close = triangle_distances(tris[x], tris[y]) < near[owner]
+            close = triangle_distances(tris[x], tris[y], below=near[owner]) < near[owner]
             xs.append(x[close])
             ys.append(y[close])
             owners.append(owner[close])
@@ -1313,14 +1330,14 @@ class _Checker:
             step = np.concatenate([step, np.linalg.norm(pts[:1] - pts[-1:], axis=2)])
         along = np.concatenate([np.zeros((1, step.shape[1])), np.cumsum(step, axis=0)])  # (rows + 1, K)
         sides = np.linalg.norm(np.diff(pts, axis=1), axis=2).sum(axis=1)
-        if closed_section:
-            sides = sides + np.linalg.norm(pts[:, 0] - pts[:, -1], axis=1)
+        if closed_section:  # round a closed row, half its length reaches any point; along an open one, all of it
+            sides = 0.5 * (sides + np.linalg.norm(pts[:, 0] - pts[:, -1], axis=1))
         n_rows = len(pts)
         band = step.max(axis=1)  # across each band
         i, k = first, second
-        way = (along[k] - along[i + 1]).min(axis=1) + 0.5 * (sides[(i + 1) % n_rows] + sides[k])
+        way = (along[k] - along[i + 1]).min(axis=1) + sides[(i + 1) % n_rows] + sides[k]
         if wrap:
-            back = (along[-1] - along[k + 1] + along[i]).min(axis=1) + 0.5 * (sides[(k + 1) % n_rows] + sides[i])
+            back = (along[-1] - along[k + 1] + along[i]).min(axis=1) + sides[(k + 1) % n_rows] + sides[i]
             way = np.minimum(way, back)
         return way + band[i] + band[k]
 
@@ -1364,6 +1381,7 @@ class _Checker:
         thr = self.TOUCH * self.size
         pair_slack = np.array([slack[i] + slack[k] for i, k in pairs])
         prev = slack  # how far the triangles t are off the cone, per band
+        sure = set()
         for factor in (2, 8):
             # every band's finer rows at once (one placement of all their parameters)
             bands = sorted({i for n in np.unique(owner).tolist() for i in pairs[n]})
@@ -1407,7 +1425,7 @@ class _Checker:
                 tris.append(tri)
                 owners.append(np.concatenate([n, n]))
             if not len(tris[0]) or not len(tris[1]):
-                return set()
+                return sure
             within = thr + pair_slack / factor ** 2  # per pair: touching on the cone if this close here
             # all pairs at once: each pair's boxes shifted along x by its own offset so pairs never meet
             whole = float(np.ptp(t.reshape(-1, 3), axis=0).max()) + 4.0 * float(within.max()) + 1.0
@@ -1420,17 +1438,36 @@ class _Checker:
                           np.maximum(np.maximum(tri[:, 0], tri[:, 1]), tri[:, 2]) + shift + grow]
             x, y = _cross_pairs(*boxes)
             if not len(x):
-                return set()
+                return sure
             both = np.concatenate(tris)
-            touch = crossing_pairs(both, x, len(tris[0]) + y, 1e-9 * self.size)
-            rest = np.nonzero(~touch)[0]
-            touch[rest] = triangle_distances(tris[0][x[rest]], tris[1][y[rest]]) < within[owners[0][x[rest]]]
-            if not np.any(touch):
-                return set()
+            own = owners[0][x]
+            last = factor == 8
+            # touching for sure: closer than thr less both looks' slack (on the last look, closer
+            # than within counts); those pairs need no further look, and the last look stops
+            # comparing a pair's triangles once it touches (two sheets close over a large area)
+            sure_at = within if last else thr - pair_slack / factor ** 2
+            close = np.zeros(len(x), dtype=bool)
+            touching = np.zeros(len(pairs), dtype=bool)
+            for start in range(0, len(x), 50000):
+                idx = np.arange(start, min(start + 50000, len(x)))
+                if last:
+                    idx = idx[~touching[own[idx]]]
+                if not len(idx):
+                    continue
+                d = np.zeros(len(idx))
+                cross = crossing_pairs(both, x[idx], len(tris[0]) + y[idx], 1e-9 * self.size)
+                d[~cross] = triangle_distances(tris[0][x[idx[~cross]]], tris[1][y[idx[~cross]]],
+                                               below=within[own[idx[~cross]]])
+                close[idx] = d < within[own[idx]]
+                touching[own[idx[d < sure_at[own[idx]]]]] = True
+            sure |= {pairs[n] for n in np.nonzero(touching)[0].tolist()}
+            keep = close & ~touching[own]
+            if last or not np.any(keep):
+                return sure
             # the close triangles of this look are where the next one starts
-            t, side_i, side_k, owner = both, x[touch], len(tris[0]) + y[touch], owners[0][x[touch]]
+            t, side_i, side_k, owner = both, x[keep], len(tris[0]) + y[keep], own[keep]
             prev = slack / factor ** 2
-        return {pairs[n] for n in np.unique(owner).tolist()}
+        return sure
 
     def _report_overlaps(self, overlaps, rows_p, x, travel):
         if not overlaps:

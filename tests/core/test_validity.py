@@ -320,6 +320,12 @@ def test_triangle_distances():
     ta, tb = rng.normal(size=(60, 3, 3)), rng.normal(size=(60, 3, 3)) + [2.5, 0, 0]
     d = triangle_distances(ta, tb)
     assert np.allclose(d, triangle_distances(tb, ta))
+    # only those below a bound wanted: exact below it, a lower bound at or above it elsewhere
+    below = np.median(d)
+    bounded = triangle_distances(ta, tb, below=below)
+    assert np.allclose(bounded[d < below], d[d < below])
+    assert np.all(bounded[d >= below] >= below - 1e-12) and np.all(bounded <= d + 1e-12)
+    assert np.any(bounded[d >= below] < d[d >= below] - 1e-9)  # some were only bounded
     n = 30
     i, j = np.meshgrid(np.arange(n + 1), np.arange(n + 1), indexing="ij")
     keep = i + j <= n

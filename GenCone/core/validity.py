@@ -1427,8 +1427,10 @@ class _Checker:
             if not len(tris[0]) or not len(tris[1]):
                 return sure
             within = thr + pair_slack / factor ** 2  # per pair: touching on the cone if this close here
-            # all pairs at once: each pair's boxes shifted along x by its own offset so pairs never meet
-            whole = float(np.ptp(t.reshape(-1, 3), axis=0).max()) + 4.0 * float(within.max()) + 1.0
+            # all pairs at once: each pair's boxes shifted along x by its own offset, more than all
+            # the boxes span, so pairs never meet (and the pairs found are checked to be one's)
+            every = np.concatenate(tris).reshape(-1, 3)
+            whole = float(np.ptp(every, axis=0).max()) + 2.0 * float(within.max()) + 1.0
             boxes = []
             for tri, n in zip(tris, owners):
                 shift = np.zeros((len(tri), 3))
@@ -1437,6 +1439,8 @@ class _Checker:
                 boxes += [np.minimum(np.minimum(tri[:, 0], tri[:, 1]), tri[:, 2]) + shift - grow,
                           np.maximum(np.maximum(tri[:, 0], tri[:, 1]), tri[:, 2]) + shift + grow]
             x, y = _cross_pairs(*boxes)
+            same = owners[0][x] == owners[1][y]
+            x, y = x[same], y[same]
             if not len(x):
                 return sure
             both = np.concatenate(tris)

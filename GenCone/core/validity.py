@@ -657,6 +657,16 @@ class _Checker:
             memo[factor] = self._sample_section(factor)
         return memo[factor]
 
+    @staticmethod
+    def _curve_params(curve, factor=1):
+        """Where the check samples a section curve: 4 sides on a straight one, else 8 per knot
+        span (24 to 96); ``factor`` times as many."""
+        lo, hi = curve.domain
+        if curve.is_straight():
+            return np.linspace(lo, hi, 4 * factor + 1)
+        spans = max(1, len(np.unique(curve.knots[(curve.knots >= lo) & (curve.knots <= hi)])) - 1)
+        return np.linspace(lo, hi, factor * int(np.clip(8 * spans, 24, 96)) + 1)
+
     def _sample_section(self, factor):
         from .cone import SectionPiece
         from .morph import plan_morph
@@ -677,16 +687,7 @@ class _Checker:
                 from .bspline import evaluate_poles
                 basis.append(evaluate_poles(pc.knots, pc.degree, eye, u)[0])  # (n_u, K_piece)
             return pieces, plan, basis
-        pts = []
-        for curve in spec.section.curves:
-            lo, hi = curve.domain
-            if curve.is_straight():
-                u = np.linspace(lo, hi, 4 * factor + 1)
-            else:
-                spans = max(1, len(np.unique(curve.knots[(curve.knots >= lo) & (curve.knots <= hi)])) - 1)
-                u = np.linspace(lo, hi, factor * int(np.clip(8 * spans, 24, 96)) + 1)
-            pts.append(curve(u))
-        pts = np.concatenate(pts)
+        pts = np.concatenate([curve(self._curve_params(curve, factor)) for curve in spec.section.curves])
         keep = np.r_[True, np.linalg.norm(np.diff(pts, axis=0), axis=1) > 1e-12 * max(1.0, float(np.abs(pts).max()))]
         pts = pts[keep]
         if spec.section.closed and len(pts) > 2 and np.linalg.norm(pts[-1] - pts[0]) <= 1e-9 * max(1.0, float(np.abs(pts).max())):
@@ -719,12 +720,7 @@ class _Checker:
             return pieces, plan, mids
         pts = []
         for curve in spec.section.curves:
-            lo, hi = curve.domain
-            if curve.is_straight():
-                u = np.linspace(lo, hi, 5)
-            else:
-                spans = max(1, len(np.unique(curve.knots[(curve.knots >= lo) & (curve.knots <= hi)])) - 1)
-                u = np.linspace(lo, hi, int(np.clip(8 * spans, 24, 96)) + 1)
+            u = self._curve_params(curve)
             pts.append(curve(0.5 * (u[:-1] + u[1:])))
         pts = np.concatenate(pts)
         if len(pts) != sides:
@@ -741,7 +737,6 @@ class _Checker:
         P00 - P10 - P01 + P11). Each is the largest deviation of its kind for smooth surfaces
         (which are close to quadratic at this spacing); at most 4 times BAND_SLACK of the size
         and BAND_SLACK of the size where the sections' sides cannot be lined up."""
-        n_rows = len(rows_p)
         ends = np.r_[rows_p[1:], 1.0] if ring else rows_p[1:]
         mid_rows = self._positions(0.5 * (rows_p[:len(ends)] + ends))[0]
         nxt = np.roll(pts, -1, axis=0)[:len(ends)]
@@ -1323,8 +1318,8 @@ class _Checker:
         """A way along the cone's surface between bands ``first[n]`` < ``second[n]`` (rows
         i..i+1 and k..k+1 of ``pts`` (n, K, 3)), as long as a walk between any of their points
         at most: across band i, along one column from row i+1 to row k (the shortest), across
-        band k, and half round the rows at both ends; with ``wrap``, also the other way round,
-        from the last row to the first (a ring, or the meeting ends of a closed trajectory)."""
+        band k, and round the rows at both ends (half a closed row, all of an open one); with
+        ``wrap`` (a ring), also the other way round, from the last row to the first."""
         step = np.linalg.norm(np.diff(pts, axis=0), axis=2)  # (n - 1, K): each column's steps
         if wrap:
             step = np.concatenate([step, np.linalg.norm(pts[:1] - pts[-1:], axis=2)])

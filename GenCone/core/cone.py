@@ -394,7 +394,7 @@ def _break_parameters(spec, length, frame_breaks=()):
 
     These are the profile's own C0 points, the orientation keys (slerp is only C0 in angular
     velocity there), and every p where the section crosses a point where the trajectory or its
-    frame is less than C2 (sign changes of P_x(p) - s_k / L on a fine grid, then bisection):
+    frame is less than C2 (sign changes of P_x(p) - s_k / L on a fine grid, then false position):
     interpolation across a kink in the pole tracks would never converge.
     """
     breaks = [float(b) for b in spec.profile.breaks]
@@ -420,14 +420,35 @@ def _break_parameters(spec, length, frame_breaks=()):
         lo, hi = p[cell], p[cell + 1]
         flo, fhi = f[cell, which], f[cell + 1, which]
         target = joints[which]
-        for _ in range(60):  # bisection, all crossings at once
-            if len(lo) == 0 or np.max(hi - lo) < 1e-15:
+        # all crossings at once: false position with the Illinois rule (a bracket end that
+        # stays twice has its value halved), which converges superlinearly on the smooth P_x
+        # (in one step where P_x is linear, as without a profile) instead of bisection's 50
+        # steps; every third step bisects, so the bracket shrinks whatever P_x does
+        fhi = f[cell + 1, which]
+        side = np.zeros(len(lo))
+        for step in range(100):
+            if len(lo) == 0:
                 break
-            mid = 0.5 * (lo + hi)
+            width = hi - lo
+            with np.errstate(divide="ignore", invalid="ignore"):
+                mid = np.where(fhi != flo, lo - flo * width / (fhi - flo), 0.5 * (lo + hi))
+            if step % 3 == 2:
+                mid = 0.5 * (lo + hi)
+            mid = clip(mid, lo, hi)
             fm = spec.profile.evaluate(mid)[0] - target
-            left = np.sign(fm) == np.sign(flo)
+            exact = fm == 0
+            lo, hi = np.where(exact, mid, lo), np.where(exact, mid, hi)
+            left = (np.sign(fm) == np.sign(flo)) & ~exact
+            right = ~left & ~exact
             lo, flo = np.where(left, mid, lo), np.where(left, fm, flo)
-            hi = np.where(left, hi, mid)
+            hi, fhi = np.where(right, mid, hi), np.where(right, fm, fhi)
+            # Illinois: the end that did not move gets half its value
+            fhi = np.where(left & (side == 1), 0.5 * fhi, fhi)
+            flo = np.where(right & (side == -1), 0.5 * flo, flo)
+            side = np.where(left, 1, np.where(right, -1, 0))
+            if np.max(hi - lo) < 1e-15 or np.all(np.abs(fm) <= 1e-16):
+                lo = hi = np.where(np.abs(fm) <= 1e-16, mid, 0.5 * (lo + hi))
+                break
         breaks += list(0.5 * (lo + hi))
     merged = []
     for b in sorted(b for b in breaks if 1e-9 < b < 1 - 1e-9):

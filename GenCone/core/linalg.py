@@ -104,6 +104,10 @@ def solve_cyclic_tridiagonal(lower, diag, upper, rhs):
     return x - np.multiply.outer(z, factor)
 
 
+#: Banded systems up to this many rows are solved densely (see :func:`solve_banded`).
+_DENSE_BELOW = 200
+
+
 def solve_banded(rows, lower, rhs):
     """Solve a banded system without pivoting, O(n k^2) for half-bandwidth k.
 
@@ -114,6 +118,18 @@ def solve_banded(rows, lower, rhs):
     """
     k = lower
     n = len(rows)
+    if n <= _DENSE_BELOW:
+        # small systems: LAPACK's dense LU (partial pivoting) beats the Python loops below by
+        # 5-10x up to ~200 rows (measured with both cores busy: 60 rows x 60 right-hand sides
+        # 0.11 ms against 1.1 ms, worst of 100 calls 0.25 ms); past ~300 rows O(n^3) loses
+        band = np.asarray(rows, dtype=float)
+        i, d = np.nonzero(np.ones(band.shape, dtype=bool))
+        j = i + d - k
+        inside = (j >= 0) & (j < n)
+        dense = np.zeros((n, n))
+        dense[i[inside], j[inside]] = band[i[inside], d[inside]]
+        b = np.asarray(rhs, dtype=float)
+        return np.linalg.solve(dense, b.reshape(n, -1)).reshape(b.shape)
     a = [list(map(float, r)) for r in rows]
     b = np.array(rhs, dtype=float, copy=True)
     for i in range(n):

@@ -20,6 +20,8 @@ _GL_W = 0.5 * _GL_W
 
 
 def _speed(curve, t):
+    if isinstance(curve, PolyCurve):
+        return np.linalg.norm(curve.derivative(t, 1), axis=-1)
     return np.linalg.norm(curve.evaluate(t, 1)[1], axis=-1)
 
 
@@ -82,15 +84,13 @@ class ArcLength:
             starts = np.concatenate([a, mid, a, a, mid])
             widths = np.concatenate([0.5 * h, 0.5 * h, h, 0.25 * h, 0.25 * h])
             nodes = (starts[:, None] + widths[:, None] * _GL_X[None, :]).ravel()
-            d = curve.evaluate(np.concatenate([nodes, q1, q3, a]), 2)
-            d_end = curve.evaluate(b, 2, left=True)
+            speed_all = _speed(curve, np.concatenate([nodes, q1, q3, mid]))  # the speed alone: 1/3 of the work
             m = len(nodes)
-            speed_all = np.linalg.norm(d[1], axis=-1)
             integrals = widths * (speed_all[:m].reshape(5 * n, -1) @ _GL_W)
             left, right, whole, s1_part, s3_part = integrals.reshape(5, n)
             lengths = left + right
             converged = np.abs(lengths - whole) <= rtol * np.maximum(lengths, total * 1e-3) + 1e-300
-            ends = np.concatenate([d[:, m + 2 * n:], d_end], axis=1)
+            ends = np.concatenate([curve.evaluate(a, 2), curve.evaluate(b, 2, left=True)], axis=1)
             speed = np.linalg.norm(ends[1], axis=-1)
             ok = speed > 1e-9 * vmax
             safe = np.where(ok, speed, 1.0)
@@ -98,11 +98,13 @@ class ArcLength:
             tpp = np.where(ok, -np.sum(ends[1] * ends[2], axis=-1) / safe ** 4, 0.0).reshape(2, -1)
             newton = ~(ok[:n] & ok[n:]) | (lengths <= 0)
             piece = (a, b, lengths, tp[0], tpp[0], tp[1], tpp[1], newton)
-            # check at 1/4 and 3/4: the midpoint alone misses the odd part of the error
+            # check at 1/4, 1/2 and 3/4: the leading error term, x^3 (1 - x)^3, peaks at the
+            # midpoint (2.4x its value at the quarters), and the midpoint alone misses the odd part
             j = np.arange(n)
             s1, s3 = s1_part, left + s3_part
             err = np.maximum(np.abs(_hermite(piece, j, s1) - q1) * speed_all[m:m + n],
                              np.abs(_hermite(piece, j, s3) - q3) * speed_all[m + n:m + 2 * n])
+            err = np.maximum(err, np.abs(_hermite(piece, j, left) - mid) * speed_all[m + 2 * n:m + 3 * n])
             bad = ~converged | ((err > inverse_tol * max(total, 1e-300)) & ~newton)
             if level == depth:
                 bad[:] = False
@@ -276,16 +278,17 @@ class Path:
         self.offsets = np.concatenate([[0.0], np.cumsum(lengths)])
         self.length = float(self.offsets[-1])
         self.join_tol = join_tol
+        # the ends, by the span polynomials (Horner is cheaper than Cox-de Boor at high degrees)
+        firsts = [f.evaluate(np.array([f.domain[0]]))[0, 0] for f in self.fast]
+        lasts = [f.evaluate(np.array([f.domain[1]]), left=True)[0, 0] for f in self.fast]
         for i in range(len(self.curves) - 1):
-            gap = np.linalg.norm(self.curves[i](self.curves[i].domain[1])[0] - self.curves[i + 1](self.curves[i + 1].domain[0])[0])
+            gap = np.linalg.norm(lasts[i] - firsts[i + 1])
             if gap > join_tol * max(1.0, self.length) * 10:
                 raise TrajectoryError(
                     "the trajectory is not connected: a gap of %.3g mm follows edge %d (s=%.6g mm); "
                     "join the edges end to end" % (gap, i + 1, self.offsets[i + 1])
                 )
-        start = self.curves[0](self.curves[0].domain[0])[0]
-        end = self.curves[-1](self.curves[-1].domain[1])[0]
-        self.closed = bool(np.linalg.norm(end - start) <= join_tol * max(1.0, self.length) * 10)
+        self.closed = bool(np.linalg.norm(lasts[-1] - firsts[0]) <= join_tol * max(1.0, self.length) * 10)
 
     @property
     def joints(self):

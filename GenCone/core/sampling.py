@@ -40,12 +40,17 @@ class _Segment:
     def __init__(self, a, b, count, periodic):
         self.a, self.b, self.periodic = a, b, periodic
         self.params = np.linspace(a, b, count)
-        self.values = None
+        self.values = None  # exact values at the sites
+        self.mid_values = None  # exact values at the midpoints of the intervals
         self.result = None
 
     @property
     def sites(self):
         return self.params[:-1] if self.periodic else self.params
+
+    @property
+    def mids(self):
+        return 0.5 * (self.params[:-1] + self.params[1:])
 
 
 def adaptive_segments(fn, segments, tol, degree=5, periodic=False, counts=None, what="the cone"):
@@ -59,26 +64,37 @@ def adaptive_segments(fn, segments, tol, degree=5, periodic=False, counts=None, 
     error times :data:`MIDPOINT_MARGIN` (an estimate of the maximum): ``params`` are the sample sites
     (for a periodic function including the period end b), ``knots`` and ``poles`` the B-spline
     (clamped, or unwrapped periodic).
+
+    ``fn`` is called once per round, for every segment: the first time at the sites and the
+    midpoints of their intervals, then at the new sites and the midpoints of the new intervals
+    (an interval that was not split keeps its midpoint's value). Evaluating the cone costs
+    about a millisecond per call whatever the number of points, so one call instead of one
+    for the sites and one for the midpoints saves that much per round.
     """
     least = degree + 2 if periodic else 4
     counts = counts or [least] * len(segments)
     segs = [_Segment(a, b, max(int(n), least), periodic) for (a, b), n in zip(segments, counts)]
-    _fill(fn, segs, [s.sites for s in segs])
+    values = fn(np.concatenate([s.sites for s in segs] + [s.mids for s in segs]))
+    start = 0
+    for seg in segs:
+        seg.values = values[start:start + len(seg.sites)]
+        start += len(seg.sites)
+    for seg in segs:
+        seg.mid_values = values[start:start + len(seg.params) - 1]
+        start += len(seg.params) - 1
     active = list(segs)
     total = sum(len(s.params) for s in segs)
     while active:
-        mids = [0.5 * (seg.params[:-1] + seg.params[1:]) for seg in active]
+        mids = [seg.mids for seg in active]
         if periodic:
             fits = [spline_interpolation(seg.params, seg.values, degree, True) for seg in active]
             approx = [evaluate_poles(kn, degree, po, m)[0] for (kn, po), m in zip(fits, mids)]
         else:  # all faces of the round at once (one banded solve, one evaluation)
             fits = spline_interpolations([seg.params for seg in active], [seg.values for seg in active], degree)
             approx = _at_midpoints(fits, degree)
-        exact_all = fn(np.concatenate(mids))
-        offsets = np.cumsum([0] + [len(m) for m in mids])
-        still, additions = [], []
-        for seg, (knots, poles), m, lo, hi, value in zip(active, fits, mids, offsets[:-1], offsets[1:], approx):
-            exact = exact_all[lo:hi]
+        still, plans = [], []
+        for seg, (knots, poles), m, value in zip(active, fits, mids, approx):
+            exact = seg.mid_values
             err = MIDPOINT_MARGIN * _norm_error(value, exact)
             bad = np.nonzero(err > tol)[0]
             if len(bad) == 0:
@@ -92,22 +108,25 @@ def adaptive_segments(fn, segments, tol, degree=5, periodic=False, counts=None, 
                 narrow = bad[np.argmin(widths)]
                 raise _too_hard(what, tol, err[narrow], m[narrow], "the input is not smooth enough there")
             pieces = clip(np.ceil(1.25 * (err[bad] / tol) ** (1.0 / (degree + 1))), 2, 16).astype(int)
-            halves = pieces == 2  # a split in two reuses the midpoint just evaluated
+            halves = pieces == 2  # a split in two reuses the midpoint already evaluated
             fresh = [seg.params[i] + (seg.params[i + 1] - seg.params[i]) * np.arange(1, k) / k
                      for i, k in zip(bad[~halves], pieces[~halves])]
             fresh = np.concatenate(fresh) if fresh else np.zeros(0)
+            kept = np.ones(len(m), dtype=bool)
+            kept[bad] = False
+            new_mids = _merge(seg, m[bad[halves]], exact[bad[halves]], fresh, kept)
             still.append(seg)
-            additions.append((m[bad[halves]], exact[bad[halves]], fresh))
-        fresh_values = fn(np.concatenate([f for _, _, f in additions])) if any(len(f) for _, _, f in additions) else None
-        start = 0
-        for seg, (reused_p, reused_v, fresh) in zip(still, additions):
-            new_p = np.concatenate([reused_p, fresh])
-            parts = [reused_v]
-            if len(fresh):
-                parts.append(fresh_values[start:start + len(fresh)])
+            plans.append((fresh, new_mids))
+            total += len(fresh) + int(np.count_nonzero(halves))
+        if still:
+            values = fn(np.concatenate([f for f, _ in plans] + [nm for _, nm in plans]))
+            start = 0
+            for seg, (fresh, _) in zip(still, plans):
+                seg.values[seg.fresh_at] = values[start:start + len(fresh)]
                 start += len(fresh)
-            _merge(seg, new_p, np.concatenate(parts, axis=0))
-            total += len(new_p)
+            for seg, (_, new_mids) in zip(still, plans):
+                seg.mid_values[seg.new_mid_at] = values[start:start + len(new_mids)]
+                start += len(new_mids)
         active = still
     return [s.result for s in segs]
 
@@ -132,20 +151,31 @@ def _at_midpoints(fits, degree):
     return [values[a:b].reshape((b - a,) + trailing) for a, b in zip(counts[:-1], counts[1:])]
 
 
-def _fill(fn, segs, sites):
-    values = fn(np.concatenate(sites))
-    start = 0
-    for seg, s in zip(segs, sites):
-        seg.values = values[start:start + len(s)]
-        start += len(s)
-
-
-def _merge(seg, new_params, new_values):
-    merged = np.concatenate([seg.sites, new_params])
-    order = np.argsort(merged)
-    seg.values = np.concatenate([seg.values, new_values], axis=0)[order]
+def _merge(seg, reused_params, reused_values, fresh, kept):
+    """Insert the new sites into ``seg``: ``reused`` ones (old midpoints, value known) and
+    ``fresh`` ones (value still to come, placed at ``seg.fresh_at``). ``kept`` marks the old
+    intervals that were not split: their midpoint values carry over; the midpoints of the new
+    intervals are returned, their values to be placed at ``seg.new_mid_at``."""
+    old_params, old_mid_values = seg.params, seg.mid_values
+    sites = seg.sites
+    merged = np.concatenate([sites, reused_params, fresh])
+    order = np.argsort(merged, kind="stable")
+    filler = np.zeros((len(fresh),) + seg.values.shape[1:])
+    seg.values = np.concatenate([seg.values, reused_values, filler], axis=0)[order]
+    seg.fresh_at = np.nonzero(order >= len(sites) + len(reused_params))[0]
     inner = merged[order]
     seg.params = np.concatenate([inner, [seg.b]]) if seg.periodic else inner
+    # an interval is old when it starts at the start of a kept old interval (its end is then
+    # the old end too: nothing was inserted into a kept interval)
+    left = seg.params[:-1]
+    old_left = old_params[:-1]
+    at = clip(np.searchsorted(old_left, left), 0, len(old_left) - 1)
+    old = (old_left[at] == left) & kept[at]
+    mid_values = np.zeros((len(left),) + old_mid_values.shape[1:])
+    mid_values[old] = old_mid_values[at[old]]
+    seg.mid_values = mid_values
+    seg.new_mid_at = np.nonzero(~old)[0]
+    return seg.mids[seg.new_mid_at]
 
 
 def adaptive_interpolation(fn, a, b, tol, degree=5, periodic=False, n0=8, what="the cone"):

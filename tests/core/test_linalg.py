@@ -9,6 +9,7 @@ right-hand-side shape, e.g. (n,), (n, 3) or (n, k, 3) pole tracks.
 import numpy as np
 import pytest
 
+from GenCone.core import linalg
 from GenCone.core.linalg import (solve_banded, solve_cyclic_banded, solve_cyclic_tridiagonal, solve_small,
                                  solve_tridiagonal)
 
@@ -203,9 +204,30 @@ def test_banded_with_one_band_equals_thomas():
     )
 
 
-def test_banded_zero_pivot_raises():
+def test_banded_zero_pivot_raises(monkeypatch):
+    """Small systems go to LAPACK's pivoting LU, which solves what elimination without pivoting
+    cannot start; the loops (large systems) name the zero pivot; both refuse a singular one."""
+    rows = np.array([[0.0, 0.0, 1.0], [1.0, 1.0, 0.0]])  # [[0, 1], [1, 1]]
+    np.testing.assert_allclose(solve_banded(rows, 1, np.array([1.0, 3.0])), [2.0, 1.0])
+    with pytest.raises(np.linalg.LinAlgError):
+        solve_banded(np.array([[0.0, 1.0, 2.0], [1.0, 2.0, 0.0]]), 1, np.ones(2))  # [[1, 2], [1, 2]]
+    monkeypatch.setattr(linalg, "_DENSE_BELOW", 0)
     with pytest.raises(np.linalg.LinAlgError, match="zero pivot at row 0"):
-        solve_banded(np.array([[0.0, 0.0, 1.0], [1.0, 1.0, 0.0]]), 1, np.ones(2))
+        solve_banded(rows, 1, np.ones(2))
+
+
+@pytest.mark.parametrize("n", [150, 250])
+def test_banded_dense_and_loop_paths_agree(monkeypatch, n):
+    """The same B-spline-like system solved densely (n <= _DENSE_BELOW) and by the loops."""
+    rng = np.random.default_rng(n)
+    rows = dominant_rows(rng, n, 2)
+    rhs = rng.normal(size=(n, 20, 3))
+    dense = solve_banded(rows, 2, rhs)
+    monkeypatch.setattr(linalg, "_DENSE_BELOW", 0 if n <= linalg._DENSE_BELOW else 10 ** 6)
+    other = solve_banded(rows, 2, rhs)
+    np.testing.assert_allclose(dense, other, rtol=1e-11, atol=1e-12 * np.abs(dense).max())
+    expected = dense_solve(dense_band(rows, 2, cyclic=False), rhs)
+    np.testing.assert_allclose(dense, expected, rtol=1e-11, atol=1e-12 * np.abs(expected).max())
 
 
 @pytest.mark.parametrize("n, shape", [(1, ()), (3, (60,)), (6, (20, 3)), (9, (2,))])

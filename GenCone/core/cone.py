@@ -31,7 +31,7 @@ import numpy as np
 
 from .bspline import Nurbs, spline_interpolation
 from .errors import InputError, NonPlanarSectionError, OpenSectionError, ProfileError, ValidityError
-from .linalg import clip
+from .linalg import clip, cross
 from .frames import FRAME_MODES, make_frames, unit_tangent
 from .laws import TWIST_ALONG, ConstantProfile, LinearTwist, MatchedProfile, OrientationLaw, ProfileLaw, TwistLaw
 from .path import CircularArc, Path
@@ -170,6 +170,14 @@ def _closed_net(poles, degree, periodic, axis):
     return np.concatenate([keep, np.take(poles, [0], axis=axis)], axis=axis)
 
 
+def _triple(a, b, c):
+    """a . (b x c) row by row for (m, 3) arrays (written out, as :func:`GenCone.core.linalg.cross`)."""
+    a0, a1, a2 = a[:, 0], a[:, 1], a[:, 2]
+    b0, b1, b2 = b[:, 0], b[:, 1], b[:, 2]
+    c0, c1, c2 = c[:, 0], c[:, 1], c[:, 2]
+    return a0 * (b1 * c2 - b2 * c1) + a1 * (b2 * c0 - b0 * c2) + a2 * (b0 * c1 - b1 * c0)
+
+
 def net_volume(geometry):
     """Signed volume enclosed by the control nets of the cone's faces, every lateral face
     taken with its natural normal S_u x S_v, and the planar caps or apex points closing them
@@ -187,16 +195,16 @@ def net_volume(geometry):
     if geometry.cap_patches or not (geometry.ring or "none" not in (geometry.start_cap, geometry.end_cap)):
         return None
     origin = np.concatenate([p.poles.reshape(-1, 3) for p in geometry.patches]).mean(axis=0)
-    total, scale = 0.0, 0.0
+    corners = [[], [], [], []]
     for patch in geometry.patches:
         net = _closed_net(patch.poles - origin, patch.u_degree, patch.u_periodic, 0)
         net = _closed_net(net, patch.v_degree, patch.v_periodic, 1)
-        a, b, c, d = net[:-1, :-1], net[1:, :-1], net[:-1, 1:], net[1:, 1:]
-        # quad (i, j) as triangles (a, b, c) and (b, d, c): normals along S_u x S_v
-        terms = np.concatenate([np.einsum("...k,...k->...", a, np.cross(b, c)).ravel(),
-                                np.einsum("...k,...k->...", b, np.cross(d, c)).ravel()]) / 6.0
-        total += float(terms.sum())
-        scale += float(np.abs(terms).sum())
+        for out, part in zip(corners, (net[:-1, :-1], net[1:, :-1], net[:-1, 1:], net[1:, 1:])):
+            out.append(part.reshape(-1, 3))
+    a, b, c, d = (np.concatenate(part) for part in corners)
+    # quad (i, j) as triangles (a, b, c) and (b, d, c): normals along S_u x S_v; all faces at once
+    terms = np.concatenate([_triple(a, b, c), _triple(b, d, c)]) / 6.0
+    total, scale = float(terms.sum()), float(np.abs(terms).sum())
     for cap, row_index, sign in ((geometry.start_cap, 0, 1.0), (geometry.end_cap, -1, -1.0)):
         if cap != "planar":
             continue
@@ -206,7 +214,7 @@ def net_volume(geometry):
         ring = np.concatenate([r[:-1] for r in rows])  # pieces share their end points
         centre = ring.mean(axis=0)
         nxt = np.roll(ring, -1, axis=0)
-        terms = sign * np.einsum("k,ik->i", centre, np.cross(ring, nxt)) / 6.0
+        terms = sign * _triple(np.broadcast_to(centre, ring.shape), ring, nxt) / 6.0
         total += float(terms.sum())
         scale += float(np.abs(terms).sum())
     return total, scale
@@ -457,18 +465,21 @@ def _break_parameters(spec, length, frame_breaks=()):
     return merged
 
 
-def _initial_count(spec, sampler, p0, p1):
-    """A first sample count for a u segment, from what makes the tracks wiggle."""
-    p = np.linspace(p0, p1, 65)
-    x = spec.profile.evaluate(p)[0]
-    travel = float(np.sum(np.abs(np.diff(x))))
+def _initial_counts(spec, sampler, segments):
+    """A first sample count for each u segment (p0, p1), from what makes the tracks wiggle
+    (all segments in one evaluation of the laws)."""
+    p = np.linspace(0.0, 1.0, 65)[None, :]
+    p = (np.array([a for a, _ in segments])[:, None] * (1.0 - p) + np.array([b for _, b in segments])[:, None] * p)
+    x = spec.profile.evaluate(p.ravel())[0].reshape(p.shape)
+    travel = np.sum(np.abs(np.diff(x, axis=1)), axis=1)
     spans = sum(max(1, len(np.unique(c.knots)) - 1) for c in sampler.path.curves)
     q = x if spec.twist_along == "Trajectory" else p
-    turn = float(np.sum(np.abs(np.diff(spec.twist.evaluate(q)))))
+    turn = np.sum(np.abs(np.diff(spec.twist.evaluate(q.ravel()).reshape(p.shape), axis=1)), axis=1)
     # the interpolation error falls like h^(DEGREE + 1): below 1e-3 mm, start with as many more
     # samples as that law asks for, instead of finding it out in one more round
     finer = max(1.0, (1e-3 / float(spec.tolerance)) ** (1.0 / (DEGREE + 1)))
-    return int(min(np.ceil((6 + np.ceil(2 * spans * travel) + np.ceil(turn / (np.pi / 8))) * finer), 400))
+    counts = np.minimum(np.ceil((6 + np.ceil(2 * spans * travel) + np.ceil(turn / (np.pi / 8))) * finer), 400)
+    return [int(n) for n in counts]
 
 
 def _collapsed(tracks, tol):
@@ -524,7 +535,7 @@ def build_cone(spec):
     ring = coincide and not start_collapsed and spec.section.closed
     if not ring and not (start_collapsed or end_collapsed) and spec.section.closed and spec.solid:
         origin, maps = sampler.placement(np.array([0.0, 1.0]))
-        normals = np.cross(maps[:, :, 0], maps[:, :, 1])
+        normals = cross(maps[:, :, 0], maps[:, :, 1])
         normals /= np.linalg.norm(normals, axis=1, keepdims=True)
         if np.linalg.norm(origin[0] - origin[1]) <= tol and abs(abs(normals[0] @ normals[1]) - 1) < 1e-9:
             raise ValidityError(
@@ -537,7 +548,7 @@ def build_cone(spec):
     segments = list(zip(bounds[:-1], bounds[1:]))
     periodic = ring and len(segments) == 1 and spec.trajectory.closed and _smooth_closure(sampler)
     fits = adaptive_segments(sampler.tracks, segments, tol_u, DEGREE, periodic,
-                             [_initial_count(spec, sampler, p0, p1) for p0, p1 in segments])
+                             _initial_counts(spec, sampler, segments))
     patches = []
     samples = set()
     error = 0.0

@@ -30,7 +30,7 @@ import numpy as np
 
 from . import quaternion as quat
 from .errors import InputError, TrajectoryError
-from .linalg import clip
+from .linalg import clip, cross
 from .path import unit_tangent
 
 FRAME_MODES = ("Frenet", "RotationMinimizing", "Fixed", "UpVector")
@@ -70,17 +70,17 @@ def rotate_about(v, axis, angle):
     """Rodrigues rotation of vectors ``v`` about unit ``axis`` by ``angle`` (all broadcast)."""
     angle = np.asarray(angle, dtype=float)[..., None]
     c, s = np.cos(angle), np.sin(angle)
-    return v * c + np.cross(axis, v) * s + axis * np.sum(axis * v, axis=-1, keepdims=True) * (1 - c)
+    return v * c + cross(axis, v) * s + axis * np.sum(axis * v, axis=-1, keepdims=True) * (1 - c)
 
 
 def signed_angle(a, b, axis):
     """Angle turning unit vector a into b about ``axis`` (both orthogonal to it), in (-pi, pi]."""
-    return np.arctan2(np.sum(np.cross(a, b) * axis, axis=-1), np.sum(a * b, axis=-1))
+    return np.arctan2(np.sum(cross(a, b) * axis, axis=-1), np.sum(a * b, axis=-1))
 
 
 def minimal_rotation(t0, t1):
     """Quaternions of the smallest rotations taking unit t0 to t1 (identity when equal)."""
-    axis = np.cross(t0, t1)
+    axis = cross(t0, t1)
     sin = np.linalg.norm(axis, axis=-1)
     cos = np.sum(t0 * t1, axis=-1)
     angle = np.arctan2(sin, cos)
@@ -103,7 +103,7 @@ def double_reflection(x0, t0, x1, t1):
     v2 = t1 - t_l
     c2 = np.linalg.norm(v2, axis=-1, keepdims=True)
     n2 = v2 / np.where(c2 > 0, c2, 1.0)
-    q = np.concatenate([-np.sum(n2 * n1, axis=-1, keepdims=True), np.cross(n2, n1)], axis=-1)
+    q = np.concatenate([-np.sum(n2 * n1, axis=-1, keepdims=True), cross(n2, n1)], axis=-1)
     degenerate = (c1[..., 0] <= 1e-14) | (c2[..., 0] <= 1e-14)
     if np.any(degenerate):
         q[degenerate] = minimal_rotation(t0[degenerate], t1[degenerate])
@@ -260,7 +260,7 @@ class FrameField:
         """Quaternions of the RMF at every node (a running product of double reflections)."""
         n0 = self._initial_normal()
         t0 = self.node_t[0][0]
-        q = quat.from_matrix(frame_matrix(n0[None], np.cross(t0, n0)[None], t0[None]))[0]
+        q = quat.from_matrix(frame_matrix(n0[None], cross(t0, n0)[None], t0[None]))[0]
         self.node_q = []
         current = [float(c) for c in q]
         for i in range(len(self.node_s)):
@@ -316,7 +316,7 @@ class FrameField:
                     "with FrameMode UpVector the trajectory must never run along the up vector, but it does at "
                     "s=%.6g mm; tilt the up vector or use another frame mode" % where
                 )
-            target = np.cross(unit(b), tangent)
+            target = cross(unit(b), tangent)
             ok = np.ones(len(s), dtype=bool)
         return signed_angle(normal, target, tangent), ok
 
@@ -436,7 +436,7 @@ class FrameField:
                 ramps = np.asarray(self._joint_ramps)[idx]
                 w = clip((s - path.offsets[idx]) / np.diff(path.offsets)[idx], 0.0, 1.0)
                 normal = rotate_about(normal, tangent, ramps[:, 0] * (1.0 - w) + ramps[:, 1] * w)
-            return frame_matrix(normal, np.cross(tangent, normal), tangent)
+            return frame_matrix(normal, cross(tangent, normal), tangent)
         normal = np.empty((len(s), 3))
         tangent = np.empty((len(s), 3))
         for i in np.unique(idx):
@@ -454,7 +454,7 @@ class FrameField:
                 n = rotate_about(n, tg, phi)
             normal[m], tangent[m] = n, tg
         normal = unit(normal - np.sum(normal * tangent, axis=1, keepdims=True) * tangent)
-        return frame_matrix(normal, np.cross(tangent, normal), tangent)
+        return frame_matrix(normal, cross(tangent, normal), tangent)
 
 
 def _qmul(a, b):

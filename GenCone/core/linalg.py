@@ -104,8 +104,8 @@ def solve_cyclic_tridiagonal(lower, diag, upper, rhs):
     return x - np.multiply.outer(z, factor)
 
 
-#: Banded systems up to this many rows are solved densely (see :func:`solve_banded`).
-_DENSE_BELOW = 200
+#: From this many rows on, :func:`solve_banded` substitutes by chunks (see there).
+_CHUNKED_FROM = 48
 
 
 def solve_banded(rows, lower, rhs):
@@ -113,47 +113,105 @@ def solve_banded(rows, lower, rhs):
 
     ``rows`` is (n, 2k + 1): ``rows[i, k + d]`` is the entry (i, i + d), d in -k..k (entries
     outside the matrix are ignored). B-spline collocation matrices are totally positive, so
-    elimination without pivoting is stable for them (de Boor). The matrix work is done on
-    Python floats; only the right-hand side rows are numpy arrays of any trailing shape.
+    elimination without pivoting is stable for them (de Boor). The LU factors are computed on
+    Python floats; the right-hand side (any trailing shape) is then substituted row by row for
+    small systems, and by chunks for larger ones (:func:`_substitute_by_chunks`): the cost of
+    this solver is the number of numpy steps, about ten per row row by row.
+
+    Not LAPACK: OpenBLAS threads even small solves, and its sleeping second thread then costs
+    1-5 ms to wake whenever the other core is busy (a 20 x 20 solve measured 0.03 ms back to
+    back and 1.5 ms on average with a build's work between calls, under load), while these
+    loops take the same time loaded or not.
     """
     k = lower
     n = len(rows)
-    if n <= _DENSE_BELOW:
-        # small systems: LAPACK's dense LU (partial pivoting) beats the Python loops below by
-        # 5-10x up to ~200 rows (measured with both cores busy: 60 rows x 60 right-hand sides
-        # 0.11 ms against 1.1 ms, worst of 100 calls 0.25 ms); past ~300 rows O(n^3) loses
-        band = np.asarray(rows, dtype=float)
-        i, d = np.nonzero(np.ones(band.shape, dtype=bool))
-        j = i + d - k
-        inside = (j >= 0) & (j < n)
-        dense = np.zeros((n, n))
-        dense[i[inside], j[inside]] = band[i[inside], d[inside]]
-        b = np.asarray(rhs, dtype=float)
-        return np.linalg.solve(dense, b.reshape(n, -1)).reshape(b.shape)
-    a = [list(map(float, r)) for r in rows]
-    b = np.array(rhs, dtype=float, copy=True)
+    a = np.asarray(rows, dtype=float).tolist()
+    mult = [[0.0] * k for _ in range(n)]  # mult[r][s - 1]: the multiplier of row r - s
     for i in range(n):
         pivot = a[i][k]
         if pivot == 0.0:
             raise np.linalg.LinAlgError("singular banded system (zero pivot at row %d)" % i)
-        for r in range(i + 1, min(n, i + k + 1)):
-            factor = a[r][k - (r - i)] / pivot
+        upper = a[i][k + 1:]  # the entry the elimination zeroes is not updated: it is never read again
+        for shift in range(1, min(n - i, k + 1)):
+            row_r = a[i + shift]
+            factor = row_r[k - shift] / pivot
             if factor == 0.0:
                 continue
-            row_r, row_i = a[r], a[i]
-            shift = r - i
-            for d in range(0, k + 1):
-                row_r[k - shift + d] -= factor * row_i[k + d]
-            b[r] -= factor * b[i]
-    x = np.empty_like(b)
-    for i in range(n - 1, -1, -1):
-        acc = b[i]
-        row = a[i]
-        for d in range(1, k + 1):
-            if i + d < n and row[k + d] != 0.0:
-                acc = acc - row[k + d] * x[i + d]
-        x[i] = acc / row[k]
-    return x
+            mult[i + shift][shift - 1] = factor
+            base = k - shift + 1
+            for d, u in enumerate(upper):
+                row_r[base + d] -= factor * u
+    b = np.array(rhs, dtype=float, copy=True)
+    shape = b.shape
+    b = b.reshape(n, -1)
+    if k and n >= _CHUNKED_FROM:
+        return _substitute_by_chunks(a, mult, k, b).reshape(shape)
+    for r in range(1, n):  # forward: L y = b
+        m = min(k, r)
+        coeffs = mult[r][m - 1::-1]  # rows r - m .. r - 1
+        if any(coeffs):
+            b[r] -= np.dot(coeffs, b[r - m:r])
+    for i in range(n - 1, -1, -1):  # back: U x = y
+        m = min(k, n - 1 - i)
+        if m:
+            upper = a[i][k + 1:k + 1 + m]
+            if any(upper):
+                b[i] -= np.dot(upper, b[i + 1:i + 1 + m])
+        b[i] /= a[i][k]
+    return b.reshape(shape)
+
+
+def _substitute_by_chunks(a, mult, k, b):
+    """Solve L U x = b (the factors of :func:`solve_banded`) by blocked substitution.
+
+    The rows are cut into C chunks of c ~ sqrt(n). The inverses of the chunks' diagonal blocks
+    of L and U are found for all chunks at once, by substitution on the identity (c steps of
+    numpy on (C, c, c) arrays); the chunks are then solved in turn, each one a small matrix
+    product after the k rows that couple it to its neighbour. About 6 (c + C) numpy steps
+    instead of 10 n: 0.4 ms instead of 1.9 ms for the 139 rows of bench_tube's B-spline tube.
+    Substitution throughout (no explicit inverse of the whole), so as stable as row by row.
+    """
+    n, w = b.shape
+    c = int(min(max(round(n ** 0.5), 2 * k, 8), 64))
+    chunks = -(-n // c)
+    size = chunks * c
+    lm = np.zeros((size, k))
+    lm[:n] = mult
+    band = np.asarray(a)
+    diag = np.ones(size)
+    diag[:n] = band[:, k]
+    um = np.zeros((size, k))
+    um[:n] = band[:, k + 1:]
+    rows = np.arange(n)[:, None] + np.arange(1, k + 1)[None, :]
+    um[:n][rows >= n] = 0.0  # entries outside the matrix
+    lm3, um3, d3 = lm.reshape(chunks, c, k), um.reshape(chunks, c, k), diag.reshape(chunks, c)
+    eye = np.broadcast_to(np.eye(c), (chunks, c, c))
+    linv = eye.copy()  # rows of L_jj^-1
+    for r in range(1, c):
+        m = min(k, r)
+        linv[:, r] -= np.einsum("cs,csj->cj", lm3[:, r, m - 1::-1], linv[:, r - m:r])
+    uinv = eye / d3[:, :, None]  # rows of U_jj^-1
+    for r in range(c - 2, -1, -1):
+        m = min(k, c - 1 - r)
+        uinv[:, r] -= np.einsum("cs,csj->cj", um3[:, r, :m], uinv[:, r + 1:r + 1 + m]) / d3[:, r, None]
+    # couplings: the first k rows of a chunk to the last k of the one before (L), the last k
+    # rows of a chunk to the first k of the one after (U)
+    q = np.arange(k)
+    s_of = k + q[:, None] - q[None, :] - 1  # [r, q] -> multiplier index of row r on row c - k + q
+    lower_c = np.where(q[None, :] >= q[:, None], lm3[:, :k, :][:, q[:, None], np.clip(s_of, 0, k - 1)], 0.0)
+    d_of = q[None, :] + k - q[:, None] - 1  # [r', q] -> entry index of row c - k + r' on row q of the next
+    upper_c = np.where(q[None, :] <= q[:, None], um3[:, c - k:, :][:, q[:, None], np.clip(d_of, 0, k - 1)], 0.0)
+    x = np.zeros((chunks, c, w))
+    x.reshape(size, w)[:n] = b
+    for j in range(chunks):  # forward
+        if j:
+            x[j, :k] -= lower_c[j] @ x[j - 1, c - k:]
+        x[j] = linv[j] @ x[j]
+    for j in range(chunks - 1, -1, -1):  # back
+        if j < chunks - 1:
+            x[j, c - k:] -= upper_c[j] @ x[j + 1, :k]
+        x[j] = uinv[j] @ x[j]
+    return x.reshape(size, w)[:n]
 
 
 def solve_cyclic_banded(rows, lower, rhs):
@@ -191,6 +249,20 @@ def solve_cyclic_banded(rows, lower, rhs):
     flat = y.reshape(n, -1)
     correction = z @ solve_small(small, flat[cols, :])
     return (flat - correction).reshape(rhs.shape)
+
+
+def cross(a, b):
+    """``np.cross`` of 3-vectors (last axis), broadcasting as it does, written out: numpy 1.24's
+    cross spends ~70 us a call in axis handling, this ~10 us (hundreds of calls a build)."""
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    out = np.empty(np.broadcast(a, b).shape)
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    out[..., 0] = a1 * b2 - a2 * b1
+    out[..., 1] = a2 * b0 - a0 * b2
+    out[..., 2] = a0 * b1 - a1 * b0
+    return out
 
 
 def clip(x, lo, hi):

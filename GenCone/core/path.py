@@ -12,7 +12,7 @@ import numpy as np
 
 from .bspline import Nurbs, PolyCurve
 from .errors import TrajectoryError, ZeroLengthError
-from .linalg import clip
+from .linalg import clip, cross
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
 _GL_X = 0.5 * (_GL_X + 1.0)
@@ -390,14 +390,14 @@ class CircularArc:
         d = curve.evaluate(t, 1)
         x = d[0]
         a, b, c = x[0], x[len(x) // 3], x[(2 * len(x)) // 3]
-        normal = np.cross(b - a, c - a)
+        normal = cross(b - a, c - a)
         if not np.linalg.norm(normal) > 0:
             return None
         normal = normal / np.linalg.norm(normal)
         # circumcentre of a, b, c
         ab, ac = b - a, c - a
-        center = a + (np.dot(ac, ac) * np.cross(normal, ab) - np.dot(ab, ab) * np.cross(normal, ac)) / (
-            2.0 * np.dot(np.cross(ab, ac), normal))
+        center = a + (np.dot(ac, ac) * cross(normal, ab) - np.dot(ab, ab) * cross(normal, ac)) / (
+            2.0 * np.dot(cross(ab, ac), normal))
         rel = x - center
         radius = float(np.linalg.norm(rel[0]))
         if not radius > 0:
@@ -410,7 +410,7 @@ class CircularArc:
         if not np.linalg.norm(e2) > 0:
             return None
         e2 = e2 / np.linalg.norm(e2)
-        steps = np.arctan2(np.cross(rel[:-1], rel[1:]) @ np.cross(e1, e2), np.sum(rel[:-1] * rel[1:], axis=1))
+        steps = np.arctan2(cross(rel[:-1], rel[1:]) @ cross(e1, e2), np.sum(rel[:-1] * rel[1:], axis=1))
         if np.any(steps <= 0) or np.any(steps > np.pi / 2):
             return None
         return cls(center, e1, e2, radius, float(np.sum(steps)))

@@ -11,6 +11,7 @@ the cases where another pivot wins).
 import numpy as np
 
 from .errors import InputError
+from .linalg import cross
 
 
 def multiply(a, b):
@@ -20,7 +21,7 @@ def multiply(a, b):
     w1, v1 = a[..., :1], a[..., 1:]
     w2, v2 = b[..., :1], b[..., 1:]
     w = w1 * w2 - np.sum(v1 * v2, axis=-1, keepdims=True)
-    v = w1 * v2 + w2 * v1 + np.cross(v1, v2)
+    v = w1 * v2 + w2 * v1 + cross(v1, v2)
     return np.concatenate([w, v], axis=-1)
 
 
@@ -47,8 +48,8 @@ def rotate(q, v):
     q = np.asarray(q, dtype=float)
     v = np.asarray(v, dtype=float)
     w, u = q[..., :1], q[..., 1:]
-    t = 2.0 * np.cross(u, v)
-    return v + w * t + np.cross(u, t)
+    t = 2.0 * cross(u, v)
+    return v + w * t + cross(u, t)
 
 
 def to_matrix(q):

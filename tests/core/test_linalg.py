@@ -9,8 +9,7 @@ right-hand-side shape, e.g. (n,), (n, 3) or (n, k, 3) pole tracks.
 import numpy as np
 import pytest
 
-from GenCone.core import linalg
-from GenCone.core.linalg import (solve_banded, solve_cyclic_banded, solve_cyclic_tridiagonal, solve_small,
+from GenCone.core.linalg import (cross, solve_banded, solve_cyclic_banded, solve_cyclic_tridiagonal, solve_small,
                                  solve_tridiagonal)
 
 RHS_SHAPES = [(), (3,), (4, 3)]
@@ -158,7 +157,7 @@ def dense_band(rows, k, cyclic):
 
 @pytest.mark.parametrize("shape", RHS_SHAPES, ids=["n", "n,3", "n,k,3"])
 @pytest.mark.parametrize("k", [0, 1, 2, 3])
-@pytest.mark.parametrize("n", [1, 2, 3, 5, 8, 40])
+@pytest.mark.parametrize("n", [1, 2, 3, 5, 8, 40, 48, 131])  # 48 and up: by chunks
 def test_banded_matches_dense_solve(n, k, shape):
     """Banded elimination == numpy.linalg.solve; entries that fall outside the matrix are ignored."""
     rng = np.random.default_rng(10000 + 100 * n + 10 * k + len(shape))
@@ -204,30 +203,22 @@ def test_banded_with_one_band_equals_thomas():
     )
 
 
-def test_banded_zero_pivot_raises(monkeypatch):
-    """Small systems go to LAPACK's pivoting LU, which solves what elimination without pivoting
-    cannot start; the loops (large systems) name the zero pivot; both refuse a singular one."""
-    rows = np.array([[0.0, 0.0, 1.0], [1.0, 1.0, 0.0]])  # [[0, 1], [1, 1]]
-    np.testing.assert_allclose(solve_banded(rows, 1, np.array([1.0, 3.0])), [2.0, 1.0])
-    with pytest.raises(np.linalg.LinAlgError):
-        solve_banded(np.array([[0.0, 1.0, 2.0], [1.0, 2.0, 0.0]]), 1, np.ones(2))  # [[1, 2], [1, 2]]
-    monkeypatch.setattr(linalg, "_DENSE_BELOW", 0)
+def test_banded_zero_pivot_raises():
     with pytest.raises(np.linalg.LinAlgError, match="zero pivot at row 0"):
-        solve_banded(rows, 1, np.ones(2))
+        solve_banded(np.array([[0.0, 0.0, 1.0], [1.0, 1.0, 0.0]]), 1, np.ones(2))
 
 
-@pytest.mark.parametrize("n", [150, 250])
-def test_banded_dense_and_loop_paths_agree(monkeypatch, n):
-    """The same B-spline-like system solved densely (n <= _DENSE_BELOW) and by the loops."""
-    rng = np.random.default_rng(n)
-    rows = dominant_rows(rng, n, 2)
-    rhs = rng.normal(size=(n, 20, 3))
-    dense = solve_banded(rows, 2, rhs)
-    monkeypatch.setattr(linalg, "_DENSE_BELOW", 0 if n <= linalg._DENSE_BELOW else 10 ** 6)
-    other = solve_banded(rows, 2, rhs)
-    np.testing.assert_allclose(dense, other, rtol=1e-11, atol=1e-12 * np.abs(dense).max())
-    expected = dense_solve(dense_band(rows, 2, cyclic=False), rhs)
-    np.testing.assert_allclose(dense, expected, rtol=1e-11, atol=1e-12 * np.abs(expected).max())
+@pytest.mark.parametrize("k", [1, 2, 3])
+def test_banded_long_systems_and_sparse_bands(k):
+    """250 rows (the multipliers applied k at a time over a long run), and rows whose band
+    entries are partly zero (the loops skip them), against numpy.linalg.solve."""
+    rng = np.random.default_rng(300 + k)
+    rows = dominant_rows(rng, 250, k)
+    rows[::3, :k] = 0.0  # no coupling to the rows above (chunks start at such rows too)
+    rows[1::4, k + 1:] = 0.0  # nor to the rows below
+    rhs = rng.normal(size=(250, 20, 3))
+    expected = dense_solve(dense_band(rows, k, cyclic=False), rhs)
+    np.testing.assert_allclose(solve_banded(rows, k, rhs), expected, rtol=1e-11, atol=1e-12 * np.abs(expected).max())
 
 
 @pytest.mark.parametrize("n, shape", [(1, ()), (3, (60,)), (6, (20, 3)), (9, (2,))])
@@ -252,3 +243,14 @@ def test_small_solve_pivots_and_refuses_singular_matrices():
     a0 = a.copy()
     solve_small(a, b)
     assert np.array_equal(a, a0)  # inputs untouched
+
+
+@pytest.mark.parametrize("shapes", [((3,), (3,)), ((5, 3), (5, 3)), ((3,), (7, 3)), ((4, 1, 3), (1, 6, 3))])
+def test_cross_matches_numpy(shapes):
+    """linalg.cross == np.cross for 3-vectors, broadcasting included; b x a = -(a x b)."""
+    rng = np.random.default_rng(len(shapes[0]) + len(shapes[1]))
+    a, b = rng.normal(size=shapes[0]), rng.normal(size=shapes[1])
+    got = cross(a, b)
+    np.testing.assert_allclose(got, np.cross(a, b), rtol=1e-14, atol=1e-15)
+    np.testing.assert_allclose(cross(b, a), -got, rtol=0, atol=0)
+    assert np.allclose(np.sum(got * a, axis=-1), 0.0, atol=1e-12)

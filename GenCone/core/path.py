@@ -72,8 +72,7 @@ class ArcLength:
         steps = np.linspace(0.0, 1.0, 3 * (curve.degree + 1) + 1)
         a = (curve.a[:, None] + curve.h[:, None] * steps[None, :-1]).ravel()
         b = np.concatenate([a[1:], curve.b[-1:]])
-        total = float(np.sum(_gauss(curve, a, b)))
-        vmax = max(float(_speed(curve, np.concatenate([a, b, 0.5 * (a + b)])).max()), 1e-300)
+        total = vmax = None  # from the first level's own evaluations (below)
         done = []
         for level in range(depth + 1):
             # one evaluation per level: Gauss nodes of [a, mid], [mid, b], [a, b], [a, q1] and
@@ -89,9 +88,12 @@ class ArcLength:
             integrals = widths * (speed_all[:m].reshape(5 * n, -1) @ _GL_W)
             left, right, whole, s1_part, s3_part = integrals.reshape(5, n)
             lengths = left + right
-            converged = np.abs(lengths - whole) <= rtol * np.maximum(lengths, total * 1e-3) + 1e-300
             ends = np.concatenate([curve.evaluate(a, 2), curve.evaluate(b, 2, left=True)], axis=1)
             speed = np.linalg.norm(ends[1], axis=-1)
+            if level == 0:
+                total = float(np.sum(lengths))
+                vmax = max(float(speed_all.max(initial=0.0)), float(speed.max(initial=0.0)), 1e-300)
+            converged = np.abs(lengths - whole) <= rtol * np.maximum(lengths, total * 1e-3) + 1e-300
             ok = speed > 1e-9 * vmax
             safe = np.where(ok, speed, 1.0)
             tp = np.where(ok, 1.0 / safe, 0.0).reshape(2, -1)

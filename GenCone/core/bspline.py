@@ -546,6 +546,27 @@ def _clamped_end_block(knots, p, k, side):
     return block
 
 
+def _clamped_end_blocks(knots_list, p, k, side):
+    """:func:`_clamped_end_block` of several knot vectors at once: (sets, k + 1, k + 1)."""
+    if side == 0:
+        t = np.stack([np.asarray(kn[:p + k + 1], dtype=float) for kn in knots_list])
+    else:  # the reversed curves' first knots
+        t = np.stack([kn[-1] + kn[0] - np.asarray(kn[::-1][:p + k + 1], dtype=float) for kn in knots_list])
+    sets = len(t)
+    rows = np.broadcast_to(np.eye(k + 1), (sets, k + 1, k + 1))  # rows[:, i] = D^(0)_i
+    block = np.zeros((sets, k + 1, k + 1))
+    block[:, 0] = rows[:, 0]
+    for r in range(1, k + 1):
+        count = rows.shape[1] - 1
+        factor = (p - r + 1) / (t[:, p + 1:p + 1 + count] - t[:, r:r + count])
+        rows = factor[:, :, None] * (rows[:, 1:] - rows[:, :-1])
+        block[:, r] = rows[:, 0]
+    if side == 1:
+        signs = (-1.0) ** np.arange(k + 1)
+        block = (block * signs[None, :, None])[:, :, ::-1]
+    return block
+
+
 def cubic_interpolation(params, values, end="derivative", periodic=False):
     """Cubic B-spline through ``values[i]`` at ``params[i]``, knots at the data sites.
 
@@ -659,7 +680,7 @@ def spline_interpolations(params_list, values_list, degree=3):
                 coef = np.einsum("bij,bjf->bif", basis, np.stack(newton, axis=1))
                 for r in range(1, min(k, int(kk) - 1) + 1):
                     conditions[group, r] = coef[:, r] * (factorial(r) / scale ** r)[:, None]
-        blocks = np.stack([_clamped_end_block(kn, p, k, side) for kn in knots_list])
+        blocks = _clamped_end_blocks(knots_list, p, k, side)
         if side == 1:
             blocks = blocks[:, :, ::-1]
         sol = np.empty_like(conditions)

@@ -326,9 +326,10 @@ class ConeSampler:
         tangent = frames[:, :, 2]
         return frames - tangent[:, :, None] * np.einsum("mi,mij->mj", c, frames)[:, None, :]
 
-    def tracks(self, p):
-        """Pole tracks G_j(p) for all section poles: (m, K, 3)."""
-        origin, maps = self.placement(p)
+    def tracks(self, p, placed=None):
+        """Pole tracks G_j(p) for all section poles: (m, K, 3). ``placed``: the placement at
+        ``p`` when it is already known."""
+        origin, maps = self.placement(p) if placed is None else placed
         if self.morph is not None:
             return origin[:, None, :] + np.einsum("mij,mkj->mki", maps, self.morph.tracks_poles(p))
         return origin[:, None, :] + np.einsum("mij,kj->mki", maps, self.section_poles)
@@ -519,7 +520,9 @@ def build_cone(spec):
     sampler = ConeSampler(spec, pieces, morph)
     length = spec.trajectory.length
 
-    ends = sampler.tracks(np.array([0.0, 1.0]))
+    end_p = np.array([0.0, 1.0])
+    end_placement = sampler.placement(end_p)
+    ends = sampler.tracks(end_p, end_placement)
     start_collapsed = _collapsed(ends[0], tol)
     end_collapsed = _collapsed(ends[1], tol)
     if sampler.profile2 is not None and spec.solid and spec.section.closed:
@@ -534,7 +537,7 @@ def build_cone(spec):
     coincide = bool(np.linalg.norm(ends[0] - ends[1], axis=-1).max() <= tol)
     ring = coincide and not start_collapsed and spec.section.closed
     if not ring and not (start_collapsed or end_collapsed) and spec.section.closed and spec.solid:
-        origin, maps = sampler.placement(np.array([0.0, 1.0]))
+        origin, maps = end_placement
         normals = cross(maps[:, :, 0], maps[:, :, 1])
         normals /= np.linalg.norm(normals, axis=1, keepdims=True)
         if np.linalg.norm(origin[0] - origin[1]) <= tol and abs(abs(normals[0] @ normals[1]) - 1) < 1e-9:

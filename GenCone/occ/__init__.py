@@ -1,6 +1,6 @@
 """The OCC adapter: FreeCAD shapes in, Part B-spline shapes out. Thin by design."""
 
-from .build import cone_shape, final_guard
+from .build import cone_shape, final_guard, halved_faces
 from .inputs import cone_spec
 
 __all__ = ["cone_shape", "cone_spec", "build_shape", "final_guard"]
@@ -16,6 +16,9 @@ def build_shape(spec, warn=(), check=True, guard=True):
     When a downgraded rule did warn, the guard first looks for the built faces crossing
     themselves on a fine grid (:func:`GenCone.core.validity.surface_crossings`, about a second):
     OCC's boolean check can take minutes on such a fold, and misses folds inside one face.
+    When the guard's second look finds sound a face that OCC's check takes for running into
+    itself, the face is handed out cut in pieces that pass (:func:`halved_faces`), so the solid
+    passes FreeCAD's Check geometry as it is; only if that fails does the warning stay.
     """
     from ..core.cone import build_cone
     from ..core.errors import ValidityError
@@ -41,6 +44,10 @@ def build_shape(spec, warn=(), check=True, guard=True):
             note = final_guard(shape, where, patches)
         except ValidityError as err:
             raise ValidityError(str(err), findings) from None
+        if note and "running into itself" in note:
+            halved = halved_faces(shape)  # the second look found the face sound: hand out its halves
+            if halved is not None:
+                shape, note = halved, None
         if note:
             geometry.findings = findings + [Finding("final-guard", note, "warning")]
     return shape, geometry

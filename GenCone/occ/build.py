@@ -254,6 +254,70 @@ def _faces_meet_only_at_their_edges(shape, patches=None):
     return not others or _check_ok(Part.Compound(others))
 
 
+def _sound_pieces(face, depth=3):
+    """The face cut in halves along u, and the halves that still fail OCC's check alone cut again
+    (as :func:`_face_ok_by_halves` looks at them), until every piece passes; None if some piece
+    still fails ``depth`` cuts down."""
+    if _check_ok(face):
+        return [face]
+    if depth == 0:
+        return None
+    u0, u1, v0, v1 = face.ParameterRange
+    um = 0.5 * (u0 + u1)
+    out = []
+    for a, b in ((u0, um), (um, u1)):
+        piece = face.Surface.copy()
+        piece.segment(a, b, v0, v1)
+        pieces = _sound_pieces(piece.toShape(), depth - 1)
+        if pieces is None:
+            return None
+        out += pieces
+    return out
+
+
+def halved_faces(shape, sew_tol=1e-6):
+    """``shape`` with every B-spline face that fails OCC's boolean check on its own cut in two
+    along u (the same surface, segmented at the middle of its u range; halves that still fail
+    are cut again, :func:`_sound_pieces`), sewn again; or None
+    when no face fails alone, or the result is not a clean solid (shell) that passes OCC's
+    checks with the same volume.
+
+    For the faces the final guard's second look found sound (:func:`_face_ok_by_halves`): OCC's
+    false self-intersections depend on the 13th digit of the poles (the oval vase example's inner
+    face failed after a change of 6e-13 mm and passes with any extra knot), and a solid handed
+    to the user should pass FreeCAD's Check geometry, not only GenCone's second look."""
+    faces = shape.Faces
+    out = []
+    for face in faces:
+        if isinstance(face.Surface, Part.BSplineSurface) and not _check_ok(face):
+            pieces = _sound_pieces(face)
+            if pieces is None:
+                return None
+            out += pieces
+        else:
+            out.append(face)
+    if len(out) == len(faces):
+        return None
+    sewn = Part.Compound(out)
+    sewn.sewShape()
+    shells = sewn.Shells
+    if len(shells) != 1 or len(shells[0].Faces) != len(out):
+        return None
+    shell = shells[0]
+    shell.limitTolerance(sew_tol)
+    result = shell
+    if shape.ShapeType == "Solid":
+        result = Part.Solid(shell)  # rare: OCC's point classification orients it
+        if result.Volume < 0:
+            result.reverse()
+        # the same surfaces: only OCC's volume estimate moves (1e-5 on the oval vase)
+        if abs(result.Volume - shape.Volume) > 1e-3 * abs(shape.Volume):
+            return None
+    if not result.isValid() or not _check_ok(result):
+        return None
+    return result
+
+
 def final_guard(shape, what=None, patches=None):
     """The built shape must pass OCC's own checks, or GenCone has a defect: BRepCheck
     (``isValid``) and the boolean operations' argument check (``check(True)``: self-

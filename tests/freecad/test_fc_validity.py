@@ -323,6 +323,30 @@ def test_final_guard_lets_the_grid_decide_when_occ_gives_up():
         final_guard(shape, patches=folded.patches)
 
 
+def test_falsely_self_intersecting_face_is_handed_out_in_halves():
+    """The solid of fuzz case 1661, whose face OCC's boolean check takes for running into itself:
+    halved_faces cuts that face in its two halves along u and sews again, and the result passes
+    OCC's checks with the same volume (the same surfaces), so FreeCAD's Check geometry is clean
+    too. A solid whose faces all pass alone is left alone (None), and so is one with a real
+    crossing between two faces."""
+    from GenCone.occ.build import _check_ok, halved_faces
+
+    shape, flagged = occ_complaint("occ_false_self_intersection.brep", "Error in Face: BOPAlgo SelfIntersect")
+    failing = [f for f in shape.Faces if not _check_ok(f)]
+    result = halved_faces(shape)
+    if not failing:  # this OCC finds nothing wrong with any face: nothing to cut
+        assert result is None
+    else:
+        assert flagged and result is not None
+        assert result.ShapeType == shape.ShapeType and result.isValid() and _check_ok(result)
+        assert len(result.Faces) > len(shape.Faces)
+        assert result.Volume == pytest.approx(shape.Volume, rel=1e-4)
+        assert result.Area == pytest.approx(shape.Area, rel=1e-6)
+    assert halved_faces(Part.makeCylinder(2.0, 10.0)) is None
+    crossing = Part.Compound([Part.makeBox(10, 10, 10).Faces[0], Part.makeBox(10, 10, 10, V(-5, 5, -5)).Faces[0]])
+    assert halved_faces(crossing) is None  # each face passes alone: nothing of this kind to cut
+
+
 def test_final_guard_second_look_at_a_false_face_self_intersection():
     """OCC's boolean check reports a face running into itself on this solid (fuzz case 1661: a
     rectangle along a helix, closing to a point), but the face cut in halves passes, the halves

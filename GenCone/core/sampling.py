@@ -116,15 +116,15 @@ def adaptive_segments(fn, segments, tol, degree=5, periodic=False, counts=None, 
             kept[bad] = False
             new_mids = _merge(seg, m[bad[halves]], exact[bad[halves]], fresh, kept)
             still.append(seg)
-            plans.append((fresh, new_mids))
-            total += len(fresh) + int(np.count_nonzero(halves))
+            plans.append((fresh, new_mids, len(fresh) + int(np.count_nonzero(halves))))
+        total += sum(added for _, _, added in plans)
         if still:
-            values = fn(np.concatenate([f for f, _ in plans] + [nm for _, nm in plans]))
+            values = fn(np.concatenate([f for f, _, _ in plans] + [nm for _, nm, _ in plans]))
             start = 0
-            for seg, (fresh, _) in zip(still, plans):
+            for seg, (fresh, _, _) in zip(still, plans):
                 seg.values[seg.fresh_at] = values[start:start + len(fresh)]
                 start += len(fresh)
-            for seg, (_, new_mids) in zip(still, plans):
+            for seg, (_, new_mids, _) in zip(still, plans):
                 seg.mid_values[seg.new_mid_at] = values[start:start + len(new_mids)]
                 start += len(new_mids)
         active = still

@@ -31,6 +31,13 @@ sys.path.append("/usr/lib/freecad-python3/lib")
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 import FreeCAD  # noqa: E402
+
+# FreeCAD's start-up puts the user's Mod folders first on sys.path; this checkout goes first
+# again, so a GenCone installed there cannot stand in for the code measured here
+while ROOT in sys.path:
+    sys.path.remove(ROOT)
+sys.path.insert(0, ROOT)
+
 import Part  # noqa: E402
 import numpy as np  # noqa: E402
 

@@ -69,6 +69,13 @@ if ROOT not in sys.path:
 import numpy as np  # noqa: E402
 
 import FreeCAD  # noqa: E402  (FreeCAD before Part, else Part segfaults)
+
+# FreeCAD's start-up puts the user's Mod folders first on sys.path; this checkout goes first
+# again, so a GenCone installed there cannot stand in for the code measured here
+while ROOT in sys.path:
+    sys.path.remove(ROOT)
+sys.path.insert(0, ROOT)
+
 import Part  # noqa: E402
 
 from GenCone.occ import build_shape, cone_spec  # noqa: E402

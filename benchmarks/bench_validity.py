@@ -27,6 +27,13 @@ for extra in (ROOT, os.path.join(ROOT, "examples")):
         sys.path.insert(0, extra)
 
 import FreeCAD  # noqa: E402
+
+# FreeCAD's start-up puts the user's Mod folders first on sys.path; this checkout goes first
+# again, so a GenCone installed there cannot stand in for the code measured here
+while ROOT in sys.path:
+    sys.path.remove(ROOT)
+sys.path.insert(0, ROOT)
+
 import Part  # noqa: E402
 
 from GenCone.core.validity import check_spec  # noqa: E402

@@ -42,11 +42,20 @@ def _setup():
             resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT, hard))
     except (ImportError, ValueError, OSError):
         pass
-    for p in (ROOT, os.path.join(ROOT, "tests", "freecad")):
-        if p not in sys.path:
-            sys.path.insert(0, p)
     sys.path.append("/usr/lib/freecad-python3/lib")
     import FreeCAD  # noqa: F401
+
+    # after FreeCAD, whose start-up puts the user's Mod folders first on sys.path: a GenCone
+    # installed there must not stand in for the code the digest is about
+    for p in (os.path.join(ROOT, "tests", "freecad"), ROOT):
+        while p in sys.path:
+            sys.path.remove(p)
+        sys.path.insert(0, p)
+    import GenCone
+
+    where = os.path.realpath(GenCone.__file__)
+    if not where.startswith(os.path.realpath(ROOT) + os.sep):
+        raise RuntimeError("GenCone was imported from %s, not from %s" % (where, ROOT))
 
 
 def code_digest():
@@ -95,6 +104,7 @@ def main():
     parser.add_argument("--log", help="append each outcome to this JSON-lines file; resume from it")
     args = parser.parse_args()
     seeds = range(args.start, args.start + args.count)
+    _setup()  # here too: refuses to run when GenCone would not come from this checkout
     code = code_digest()
     done = _logged(args.log, code, set(seeds))
     counts = collections.Counter(row["outcome"] for row in done.values())

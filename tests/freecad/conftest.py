@@ -13,12 +13,13 @@ import FreeCAD  # noqa: E402,F401  (must come before Part)
 import Part  # noqa: E402,F401
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-if ROOT not in sys.path:  # FreeCAD's start-up rewrites sys.path
-    sys.path.insert(0, ROOT)
-
 EXAMPLES = os.path.join(ROOT, "examples")
-if EXAMPLES not in sys.path:
-    sys.path.insert(0, EXAMPLES)
+# FreeCAD's start-up puts the user's Mod folders first on sys.path: a GenCone installed there
+# (another checkout) would shadow this one, so the checkout goes first again
+for path in (EXAMPLES, ROOT):
+    while path in sys.path:
+        sys.path.remove(path)
+    sys.path.insert(0, path)
 
 
 @pytest.fixture

@@ -162,3 +162,10 @@ def test_trajectory_sub_edges(doc):
 def test_proxy_class_and_module_path_are_frozen():
     assert GeneralizedCone.__module__ == "GenCone.objects.cone"
     assert GeneralizedCone.__name__ == "GeneralizedCone"
+
+
+def test_gencone_is_imported_from_this_checkout():
+    """FreeCAD's start-up puts the user's Mod folders first on sys.path; the tests must still
+    run the checkout's GenCone, not one installed there (conftest puts the checkout first)."""
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    assert os.path.realpath(GenCone.__file__).startswith(os.path.realpath(root) + os.sep)

@@ -38,7 +38,7 @@ import Part  # noqa: E402
 
 from GenCone.core.validity import check_spec  # noqa: E402
 from GenCone.objects.cone import inputs_of  # noqa: E402
-from GenCone.occ import build_shape, cone_spec, final_guard  # noqa: E402
+from GenCone.occ import build_shape, cone_spec, guarded_shape  # noqa: E402
 
 V = FreeCAD.Vector
 EXAMPLES = ["vase", "twisted_bar", "ring", "tapered_spring", "horn", "picture_frame", "handrail", "duct_transition",
@@ -69,8 +69,8 @@ def measure(inputs, reps):
     check_t, findings = best(lambda: check_spec(cone_spec(**inputs)), reps)
     spec = cone_spec(**inputs)
     check_spec(spec)  # fills the frame cache as a recompute's check does
-    build_t, (shape, _) = best(lambda: build_shape(spec, check=False, guard=False), reps)
-    guard_t, _ = best(lambda: final_guard(shape), reps)
+    build_t, (shape, geometry) = best(lambda: build_shape(spec, check=False, guard=False), reps)
+    guard_t, _ = best(lambda: guarded_shape(shape, geometry), reps)  # as a recompute guards it
     return check_t, build_t, guard_t, findings
 
 

@@ -318,6 +318,35 @@ def halved_faces(shape, sew_tol=1e-6):
     return result
 
 
+#: The edge tolerance :func:`relaxed_tolerance` may give a solid (mm).
+RELAXED_TOLERANCE = 1e-5
+
+
+def relaxed_tolerance(shape, patches, tol=RELAXED_TOLERANCE):
+    """``shape`` with its edges' tolerance raised to ``tol``, or None, when that is what OCC's
+    boolean check needs: every face passes it alone, GenCone's grid of the built faces
+    (``patches``) finds no crossing, and the copy at ``tol`` passes OCC's checks.
+
+    For faces that meet tangentially on their common edge (a G1 join where the trajectory's
+    curvature jumps, as at FreeCAD's helix knots): OCC computes their intersection near the
+    edge to about 1e-6 mm and then reports the faces running into each other. The cone's
+    sewing tolerance, 1e-6 mm, covers that on most helices; a helix of turns 0.29 mm apart
+    (bench_validity's close spring) needed 2e-6 after a 1e-13 change of its poles. 1e-5 mm,
+    far below any Tolerance that matters and common in STEP files, still lets the check see
+    anything larger."""
+    if patches is None or not shape.Faces or not all(_check_ok(f) for f in shape.Faces):
+        return None
+    from ..core.validity import surface_crossings
+
+    if surface_crossings(patches):
+        return None
+    relaxed = shape.copy()
+    relaxed.limitTolerance(tol)
+    if not relaxed.isValid() or not _check_ok(relaxed):
+        return None
+    return relaxed
+
+
 def final_guard(shape, what=None, patches=None):
     """The built shape must pass OCC's own checks, or GenCone has a defect: BRepCheck
     (``isValid``) and the boolean operations' argument check (``check(True)``: self-

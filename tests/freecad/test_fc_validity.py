@@ -347,6 +347,41 @@ def test_falsely_self_intersecting_face_is_handed_out_in_halves():
     assert halved_faces(crossing) is None  # each face passes alone: nothing of this kind to cut
 
 
+def close_spring():
+    """bench_validity's close spring: turns 0.29 mm apart, faces joined G1 at the helix knots."""
+    return cone_spec(trajectory=Part.makeHelix(15.0, 45.0, 20.0).Edges[0], section=Part.makeCircle(7.3))
+
+
+def test_faces_meeting_tangentially_are_handed_out_with_a_relaxed_tolerance():
+    """The close spring as built once (stored): OCC's boolean check reports two faces running
+    into each other where they only meet tangentially, on their common edge at a helix knot
+    (their section is that edge), though each face passes alone. relaxed_tolerance gives it
+    1e-5 mm edges, which OCC accepts, and only when GenCone's grid finds no crossing; a
+    recompute hands that solid out, so it passes Check geometry as it is."""
+    from GenCone.occ.build import RELAXED_TOLERANCE, _check_ok, relaxed_tolerance
+
+    shape, flagged = occ_complaint("occ_false_tangent_join.brep", "Error in Face: BOPAlgo SelfIntersect")
+    geometry = build_shape(close_spring(), check=False, guard=False)[1]
+    patches = geometry.patches + geometry.cap_patches
+    if flagged:
+        with pytest.raises(ValidityError, match="final-guard"):
+            final_guard(shape, patches=patches)  # the guard alone refuses it
+    result = relaxed_tolerance(shape, patches)
+    assert result is not None and result.isValid() and _check_ok(result)
+    assert max(e.Tolerance for e in result.Edges) <= RELAXED_TOLERANCE * (1 + 1e-9)
+    assert result.Volume == pytest.approx(shape.Volume, rel=1e-12)
+    folded = build_shape(cone_spec(trajectory=Part.makeHelix(4.0, 12.0, 15.0).Edges[0], section=Part.makeCircle(3.0)),
+                         check=False, guard=False)[1]
+    assert relaxed_tolerance(shape, folded.patches) is None  # a grid that finds crossings: no
+    assert relaxed_tolerance(shape, None) is None  # nothing to decide with
+    false_face, face_flagged = occ_complaint("occ_false_self_intersection.brep", "SelfIntersect")
+    if face_flagged:  # a face failing alone is the halves' case, not this one
+        assert relaxed_tolerance(false_face, patches) is None
+    built, geometry = build_shape(close_spring())
+    assert built.isValid() and _check_ok(built)
+    assert not [f for f in geometry.findings if f.rule == "final-guard"]
+
+
 def test_final_guard_second_look_at_a_false_face_self_intersection():
     """OCC's boolean check reports a face running into itself on this solid (fuzz case 1661: a
     rectangle along a helix, closing to a point), but the face cut in halves passes, the halves

@@ -16,7 +16,7 @@ import Part
 
 from GenCone.core.errors import GenConeError
 from GenCone.core.validity import check_spec
-from GenCone.occ import build_shape, cone_spec, final_guard
+from GenCone.occ import build_shape, cone_spec
 
 V = FreeCAD.Vector
 
@@ -105,19 +105,24 @@ def surface_crossings(geometry):
 
 
 def judge(shape, geometry):
-    """The fuzz's oracle: "valid", "invalid", or "valid-by-grid". It is GenCone's final guard
-    (BRepCheck and OCC's boolean check, which finds faces running into other faces) and no
-    crossing on a fine grid of the built faces; "valid-by-grid" when OCC's boolean check gave up
-    (OperationAborted) and the grid found no crossing, as the final guard itself then decides."""
+    """The fuzz's oracle: "valid", "invalid", or "valid-by-grid". It is GenCone's final guard as
+    a recompute runs it (:func:`GenCone.occ.guarded_shape`: BRepCheck and OCC's boolean check,
+    which finds faces running into other faces, with the guard's repairs of OCC's false
+    positives, each of which hands out only a solid OCC then accepts) and no crossing on a fine
+    grid of the built faces; "valid-by-grid" when the guard kept the solid on a second look
+    (OCC's boolean check gave up, or a face it saw running into itself could not be handed out
+    in pieces that pass) and noted it."""
     from GenCone.core.errors import ValidityError
+    from GenCone.occ import guarded_shape
 
     if surface_crossings(geometry):  # first: OCC's boolean check can take minutes on a fold
         return "invalid"
+    geometry.findings = []
     try:
-        note = final_guard(shape, patches=geometry.patches + list(geometry.cap_patches))
+        guarded_shape(shape, geometry)
     except ValidityError:
         return "invalid"
-    return "valid-by-grid" if note else "valid"
+    return "valid-by-grid" if any(f.rule == "final-guard" for f in geometry.findings) else "valid"
 
 
 def classify(inputs):

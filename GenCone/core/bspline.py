@@ -27,22 +27,29 @@ def basis_values(knots, degree, spans, u):
 
     The inner recurrence is done for all r at once, so the cost is O(degree) array operations.
     """
+    return _basis_triangle(knots, degree, spans, u)[-1]
+
+
+def _basis_triangle(knots, degree, spans, u):
+    """The Cox-de Boor triangle at ``u``: level d (d = 0..degree) holds N_{span-d .. span, d}(u),
+    (m, d + 1). Its last level is :func:`basis_values`; the lower ones are the bases of the
+    derivative curves (:func:`_derivatives_at`)."""
     u = np.asarray(u, dtype=float)
     m = u.shape[0]
     left = np.empty((m, degree + 1))
     right = np.empty((m, degree + 1))
-    values = np.ones((m, 1))
+    level = [np.ones((m, 1))]
     for j in range(1, degree + 1):
         left[:, j] = u - knots[spans + 1 - j]
         right[:, j] = knots[spans + j] - u
         r_part = right[:, 1:j + 1]
         l_part = left[:, j:0:-1]
-        temp = values / (r_part + l_part)
+        temp = level[-1] / (r_part + l_part)
         nxt = np.zeros((m, j + 1))
         nxt[:, :j] = r_part * temp
         nxt[:, 1:] += l_part * temp
-        values = nxt
-    return values
+        level.append(nxt)
+    return level
 
 
 def basis_derivatives(knots, degree, spans, u, nd):
@@ -353,20 +360,7 @@ def _derivatives_at(knots, degree, poles, u):
     u = np.asarray(u, dtype=float)
     m = u.shape[0]
     spans = find_span(t, degree, len(q), u)
-    # the triangle: level[d] holds N_{span-d .. span, d}(u), (m, d + 1)
-    level = [np.ones((m, 1))]
-    left = np.empty((m, degree + 1))
-    right = np.empty((m, degree + 1))
-    for j in range(1, degree + 1):
-        left[:, j] = u - t[spans + 1 - j]
-        right[:, j] = t[spans + j] - u
-        r_part = right[:, 1:j + 1]
-        l_part = left[:, j:0:-1]
-        temp = level[-1] / (r_part + l_part)
-        nxt = np.zeros((m, j + 1))
-        nxt[:, :j] = r_part * temp
-        nxt[:, 1:] += l_part * temp
-        level.append(nxt)
+    level = _basis_triangle(t, degree, spans, u)
     out = np.zeros((degree + 1, m, q.shape[1]))
     index = spans[:, None] - degree + np.arange(degree + 1)  # P^(r)_i goes with N_{i+r, p-r}
     n = len(q)
@@ -492,7 +486,7 @@ def spline_interpolation(params, values, degree=3, periodic=False):
     for side in (0, 1):
         xs, ds = (x, d) if side == 0 else (x[::-1], d[::-1])
         conditions = np.concatenate([ds[:1], end_derivatives(xs, ds, k)], axis=0) if k else ds[:1]
-        block = _clamped_end_block(knots, p, k, side)
+        block = _clamped_end_blocks([knots], p, k, side)[0]
         # derivative r at the end involves the r + 1 end poles only: triangular (side 1 reversed)
         flat = conditions.reshape(k + 1, -1)
         if side == 0:
@@ -524,30 +518,15 @@ def spline_interpolation(params, values, degree=3, periodic=False):
     return knots, poles
 
 
-def _clamped_end_block(knots, p, k, side):
-    """Derivatives 0..k of a clamped B-spline at one end as combinations of its end poles.
+def _clamped_end_blocks(knots_list, p, k, side):
+    """Derivatives 0..k of clamped B-splines at one end as combinations of their end poles, for
+    several knot vectors at once: (sets, k + 1, k + 1).
 
     Row r gives C^(r) at the start (side 0) in terms of poles c_0..c_k, or at the end (side 1)
     in terms of the last k + 1 poles, from the recursion on derivative control points
-    D^(r)_i = (p - r + 1) / (t_{i+p+1} - t_{i+r}) (D^(r-1)_{i+1} - D^(r-1)_i).
+    D^(r)_i = (p - r + 1) / (t_{i+p+1} - t_{i+r}) (D^(r-1)_{i+1} - D^(r-1)_i); at the end the
+    curve is reversed, and its derivatives change sign by order.
     """
-    t = np.asarray(knots, dtype=float)
-    if side == 1:
-        t = t[-1] + t[0] - t[::-1]  # the reversed curve; its derivatives change sign by order
-    rows = [np.eye(k + 1)[i] for i in range(k + 1)]  # D^(0)_i = c_i
-    block = np.zeros((k + 1, k + 1))
-    block[0] = rows[0]
-    for r in range(1, k + 1):
-        rows = [(p - r + 1) / (t[i + p + 1] - t[i + r]) * (rows[i + 1] - rows[i]) for i in range(len(rows) - 1)]
-        block[r] = rows[0]
-    if side == 1:
-        signs = (-1.0) ** np.arange(k + 1)
-        block = (block * signs[:, None])[:, ::-1]
-    return block
-
-
-def _clamped_end_blocks(knots_list, p, k, side):
-    """:func:`_clamped_end_block` of several knot vectors at once: (sets, k + 1, k + 1)."""
     if side == 0:
         t = np.stack([np.asarray(kn[:p + k + 1], dtype=float) for kn in knots_list])
     else:  # the reversed curves' first knots

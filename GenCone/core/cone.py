@@ -433,7 +433,6 @@ def _break_parameters(spec, length, frame_breaks=()):
         # stays twice has its value halved), which converges superlinearly on the smooth P_x
         # (in one step where P_x is linear, as without a profile) instead of bisection's 50
         # steps; every third step bisects, so the bracket shrinks whatever P_x does
-        fhi = f[cell + 1, which]
         side = np.zeros(len(lo))
         for step in range(100):
             if len(lo) == 0:

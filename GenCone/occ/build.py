@@ -90,6 +90,18 @@ def _cap(faces_at_end, u_value, sew_tol):
     return Part.Face(wire)
 
 
+def _sewn_shell(faces):
+    """(shell, number of shells): the faces sewn into one shell, or None when they do not make
+    exactly one with all of them (sewing a compound is cheaper than Part.Shell, which checks
+    the loose faces and sews)."""
+    sewn = Part.Compound(faces)
+    sewn.sewShape()
+    shells = sewn.Shells
+    if len(shells) != 1 or len(shells[0].Faces) != len(faces):
+        return None, len(shells)
+    return shells[0], 1
+
+
 def cone_shape(geometry, solid=True, sew_tol=1e-6):
     """Faces of ``geometry`` (a :class:`ConeGeometry`) sewn into a shell, then a solid.
 
@@ -115,13 +127,9 @@ def cone_shape(geometry, solid=True, sew_tol=1e-6):
     if len(faces) == 1:
         shell = Part.Shell(faces)
     else:
-        # sewing a compound is cheaper than Part.Shell, which checks the loose faces and sews
-        sewn = Part.Compound(faces)
-        sewn.sewShape()
-        shells = sewn.Shells
-        if len(shells) != 1 or len(shells[0].Faces) != len(faces):
-            raise ValidityError("GenCone defect: the cone's faces did not sew into one shell (%d pieces)" % len(shells))
-        shell = shells[0]
+        shell, pieces = _sewn_shell(faces)
+        if shell is None:
+            raise ValidityError("GenCone defect: the cone's faces did not sew into one shell (%d pieces)" % pieces)
     # Sewing leaves OCC's default 1e-7 mm on the shared edges. OCC's boolean check then reports
     # false self-intersections between faces that meet tangentially (a G1 join where the
     # trajectory's curvature jumps, as in FreeCAD's helix): it computes their intersection near
@@ -298,12 +306,9 @@ def halved_faces(shape, sew_tol=1e-6):
             out.append(face)
     if len(out) == len(faces):
         return None
-    sewn = Part.Compound(out)
-    sewn.sewShape()
-    shells = sewn.Shells
-    if len(shells) != 1 or len(shells[0].Faces) != len(out):
+    shell, _ = _sewn_shell(out)
+    if shell is None:
         return None
-    shell = shells[0]
     shell.limitTolerance(sew_tol)
     result = shell
     if shape.ShapeType == "Solid":

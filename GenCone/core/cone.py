@@ -171,11 +171,8 @@ def _closed_net(poles, degree, periodic, axis):
 
 
 def _triple(a, b, c):
-    """a . (b x c) row by row for (m, 3) arrays (written out, as :func:`GenCone.core.linalg.cross`)."""
-    a0, a1, a2 = a[:, 0], a[:, 1], a[:, 2]
-    b0, b1, b2 = b[:, 0], b[:, 1], b[:, 2]
-    c0, c1, c2 = c[:, 0], c[:, 1], c[:, 2]
-    return a0 * (b1 * c2 - b2 * c1) + a1 * (b2 * c0 - b0 * c2) + a2 * (b0 * c1 - b1 * c0)
+    """a . (b x c) row by row for (m, 3) arrays."""
+    return np.sum(a * cross(b, c), axis=1)
 
 
 def net_volume(geometry):

@@ -35,6 +35,7 @@ from typing import List, Optional
 import numpy as np
 
 from .errors import GenConeError, ValidityError
+from .linalg import cross
 
 #: Rules an expert may downgrade to warnings (the input rules and the final guard cannot be).
 RULES = ("profile-self-intersection", "trajectory-self-intersection", "local-overlap", "global-overlap",
@@ -231,10 +232,10 @@ def segments_cross_2d(p0, p1, q0, q1, eps):
     d1, d2 = orient(q0, q1, p0), orient(q0, q1, p1)
     d3, d4 = orient(p0, p1, q0), orient(p0, p1, q1)
     scale = np.maximum(np.linalg.norm(p1 - p0, axis=1) * np.linalg.norm(q1 - q0, axis=1), 1e-300)
-    cross = (d1 * d2 < -(eps * scale) ** 2) & (d3 * d4 < -(eps * scale) ** 2)
+    crossed = (d1 * d2 < -(eps * scale) ** 2) & (d3 * d4 < -(eps * scale) ** 2)
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.where(cross, d1 / (d1 - d2), 0.0)
-    return cross, t
+        t = np.where(crossed, d1 / (d1 - d2), 0.0)
+    return crossed, t
 
 
 def segment_distance(p0, p1, q0, q1):
@@ -257,7 +258,7 @@ def segment_distance(p0, p1, q0, q1):
 
 def _triangle_normals(tris):
     """(ok, unit normal) of triangles (m, 3, 3): ok where the triangle has an area."""
-    normal = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
+    normal = cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
     area2 = np.linalg.norm(normal, axis=1)
     ok = area2 > 1e-300
     return ok, normal / np.where(ok, area2, 1.0)[:, None]
@@ -300,7 +301,7 @@ def triangle_distances(ta, tb, below=None):
             d = np.sum((x - a) * unit, axis=1)
             inside = ok.copy()
             for u, w in ((a, b), (b, c), (c, a)):
-                inside &= np.sum(np.cross(w - u, x - u) * unit, axis=1) >= 0
+                inside &= np.sum(cross(w - u, x - u) * unit, axis=1) >= 0
             best = np.where(inside, np.minimum(best, np.abs(d)), best)
     return best
 
@@ -325,7 +326,7 @@ def triangles_cross(ta, tb, eps):
             # inside the triangle: the three edge functions share the normal's sign, with margin
             inside = crossing.copy()
             for u, v in ((a, b), (b, c), (c, a)):
-                edge = np.cross(v - u, x - u)
+                edge = cross(v - u, x - u)
                 side = np.sum(edge * unit, axis=1) / np.maximum(np.linalg.norm(v - u, axis=1), 1e-300)
                 inside &= side > eps
             hit |= inside
@@ -342,7 +343,7 @@ def crossing_pairs(tris, a, b, eps):
     if not len(a):
         return hit
     origin = tris[:, 0]
-    normal = np.cross(tris[:, 1] - origin, tris[:, 2] - origin)
+    normal = cross(tris[:, 1] - origin, tris[:, 2] - origin)
     area2 = np.linalg.norm(normal, axis=1)
     unit = normal / np.where(area2 > 1e-300, area2, 1.0)[:, None]
     step = 400000
@@ -410,7 +411,7 @@ def _grid_crossings(patches, per_span=4, min_cols=48):
         tris.append(np.stack([a, c, d], axis=2).reshape(-1, 3, 3))
     tris = np.concatenate(tris)
     size = float(np.ptp(tris.reshape(-1, 3), axis=0).max())
-    area = np.linalg.norm(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]), axis=1)
+    area = np.linalg.norm(cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]), axis=1)
     tris = tris[area > 1e-16 * size ** 2]
     flat = np.round(tris.reshape(-1, 3) / (1e-7 * size)).astype(np.int64)
     ids = np.unique(flat, axis=0, return_inverse=True)[1].reshape(-1, 3)
@@ -579,9 +580,9 @@ class _Checker:
             if closed:
                 far &= ~((a == 0) & (b == len(idx) - 1))
             a, b = idx[a[far]], idx[b[far]]
-            cross, t = segments_cross_2d(seg0[a], seg1[a], seg0[b], seg1[b], 1e-9)
-            if np.any(cross):
-                k = int(np.nonzero(cross)[0][0])
+            crossed, t = segments_cross_2d(seg0[a], seg1[a], seg0[b], seg1[b], 1e-9)
+            if np.any(crossed):
+                k = int(np.nonzero(crossed)[0][0])
                 pa = p[a[k]] + t[k] * (p[a[k] + 1] - p[a[k]])
                 pb = 0.5 * (p[b[k]] + p[b[k] + 1])
                 xa, ya = seg0[a[k]] + t[k] * (seg1[a[k]] - seg0[a[k]])
@@ -767,7 +768,7 @@ class _Checker:
             tracks = self.sampler.tracks(p)
             pts = np.concatenate([np.einsum("uk,mkd->mud", B, tracks[:, sl]) for B, sl in
                                   zip(basis, self.sampler.slices)], axis=1)
-        normal = _unit(np.cross(maps[:, :, 0], maps[:, :, 1]))
+        normal = _unit(cross(maps[:, :, 0], maps[:, :, 1]))
         return pts, origin, normal
 
     def _rows(self):
@@ -973,8 +974,8 @@ class _Checker:
         B = self._positions(pb)[0]
         size = max(float(np.linalg.norm(A - origin[:, None, :], axis=2).max()), 1e-300)
         helper = np.where(np.abs(normal[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
-        e1 = _unit(np.cross(normal, helper))
-        e2 = np.cross(normal, e1)
+        e1 = _unit(cross(normal, helper))
+        e2 = cross(normal, e1)
         rel_a, rel_b = A - origin[:, None, :], B - origin[:, None, :]
         a = np.stack([np.einsum("mkd,md->mk", rel_a, e1), np.einsum("mkd,md->mk", rel_a, e2)], axis=2)
         b = np.stack([np.einsum("mkd,md->mk", rel_b, e1), np.einsum("mkd,md->mk", rel_b, e2)], axis=2)
@@ -989,9 +990,9 @@ class _Checker:
         for k0 in range(0, len(pa), step):
             sl = slice(k0, k0 + step)
             m = len(pa[sl])
-            cross, _ = segments_cross_2d(a0[sl][:, ia].reshape(-1, 2), a1[sl][:, ia].reshape(-1, 2),
+            crossed, _ = segments_cross_2d(a0[sl][:, ia].reshape(-1, 2), a1[sl][:, ia].reshape(-1, 2),
                                          b0[sl][:, ib].reshape(-1, 2), b1[sl][:, ib].reshape(-1, 2), 1e-9 * size)
-            hit = np.nonzero(cross.reshape(m, -1).any(axis=1))[0]
+            hit = np.nonzero(crossed.reshape(m, -1).any(axis=1))[0]
             if len(hit):
                 return k0 + int(hit[0])
         return None
@@ -1052,6 +1053,7 @@ class _Checker:
         n_bands = n_rows if ring else n_rows - 1
         band_lo = np.minimum(pts, np.roll(pts, -1, axis=0)).min(axis=1)[:n_bands]
         band_hi = np.maximum(pts, np.roll(pts, -1, axis=0)).max(axis=1)[:n_bands]
+        folds = self._fold_travels(travel, rows_p)
         # grown by the bands' slack: bands that touch on the cone can be apart by it (_band_hits)
         slack = self._band_slack(pts, rows_p, ring)
         grow = (slack + 0.5 * self.TOUCH * self.size)[:, None]
@@ -1071,11 +1073,9 @@ class _Checker:
             chord = np.linalg.norm(origin[ba] - origin[bb], axis=1)
             turned = ~far & (gap >= 2) & (chord < 0.9 * way)
             # a local fold also makes the bands next to it cross: those are that finding already
-            folds = [f.p for f in self.findings if f.rule == "local-overlap" and f.p is not None]
-            if folds and np.any(turned):
-                at = travel[np.clip(np.searchsorted(rows_p, np.asarray(folds)), 0, n_rows - 1)]
+            if len(folds) and np.any(turned):
                 reach = 2.0 * np.maximum(radius[ba], radius[bb])
-                for t in at:
+                for t in folds:
                     turned &= (np.abs(travel[ba] - t) > reach) & (np.abs(travel[bb] - t) > reach)
             far |= turned
             ba, bb = ba[far], bb[far]
@@ -1084,10 +1084,8 @@ class _Checker:
         # build refuses by its own rule, "ends where it starts"), as the end faces' look does
         quiet = np.ones(n_bands, dtype=bool)
         reach = 2.0 * float(radius.max())
-        for f in self.findings:
-            if f.rule == "local-overlap" and f.p is not None:
-                t = travel[min(int(np.searchsorted(rows_p, f.p)), n_rows - 1)]
-                quiet &= np.abs(travel[:n_bands] - t) > reach
+        for t in folds:
+            quiet &= np.abs(travel[:n_bands] - t) > reach
         if spec.trajectory.closed and not ring:
             quiet &= (travel[:n_bands] > reach) & (travel[-1] - travel[1:n_bands + 1] > reach)
         if len(ba):
@@ -1098,11 +1096,20 @@ class _Checker:
         # cone's open end crosses no section and no band, only the cap (fuzz cases 3708, 4259,
         # 4286: a helix whose earlier turn runs through its end face)
         if closed_section and spec.solid and not ring and spec.profile3 is None:
-            for end, k in self._end_face_hits(pts, origin, normal, travel, radius, rows_p):
+            for end, k in self._end_face_hits(pts, origin, normal, travel, radius, rows_p, folds,
+                                              (band_lo, band_hi)):
                 overlaps.append(("end-overlap", end, int(k)))
         self._report_overlaps(overlaps, rows_p, x, travel)
 
-    def _end_face_hits(self, pts, origin, normal, travel, radius, rows_p):
+    def _fold_travels(self, travel, rows_p):
+        """Where along the cone (``travel``, the origins' polyline length) the local folds
+        found so far are: the bands and end faces near them are left out of the global look."""
+        folds = [f.p for f in self.findings if f.rule == "local-overlap" and f.p is not None]
+        if not folds:
+            return np.zeros(0)
+        return travel[np.clip(np.searchsorted(rows_p, np.asarray(folds)), 0, len(travel) - 1)]
+
+    def _end_face_hits(self, pts, origin, normal, travel, radius, rows_p, folds, band_boxes):
         """(end row, band row) where a triangle of a band between consecutive sections crosses
         the planar face filling the first or last section (even-odd inside its polygon). The
         bands next to the end along the cone are left out as in the band check (within two
@@ -1116,9 +1123,8 @@ class _Checker:
         eps = 1e-9 * self.size
         margin = 0.02 * self.size
         out = []
-        folds = [f.p for f in self.findings if f.rule == "local-overlap" and f.p is not None]
-        folds = travel[np.clip(np.searchsorted(rows_p, np.asarray(folds)), 0, n_rows - 1)] if folds else []
         bands = np.arange(n_rows - 1)
+        band_lo, band_hi = band_boxes  # of the bands between rows k and k + 1 (not a ring here)
         for end in (0, n_rows - 1):
             poly = pts[end]
             if radius[end] <= 1e-9 * self.size:
@@ -1141,14 +1147,12 @@ class _Checker:
             for t in folds:
                 keep &= (np.abs(travel[bands] - t) > reach) & (np.abs(travel[bands + 1] - t) > reach)
             lo, hi = poly.min(axis=0) - margin, poly.max(axis=0) + margin
-            band_lo = np.minimum(pts[bands], pts[bands + 1]).min(axis=1)
-            band_hi = np.maximum(pts[bands], pts[bands + 1]).max(axis=1)
             keep &= np.all(band_lo <= hi, axis=1) & np.all(band_hi >= lo, axis=1)
             rows = bands[keep]
             if not len(rows):
                 continue
             e1 = _unit(poly[np.argmax(np.linalg.norm(poly - c, axis=1))] - c)
-            face = (c, n, e1, np.cross(n, e1), poly)
+            face = (c, n, e1, cross(n, e1), poly)
             hit, near = _face_crossings(face, pts[rows], pts[rows + 1], eps, margin)
             found = set(rows[hit].tolist())
             if np.any(near & ~hit):
@@ -1156,7 +1160,7 @@ class _Checker:
                 # what comes within 1e-3 of the size of the face is taken as running into it
                 dense = self._section_points(8)
                 fine_face = self._positions(np.array([rows_p[end]]), dense)[0][0]
-                face = (c, n, e1, np.cross(n, e1), fine_face)
+                face = (c, n, e1, cross(n, e1), fine_face)
                 for k in rows[near & ~hit]:
                     fine = self._positions(np.linspace(rows_p[k], rows_p[k + 1], 9), dense)[0]
                     if np.any(_face_crossings(face, fine[:-1], fine[1:], eps, 1e-3 * self.size)[1]):
@@ -1169,7 +1173,7 @@ class _Checker:
     def _sections_overlap(pi, ni, pk, nk):
         """Thesis IV.5: the line where the two section planes meet, and the intervals of it
         inside each polygon (even-odd); the sections overlap when the intervals do."""
-        direction = np.cross(ni, nk)
+        direction = cross(ni, nk)
         sine = np.linalg.norm(direction)
         if sine < 1e-9:
             return False  # parallel planes: distinct (else the rows would be the same section)
@@ -1180,14 +1184,14 @@ class _Checker:
         point = np.linalg.solve(m, np.array([ni @ ci, nk @ ck, 0.0]))
 
         def intervals(poly, n):
-            side = np.cross(direction, n)  # in the plane, across the line
+            side = cross(direction, n)  # in the plane, across the line
             d = (poly - point) @ side
             a, b = d, np.roll(d, -1)
-            cross = (a * b < 0)
-            if not np.any(cross):
+            crossed = (a * b < 0)
+            if not np.any(crossed):
                 return np.zeros((0, 2))
-            pa, pb = poly[cross], np.roll(poly, -1, axis=0)[cross]
-            w = a[cross] / (a[cross] - b[cross])
+            pa, pb = poly[crossed], np.roll(poly, -1, axis=0)[crossed]
+            w = a[crossed] / (a[crossed] - b[crossed])
             t = np.sort(((pa + (pb - pa) * w[:, None]) - point) @ direction)
             return t[: len(t) // 2 * 2].reshape(-1, 2)
 
@@ -1236,7 +1240,7 @@ class _Checker:
         tris, tri_row = self._band_triangles(pts, closed_section, cyclic=ring)[:2]
         lo = np.minimum(np.minimum(tris[:, 0], tris[:, 1]), tris[:, 2])
         hi = np.maximum(np.maximum(tris[:, 0], tris[:, 1]), tris[:, 2])
-        area = np.linalg.norm(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]), axis=1)
+        area = np.linalg.norm(cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]), axis=1)
         flat = area <= 1e-18 * self.size ** 2
         eps = 1e-9 * self.size
         found = set()
@@ -1454,9 +1458,9 @@ class _Checker:
                 if not len(idx):
                     continue
                 d = np.zeros(len(idx))
-                cross = crossing_pairs(both, x[idx], len(tris[0]) + y[idx], 1e-9 * self.size)
-                d[~cross] = triangle_distances(tris[0][x[idx[~cross]]], tris[1][y[idx[~cross]]],
-                                               below=within[own[idx[~cross]]])
+                crossed = crossing_pairs(both, x[idx], len(tris[0]) + y[idx], 1e-9 * self.size)
+                d[~crossed] = triangle_distances(tris[0][x[idx[~crossed]]], tris[1][y[idx[~crossed]]],
+                                               below=within[own[idx[~crossed]]])
                 close[idx] = d < within[own[idx]]
                 touching[own[idx[d < sure_at[own[idx]]]]] = True
             sure |= {pairs[n] for n in np.nonzero(touching)[0].tolist()}

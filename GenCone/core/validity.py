@@ -101,17 +101,59 @@ def aabb_pairs(lo, hi, cell=None):
     n, d = lo.shape
     if n < 2:
         return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
-    extent = np.max(hi - lo, axis=1)
-    small = extent < 0.125 * float(np.median(extent))
-    if small.sum() < 64 or small.all():
+    split = _size_split(lo, hi)
+    if split is None:
         return _grid_pairs(lo, hi, cell)
-    si, li = np.flatnonzero(small), np.flatnonzero(~small)
+    si, li = split
     a1, b1 = aabb_pairs(lo[si], hi[si])
     a2, b2 = aabb_pairs(lo[li], hi[li], cell)
     a3, b3 = _cross_pairs(lo[si], hi[si], lo[li], hi[li])
     a = np.concatenate([si[a1], li[a2], si[a3]])
     b = np.concatenate([si[b1], li[b2], li[b3]])
     return np.minimum(a, b), np.maximum(a, b)
+
+
+def aabb_pair_runs(lo, hi, cell=None):
+    """The pairs of :func:`aabb_pairs` in runs (a, b), in no particular order, with never more
+    than about _PAIR_RUN candidates in memory: for a caller that can stop early. The triangles
+    of a cone folding through itself crowd into a few cells: fuzz case 5323 (a section reaching
+    the centre of curvature of a tight bend) has 135 million overlapping pairs, which took 9 GB
+    at once."""
+    if len(lo) < 2:
+        return
+    split = _size_split(lo, hi)
+    if split is None:
+        yield from _grid_pair_runs(lo, hi, cell)
+        return
+    si, li = split
+    for a, b in aabb_pair_runs(lo[si], hi[si]):
+        yield si[a], si[b]
+    for a, b in aabb_pair_runs(lo[li], hi[li], cell):
+        yield li[a], li[b]
+    for i, j in _cross_pair_runs(lo[si], hi[si], lo[li], hi[li]):
+        a, b = si[i], li[j]
+        yield np.minimum(a, b), np.maximum(a, b)
+
+
+def _size_split(lo, hi):
+    """(small, large) box indices when the small boxes get a grid of their own (see
+    :func:`aabb_pairs`), else None."""
+    extent = np.max(hi - lo, axis=1)
+    small = extent < 0.125 * float(np.median(extent))
+    if small.sum() < 64 or small.all():
+        return None
+    return np.flatnonzero(small), np.flatnonzero(~small)
+
+
+def _sorted_pairs(runs, n):
+    """The pairs of ``runs`` (each pair once) in one pair of arrays, ordered by a * n + b."""
+    runs = list(runs)
+    if not runs:
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    a = np.concatenate([r[0] for r in runs]).astype(np.int64)
+    b = np.concatenate([r[1] for r in runs]).astype(np.int64)
+    order = np.argsort(a * n + b)
+    return a[order], b[order]
 
 
 def _cells(lo, hi, cell):
@@ -144,13 +186,38 @@ def _cell_keys(*cell_sets):
     return out
 
 
-_CROSS_RUN = 4000000  # candidates of _cross_pairs in memory at once
+_PAIR_RUN = 2000000  # candidate pairs of a grid in memory at once (~0.2 GB)
+
+
+def _runs(more):
+    """Slices [e0, e1) of entries whose ``more`` (candidates each) sum to at most _PAIR_RUN
+    (or one entry, when it alone has more)."""
+    total = np.cumsum(more)
+    e0 = 0
+    while e0 < len(more):
+        done = int(total[e0 - 1]) if e0 else 0
+        e1 = max(e0 + 1, int(np.searchsorted(total, done + _PAIR_RUN, side="right")))
+        yield e0, e1
+        e0 = e1
+
+
+def _in_own_cell(lo_a, lo_b, cell, cells):
+    """Whether ``cells`` (m, d) is the cell of the low corner of boxes a and b's overlap: the
+    one cell, of all those both boxes touch, where the pair is kept, so it comes once without
+    a unique over all candidates."""
+    return np.all(np.floor(np.maximum(lo_a, lo_b) / cell).astype(np.int64) == cells, axis=1)
 
 
 def _cross_pairs(slo, shi, llo, lhi):
     """Overlapping pairs (i small, j large) of two box sets, on a grid of the large boxes'
     median size: each small box meets the large boxes of its few cells, never the other small
     ones."""
+    return _sorted_pairs(_cross_pair_runs(slo, shi, llo, lhi), len(llo))
+
+
+def _cross_pair_runs(slo, shi, llo, lhi):
+    """:func:`_cross_pairs` in runs of at most ~_PAIR_RUN candidates: boxes crowding into a few
+    cells (a cone closing to a point) give many more, which must not all be in memory at once."""
     cell = max(float(np.median(np.max(lhi - llo, axis=1))), 1e-300)
     while True:  # coarser cells until the boxes touch at most ~16 cells each on average (see _grid_pairs)
         touched = sum(int(np.prod(np.floor(h / cell).astype(np.int64) - np.floor(l / cell).astype(np.int64) + 1,
@@ -164,35 +231,27 @@ def _cross_pairs(slo, shi, llo, lhi):
     order = np.argsort(lk, kind="stable")
     lk, lo_ = lk[order], lo_[order]
     first = np.searchsorted(lk, sk, side="left")
-    last = np.searchsorted(lk, sk, side="right")
-    count = last - first
-    # in runs of at most ~4 million candidates: boxes crowding into a few cells (a cone closing
-    # to a point) give many more, which must not all be in memory at once
-    total = np.cumsum(count)
-    out_i, out_j = [], []
-    start = 0
-    while start < len(count):
-        done = total[start - 1] if start else 0
-        stop = max(start + 1, int(np.searchsorted(total, done + _CROSS_RUN, side="right")))
+    count = np.searchsorted(lk, sk, side="right") - first
+    for start, stop in _runs(count):
         c, f = count[start:stop], first[start:stop]
         i = np.repeat(so[start:stop], c)
         j = lo_[np.repeat(f, c) + (np.arange(int(c.sum())) - np.repeat(np.cumsum(c) - c, c))]
         ok = np.all((slo[i] <= lhi[j]) & (llo[j] <= shi[i]), axis=1)
-        out_i.append(i[ok])
-        out_j.append(j[ok])
-        start = stop
-    if not out_i:
-        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
-    pair = np.unique(np.concatenate(out_i).astype(np.int64) * len(llo) + np.concatenate(out_j))
-    return pair // len(llo), pair % len(llo)
+        ok &= _in_own_cell(slo[i], llo[j], cell, np.repeat(sc[start:stop], c, axis=0))
+        yield i[ok], j[ok]
 
 
 def _grid_pairs(lo, hi, cell=None):
     """:func:`aabb_pairs` on one uniform grid (cells of ``cell``, by default the 90th percentile
     of the box sizes)."""
+    return _sorted_pairs(_grid_pair_runs(lo, hi, cell), len(lo))
+
+
+def _grid_pair_runs(lo, hi, cell=None):
+    """:func:`_grid_pairs` in runs of at most ~_PAIR_RUN candidates (pairs of boxes in one cell)."""
     n, d = lo.shape
     if n < 2:
-        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+        return
     extent = np.max(hi - lo, axis=1)
     if cell is None:
         cell = float(np.percentile(extent, 90))
@@ -206,21 +265,20 @@ def _grid_pairs(lo, hi, cell=None):
     owner, cells = _cells(lo, hi, cell)
     key = _cell_keys(cells)[0]
     order = np.argsort(key, kind="stable")
-    key, owner = key[order], owner[order]
+    key, owner, cells = key[order], owner[order], cells[order]
     starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
     sizes = np.diff(np.r_[starts, len(key)])
     group = np.repeat(np.arange(len(starts)), sizes)
-    rank = np.arange(len(key)) - starts[group]
-    more = sizes[group] - 1 - rank
-    first = np.repeat(np.arange(len(key)), more)
-    second = first + 1 + (np.arange(int(more.sum())) - np.repeat(np.cumsum(more) - more, more))
-    a, b = owner[first], owner[second]
-    a, b = np.minimum(a, b), np.maximum(a, b)
-    keep = a != b
-    pair = np.unique(a[keep] * n + b[keep])
-    a, b = pair // n, pair % n
-    ok = np.all((lo[a] <= hi[b]) & (lo[b] <= hi[a]), axis=1)
-    return a[ok], b[ok]
+    more = sizes[group] - 1 - (np.arange(len(key)) - starts[group])  # later entries of the same cell
+    for e0, e1 in _runs(more):
+        m = more[e0:e1]
+        first = np.repeat(np.arange(e0, e1), m)
+        second = first + 1 + (np.arange(int(m.sum())) - np.repeat(np.cumsum(m) - m, m))
+        a, b = owner[first], owner[second]
+        ok = np.all((lo[a] <= hi[b]) & (lo[b] <= hi[a]), axis=1) & (a != b)
+        ok &= _in_own_cell(lo[a], lo[b], cell, cells[first])
+        a, b = a[ok], b[ok]
+        yield np.minimum(a, b), np.maximum(a, b)
 
 
 def segments_cross_2d(p0, p1, q0, q1, eps):
@@ -359,21 +417,33 @@ def crossing_pairs(tris, a, b, eps):
     return hit
 
 
-def surface_crossings(patches, per_span=4, min_cols=48, confirm_below=200):
+#: :func:`surface_crossings` stops counting here: so many crossings are a fold, not the chords
+#: of flat triangles, and need no finer look
+CROSSINGS_ENOUGH = 200
+
+
+def surface_crossings(patches, per_span=4, min_cols=48):
     """The number of crossing triangle pairs of a fine grid on B-spline patches, confirmed: a
-    few crossings (fewer than ``confirm_below``) are looked for again on a grid twice as fine,
-    whose count is returned. Flat triangles on curved faces that pass close to each other can
-    cross where the faces do not; a true crossing stays at every resolution (fuzz case 1944:
+    few crossings (fewer than :data:`CROSSINGS_ENOUGH`) are looked for again on a grid twice as
+    fine, whose count is returned. Flat triangles on curved faces that pass close to each other
+    can cross where the faces do not; a true crossing stays at every resolution (fuzz case 1944:
     18, 9, then 0 crossings at 2, 4 and 8 cuts per span, and OCC's check passes). A true fold
-    gives many crossings, which are not refined (the finer grid would take much memory).
-    See :func:`_grid_crossings`."""
-    count = _grid_crossings(patches, per_span, min_cols)
-    if 0 < count < confirm_below:
-        count = _grid_crossings(patches, 2 * per_span, 2 * min_cols)
+    gives many crossings: counting stops once there are that many (:func:`crossings_text` says
+    "at least"), and they are not refined (the finer grid would take much memory). See
+    :func:`_grid_crossings`."""
+    count = _grid_crossings(patches, per_span, min_cols, CROSSINGS_ENOUGH)
+    if 0 < count < CROSSINGS_ENOUGH:
+        count = _grid_crossings(patches, 2 * per_span, 2 * min_cols, CROSSINGS_ENOUGH)
     return count
 
 
-def _grid_crossings(patches, per_span=4, min_cols=48):
+def crossings_text(count):
+    """'N crossing facets' for a count of :func:`surface_crossings` ('at least N' where it
+    stopped counting)."""
+    return "%s%d crossing facets" % ("at least " if count >= CROSSINGS_ENOUGH else "", count)
+
+
+def _grid_crossings(patches, per_span=4, min_cols=48, enough=None):
     """The number of crossing triangle pairs of a fine grid on B-spline patches (each knot span
     cut in ``per_span``, at least ``min_cols`` columns around), pairs sharing a vertex excepted
     (vertices are identified by position, so neighbours across patch boundaries are known).
@@ -418,31 +488,36 @@ def _grid_crossings(patches, per_span=4, min_cols=48):
     lo, hi = tris.min(axis=1), tris.max(axis=1)
     # cells of the median box: the default (90th percentile) crowds a folded grid's cells (2 s
     # instead of 6 s on fuzz case 2011)
-    a, b = aabb_pairs(lo, hi, cell=float(np.median(np.max(hi - lo, axis=1))))
-    shared = np.zeros(len(a), dtype=bool)
-    for i in range(3):
-        for j in range(3):
-            shared |= ids[a, i] == ids[b, j]
-    a, b = a[~shared], b[~shared]
-    hit = crossing_pairs(tris, a, b, 1e-9 * size)
-    a, b = a[hit], b[hit]
-    # neighbours once removed (a vertex of one joined by a grid edge to a vertex of the other)
-    # are not counted: where two faces meet at a concave crease, their flat triangles next to
-    # the common edge cut through each other by their chord error at any resolution, while the
-    # faces meet only on the edge (fuzz case 2559, a twisted star: 31 then 30 crossings, all
-    # along two shared edges; OCC's sections of those faces are exactly the shared edges). A
-    # real crossing goes on past one ring of triangles.
-    if len(a):
-        edges = np.concatenate([ids[:, [0, 1]], ids[:, [1, 2]], ids[:, [2, 0]]])
-        n_ids = int(ids.max()) + 1
-        keys = np.unique(np.minimum(edges[:, 0], edges[:, 1]) * n_ids + np.maximum(edges[:, 0], edges[:, 1]))
-        near = np.zeros(len(a), dtype=bool)
+    count = 0
+    keys = None
+    for a, b in aabb_pair_runs(lo, hi, cell=float(np.median(np.max(hi - lo, axis=1)))):
+        shared = np.zeros(len(a), dtype=bool)
         for i in range(3):
             for j in range(3):
-                u, v = ids[a, i], ids[b, j]
-                near |= np.isin(np.minimum(u, v) * n_ids + np.maximum(u, v), keys)
-        a = a[~near]
-    return int(len(a))
+                shared |= ids[a, i] == ids[b, j]
+        a, b = a[~shared], b[~shared]
+        hit = crossing_pairs(tris, a, b, 1e-9 * size)
+        a, b = a[hit], b[hit]
+        # neighbours once removed (a vertex of one joined by a grid edge to a vertex of the
+        # other) are not counted: where two faces meet at a concave crease, their flat triangles
+        # next to the common edge cut through each other by their chord error at any resolution,
+        # while the faces meet only on the edge (fuzz case 2559, a twisted star: 31 then 30
+        # crossings, all along two shared edges; OCC's sections of those faces are exactly the
+        # shared edges). A real crossing goes on past one ring of triangles.
+        if len(a):
+            if keys is None:
+                edges = np.concatenate([ids[:, [0, 1]], ids[:, [1, 2]], ids[:, [2, 0]]])
+                n_ids = int(ids.max()) + 1
+                keys = np.unique(np.minimum(edges[:, 0], edges[:, 1]) * n_ids + np.maximum(edges[:, 0], edges[:, 1]))
+            near = np.zeros(len(a), dtype=bool)
+            for i in range(3):
+                for j in range(3):
+                    u, v = ids[a, i], ids[b, j]
+                    near |= np.isin(np.minimum(u, v) * n_ids + np.maximum(u, v), keys)
+            count += int(np.count_nonzero(~near))
+        if enough is not None and count >= enough:
+            break  # a fold: its pairs need not all be looked at (nor be in memory at once)
+    return count
 
 
 def _unit(v):

@@ -41,7 +41,7 @@ def guarded_shape(shape, geometry):
     out with its edge tolerance at 1e-5 mm if that passes (:func:`relaxed_tolerance`).
     """
     from ..core.errors import ValidityError
-    from ..core.validity import Finding, surface_crossings
+    from ..core.validity import Finding, crossings_text, surface_crossings
 
     findings = list(geometry.findings or [])
     patches = geometry.patches + list(geometry.cap_patches)
@@ -53,8 +53,8 @@ def guarded_shape(shape, geometry):
                  % ("s" if len(warned) > 1 else "", ", ".join(warned), "they" if len(warned) > 1 else "it"))
         crossings = surface_crossings(patches)
         if crossings:
-            raise ValidityError("final-guard: the faces run through themselves (%d crossing facets on a fine "
-                                "grid) on %s" % (crossings, where), findings)
+            raise ValidityError("final-guard: the faces run through themselves (%s on a fine grid) on %s"
+                                % (crossings_text(crossings), where), findings)
     try:
         note = final_guard(shape, where, patches)
     except ValidityError as err:

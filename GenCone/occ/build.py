@@ -388,12 +388,12 @@ def final_guard(shape, what=None, patches=None):
                         "the solid is kept" % ("GenCone's grid of the built faces finds no crossing" if patches is not None
                                                else "the face meets the others only on its edges"))
             elif patches is not None and found and all(ln.endswith("BOPAlgo OperationAborted") for ln in found):
-                from ..core.validity import surface_crossings
+                from ..core.validity import crossings_text, surface_crossings
 
                 crossings = surface_crossings(patches)
                 if crossings:
                     problem = ("OCC's boolean check gave up (BOPAlgo OperationAborted) and GenCone's grid of the "
-                               "built faces finds %d crossing facets" % crossings)
+                               "built faces finds %s" % crossings_text(crossings))
                 else:
                     problem = None
                     note = ("OCC's boolean check gave up on this solid (BOPAlgo OperationAborted); GenCone's grid "

@@ -240,6 +240,71 @@ def test_aabb_pairs_with_a_crowd_of_tiny_boxes_matches_brute_force(d):
     assert set(zip(a.tolist(), b.tolist())) == set(zip(i[overlap].tolist(), j[overlap].tolist()))
 
 
+@pytest.mark.parametrize("d", [2, 3])
+def test_aabb_pair_runs_give_every_pair_once_in_small_runs(monkeypatch, d):
+    """Pairs come in runs of a bounded number of candidates (a cone folding through itself has
+    a hundred million): each pair in exactly one run, none missing, and aabb_pairs (built from
+    the runs) gives the same arrays in the same order whatever the run size."""
+    import GenCone.core.validity as validity
+
+    rng = np.random.default_rng(10 + d)
+    n = 700
+    lo = rng.uniform(0, 50, (n, d))
+    lo[:250] = rng.uniform(20, 21, (250, d))  # a crowd of tiny boxes: their own grid and the cross pairs
+    size = np.where(np.arange(n) < 300, rng.uniform(0, 0.05, n), rng.uniform(1, 8, n))
+    hi = lo + size[:, None] * rng.uniform(0.5, 1, (n, d))
+    whole = aabb_pairs(lo, hi)
+    monkeypatch.setattr(validity, "_PAIR_RUN", 37)
+    runs = list(validity.aabb_pair_runs(lo, hi))
+    assert len(runs) > 10
+    pairs = [(a, b) for ra, rb in runs for a, b in zip(ra.tolist(), rb.tolist())]
+    i, j = np.triu_indices(n, 1)
+    overlap = np.all((lo[i] <= hi[j]) & (lo[j] <= hi[i]), axis=1)
+    assert len(pairs) == len(set(pairs))
+    assert set(pairs) == set(zip(i[overlap].tolist(), j[overlap].tolist()))
+    small = aabb_pairs(lo, hi)
+    assert np.array_equal(small[0], whole[0]) and np.array_equal(small[1], whole[1])
+
+
+PLEATED = """
+import resource, sys
+resource.setrlimit(resource.RLIMIT_AS, (%d, resource.getrlimit(resource.RLIMIT_AS)[1]))
+sys.path.insert(0, %r)
+import numpy as np
+from GenCone.core.cone import SurfacePatch
+from GenCone.core.validity import CROSSINGS_ENOUGH, crossings_text, surface_crossings
+# an annulus wound 30 times over itself, its turns sloping up and down in turn: they cross
+# along one circle, and every triangle's box overlaps those of all the other turns
+u = np.linspace(0, 60 * np.pi, 30 * 64 + 1)
+U, V = np.meshgrid(u, np.linspace(0, 1, 9), indexing="ij")
+poles = np.stack([(1 + V) * np.cos(0.987 * U), (1 + V) * np.sin(0.987 * U), 0.2 * (V - 0.53) * np.cos(U / 2)], axis=-1)
+nu, nv = poles.shape[:2]
+patch = SurfacePatch(1, np.r_[0.0, np.arange(nu), nu - 1.0], False, 1, np.r_[0.0, np.arange(nv), nv - 1.0], False,
+                     poles, (0.0, nu - 1.0), 0)
+count = surface_crossings([patch])
+assert count >= CROSSINGS_ENOUGH, count
+print(crossings_text(count))
+"""
+
+
+def test_the_grid_of_a_sheet_folded_many_times_stays_within_memory():
+    """Fuzz case 5323 (a section reaching the centre of curvature of a tight bend, its grid
+    crowded with 135 million overlapping triangle pairs) took 9 GB in the grid of the built
+    faces, which the guard runs when a rule is downgraded to a warning: the fuzz's 8 GB cap
+    stopped it with a MemoryError. The pairs now come in bounded runs and counting stops once
+    the crossings are many. Here the same in core terms, in 2.5 GB (it took 9.7 GB before)."""
+    import os
+    import subprocess
+    import sys
+
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    env = dict(os.environ, OPENBLAS_NUM_THREADS="1")
+    run = subprocess.run([sys.executable, "-c", PLEATED % (int(2.5 * 2 ** 30), root)], capture_output=True,
+                         text=True, timeout=300, env=env)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.stdout.startswith("at least ") and run.stdout.strip().endswith("crossing facets")
+
+
 def helix_turn_distance(radius, pitch):
     """Closest distance between consecutive turns of the helix (R cos t, R sin t, c t): the
     least |P(t) - P(t + 2 pi + d)| over d, found on a grid and refined."""
@@ -349,7 +414,7 @@ def test_cross_pairs_in_runs(monkeypatch):
     llo = rng.normal(size=(400, 3)) * 0.1
     shi, lhi = slo + 0.05, llo + 0.05
     whole = validity._cross_pairs(slo, shi, llo, lhi)
-    monkeypatch.setattr(validity, "_CROSS_RUN", 50)
+    monkeypatch.setattr(validity, "_PAIR_RUN", 50)
     runs = validity._cross_pairs(slo, shi, llo, lhi)
     i, j = np.nonzero(np.all((slo[:, None] <= lhi[None]) & (llo[None] <= shi[:, None]), axis=2))
     assert len(i) > 1000

@@ -444,13 +444,14 @@ def _taylor_coefficients(xs, y):
     return basis @ np.stack(newton)
 
 
-def spline_interpolation(params, values, degree=3, periodic=False):
+def spline_interpolation(params, values, degree=3, periodic=False, slopes=None):
     """B-spline of odd ``degree`` through ``values[i]`` at ``params[i]``, knots at the sites.
 
     ``values`` has shape (n, ...): any trailing shape is interpolated component-wise, so one
     call interpolates many pole tracks. Open curves take the derivatives 1..(degree-1)/2 at each
-    end from the polynomial through the end points (exact for polynomials of the degree);
-    closed curves are periodic (``params`` then has n + 1 entries, the last closing the period,
+    end from the polynomial through the end points (exact for polynomials of the degree), except
+    the first derivatives given in ``slopes`` ((start, end), each None or shaped like a value:
+    two curves that share one there join C1 when their ends meet); closed curves are periodic (``params`` then has n + 1 entries, the last closing the period,
     and ``values`` n). The collocation matrix is banded (half-width (degree-1)/2, cyclic when
     closed), the degree 3 case being thesis Annexe 2's tridiagonal system; it is solved in O(n).
     Returns (knots, poles): a clamped curve, or an unwrapped periodic one.
@@ -486,6 +487,8 @@ def spline_interpolation(params, values, degree=3, periodic=False):
     for side in (0, 1):
         xs, ds = (x, d) if side == 0 else (x[::-1], d[::-1])
         conditions = np.concatenate([ds[:1], end_derivatives(xs, ds, k)], axis=0) if k else ds[:1]
+        if k and slopes is not None and slopes[side] is not None:
+            conditions[1] = slopes[side]
         block = _clamped_end_blocks([knots], p, k, side)[0]
         # derivative r at the end involves the r + 1 end poles only: triangular (side 1 reversed)
         flat = conditions.reshape(k + 1, -1)
@@ -605,18 +608,20 @@ def interpolate_uniform(points, closed=False):
     return Nurbs(3, knots, poles)
 
 
-def spline_interpolations(params_list, values_list, degree=3):
+def spline_interpolations(params_list, values_list, degree=3, slopes_list=None):
     """:func:`spline_interpolation` (open curves) of several independent data sets at once.
 
     The data sets (the faces of one cone, refined together) share the trailing shape of their
     values. Their end conditions are computed together, and their interior systems are solved
     as one block-diagonal banded system, so a round of refinement costs a handful of numpy
-    steps instead of that many per face. Returns one (knots, poles) per data set, the same as
-    :func:`spline_interpolation` gives each (to rounding)."""
+    steps instead of that many per face. ``slopes_list``: one ``slopes`` of
+    :func:`spline_interpolation` per data set, or None. Returns one (knots, poles) per data set,
+    the same as :func:`spline_interpolation` gives each (to rounding)."""
     if degree < 1 or degree % 2 == 0:
         raise ValueError("interpolation degree must be odd, got %r" % (degree,))
     if len(params_list) == 1:
-        return [spline_interpolation(params_list[0], values_list[0], degree)]
+        slopes = slopes_list[0] if slopes_list is not None else None
+        return [spline_interpolation(params_list[0], values_list[0], degree, slopes=slopes)]
     p, k = degree, (degree - 1) // 2
     xs = [np.asarray(x, dtype=float) for x in params_list]
     ds = [np.asarray(d, dtype=float) for d in values_list]
@@ -659,6 +664,9 @@ def spline_interpolations(params_list, values_list, degree=3):
                 coef = np.einsum("bij,bjf->bif", basis, np.stack(newton, axis=1))
                 for r in range(1, min(k, int(kk) - 1) + 1):
                     conditions[group, r] = coef[:, r] * (factorial(r) / scale ** r)[:, None]
+            for g, slopes in enumerate(slopes_list or ()):
+                if slopes is not None and slopes[side] is not None:
+                    conditions[g, 1] = np.reshape(slopes[side], width)
         blocks = _clamped_end_blocks(knots_list, p, k, side)
         if side == 1:
             blocks = blocks[:, :, ::-1]

@@ -262,8 +262,72 @@ def prepare_section(section, tol):
     return pieces
 
 
+def round_section(spec):
+    """The radius of the section when the cone is a round tube in a Frenet frame, else None.
+
+    Round: one section, a single circle centred on the trajectory (the section's origin) in
+    the section plane, scaled alike in x and y (no second or third profile, no orientation
+    law). Turning such a section about the tangent moves no point of the cone off its surface,
+    so the roll of its frame and the twist are free: :class:`SmoothingRoll` chooses them so
+    that the faces can join C1 (:func:`build_cone`).
+    """
+    if spec.sections or spec.profile2 is not None or spec.profile3 is not None or spec.orientation is not None:
+        return None
+    if spec.frame_mode != "Frenet" or len(spec.section.curves) != 1 or not spec.section.closed:
+        return None
+    arc = CircularArc.of(spec.section.curves[0])
+    if arc is None or abs(arc.angle - 2 * np.pi) > 1e-9:
+        return None
+    if np.linalg.norm(arc.center) > 1e-9 * arc.radius or abs(abs(cross(arc.e1, arc.e2)[2]) - 1) > 1e-12:
+        return None
+    return arc.radius
+
+
+def _torsion(d):
+    """Torsion (C' x C'') . C''' / |C' x C''|^2 from the derivatives d = (C, C', C'', C''')."""
+    b = cross(d[1], d[2])
+    return np.sum(b * d[3], axis=-1) / np.sum(b * b, axis=-1)
+
+
+class SmoothingRoll:
+    """The roll a round tube's section gets in a Frenet frame (see :func:`round_section`).
+
+    At a knot where the trajectory is C2 but not C3 (every knot of a cubic B-spline) the
+    torsion tau jumps, so the Frenet frame's turning rate about the tangent does, and the pole
+    tracks of any section are only C0 there: the surface needs an edge. For a round section
+    that edge is not a crease, only a kink of the parametrisation. Turning the section by
+    theta(s) changes the turning rate to tau + theta', so theta piecewise linear with
+    theta' jumping by -(tau+ - tau-) at those knots makes the tracks C1 (the frame's rate is
+    continuous; its derivative still jumps): the faces on either side are then sampled
+    separately and joined C1 into one face. theta = 0 up to the first such knot.
+    """
+
+    def __init__(self, path):
+        hard = {(i, float(t)) for i, knots in path.weak_knots(2) for t in knots}
+        soft_s, jumps = [], []
+        for i, knots in path.weak_knots(3):
+            knots = np.array([t for t in knots if (i, float(t)) not in hard])
+            if len(knots) == 0:
+                continue
+            fast = path.fast[i]
+            jumps += list(_torsion(fast.evaluate(knots, 3)) - _torsion(fast.evaluate(knots, 3, left=True)))
+            soft_s += list(path.arc_length_of(i, knots))
+        #: arc lengths of the knots where the tracks are C1 (the faces can join C1 there)
+        self.soft = np.array(soft_s)
+        self.jumps = np.array(jumps)
+
+    def __call__(self, s):
+        if len(self.soft) == 0:
+            return np.zeros(len(s))
+        return -(np.maximum(s[:, None] - self.soft[None, :], 0.0) @ self.jumps)
+
+
 class ConeSampler:
-    """Exact evaluation of the cone of the prepared section: placements and pole tracks."""
+    """Exact evaluation of the cone of the prepared section: placements and pole tracks.
+
+    A round tube in a Frenet frame (:func:`round_section`) is turned by its
+    :class:`SmoothingRoll` instead of the twist, which cannot change its shape.
+    """
 
     def __init__(self, spec, pieces, morph=None):
         self.spec = spec
@@ -280,6 +344,12 @@ class ConeSampler:
         self.section_poles = np.concatenate([pc.poles for pc in pieces], axis=0)
         sizes = [len(pc.poles) for pc in pieces]
         self.slices = np.split(np.arange(sum(sizes)), np.cumsum(sizes)[:-1])
+        self.roll = None
+        if self.frames.pointwise and morph is None and not self.path.closed and round_section(spec) is not None:
+            roll = spec.cache.get("roll")
+            if roll is None:
+                roll = spec.cache["roll"] = SmoothingRoll(self.path)
+            self.roll = roll if len(roll.soft) else None
 
     def placement(self, p):
         """Origins T (m, 3) and linear maps A = F . Omega . Pi (m, 3, 3) at parameters p."""
@@ -287,8 +357,8 @@ class ConeSampler:
         p = np.atleast_1d(np.asarray(p, dtype=float))
         x, y = spec.profile.evaluate(p)
         q = x if spec.twist_along == "Trajectory" else p
-        theta = spec.twist.evaluate(q)
         s = clip(x, 0.0, 1.0) * self.path.length
+        theta = spec.twist.evaluate(q) if self.roll is None else self.roll(s)
         located = self.path.locate_evaluate(s, 2)
         origin = located[2][0]
         frames = self.frames.at(s, located)
@@ -403,6 +473,14 @@ def _break_parameters(spec, length, frame_breaks=()):
     frame is less than C2 (sign changes of P_x(p) - s_k / L on a fine grid, then false position):
     interpolation across a kink in the pole tracks would never converge.
     """
+    return _break_kinds(spec, length, frame_breaks)[0]
+
+
+def _break_kinds(spec, length, frame_breaks=(), soft=()):
+    """(breaks, flags): :func:`_break_parameters`, and for each break whether it comes only
+    from the arc lengths in ``soft`` (knots where a round tube's tracks stay C1, see
+    :class:`SmoothingRoll`)."""
+    soft = np.asarray(soft, dtype=float) / length
     breaks = [float(b) for b in spec.profile.breaks]
     breaks += [float(p) for p, _ in (spec.sections or [])]  # the morph's keys
     for matched in matched_profiles(spec):
@@ -423,6 +501,8 @@ def _break_parameters(spec, length, frame_breaks=()):
         zero_i, zero_k = np.nonzero(f == 0)
         breaks += list(p[zero_i])
         cell, which = np.nonzero(np.sign(f[:-1]) * np.sign(f[1:]) < 0)
+        soft_joint = np.isin(joints, soft) & ~np.isin(joints, spec.trajectory.breaks / length)
+        soft_from = [float(b) for b in p[zero_i][soft_joint[zero_k]]]
         lo, hi = p[cell], p[cell + 1]
         flo, fhi = f[cell, which], f[cell + 1, which]
         target = joints[which]
@@ -455,11 +535,22 @@ def _break_parameters(spec, length, frame_breaks=()):
                 lo = hi = np.where(np.abs(fm) <= 1e-16, mid, 0.5 * (lo + hi))
                 break
         breaks += list(0.5 * (lo + hi))
-    merged = []
-    for b in sorted(b for b in breaks if 1e-9 < b < 1 - 1e-9):
+        soft_from += [float(b) for b in (0.5 * (lo + hi))[soft_joint[which]]]
+    else:
+        soft_from = []
+    # every break once, soft or not: the soft ones are the last len(soft_from) crossings above
+    # that came from soft joints; a break is soft when every break merged into it is
+    entries = [(b, False) for b in breaks]
+    for b in soft_from:
+        entries.remove((b, False))
+        entries.append((b, True))
+    merged, flags = [], []
+    for b, is_soft in sorted(e for e in entries if 1e-9 < e[0] < 1 - 1e-9):
         if not merged or b - merged[-1] > 1e-9:
             merged.append(b)
-    return merged
+            flags.append(True)
+        flags[-1] = flags[-1] and is_soft
+    return merged, flags
 
 
 def _initial_counts(spec, sampler, segments):
@@ -472,11 +563,71 @@ def _initial_counts(spec, sampler, segments):
     spans = sum(max(1, len(np.unique(c.knots)) - 1) for c in sampler.path.curves)
     q = x if spec.twist_along == "Trajectory" else p
     turn = np.sum(np.abs(np.diff(spec.twist.evaluate(q.ravel()).reshape(p.shape), axis=1)), axis=1)
+    if sampler.roll is not None:  # a round tube: its twist is not used
+        turn = np.zeros(len(segments))
     # the interpolation error falls like h^(DEGREE + 1): below 1e-3 mm, start with as many more
     # samples as that law asks for, instead of finding it out in one more round
     finer = max(1.0, (1e-3 / float(spec.tolerance)) ** (1.0 / (DEGREE + 1)))
     counts = np.minimum(np.ceil((6 + np.ceil(2 * spans * travel) + np.ceil(turn / (np.pi / 8))) * finer), 400)
     return [int(n) for n in counts]
+
+
+# one-sided first derivative from f(x + k h), k = 0..5 (exact for quintics)
+_ONE_SIDED = np.array([-137.0 / 60.0, 5.0, -5.0, 10.0 / 3.0, -5.0 / 4.0, 1.0 / 5.0])
+
+
+def _joint_slopes(sampler, bounds, soft, rtol=1e-7):
+    """First derivatives of the pole tracks at the soft breaks (``bounds[1:-1]`` flagged in
+    ``soft``), for :func:`adaptive_segments`: the faces on both sides then take the same one
+    at their common end and join C1. Each is measured from both sides (one-sided differences
+    over 1e-4 of the shorter face, far below any sample spacing); a break where the two
+    differ by more than ``rtol`` of the derivative is not C1 after all and stays an edge.
+    Returns (slopes, links): per segment (start, end) derivatives or None, and the indices
+    of the interior bounds where two faces join."""
+    at = [i for i, flag in enumerate(soft, start=1) if flag]
+    steps = np.array([1e-4 * min(bounds[i] - bounds[i - 1], bounds[i + 1] - bounds[i]) for i in at])
+    k = np.arange(len(_ONE_SIDED))
+    p = np.concatenate([np.array(bounds)[at][:, None] - steps[:, None] * k, np.array(bounds)[at][:, None] + steps[:, None] * k])
+    g = sampler.tracks(p.ravel()).reshape(p.shape + (-1, 3))
+    left = -np.einsum("k,jk...->j...", _ONE_SIDED, g[:len(at)]) / steps[:, None, None]
+    right = np.einsum("k,jk...->j...", _ONE_SIDED, g[len(at):]) / steps[:, None, None]
+    slopes = [[None, None] for _ in range(len(bounds) - 1)]
+    links = []
+    for j, i in enumerate(at):
+        scale = float(np.linalg.norm(right[j], axis=-1).max())
+        if float(np.linalg.norm(left[j] - right[j], axis=-1).max()) > rtol * max(scale, 1e-300):
+            continue
+        slope = 0.5 * (left[j] + right[j])
+        slopes[i - 1][1] = slopes[i][0] = slope
+        links.append(i)
+    return [None if s[0] is None and s[1] is None else tuple(s) for s in slopes], links
+
+
+def _join_c1(segments, fits, links, degree=DEGREE):
+    """Segments and fits with the faces that meet at the interior bounds ``links`` joined.
+
+    Two clamped interpolants that end at the same point with the same first derivative D
+    there are one curve with that knot of multiplicity ``degree``, C1: the poles on either
+    side of the common end point J satisfy J - L = D h_L / degree and R - J = D h_R / degree
+    (h the end spans), so J lies on LR at h_L : h_R, and dropping it with one copy of the knot
+    (knot removal, exact) leaves a curve with the knot ``degree - 1`` times: the same curve,
+    C1 in its coefficients too (OCC's continuity of the surface is C1, not C0)."""
+    if not links:
+        return segments, fits
+    out_segments, out_fits = [segments[0]], [fits[0]]
+    for i in range(1, len(segments)):
+        if i not in links:
+            out_segments.append(segments[i])
+            out_fits.append(fits[i])
+            continue
+        (a, _), (ps_a, kn_a, po_a, err_a) = out_segments[-1], out_fits[-1]
+        (_, b), (ps_b, kn_b, po_b, err_b) = segments[i], fits[i]
+        joint = kn_a[-1]
+        knots = np.concatenate([kn_a[:-(degree + 1)], [joint] * (degree - 1), kn_b[degree + 1:]])
+        poles = np.concatenate([po_a[:-1], po_b[1:]], axis=0)
+        out_segments[-1] = (a, b)
+        out_fits[-1] = (np.concatenate([ps_a, ps_b[1:]]), knots, poles, max(err_a, err_b))
+    return out_segments, out_fits
 
 
 def _collapsed(tracks, tol):
@@ -543,11 +694,14 @@ def build_cone(spec):
                 "(same scale, a twist that is a multiple of 360 degrees) or stop the profile short of x=1"
             )
 
-    bounds = [0.0] + _break_parameters(spec, length, sampler.frames.breaks) + [1.0]
+    inner, soft = _break_kinds(spec, length, sampler.frames.breaks, sampler.roll.soft if sampler.roll else ())
+    bounds = [0.0] + inner + [1.0]
     segments = list(zip(bounds[:-1], bounds[1:]))
     periodic = ring and len(segments) == 1 and spec.trajectory.closed and _smooth_closure(sampler)
+    slopes, links = _joint_slopes(sampler, bounds, soft) if any(soft) else (None, [])
     fits = adaptive_segments(sampler.tracks, segments, tol_u, DEGREE, periodic,
-                             _initial_counts(spec, sampler, segments))
+                             _initial_counts(spec, sampler, segments), slopes=slopes)
+    segments, fits = _join_c1(segments, fits, links)
     patches = []
     samples = set()
     error = 0.0

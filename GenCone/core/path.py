@@ -313,6 +313,21 @@ class Path:
         and is smooth at all of them.
         """
         out = list(self.joints)
+        for i, knots in self.weak_knots(order):
+            out += list(self.arc_length_of(i, knots))
+        return np.array(sorted(out))
+
+    def weak_knots(self, order):
+        """[(curve index, knots)]: the interior knots of each curve where it is less than
+        G^order (see :meth:`breaks_below`; the joints between curves are not included).
+        Computed once per order (the path does not change)."""
+        cache = self.__dict__.setdefault("_weak_knots", {})
+        if order not in cache:
+            cache[order] = self._find_weak_knots(order)
+        return cache[order]
+
+    def _find_weak_knots(self, order):
+        out = []
         for i, curve in enumerate(self.curves):
             lo, hi = curve.domain
             knots, counts = np.unique(curve.knots, return_counts=True)
@@ -328,8 +343,8 @@ class Path:
                 size = np.maximum(np.linalg.norm(l, axis=-1), scale[k])
                 weak |= np.linalg.norm(l - r, axis=-1) > 1e-7 * size
             if np.any(weak):
-                out += list(self.arc_length_of(i, candidates[weak]))
-        return np.array(sorted(out))
+                out.append((i, candidates[weak]))
+        return out
 
     def locate(self, s):
         """(curve index, curve parameter) of each arc length ``s``."""

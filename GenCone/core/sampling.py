@@ -53,7 +53,7 @@ class _Segment:
         return 0.5 * (self.params[:-1] + self.params[1:])
 
 
-def adaptive_segments(fn, segments, tol, degree=5, periodic=False, counts=None, what="the cone"):
+def adaptive_segments(fn, segments, tol, degree=5, periodic=False, counts=None, what="the cone", slopes=None):
     """Interpolants of ``fn`` on each segment (a, b), within ``tol`` at every check point.
 
     ``fn(params)`` returns an array (m, ..., 3) of points; the error of a sample is the largest
@@ -63,7 +63,8 @@ def adaptive_segments(fn, segments, tol, degree=5, periodic=False, counts=None, 
     Returns one (params, knots, poles, error) per segment, ``error`` being the largest midpoint
     error times :data:`MIDPOINT_MARGIN` (an estimate of the maximum): ``params`` are the sample sites
     (for a periodic function including the period end b), ``knots`` and ``poles`` the B-spline
-    (clamped, or unwrapped periodic).
+    (clamped, or unwrapped periodic). ``slopes``: per segment, None or the first derivatives
+    (start, end) its interpolant takes at its ends (see :func:`spline_interpolation`).
 
     ``fn`` is called once per round, for every segment: the first time at the sites and the
     midpoints of their intervals, then at the new sites and the midpoints of the new intervals
@@ -74,6 +75,8 @@ def adaptive_segments(fn, segments, tol, degree=5, periodic=False, counts=None, 
     least = degree + 2 if periodic else 4
     counts = counts or [least] * len(segments)
     segs = [_Segment(a, b, max(int(n), least), periodic) for (a, b), n in zip(segments, counts)]
+    for seg, given in zip(segs, slopes or [None] * len(segs)):
+        seg.slopes = given
     values = fn(np.concatenate([s.sites for s in segs] + [s.mids for s in segs]))
     start = 0
     for seg in segs:
@@ -90,7 +93,8 @@ def adaptive_segments(fn, segments, tol, degree=5, periodic=False, counts=None, 
             fits = [spline_interpolation(seg.params, seg.values, degree, True) for seg in active]
             approx = [evaluate_poles(kn, degree, po, m)[0] for (kn, po), m in zip(fits, mids)]
         else:  # all faces of the round at once (one banded solve, one evaluation)
-            fits = spline_interpolations([seg.params for seg in active], [seg.values for seg in active], degree)
+            fits = spline_interpolations([seg.params for seg in active], [seg.values for seg in active], degree,
+                                         [seg.slopes for seg in active] if slopes else None)
             approx = _at_midpoints(fits, degree)
         still, plans = [], []
         for seg, (knots, poles), m, value in zip(active, fits, mids, approx):

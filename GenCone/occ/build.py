@@ -2,6 +2,7 @@
 
 import numpy as np
 
+import FreeCAD
 import Part
 
 from ..core.cone import net_volume
@@ -102,12 +103,103 @@ def _sewn_shell(faces):
     return shells[0], 1
 
 
+# OCC integrates a face's mass properties with one Gauss rule of at most 61 points per direction
+# (BRepGProp_Face::UIntegrationOrder, math::GaussPointsMax), which converges slowly across a
+# knot where the surface is only C1: the B-spline tube of bench_tube (one surface joined C1 at
+# its 6 joins, 138 spans) as 3 faces cut every 46 spans measured 6.3e-6 off in volume, cut at
+# its joins 4.1e-7 (its geometric error is 2e-7). Faces cut from one surface are therefore cut
+# at every multiple knot, then at most every MAX_U_SPANS spans.
+
+
+def _oriented_like(new, old):
+    """``new`` with the orientation ``old`` has, for replaceShape (which composes them)."""
+    return new if new.Orientation == old.Orientation else new.reversed()
+
+
+def _u_iso_edges(face, surface, u_first):
+    """(edge at u_first, edge at the other end) of a face of a v-periodic surface cut by u."""
+    iso = [e for e in face.Edges if not e.isSeam(face)]
+    start = surface.value(u_first, surface.bounds()[2])
+    if iso[1].Vertexes[0].Point.distanceToPoint(start) < iso[0].Vertexes[0].Point.distanceToPoint(start):
+        iso.reverse()
+    return iso
+
+
+def shared_pieces(surface, max_spans=MAX_U_SPANS):
+    """A v-periodic surface as faces of at most ``max_spans`` u knot spans that share their cut
+    edges: each face is cut from the same surface, so the edge of one at a cut is also the
+    other's (its u = const line in the parameter plane lies on both); ``replaceShape`` puts
+    it, and its vertex, in the second face's place, with the orientation the replaced one had
+    (0.3 ms for 7 faces; sewing them measured 0.8 ms a cut). Returns (faces, first edge, last edge)."""
+    knots = surface.getUKnots()
+    mults = surface.getUMultiplicities()
+    v0, v1 = surface.bounds()[2:]
+    # cut at every multiple knot (see above), then into runs of at most max_spans spans
+    joins = [0] + [i for i in range(1, len(knots) - 1) if mults[i] > 1] + [len(knots) - 1]
+    cuts = [knots[0]]
+    for lo, hi in zip(joins[:-1], joins[1:]):
+        count = -(-(hi - lo) // max_spans)
+        cuts += [knots[lo + round(i * (hi - lo) / count)] for i in range(1, count + 1)]
+    faces = [surface.toShape(a, b, v0, v1) for a, b in zip(cuts[:-1], cuts[1:])]
+    ends = [_u_iso_edges(f, surface, a) for f, a in zip(faces, cuts[:-1])]
+    swaps = []
+    for (_, left), (right, _) in zip(ends[:-1], ends[1:]):
+        swaps.append((right, _oriented_like(left, right)))
+        swaps.append((right.Vertexes[0], _oriented_like(left.Vertexes[0], right.Vertexes[0])))
+    if swaps:
+        faces = Part.Compound(faces).replaceShape(swaps).Faces
+        ends = [_u_iso_edges(f, surface, a) for f, a in zip(faces, cuts[:-1])]
+    return faces, ends[0][0], ends[-1][1]
+
+
+def _runs_with_v(edge, face):
+    """Whether a u = const edge, as ``face`` holds it, runs the way v increases."""
+    increasing = face.curveOnSurface(edge)[0].Direction.y > 0
+    return increasing == (edge.Orientation == "Forward")
+
+
+def _plane_cap(edge, row, forward):
+    """A planar face bounded by the closed ``edge`` (a lateral face's end iso-line, kept
+    shared), on the plane of the end row of poles ``row`` (Newell's normal, which the row
+    turns positively about when v increases). The wire must turn positively about the plane's
+    normal: ``forward`` says whether the edge, as the face holds it, runs with v."""
+    normal = np.sum(np.cross(row, np.roll(row, -1, axis=0)), axis=0)
+    normal /= np.linalg.norm(normal)
+    if not forward:
+        normal = -normal
+    plane = Part.Plane(FreeCAD.Vector(*row.mean(axis=0)), FreeCAD.Vector(*normal))
+    return Part.Face(plane, [Part.Wire(edge)])
+
+
+def _single_tube_shape(geometry, solid, sew_tol):
+    """The shell or solid of a cone that is one v-periodic patch with planar caps (a round
+    tube joined C1 into one surface, :func:`GenCone.core.cone.build_cone`): the surface cut
+    into faces that share their edges (:func:`shared_pieces`) and caps on the end edges
+    themselves, so nothing needs sewing (the sewing of a compound of faces that already share
+    every edge only gathers them into a shell: 0.2 ms). None when the faces do not close."""
+    patch = geometry.patches[0]
+    surface = patch_surface(patch)
+    faces, first, last = shared_pieces(surface)
+    caps = [_plane_cap(first, patch.poles[0, :-patch.v_degree], _runs_with_v(first, faces[0])),
+            _plane_cap(last, patch.poles[-1, :-patch.v_degree], _runs_with_v(last, faces[-1]))]
+    shell, _ = _sewn_shell(faces + caps)
+    if shell is None or not shell.isClosed():
+        return None
+    shell.limitTolerance(sew_tol)
+    return oriented_solid(shell, geometry) if solid else shell
+
+
 def cone_shape(geometry, solid=True, sew_tol=1e-6):
     """Faces of ``geometry`` (a :class:`ConeGeometry`) sewn into a shell, then a solid.
 
     Returns a Part shape: a Solid when the cone closes (caps, points or a ring), else a Shell
     or a single Face.
     """
+    if len(geometry.patches) == 1 and geometry.patches[0].v_periodic and not geometry.patches[0].u_periodic \
+            and geometry.start_cap == geometry.end_cap == "planar" and not geometry.cap_patches:
+        shape = _single_tube_shape(geometry, solid, sew_tol)
+        if shape is not None:
+            return shape
     surfaces = [patch_surface(p) for p in geometry.patches]
     for surface, patch in zip(surfaces, geometry.patches):
         if geometry.start_cap == "point" and patch.u_range == geometry.segments[0]:

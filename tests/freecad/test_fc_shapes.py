@@ -81,6 +81,35 @@ def test_tube_along_3d_bspline_stays_at_radius_within_tolerance(tolerance):
     assert geometry.error_bound <= tolerance
 
 
+def test_round_tube_is_one_c1_surface_cut_into_faces_that_share_their_edges():
+    """The tube along the cubic spine is one surface joined C1 at the spine's 7 knots (see
+    tests/core/test_round_tube.py), handed out as 8 faces cut at those knots: every face lies
+    on that one C1 surface (OCC's BOP check rejects C0 ones), every cut edge is held by the
+    two faces on either side of it (nothing was left to sew), and the tube is where it should
+    be: samples at radius 3 from the spine, area 2 pi r L."""
+    spine = spine_3d()
+    shape, geometry = build(spine, Part.makeCircle(3.0), tolerance=1e-5)
+    check_solid(shape)
+    assert len(geometry.patches) == 1
+    lateral = lateral_faces(shape)
+    assert len(lateral) == 8
+    assert {f.Surface.Continuity for f in lateral} == {"C1"}
+    assert len({(f.Surface.NbUPoles, f.Surface.NbVPoles) for f in lateral}) == 1
+    cuts = [e for e in shape.Edges if len(shape.ancestorsOfType(e, Part.Face)) == 2
+            and all(f.Surface.__class__.__name__ == "BSplineSurface" for f in shape.ancestorsOfType(e, Part.Face))
+            and e.isClosed() and not any(e.isSeam(f) for f in shape.ancestorsOfType(e, Part.Face))]
+    assert len(cuts) == 7
+    for face in lateral:
+        assert face.isValid()
+        for e in face.Edges:  # a cut or a cap's edge is in two faces, a seam twice in its own
+            holders = shape.ancestorsOfType(e, Part.Face)
+            assert len(holders) == 2 or (len(holders) == 1 and e.isSeam(face))
+    worst = max(abs(distance_to_curve(spine, p) - 3.0) for f in lateral for p in surface_samples(f, 12))
+    assert worst <= 1e-5
+    # the radius is within the tolerance, so the area within tolerance / r relative
+    assert abs(sum(f.Area for f in lateral) / (2 * math.pi * 3.0 * spine.Length) - 1) < 1e-5 / 3.0
+
+
 def test_tube_area_is_circumference_times_length():
     """Weyl's tube formula: a tube of radius r around a curve of length L has area 2 pi r L.
 

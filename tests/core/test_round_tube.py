@@ -1,0 +1,167 @@
+"""Round tubes in a Frenet frame are one C1 surface (GenCone.core.cone: round_section,
+SmoothingRoll, _joint_slopes, _join_c1; GenCone.core.bspline: end slopes).
+
+At every knot of a cubic B-spline the torsion jumps, so the Frenet frame turns about the
+tangent at a different rate on each side and the pole tracks of a section are only C0 there:
+the surface needs an edge. A circle centred on the trajectory looks the same however it is
+turned, so GenCone turns it by a roll that cancels the jumps; its tracks are then C1, the faces
+are sampled apart with a common end derivative and joined C1. Tested against definitions: the
+derivative an interpolant takes at its ends, the joined curve against its two pieces, the
+tracks' one-sided derivatives, and the tube's points against the circle of radius r about the
+tangent at their own arc length.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from GenCone.core.bspline import Nurbs, evaluate_poles, spline_interpolation, spline_interpolations
+from GenCone.core.cone import (ConeSampler, ConeSpec, Section, SmoothingRoll, _break_kinds, _join_c1,
+                               build_cone, prepare_section, round_section)
+from GenCone.core.laws import CurveProfile, PointsProfile
+from GenCone.core.path import Path, nurbs_line
+
+W = math.sqrt(0.5)
+
+
+def circle(radius, center=(0.0, 0.0)):
+    """One 9-pole rational quadratic circle in the section plane."""
+    sq = np.array([[1, 0], [1, 1], [0, 1], [-1, 1], [-1, 0], [-1, -1], [0, -1], [1, -1], [1, 0]], float)
+    knots = np.array([0, 0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 4], float) * np.pi / 2
+    return Nurbs(2, knots, radius * sq + np.asarray(center, float), [1, W, 1, W, 1, W, 1, W, 1])
+
+
+def square(side):
+    h = side / 2
+    c = [[h, -h], [h, h], [-h, h], [-h, -h], [h, -h]]
+    return [nurbs_line(c[i], c[i + 1]) for i in range(4)]
+
+
+def cubic_spine(n=8):
+    """The cubic through n points of a widening helix, knots at the points: C2, with a jump of
+    the torsion at each of its n - 2 interior knots."""
+    t = np.linspace(0.0, 1.25 * 2 * np.pi, n)
+    rad = 20.0 + 5.0 * np.sin(0.8 * t)
+    pts = np.c_[rad * np.cos(t), rad * np.sin(t), 4.0 * t]
+    knots, poles = spline_interpolation(np.linspace(0.0, 1.0, n), pts, 3)
+    return Path([Nurbs(3, knots, poles)])
+
+
+def tube(section_curves, tol=1e-5, **kwargs):
+    return ConeSpec(cubic_spine(), Section.from_curves(section_curves), tolerance=tol, **kwargs)
+
+
+def one_sided(sampler, p, h=1e-6):
+    """Left and right derivatives of every pole track at p (second-order one-sided)."""
+    g = sampler.tracks(np.array([p - 2 * h, p - h, p, p + h, p + 2 * h]))
+    left = (3 * g[2] - 4 * g[1] + g[0]) / (2 * h)
+    right = (-3 * g[2] + 4 * g[3] - g[4]) / (2 * h)
+    return left, right
+
+
+def test_interpolants_take_the_end_slopes_they_are_given():
+    x = np.linspace(0.0, 1.0, 9)
+    y = np.c_[np.sin(3 * x), np.cos(2 * x)]
+    slopes = (np.array([5.0, -1.0]), np.array([0.5, 2.0]))
+    for knots, poles in [spline_interpolation(x, y, 5, slopes=slopes),
+                         spline_interpolations([x, x[:6]], [y, y[:6]], 5, [slopes, None])[0]]:
+        d = evaluate_poles(knots, 5, poles, np.array([0.0, 1.0]), 1)
+        np.testing.assert_allclose(d[0], y[[0, -1]], atol=1e-13)
+        np.testing.assert_allclose(d[1][0], slopes[0], atol=1e-11)
+        np.testing.assert_allclose(d[1][1], slopes[1], atol=1e-11)
+        np.testing.assert_allclose(evaluate_poles(knots, 5, poles, x)[0], y, atol=1e-13)
+    # without slopes, the ends are the polynomial's: not these
+    knots, poles = spline_interpolation(x, y, 5)
+    assert np.abs(evaluate_poles(knots, 5, poles, np.array([0.0]), 1)[1][0] - slopes[0]).max() > 1
+
+
+def test_two_interpolants_with_a_common_end_slope_join_into_one_c1_curve():
+    f = lambda x: np.c_[np.sin(3 * x), x ** 3, np.exp(x)]  # noqa: E731
+    df = lambda x: np.c_[3 * np.cos(3 * x), 3 * x ** 2, np.exp(x)]  # noqa: E731
+    xa, xb = np.linspace(0.0, 0.4, 7), np.linspace(0.4, 1.0, 9)
+    d = df(np.array([0.4]))[0]
+    ka, pa = spline_interpolation(xa, f(xa), 5, slopes=(None, d))
+    kb, pb = spline_interpolation(xb, f(xb), 5, slopes=(d, None))
+    segments, fits = _join_c1([(0.0, 0.4), (0.4, 1.0)], [(xa, ka, pa, 1e-9), (xb, kb, pb, 2e-9)], [1])
+    assert segments == [(0.0, 1.0)]
+    params, knots, poles, err = fits[0]
+    np.testing.assert_array_equal(params, np.concatenate([xa, xb[1:]]))
+    assert err == 2e-9
+    assert len(poles) == len(pa) + len(pb) - 2 and len(knots) == len(poles) + 6
+    assert np.count_nonzero(knots == 0.4) == 4  # C1: the joint knot 4 times for degree 5
+    u = np.linspace(0.0, 1.0, 401)
+    joined = evaluate_poles(knots, 5, poles, u, 1)
+    apart = np.where((u <= 0.4)[:, None], evaluate_poles(ka, 5, pa, u)[0], evaluate_poles(kb, 5, pb, u)[0])
+    np.testing.assert_allclose(joined[0], apart, atol=1e-12)
+    both = evaluate_poles(knots, 5, poles, np.array([0.4 - 1e-9, 0.4 + 1e-9]), 1)[1]
+    np.testing.assert_allclose(both[0], both[1], atol=1e-6)
+    np.testing.assert_allclose(both[0], d, atol=1e-6)
+
+
+def test_round_section_is_a_centred_circle_in_a_frenet_frame():
+    assert round_section(tube([circle(2.0)])) == pytest.approx(2.0)
+    assert round_section(tube([circle(2.0, (0.5, 0.0))])) is None  # off centre: its roll shows
+    assert round_section(tube(square(2.0))) is None
+    assert round_section(tube([circle(2.0)], frame_mode="RotationMinimizing")) is None
+    assert round_section(tube([circle(2.0)], profile2=PointsProfile([(0, 1), (1, 2)]))) is None
+
+
+def test_the_smoothing_roll_makes_a_round_tube_c1_where_frenet_is_not():
+    """At the spine's knots the square's tracks (plain Frenet) turn by a visible angle; the
+    circle's, turned by the roll, keep their direction to 1e-6."""
+    path = cubic_spine()
+    roll = SmoothingRoll(path)
+    knots = np.unique(path.curves[0].knots)[1:-1]
+    assert len(roll.soft) == len(knots) and np.all(roll.jumps != 0)
+    np.testing.assert_allclose(roll.soft, path.arc_length_of(0, knots), atol=0)
+    for section, smooth in (([circle(2.0)], True), (square(2.0), False)):
+        spec = tube(section)
+        sampler = ConeSampler(spec, prepare_section(spec.section, 1e-6))
+        assert (sampler.roll is not None) == smooth
+        for s in roll.soft:
+            left, right = one_sided(sampler, s / path.length)
+            jump = np.linalg.norm(left - right, axis=-1).max() / np.linalg.norm(left, axis=-1).max()
+            assert (jump < 1e-6) if smooth else (jump > 1e-4), jump
+
+
+@pytest.mark.parametrize("tol", [1e-3, 1e-6])
+def test_a_round_tube_on_a_cubic_spine_is_one_surface_at_radius_r(tol):
+    """One patch, C1 at the spine's knots (knot 4 times), every point at distance r from the
+    section centre in the plane normal to the tangent, at its own p (the tube of radius r)."""
+    spec = tube([circle(2.0)], tol=tol)
+    geometry = build_cone(spec)
+    assert len(geometry.segments) == 1 and len(geometry.patches) == 1
+    patch = geometry.patches[0]
+    inner, counts = np.unique(patch.u_knots[6:-6], return_counts=True)
+    assert counts.max() == 4 and np.count_nonzero(counts == 4) == 6
+    sampler = ConeSampler(spec, prepare_section(spec.section, tol))
+    u = np.unique(np.concatenate([np.linspace(0.0, 1.0, 301), inner, 0.5 * (inner[:-1] + inner[1:])]))
+    v = np.linspace(patch.v_knots[5], patch.v_knots[-6], 37)
+    rows = evaluate_poles(patch.u_knots, 5, patch.poles.reshape(len(patch.poles), -1), u)[0]
+    rows = rows.reshape(len(u), -1, 3)
+    pts = np.stack([evaluate_poles(patch.v_knots, 5, row, v)[0] for row in rows])
+    origin, maps = sampler.placement(u)
+    rel = pts - origin[:, None, :]
+    assert np.abs(np.linalg.norm(rel, axis=-1) - 2.0).max() <= tol
+    assert np.abs(np.einsum("mvi,mi->mv", rel, maps[:, :, 2])).max() <= tol
+    assert geometry.error_bound <= tol
+
+
+def test_a_square_tube_on_the_same_spine_keeps_an_edge_at_every_knot():
+    geometry = build_cone(tube(square(2.0), tol=1e-3))
+    assert len(geometry.segments) == 7
+
+
+def test_breaks_of_the_profile_stay_edges_of_a_round_tube():
+    """A profile with a corner at p = 0.5 cuts the tube there whatever the roll does."""
+    corner = CurveProfile([nurbs_line([0.0, 1.0], [0.5, 1.5]), nurbs_line([0.5, 1.5], [1.0, 1.0])])
+    spec = tube([circle(2.0)], profile=corner)
+    sampler = ConeSampler(spec, prepare_section(spec.section, 1e-5))
+    breaks, soft = _break_kinds(spec, spec.trajectory.length, sampler.frames.breaks, sampler.roll.soft)
+    hard = [b for b, flag in zip(breaks, soft) if not flag]
+    assert hard == [pytest.approx(0.5)]
+    assert sum(soft) == 6
+    geometry = build_cone(spec)
+    assert len(geometry.segments) == 2
+    assert geometry.segments[0][1] == pytest.approx(0.5)

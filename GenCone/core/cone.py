@@ -36,7 +36,7 @@ from .frames import FRAME_MODES, make_frames, unit_tangent
 from .laws import TWIST_ALONG, ConstantProfile, LinearTwist, MatchedProfile, OrientationLaw, ProfileLaw, TwistLaw
 from .path import CircularArc, Path
 from .morph import plan_morph
-from .sampling import adaptive_interpolation, adaptive_segments
+from .sampling import adaptive_interpolation, adaptive_segments, circle_interpolation
 
 _JOIN_TOL = 1e-7
 
@@ -237,8 +237,15 @@ def _planar(points, tol):
     return bool(np.abs(centred @ normal).max() <= tol)
 
 
-def prepare_section(section, tol):
-    """Polynomial B-splines of the section edges, each within ``tol`` of the exact edge."""
+#: The share of the tolerance given to a whole circle's section (:func:`circle_interpolation`
+#: meets any share in closed form, at no cost but a few more poles around the section), where
+#: other sections get half; the rest is for the sampling along the profile, whose rounds cost.
+SECTION_SHARE = 0.25
+
+
+def prepare_section(section, tol, circle_share=1.0):
+    """Polynomial B-splines of the section edges, each within ``tol`` of the exact edge (a whole
+    circle within ``circle_share`` of it)."""
     pieces = []
     single_closed = section.closed and len(section.curves) == 1
     for index, curve in enumerate(section.curves):
@@ -252,7 +259,12 @@ def prepare_section(section, tol):
             continue
         # near-arc-length is enough here (the interpolation is checked against exact points);
         # 1e-9 needs no more samples than the trajectory's 1e-11 at tolerances down to 1e-6
-        path = CircularArc.of(curve) or Path([curve], accuracy=1e-9)
+        arc = CircularArc.of(curve)
+        if single_closed and arc is not None and abs(arc.angle - 2 * np.pi) <= 1e-9:
+            params, knots, poles, err = circle_interpolation(arc, tol * circle_share, DEGREE)
+            pieces.append(SectionPiece(DEGREE, knots, poles, True, err))
+            continue
+        path = arc or Path([curve], accuracy=1e-9)
         knots_count = len(np.unique(curve.knots))
         params, knots, poles, err = adaptive_interpolation(
             path.point, 0.0, path.length, tol, DEGREE, periodic=single_closed, n0=2 * knots_count + 4,
@@ -576,31 +588,40 @@ def _initial_counts(spec, sampler, segments):
 _ONE_SIDED = np.array([-137.0 / 60.0, 5.0, -5.0, 10.0 / 3.0, -5.0 / 4.0, 1.0 / 5.0])
 
 
-def _joint_slopes(sampler, bounds, soft, rtol=1e-7):
+class JointSlopes:
     """First derivatives of the pole tracks at the soft breaks (``bounds[1:-1]`` flagged in
     ``soft``), for :func:`adaptive_segments`: the faces on both sides then take the same one
-    at their common end and join C1. Each is measured from both sides (one-sided differences
-    over 1e-4 of the shorter face, far below any sample spacing); a break where the two
-    differ by more than ``rtol`` of the derivative is not C1 after all and stays an edge.
-    Returns (slopes, links): per segment (start, end) derivatives or None, and the indices
-    of the interior bounds where two faces join."""
-    at = [i for i, flag in enumerate(soft, start=1) if flag]
-    steps = np.array([1e-4 * min(bounds[i] - bounds[i - 1], bounds[i + 1] - bounds[i]) for i in at])
-    k = np.arange(len(_ONE_SIDED))
-    p = np.concatenate([np.array(bounds)[at][:, None] - steps[:, None] * k, np.array(bounds)[at][:, None] + steps[:, None] * k])
-    g = sampler.tracks(p.ravel()).reshape(p.shape + (-1, 3))
-    left = -np.einsum("k,jk...->j...", _ONE_SIDED, g[:len(at)]) / steps[:, None, None]
-    right = np.einsum("k,jk...->j...", _ONE_SIDED, g[len(at):]) / steps[:, None, None]
-    slopes = [[None, None] for _ in range(len(bounds) - 1)]
-    links = []
-    for j, i in enumerate(at):
-        scale = float(np.linalg.norm(right[j], axis=-1).max())
-        if float(np.linalg.norm(left[j] - right[j], axis=-1).max()) > rtol * max(scale, 1e-300):
-            continue
-        slope = 0.5 * (left[j] + right[j])
-        slopes[i - 1][1] = slopes[i][0] = slope
-        links.append(i)
-    return [None if s[0] is None and s[1] is None else tuple(s) for s in slopes], links
+    at their common end and join C1. Each is measured from both sides, by one-sided
+    differences over 1e-4 of the shorter face (far below any sample spacing) from the tracks
+    at ``probes``, which the sampling's first evaluation of the cone takes along; a break where
+    the two differ by more than ``rtol`` of the derivative is not C1 after all and stays an
+    edge. Calling it with the tracks at ``probes`` returns per segment None or the (start, end)
+    derivatives, and sets ``links``: the indices of the interior bounds where two faces join."""
+
+    def __init__(self, bounds, soft, rtol=1e-7):
+        self.at = [i for i, flag in enumerate(soft, start=1) if flag]
+        self.segments = len(bounds) - 1
+        self.rtol = rtol
+        self.steps = np.array([1e-4 * min(bounds[i] - bounds[i - 1], bounds[i + 1] - bounds[i]) for i in self.at])
+        k = np.arange(len(_ONE_SIDED))
+        at = np.array(bounds)[self.at][:, None]
+        self.probes = np.concatenate([at - self.steps[:, None] * k, at + self.steps[:, None] * k]).ravel()
+        self.links = []
+
+    def __call__(self, tracks):
+        n = len(self.at)
+        g = tracks.reshape((2 * n, len(_ONE_SIDED)) + tracks.shape[1:])
+        left = -np.einsum("k,jk...->j...", _ONE_SIDED, g[:n]) / self.steps[:, None, None]
+        right = np.einsum("k,jk...->j...", _ONE_SIDED, g[n:]) / self.steps[:, None, None]
+        slopes = [[None, None] for _ in range(self.segments)]
+        self.links = []
+        for j, i in enumerate(self.at):
+            scale = float(np.linalg.norm(right[j], axis=-1).max())
+            if float(np.linalg.norm(left[j] - right[j], axis=-1).max()) > self.rtol * max(scale, 1e-300):
+                continue
+            slopes[i - 1][1] = slopes[i][0] = 0.5 * (left[j] + right[j])
+            self.links.append(i)
+        return [None if s[0] is None and s[1] is None else tuple(s) for s in slopes]
 
 
 def _join_c1(segments, fits, links, degree=DEGREE):
@@ -661,7 +682,7 @@ def build_cone(spec):
         pieces = [SectionPiece(d, k, pl[0], per, morph.error) for d, k, pl, per in
                   zip(morph.degrees, morph.knots, morph.poles, morph.periodic)]
     else:
-        pieces = prepare_section(spec.section, tol / (2 * scale))
+        pieces = prepare_section(spec.section, tol / (2 * scale), SECTION_SHARE)
     section_error = max(pc.error for pc in pieces) * scale
     tol_u = tol - section_error
     sampler = ConeSampler(spec, pieces, morph)
@@ -698,10 +719,11 @@ def build_cone(spec):
     bounds = [0.0] + inner + [1.0]
     segments = list(zip(bounds[:-1], bounds[1:]))
     periodic = ring and len(segments) == 1 and spec.trajectory.closed and _smooth_closure(sampler)
-    slopes, links = _joint_slopes(sampler, bounds, soft) if any(soft) else (None, [])
+    joints = JointSlopes(bounds, soft) if any(soft) else None
     fits = adaptive_segments(sampler.tracks, segments, tol_u, DEGREE, periodic,
-                             _initial_counts(spec, sampler, segments), slopes=slopes)
-    segments, fits = _join_c1(segments, fits, links)
+                             _initial_counts(spec, sampler, segments), slopes=joints,
+                             probes=joints.probes if joints else None)
+    segments, fits = _join_c1(segments, fits, joints.links if joints else [])
     patches = []
     samples = set()
     error = 0.0

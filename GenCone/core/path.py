@@ -397,7 +397,15 @@ class CircularArc:
     @classmethod
     def of(cls, curve, rtol=1e-12):
         """The arc ``curve`` is, or None: a rational quadratic whose points at 16 parameters per
-        knot span lie on one circle within ``rtol`` of its radius, turning one way."""
+        knot span lie on one circle within ``rtol`` of its radius, turning one way. Found once
+        per curve (0.7 ms on a circle): the answer is kept on it."""
+        found = curve.__dict__.get("_circular_arc")
+        if found is None or found[0] != rtol:
+            found = curve.__dict__["_circular_arc"] = (rtol, cls._find(curve, rtol))
+        return found[1]
+
+    @classmethod
+    def _find(cls, curve, rtol):
         if not (curve.rational and curve.degree == 2 and curve.dim == 3):
             return None
         lo, hi = curve.domain

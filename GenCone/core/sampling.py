@@ -8,6 +8,8 @@ the h^(degree+1) error law of the interpolation asks for. Several segments (the 
 cone) are refined together, so the exact function is evaluated once per round for all of them.
 """
 
+import functools
+
 import numpy as np
 
 from .bspline import basis_values, evaluate_poles, spline_interpolation, spline_interpolations
@@ -53,7 +55,8 @@ class _Segment:
         return 0.5 * (self.params[:-1] + self.params[1:])
 
 
-def adaptive_segments(fn, segments, tol, degree=5, periodic=False, counts=None, what="the cone", slopes=None):
+def adaptive_segments(fn, segments, tol, degree=5, periodic=False, counts=None, what="the cone", slopes=None,
+                      probes=None):
     """Interpolants of ``fn`` on each segment (a, b), within ``tol`` at every check point.
 
     ``fn(params)`` returns an array (m, ..., 3) of points; the error of a sample is the largest
@@ -64,7 +67,9 @@ def adaptive_segments(fn, segments, tol, degree=5, periodic=False, counts=None, 
     error times :data:`MIDPOINT_MARGIN` (an estimate of the maximum): ``params`` are the sample sites
     (for a periodic function including the period end b), ``knots`` and ``poles`` the B-spline
     (clamped, or unwrapped periodic). ``slopes``: per segment, None or the first derivatives
-    (start, end) its interpolant takes at its ends (see :func:`spline_interpolation`).
+    (start, end) its interpolant takes at its ends (see :func:`spline_interpolation`); or, with
+    ``probes`` (parameters), a function of ``fn`` at the probes that returns them: the probes
+    are evaluated along with the first samples.
 
     ``fn`` is called once per round, for every segment: the first time at the sites and the
     midpoints of their intervals, then at the new sites and the midpoints of the new intervals
@@ -75,9 +80,12 @@ def adaptive_segments(fn, segments, tol, degree=5, periodic=False, counts=None, 
     least = degree + 2 if periodic else 4
     counts = counts or [least] * len(segments)
     segs = [_Segment(a, b, max(int(n), least), periodic) for (a, b), n in zip(segments, counts)]
+    extra = [] if probes is None else [np.asarray(probes, dtype=float)]
+    values = fn(np.concatenate([s.sites for s in segs] + [s.mids for s in segs] + extra))
+    if probes is not None:
+        slopes = slopes(values[len(values) - len(extra[0]):])
     for seg, given in zip(segs, slopes or [None] * len(segs)):
         seg.slopes = given
-    values = fn(np.concatenate([s.sites for s in segs] + [s.mids for s in segs]))
     start = 0
     for seg in segs:
         seg.values = values[start:start + len(seg.sites)]
@@ -185,3 +193,60 @@ def _merge(seg, reused_params, reused_values, fresh, kept):
 def adaptive_interpolation(fn, a, b, tol, degree=5, periodic=False, n0=8, what="the cone"):
     """:func:`adaptive_segments` on one segment [a, b]; returns its (params, knots, poles, error)."""
     return adaptive_segments(fn, [(a, b)], tol, degree, periodic, [n0], what)[0]
+
+
+@functools.lru_cache(maxsize=None)
+def _cardinal(degree):
+    """Values of the uniform B-spline of ``degree`` (unit knot spacing) at the knots and at the
+    midpoints of the spans it covers: (b, beta), b[m] on the knot m, beta[j] mid-span j."""
+    knots = np.arange(-degree, 2 * degree + 2, dtype=float)
+    b = basis_values(knots, degree, np.array([2 * degree]), np.array([degree], dtype=float))[0, :degree]
+    beta = basis_values(knots, degree, np.array([2 * degree]), np.array([degree + 0.5]))[0]
+    return b, beta
+
+
+def circle_interpolation(arc, tol, degree=5, least=None):
+    """A whole circle (a :class:`CircularArc` of 2 pi) as a periodic B-spline of ``degree`` by
+    arc length, in closed form: the interpolant at n equally spaced samples, scaled about the
+    centre so that its radius errs as much outwards as inwards, n the least whose error (times
+    MIDPOINT_MARGIN) is within ``tol``.
+
+    With equal spacing the collocation matrix is circulant (row i: b_m on pole i + m - k, b the
+    B-spline's values at the knots, k = (degree - 1) / 2), and the samples c + r e^(i theta_j)
+    are its eigenvector with eigenvalue lambda = sum_m b_m cos(2 pi (m - k) / n) (real: b is
+    symmetric): the poles are the samples pushed out from the centre by 1 / lambda, with no
+    system to solve. At the midpoint after sample j the interpolant is c + r e^(i theta_j)
+    mu / lambda, mu = sum_j beta_j e^(i pi (2 j - 2 k - 1) / n) (beta: the values mid-span, real
+    by symmetry), on the ray of the exact point. The radius is extreme at the samples (r) and
+    at the midpoints (r mu / lambda); scaling by 2 lambda / (lambda + mu) puts them at equal
+    distances on either side of r: the error is r |lambda - mu| / (lambda + mu), half the
+    interpolant's, and the section's area and the cone's volume keep no bias from it.
+    Returns (params, knots, poles, error) as :func:`adaptive_interpolation` does for a
+    periodic curve.
+    """
+    p, k = degree, (degree - 1) // 2
+    b, beta = _cardinal(p)
+    m_at, j_at = np.arange(p) - k, 2 * np.arange(p + 1) - 2 * k - 1
+
+    def error(n):
+        lam = float(b @ np.cos(2.0 * np.pi * m_at / n))
+        mu = float(beta @ np.cos(np.pi * j_at / n))
+        return MIDPOINT_MARGIN * arc.radius * abs(lam - mu) / (lam + mu), lam + mu
+
+    least = least or degree + 2
+    n = least
+    err, scale = error(n)
+    while err > tol:
+        if n > MAX_SAMPLES:
+            raise _too_hard("the section's circle", tol, err, 0.0, "more than %d samples needed" % MAX_SAMPLES)
+        # the error falls like n^-(degree + 1)
+        n = max(n + 1, int(np.ceil(n * (err / tol) ** (1.0 / (p + 1)))))
+        err, scale = error(n)
+    while n > least and error(n - 1)[0] <= tol:  # the jump may overshoot
+        n -= 1
+        err, scale = error(n)
+    period = arc.length
+    x = np.linspace(0.0, period, n + 1)
+    knots = np.concatenate([x[n - p:n] - period, x, x[1:p + 1] + period])
+    u = arc.center + (arc.point(x[:n]) - arc.center) * (2.0 / scale)
+    return x, knots, u[(np.arange(n + p) - k) % n], err

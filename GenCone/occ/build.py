@@ -260,8 +260,7 @@ def oriented_solid(shell, geometry):
     natural_out = measured[0] > 0
     forward = lateral[0].Orientation == "Forward"
     if natural_out != forward:
-        shell = shell.copy()
-        shell.reverse()
+        shell = shell.reversed()  # the same faces, turned (a copy took 0.4 ms on a 9-face tube)
     box = Part.makeBox(1.0, 1.0, 1.0)
     solid = box.replaceShape([(box.Shells[0], shell)])
     if solid.ShapeType != "Solid" or len(solid.Faces) != len(shell.Faces):

@@ -1,5 +1,5 @@
 """Round tubes in a Frenet frame are one C1 surface (GenCone.core.cone: round_section,
-SmoothingRoll, _joint_slopes, _join_c1; GenCone.core.bspline: end slopes).
+SmoothingRoll, JointSlopes, _join_c1; GenCone.core.bspline: end slopes).
 
 At every knot of a cubic B-spline the torsion jumps, so the Frenet frame turns about the
 tangent at a different rate on each side and the pole tracks of a section are only C0 there:

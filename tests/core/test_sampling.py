@@ -188,3 +188,34 @@ def test_adaptive_segments_equals_single_segment_calls():
         alone = adaptive_interpolation(fn, a, b, 1e-6, 5, n0=6)
         np.testing.assert_allclose(res[0], alone[0], rtol=0, atol=0)
         np.testing.assert_allclose(res[2], alone[2], rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("tol", [1e-2, 1e-4, 3e-6, 1e-8])
+def test_a_whole_circle_in_closed_form_is_the_least_uniform_spline_within_tol(tol):
+    """circle_interpolation against its definition: the periodic interpolant at n equal steps
+    (solved here by the banded system), scaled about the centre; its radius on a dense grid
+    errs at most the reported error (which meets tol), as much outwards as inwards, with no
+    bias; n is the least such count (n - 1 steps would miss tol)."""
+    from GenCone.core.bspline import spline_interpolation
+    from GenCone.core.path import CircularArc
+    from GenCone.core.sampling import circle_interpolation
+
+    centre = np.array([1.0, -2.0, 0.0])
+    arc = CircularArc(centre, np.array([0.6, 0.8, 0.0]), np.array([-0.8, 0.6, 0.0]), 2.5, 2 * math.pi)
+    params, knots, poles, err = circle_interpolation(arc, tol)
+    n = len(params) - 1
+    assert err <= tol
+    ref_knots, ref_poles = spline_interpolation(params, arc.point(params[:n]), 5, True)
+    np.testing.assert_allclose(knots, ref_knots, atol=1e-12)
+    ratio = np.linalg.norm(poles - centre, axis=1) / np.linalg.norm(ref_poles - centre, axis=1)
+    np.testing.assert_allclose(ratio, ratio[0], rtol=1e-12)  # the same scaling for every pole
+    s = np.linspace(0.0, arc.length, 20001)
+    radius = np.linalg.norm(evaluate_poles(knots, 5, poles, s)[0] - centre, axis=1) - 2.5
+    assert np.abs(radius).max() <= err / MIDPOINT_MARGIN * (1 + 1e-6)
+    assert abs(radius.max() + radius.min()) <= 0.01 * np.abs(radius).max()
+    assert abs(radius.mean()) <= 0.05 * np.abs(radius).max()
+    if n > 7:  # fewer steps would not do
+        fewer = np.linspace(0.0, arc.length, n)
+        k2, p2 = spline_interpolation(fewer, arc.point(fewer[:-1]), 5, True)
+        r2 = np.linalg.norm(evaluate_poles(k2, 5, p2, s)[0] - centre, axis=1) - 2.5
+        assert MIDPOINT_MARGIN * (r2.max() - r2.min()) / 2 > tol

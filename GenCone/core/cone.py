@@ -573,6 +573,10 @@ def _initial_counts(spec, sampler, segments):
     x = spec.profile.evaluate(p.ravel())[0].reshape(p.shape)
     travel = np.sum(np.abs(np.diff(x, axis=1)), axis=1)
     spans = sum(max(1, len(np.unique(c.knots)) - 1) for c in sampler.path.curves)
+    # radians the frame turns under the section: a curve of few long spans (FreeCAD's helix:
+    # 2 turns in 2 spans of degree 12) wiggles more than its spans say
+    turned = sampler.path.turning(clip(x, 0.0, 1.0) * sampler.path.length)
+    turning = np.sum(np.abs(np.diff(turned, axis=1)), axis=1)
     q = x if spec.twist_along == "Trajectory" else p
     turn = np.sum(np.abs(np.diff(spec.twist.evaluate(q.ravel()).reshape(p.shape), axis=1)), axis=1)
     if sampler.roll is not None:  # a round tube: its twist is not used
@@ -580,7 +584,8 @@ def _initial_counts(spec, sampler, segments):
     # the interpolation error falls like h^(DEGREE + 1): below 1e-3 mm, start with as many more
     # samples as that law asks for, instead of finding it out in one more round
     finer = max(1.0, (1e-3 / float(spec.tolerance)) ** (1.0 / (DEGREE + 1)))
-    counts = np.minimum(np.ceil((6 + np.ceil(2 * spans * travel) + np.ceil(turn / (np.pi / 8))) * finer), 400)
+    wiggle = np.ceil(np.maximum(2 * spans * travel, 2 * turning))
+    counts = np.minimum(np.ceil((6 + wiggle + np.ceil(turn / (np.pi / 8))) * finer), 400)
     return [int(n) for n in counts]
 
 
@@ -589,19 +594,37 @@ _ONE_SIDED = np.array([-137.0 / 60.0, 5.0, -5.0, 10.0 / 3.0, -5.0 / 4.0, 1.0 / 5
 
 
 class JointSlopes:
-    """First derivatives of the pole tracks at the soft breaks (``bounds[1:-1]`` flagged in
-    ``soft``), for :func:`adaptive_segments`: the faces on both sides then take the same one
-    at their common end and join C1. Each is measured from both sides, by one-sided
-    differences over 1e-4 of the shorter face (far below any sample spacing) from the tracks
-    at ``probes``, which the sampling's first evaluation of the cone takes along; a break where
-    the two differ by more than ``rtol`` of the derivative is not C1 after all and stays an
-    edge. Calling it with the tracks at ``probes`` returns per segment None or the (start, end)
+    """First derivatives of the pole tracks at the interior ``bounds`` where the faces on both
+    sides can join C1, for :func:`adaptive_segments`: those faces then take the same one at
+    their common end, and :func:`_join_c1` makes them one.
+
+    Each derivative is measured from both sides, by one-sided differences over 1e-4 of the
+    shorter face (far below any sample spacing) from the tracks at ``probes``, which the
+    sampling's first evaluation of the cone takes along, and the two sides are given their
+    mean. A face joins its neighbour
+
+    * at a soft break (flagged in ``soft``: a round tube's tracks are C1 there) when the two
+      sides agree to ``rtol`` of the derivative (else it is not C1 after all);
+    * at any other break, when the tracks turn there by so little that giving both sides the
+      mean moves nothing: a jump d of the derivative, split between the sides, costs the
+      clamped interpolants about 0.05 (d / 2) h near their end (h the first sample spacing),
+      and d h must stay below ``tol`` / 2, which bounds that by tol / 80 (the sampling then
+      checks the faces as always). FreeCAD's helix is two curves whose curvature vectors
+      differ by 1e-5 rad at their joint: its tube is then one face where the jump is below
+      the tolerance, as if the helix were one curve.
+
+    Calling it with the tracks at ``probes`` returns per segment None or the (start, end)
     derivatives, and sets ``links``: the indices of the interior bounds where two faces join."""
 
-    def __init__(self, bounds, soft, rtol=1e-7):
-        self.at = [i for i, flag in enumerate(soft, start=1) if flag]
+    def __init__(self, bounds, soft, tol=0.0, counts=None, rtol=1e-7):
+        self.soft = list(soft)
+        self.at = list(range(1, len(bounds) - 1))
         self.segments = len(bounds) - 1
         self.rtol = rtol
+        widths = np.diff(bounds)
+        counts = np.asarray(counts if counts is not None else [np.inf] * self.segments, dtype=float)
+        spacing = widths / np.maximum(counts - 1, 1)
+        self.hard_limit = [tol / 2 / max(min(spacing[i - 1], spacing[i]), 1e-300) for i in self.at]
         self.steps = np.array([1e-4 * min(bounds[i] - bounds[i - 1], bounds[i + 1] - bounds[i]) for i in self.at])
         k = np.arange(len(_ONE_SIDED))
         at = np.array(bounds)[self.at][:, None]
@@ -616,8 +639,11 @@ class JointSlopes:
         slopes = [[None, None] for _ in range(self.segments)]
         self.links = []
         for j, i in enumerate(self.at):
-            scale = float(np.linalg.norm(right[j], axis=-1).max())
-            if float(np.linalg.norm(left[j] - right[j], axis=-1).max()) > self.rtol * max(scale, 1e-300):
+            jump = float(np.linalg.norm(left[j] - right[j], axis=-1).max())
+            if self.soft[i - 1]:
+                if jump > self.rtol * max(float(np.linalg.norm(right[j], axis=-1).max()), 1e-300):
+                    continue
+            elif not jump <= self.hard_limit[j]:
                 continue
             slopes[i - 1][1] = slopes[i][0] = 0.5 * (left[j] + right[j])
             self.links.append(i)
@@ -719,9 +745,9 @@ def build_cone(spec):
     bounds = [0.0] + inner + [1.0]
     segments = list(zip(bounds[:-1], bounds[1:]))
     periodic = ring and len(segments) == 1 and spec.trajectory.closed and _smooth_closure(sampler)
-    joints = JointSlopes(bounds, soft) if any(soft) else None
-    fits = adaptive_segments(sampler.tracks, segments, tol_u, DEGREE, periodic,
-                             _initial_counts(spec, sampler, segments), slopes=joints,
+    counts = _initial_counts(spec, sampler, segments)
+    joints = JointSlopes(bounds, soft, tol_u, counts) if len(segments) > 1 else None
+    fits = adaptive_segments(sampler.tracks, segments, tol_u, DEGREE, periodic, counts, slopes=joints,
                              probes=joints.probes if joints else None)
     segments, fits = _join_c1(segments, fits, joints.links if joints else [])
     patches = []

@@ -380,6 +380,35 @@ class Path:
         """Arc length s of parameter ``t`` on curve ``index``."""
         return self.offsets[index] + self.tables[index].length_at(t)
 
+    def turning(self, s):
+        """How far the Frenet frame has turned from s = 0 to arc length ``s``: the integral of
+        sqrt(kappa^2 + tau^2) ds (the Darboux vector's length), in radians, by the trapezoid
+        rule on 16 points per knot span (a guide for sampling, not a measure: straight stretches
+        and inflections count what the curvature and torsion say there)."""
+        if "_turning" not in self.__dict__:
+            tables_s, tables_a = [0.0], [0.0]
+            for i, curve in enumerate(self.fast):
+                t = np.unique(np.concatenate([np.linspace(a, b, 17) for a, b in zip(curve.a, curve.b)]))
+                d = curve.evaluate(t, 3)
+                b = cross(d[1], d[2])
+                speed = np.linalg.norm(d[1], axis=-1)
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    kappa = np.linalg.norm(b, axis=-1) / speed ** 3
+                    tau = np.sum(b * d[3], axis=-1) / np.sum(b * b, axis=-1)
+                kappa, tau = np.nan_to_num(kappa, nan=0.0, posinf=0.0), np.nan_to_num(tau, nan=0.0)
+                # the torsion grows without bound near an inflection, where the curve is
+                # nearly straight: it counts for at most ten times the curvature elsewhere
+                tau = clip(tau, -10.0 * kappa.max(initial=0.0), 10.0 * kappa.max(initial=0.0))
+                rate = np.hypot(kappa, tau) * speed  # per unit t
+                steps = 0.5 * (rate[1:] + rate[:-1]) * np.diff(t)
+                ds = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(t))])
+                s_at = self.offsets[i] + ds * (self.tables[i].length / max(ds[-1], 1e-300))
+                tables_s += list(s_at[1:])
+                tables_a += list(tables_a[-1] + np.cumsum(steps))
+            self.__dict__["_turning"] = (np.array(tables_s), np.array(tables_a))
+        table_s, table_a = self.__dict__["_turning"]
+        return np.interp(s, table_s, table_a)
+
 
 class CircularArc:
     """A curve that is exactly an arc of a circle, by arc length: ``point(s)``, ``length``.

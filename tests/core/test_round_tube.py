@@ -165,3 +165,45 @@ def test_breaks_of_the_profile_stay_edges_of_a_round_tube():
     geometry = build_cone(spec)
     assert len(geometry.segments) == 2
     assert geometry.segments[0][1] == pytest.approx(0.5)
+
+
+def two_arcs(ratio, radius=30.0):
+    """A quarter circle of radius 30 and, tangent to it at (30, 0), a quarter circle of radius
+    30 * ratio turning the same way: the curvature jumps by (1 - 1/ratio) / 30 at the joint."""
+    def arc(center, r, a0):
+        c = np.asarray(center, float)
+        u = np.array([math.cos(a0), math.sin(a0), 0.0])
+        w = np.array([-math.sin(a0), math.cos(a0), 0.0])
+        return Nurbs(2, [0, 0, 0, 1, 1, 1], np.array([c + r * u, c + r * (u + w), c + r * w]), [1.0, W, 1.0])
+    second = radius * ratio
+    return Path([arc([0, 0, 0], radius, -math.pi / 2), arc([radius - second, 0, 0], second, 0.0)])
+
+
+@pytest.mark.parametrize("ratio, faces", [(1 + 1e-7, 1), (1.2, 2)])
+def test_a_joint_where_the_tracks_barely_turn_is_not_an_edge(ratio, faces):
+    """At a joint of two arcs the tracks of a square are C0; where the jump of their
+    derivative is far below the tolerance (radii 30 and 30.000003) the faces join C1 into one,
+    where it is not (30 and 36) the joint stays an edge. Either way the interpolated pole
+    tracks stay within the tolerance of the exact ones, at 2001 points."""
+    tol = 1e-4
+    spec = ConeSpec(two_arcs(ratio), Section.from_curves(square(2.0)), tolerance=tol)
+    geometry = build_cone(spec)
+    assert len(geometry.segments) == faces
+    sampler = ConeSampler(spec, prepare_section(spec.section, tol / 2))
+    for patch in geometry.patches[:4]:
+        u = np.linspace(*patch.u_range, 2001)
+        exact = sampler.tracks(u)[:, sampler.slices[patch.section_index]]
+        fitted = evaluate_poles(patch.u_knots, 5, patch.poles, u)[0]
+        assert np.linalg.norm(fitted - exact, axis=-1).max() <= tol
+
+
+def test_the_turning_of_a_helix_is_its_angle():
+    """sqrt(kappa^2 + tau^2) = 1 / sqrt(R^2 + c^2) along (R cos t, R sin t, c t): the frame
+    turns by t_end over the whole helix, by t_end / 2 over its first half."""
+    t = np.linspace(0.0, 4 * np.pi, 161)
+    knots, poles = spline_interpolation(t, np.c_[15 * np.cos(t), 15 * np.sin(t), 2.4 * t], 5)
+    path = Path([Nurbs(5, knots, poles)])
+    total = path.turning(np.array([path.length / 2, path.length]))
+    np.testing.assert_allclose(total, [2 * np.pi, 4 * np.pi], rtol=1e-3)
+    line = Path([nurbs_line([0, 0, 0], [0, 0, 10])])
+    assert line.turning(np.array([10.0]))[0] == 0.0

@@ -280,3 +280,27 @@ def test_solids_point_out_without_occ_classifying_a_point(case, monkeypatch):
     assert shape.Volume > 0
     assert shape.Volume == pytest.approx(expected, rel=1e-5)
     assert shape.Volume == pytest.approx(Part.Solid(shape.Shells[0]).Volume, rel=1e-12)
+
+
+def test_round_tube_enters_solid_modelling():
+    """The tube of one C1 surface cut into faces (above) in booleans, a fillet and a thickness:
+    valid results whose volumes add up (V(A - B) + V(A & B) = V(A), V(A | B) = V(A) + V(B) -
+    V(A & B)), a fillet of the cap edges that removes a little, a hollow tube."""
+    spine = spine_3d()
+    shape, _ = build(spine, Part.makeCircle(3.0), tolerance=1e-4)
+    box = Part.makeBox(40, 40, 30, V(0, 0, 0))
+    cut, common, fuse = shape.cut(box), shape.common(box), shape.fuse(box)
+    for result in (cut, common, fuse):
+        assert result.isValid() and result.Volume > 0
+    assert abs(cut.Volume + common.Volume - shape.Volume) < 1e-6 * shape.Volume
+    assert abs(fuse.Volume - (shape.Volume + box.Volume - common.Volume)) < 1e-6 * fuse.Volume
+    rims = [e for e in shape.Edges
+            if any(f.Surface.__class__.__name__ == "Plane" for f in shape.ancestorsOfType(e, Part.Face))]
+    assert len(rims) == 2
+    rounded = shape.makeFillet(0.5, rims)
+    assert rounded.isValid() and 0 < shape.Volume - rounded.Volume < 0.01 * shape.Volume
+    cap = [f for f in shape.Faces if f.Surface.__class__.__name__ == "Plane"][0]
+    hollow = shape.makeThickness([cap], -0.5, 1e-3)
+    assert hollow.isValid()
+    # a wall of 0.5 inside a tube of radius 3: the ring's area times the length, within a few %
+    assert abs(hollow.Volume / (math.pi * (9 - 6.25) * spine.Length) - 1) < 0.05

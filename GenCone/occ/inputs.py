@@ -74,18 +74,20 @@ def vector3(value, name):
 
 
 def arc_length_accuracy(tolerance):
-    """How close (relative to L) the trajectory's arc-length inverse must be: 1e-6 of the
-    Tolerance per mm (a thousandth of it over a metre-long path), between 1e-11 and 1e-8. A
-    point found at arc length s + e slides along the trajectory by e, so the cone moves by far
-    less than its Tolerance; the table behind the inverse is then a third of the size (1e-11
-    took 10.6 ms on the benchmark's B-spline spine, 1e-9 6.3 ms, 1e-7 3.6 ms)."""
+    """How close (relative to L) the trajectory's arc-length inverse must be: 1e-4 of the
+    Tolerance per mm, between 1e-11 and 1e-8. A section found at arc length s + e instead of s
+    is the exact section there: the cone's surface does not move, only the label p of its
+    points slides along it by e (at most a tenth of the Tolerance over a metre-long path, a
+    sixtieth on bench_tube's 162 mm spine); the laws read at P_x move it by their slope times
+    e / L, and the ends and vertices are exact. The inverse's table is then smaller (bench_tube's
+    B-spline spine: 138 intervals and 2.7 ms at 1e-11, 84 and 1.3 ms at 1e-9)."""
     try:
         tol = float(tolerance)
     except (TypeError, ValueError):
         return 1e-11
     if not np.isfinite(tol) or tol <= 0:
         return 1e-11  # validate() reports the bad Tolerance
-    return float(np.clip(tol * 1e-6, 1e-11, 1e-8))
+    return float(np.clip(tol * 1e-4, 1e-11, 1e-8))
 
 
 def cone_spec(trajectory, section, profile=None, twist=None, twist_along="Trajectory", frame="Frenet",

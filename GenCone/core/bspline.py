@@ -130,7 +130,7 @@ class Nurbs:
             self.poles = self.poles[:, None]
         if self.weights is not None:
             self.weights = np.asarray(self.weights, dtype=float)
-            if np.allclose(self.weights, self.weights[0], rtol=0, atol=1e-15):
+            if np.abs(self.weights - self.weights[0]).max() <= 1e-15:  # (np.allclose: 10x slower)
                 self.weights = None
         if len(self.knots) != len(self.poles) + self.degree + 1:
             raise ValueError(
@@ -163,6 +163,17 @@ class Nurbs:
 
     def __call__(self, u):
         return self.evaluate(u)[0]
+
+    def ends(self):
+        """(start point, end point): the end poles of a clamped curve (its knots degree + 1
+        times at both ends, as OCC hands them over), else evaluated (Cox-de Boor at degree 12
+        costs 0.3 ms a point)."""
+        p = self.degree
+        k = self.knots
+        if k[0] == k[p] and k[-1] == k[-p - 1]:
+            return self.poles[0].copy(), self.poles[-1].copy()
+        points = self.evaluate(np.array(self.domain))[0]
+        return points[0], points[1]
 
     def reversed(self):
         """The same curve run backwards over the same domain."""

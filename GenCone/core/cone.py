@@ -83,12 +83,12 @@ class Section:
         curves = [piece for c in curves for piece in _cut_at_stops(c)]
         size = max(1.0, max(float(np.ptp(c.poles, axis=0).max()) for c in curves))
         for i in range(len(curves) - 1):
-            a = curves[i](curves[i].domain[1])[0]
-            b = curves[i + 1](curves[i + 1].domain[0])[0]
+            a = curves[i].ends()[1]
+            b = curves[i + 1].ends()[0]
             if np.linalg.norm(a - b) > 10 * join_tol * size:
                 raise InputError("the section is not one connected wire: edge %d does not end where edge %d starts" % (i + 1, i + 2))
-        start = curves[0](curves[0].domain[0])[0]
-        end = curves[-1](curves[-1].domain[1])[0]
+        start = curves[0].ends()[0]
+        end = curves[-1].ends()[1]
         return cls(curves, bool(np.linalg.norm(end - start) <= 10 * join_tol * size))
 
     @property
@@ -250,7 +250,7 @@ def prepare_section(section, tol, circle_share=1.0):
     single_closed = section.closed and len(section.curves) == 1
     for index, curve in enumerate(section.curves):
         if curve.is_straight():
-            a, b = curve(curve.domain[0])[0], curve(curve.domain[1])[0]
+            a, b = curve.ends()
             length = float(np.linalg.norm(b - a))
             pieces.append(SectionPiece(1, np.array([0.0, 0.0, length, length]), np.array([a, b]), False, 0.0))
             continue

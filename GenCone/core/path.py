@@ -56,7 +56,7 @@ def _hermite(piece, j, ds):
 class ArcLength:
     """Arc-length table of one curve: intervals on which 8-point Gauss-Legendre is converged."""
 
-    def __init__(self, curve, rtol=1e-12, depth=40, inverse_tol=1e-11):
+    def __init__(self, curve, rtol=1e-12, depth=40, inverse_tol=1e-11, _table=None):
         """Adaptive table: an interval is kept when 8-point Gauss-Legendre on it agrees with the
         sum over its halves to ``rtol`` and the quintic Hermite of t(s) built from its ends
         (dt/ds = 1/|C'|, d2t/ds2 = -(C'.C'')/|C'|^4, exact) is within ``inverse_tol`` L at its
@@ -66,6 +66,9 @@ class ArcLength:
         """
         curve = curve if isinstance(curve, PolyCurve) else PolyCurve(curve)
         self.curve = curve
+        if _table is not None:
+            self._set_table(_table)
+            return
         # start from 3 (degree + 1) pieces per knot span: a polynomial span of degree p turns at
         # most ~p times, and three pieces a turn converge in one or two levels (degree + 1
         # pieces took three or four: 6.9 -> 4.4 ms on bench_tube's helix, measured under load)
@@ -116,11 +119,24 @@ class ArcLength:
             a, b = np.concatenate([a[bad], mid[bad]]), np.concatenate([mid[bad], b[bad]])
         table = [np.concatenate(column) for column in zip(*done)]
         order = np.argsort(table[0])
-        self._piece = tuple(column[order] for column in table)
+        self._set_table(tuple(column[order] for column in table))
+
+    def _set_table(self, piece):
+        self._piece = piece
         self.a, self.b, self.lengths = self._piece[0], self._piece[1], self._piece[2]
         self._newton = self._piece[7]
         self.cumulative = np.concatenate([[0.0], np.cumsum(self.lengths)])
         self.length = float(self.cumulative[-1])
+
+    def restricted(self, piece):
+        """The table of ``piece`` (a :class:`PolyCurve` of a part of this curve cut at knots,
+        :meth:`PolyCurve.restricted`): its intervals are ours, since every interval lies in
+        one knot span, so nothing is integrated again (the accuracy is the whole curve's,
+        relative to its length)."""
+        lo, hi = piece.domain
+        tol = 1e-12 * max(1.0, abs(lo), abs(hi))
+        keep = (self.a >= lo - tol) & (self.b <= hi + tol)
+        return ArcLength(piece, _table=tuple(column[keep] for column in self._piece))
 
     def length_at(self, t):
         """Arc length from the start of the curve to parameter ``t``."""
@@ -222,10 +238,19 @@ def split_at_weak_knots(curve, rtol=1e-7):
     (miters at corners, continuous frames at the others). Rational circles, whose double knots
     are smooth, are left whole. Returns the pieces as :class:`PolyCurve` (``.curve`` is the
     :class:`Nurbs`), sharing the whole curve's span polynomials."""
+    return _split_at_weak_knots(curve, rtol)[1]
+
+
+def _split_at_weak_knots(curve, rtol=1e-7):
+    """(PolyCurve of the whole curve, its pieces): :func:`split_at_weak_knots`."""
+    fast = PolyCurve(curve)
+    return fast, _weak_pieces(curve, fast, rtol)
+
+
+def _weak_pieces(curve, fast, rtol):
     lo, hi = curve.domain
     knots, counts = np.unique(curve.knots, return_counts=True)
     inner = (knots > lo) & (knots < hi)
-    fast = PolyCurve(curve)
     if not np.any(inner):
         return [fast]
     # a knot of low continuity, or one where the curve stops (C' = 0: a tripled control point)
@@ -263,11 +288,16 @@ class Path:
         """``accuracy``: how close (relative to L) s -> t must be to the true arc length. The
         trajectory needs it exact; a section edge only needs a smooth parametrisation near arc
         length (its interpolation is checked against exact points), so it takes less."""
-        fast = [piece for c in curves for piece in split_at_weak_knots(c)]
+        fast, tables = [], []
+        for c in curves:
+            whole, pieces = _split_at_weak_knots(c)
+            table = ArcLength(whole, rtol=min(1e-12, accuracy * 0.1), inverse_tol=accuracy)
+            # a curve cut at weak knots: one table for all its pieces (FreeCAD's helix: half the work)
+            tables += [table] if len(pieces) == 1 else [table.restricted(piece) for piece in pieces]
+            fast += pieces
         if not fast:
             raise TrajectoryError("the trajectory has no edge")
         curves = [f.curve for f in fast]
-        tables = [ArcLength(f, rtol=min(1e-12, accuracy * 0.1), inverse_tol=accuracy) for f in fast]
         keep = [i for i, tb in enumerate(tables) if tb.length > join_tol]
         if not keep:
             raise ZeroLengthError(

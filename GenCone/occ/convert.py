@@ -37,8 +37,7 @@ def edge_to_nurbs(edge, start=None):
     weights = np.array(curve.getWeights()) if curve.isRational() else None
     nurbs = Nurbs(curve.Degree, knots, poles, weights)
     if start is not None:
-        a = nurbs(nurbs.domain[0])[0]
-        b = nurbs(nurbs.domain[1])[0]
+        a, b = nurbs.ends()
         if np.linalg.norm(b - start) < np.linalg.norm(a - start):
             nurbs = nurbs.reversed()
     return nurbs

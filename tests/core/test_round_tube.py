@@ -21,21 +21,8 @@ from GenCone.core.cone import (ConeSampler, ConeSpec, Section, SmoothingRoll, _b
                                build_cone, prepare_section, round_section)
 from GenCone.core.laws import CurveProfile, PointsProfile
 from GenCone.core.path import Path, nurbs_line
-
-W = math.sqrt(0.5)
-
-
-def circle(radius, center=(0.0, 0.0)):
-    """One 9-pole rational quadratic circle in the section plane."""
-    sq = np.array([[1, 0], [1, 1], [0, 1], [-1, 1], [-1, 0], [-1, -1], [0, -1], [1, -1], [1, 0]], float)
-    knots = np.array([0, 0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 4], float) * np.pi / 2
-    return Nurbs(2, knots, radius * sq + np.asarray(center, float), [1, W, 1, W, 1, W, 1, W, 1])
-
-
-def square(side):
-    h = side / 2
-    c = [[h, -h], [h, h], [-h, h], [-h, -h], [h, -h]]
-    return [nurbs_line(c[i], c[i + 1]) for i in range(4)]
+from test_cone_core import W, square
+from test_cone_core import circle_9 as circle
 
 
 def cubic_spine(n=8):

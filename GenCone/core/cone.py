@@ -550,8 +550,8 @@ def _break_kinds(spec, length, frame_breaks=(), soft=()):
         soft_from += [float(b) for b in (0.5 * (lo + hi))[soft_joint[which]]]
     else:
         soft_from = []
-    # every break once, soft or not: the soft ones are the last len(soft_from) crossings above
-    # that came from soft joints; a break is soft when every break merged into it is
+    # every break once with its kind (the crossings of soft joints are soft, all else hard);
+    # breaks closer than 1e-9 are one, soft only when every break merged into it is
     entries = [(b, False) for b in breaks]
     for b in soft_from:
         entries.remove((b, False))

@@ -41,9 +41,10 @@ Run:  /usr/bin/python3 benchmarks/bench_tube.py [--json out.json] [--reps 5] [--
 ``--stages`` prints where GenCone's build time goes on each spine at the matched tolerance:
 cone_spec (FreeCAD edges to core curves, the trajectory's arc-length table, the section),
 build_cone (the section's B-splines, frames, adaptive sampling and interpolation of the pole
-tracks) and cone_shape (Part surfaces, caps, sewing, solid), and within cone_shape the sewing and
-the solid (GenCone orients the shell from its own nets; ``Part.Solid``, which classifies a
-point against every face, is timed too for comparison).
+tracks) and cone_shape (Part surfaces, caps, shell, solid), and within cone_shape the solid
+(GenCone orients the shell from its own nets; ``Part.Solid``, which classifies a point against
+every face, is timed too for comparison) and, for comparison, what sewing the same faces as
+loose copies takes (a round tube is one surface whose faces share their edges: not sewn).
 
 Target (issue): GenCone time <= 3x Part Sweep (default tolerances) at an error no larger,
 checked on every spine; prints TARGET MET or TARGET MISSED. The exit code is 0 unless
@@ -522,9 +523,10 @@ def stage_times(spine, r, tol, reps, log):
     t_classify, _ = best(lambda: Part.Solid(shell))
     total = t_spec + t_cone + t_shape
     log("  stages at Tolerance %.3g (%d faces): cone_spec %.1f ms, build_cone %.1f ms, cone_shape %.1f ms "
-        "(sewing %.1f, solid %.2f; Part.Solid, which GenCone no longer calls, would take %.1f); total %.1f ms "
+        "(solid %.2f; sewing the same faces loose would take %.1f, where a single surface's faces share their "
+        "edges instead; Part.Solid, which GenCone no longer calls, %.1f); total %.1f ms "
         "(the ratios are in the table above, timed round-robin)"
-        % (tol, len(faces), 1e3 * t_spec, 1e3 * t_cone, 1e3 * t_shape, 1e3 * t_sew, 1e3 * t_solid, 1e3 * t_classify,
+        % (tol, len(faces), 1e3 * t_spec, 1e3 * t_cone, 1e3 * t_shape, 1e3 * t_solid, 1e3 * t_sew, 1e3 * t_classify,
            1e3 * total))
 
 

@@ -116,13 +116,18 @@ def _oriented_like(new, old):
     return new if new.Orientation == old.Orientation else new.reversed()
 
 
-def _u_iso_edges(face, surface, u_first):
-    """(edge at u_first, edge at the other end) of a face of a v-periodic surface cut by u."""
-    iso = [e for e in face.Edges if not e.isSeam(face)]
-    start = surface.value(u_first, surface.bounds()[2])
-    if iso[1].Vertexes[0].Point.distanceToPoint(start) < iso[0].Vertexes[0].Point.distanceToPoint(start):
-        iso.reverse()
-    return iso
+def _u_iso_edges(face):
+    """(edge at the first u, edge at the last u) of a face of a v-periodic surface cut by u,
+    told by their lines in the parameter plane (u = const: direction (0, +-1)). Sub-shapes are
+    asked for as little as possible: FreeCAD 1.0 names them (0.06 ms for ``face.Edges``, 0.02
+    for ``edge.Vertexes``, 15x and 8x FreeCAD 0.20's), a pcurve costs 0.002 ms."""
+    iso = []
+    for e in face.Edges:
+        line = face.curveOnSurface(e)[0]
+        if abs(line.Direction.x) < 1e-12:
+            iso.append((line.Location.x, e))
+    iso.sort(key=lambda item: item[0])
+    return iso[0][1], iso[-1][1]
 
 
 def shared_pieces(surface, max_spans=MAX_U_SPANS):
@@ -141,15 +146,15 @@ def shared_pieces(surface, max_spans=MAX_U_SPANS):
         count = -(-(hi - lo) // max_spans)
         cuts += [knots[lo + round(i * (hi - lo) / count)] for i in range(1, count + 1)]
     faces = [surface.toShape(a, b, v0, v1) for a, b in zip(cuts[:-1], cuts[1:])]
-    ends = [_u_iso_edges(f, surface, a) for f, a in zip(faces, cuts[:-1])]
+    if len(faces) == 1:
+        return faces, *_u_iso_edges(faces[0])
+    ends = [_u_iso_edges(f) for f in faces]
     swaps = []
     for (_, left), (right, _) in zip(ends[:-1], ends[1:]):
         swaps.append((right, _oriented_like(left, right)))
         swaps.append((right.Vertexes[0], _oriented_like(left.Vertexes[0], right.Vertexes[0])))
-    if swaps:
-        faces = Part.Compound(faces).replaceShape(swaps).Faces
-        ends = [_u_iso_edges(f, surface, a) for f, a in zip(faces, cuts[:-1])]
-    return faces, ends[0][0], ends[-1][1]
+    faces = Part.Compound(faces).replaceShape(swaps).Faces
+    return faces, _u_iso_edges(faces[0])[0], _u_iso_edges(faces[-1])[1]
 
 
 def _runs_with_v(edge, face):
@@ -186,7 +191,7 @@ def _single_tube_shape(geometry, solid, sew_tol):
     if shell is None or not shell.isClosed():
         return None
     shell.limitTolerance(sew_tol)
-    return oriented_solid(shell, geometry) if solid else shell
+    return oriented_solid(shell, geometry, one_surface=True) if solid else shell
 
 
 def cone_shape(geometry, solid=True, sew_tol=1e-6):
@@ -238,7 +243,7 @@ def cone_shape(geometry, solid=True, sew_tol=1e-6):
 _NET_SIGN_TRUST = 1e-4
 
 
-def oriented_solid(shell, geometry):
+def oriented_solid(shell, geometry, one_surface=False):
     """The solid of a closed ``shell`` of the cone's faces, its faces pointing out.
 
     ``Part.Solid`` orients the shell by classifying a point against every face (OCC's
@@ -249,10 +254,16 @@ def oriented_solid(shell, geometry):
     B-spline face's orientation in it tells which way the shell points. The solid is then made
     by putting the shell into a solid (``replaceShape`` on a box, 0.07 ms). Where the sign
     cannot be trusted (ruled caps, a nearly flat cone, lateral faces of both orientations),
-    ``Part.Solid`` decides as before.
+    ``Part.Solid`` decides as before. ``one_surface``: the lateral faces are pieces of one
+    surface sharing their edges (:func:`shared_pieces`), so they agree, and the first one found
+    tells (``face.Surface`` copies the surface: 0.04 ms a face).
     """
     measured = net_volume(geometry)
-    lateral = [f for f in shell.Faces if isinstance(f.Surface, Part.BSplineSurface)]
+    faces = shell.Faces
+    if one_surface:
+        lateral = next(([f] for f in faces if isinstance(f.Surface, Part.BSplineSurface)), [])
+    else:
+        lateral = [f for f in faces if isinstance(f.Surface, Part.BSplineSurface)]
     orientations = {f.Orientation for f in lateral}
     if measured is None or abs(measured[0]) < _NET_SIGN_TRUST * measured[1] \
             or orientations not in ({"Forward"}, {"Reversed"}):
@@ -263,7 +274,7 @@ def oriented_solid(shell, geometry):
         shell = shell.reversed()  # the same faces, turned (a copy took 0.4 ms on a 9-face tube)
     box = Part.makeBox(1.0, 1.0, 1.0)
     solid = box.replaceShape([(box.Shells[0], shell)])
-    if solid.ShapeType != "Solid" or len(solid.Faces) != len(shell.Faces):
+    if solid.ShapeType != "Solid" or len(solid.Faces) != len(faces):
         return Part.Solid(shell)
     return solid
 

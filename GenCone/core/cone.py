@@ -356,6 +356,7 @@ class ConeSampler:
         self.section_poles = np.concatenate([pc.poles for pc in pieces], axis=0)
         sizes = [len(pc.poles) for pc in pieces]
         self.slices = np.split(np.arange(sum(sizes)), np.cumsum(sizes)[:-1])
+        self.end_rows = {}  # p (0 or 1) -> (origin, map) of the last placement there
         self.roll = None
         if self.frames.pointwise and morph is None and not self.path.closed and round_section(spec) is not None:
             roll = spec.cache.get("roll")
@@ -388,7 +389,10 @@ class ConeSampler:
         local[:, 2, 2] = y3
         if spec.orientation is not None:
             local = spec.orientation.matrices(q) @ local
-        return origin, frames @ local
+        maps = frames @ local
+        for end in np.flatnonzero((p == 0.0) | (p == 1.0))[:2]:  # kept for build_cone
+            self.end_rows[float(p[end])] = (origin[end], maps[end])
+        return origin, maps
 
     def _miter(self, s, idx, frames):
         """Klok-Post corners (thesis II.1): on a curve that ends at a sharp corner the sections
@@ -690,6 +694,27 @@ def _smooth_closure(sampler, h=1e-5):
     return bool(np.abs(d0 - d1).max() <= 1e-3 * scale)
 
 
+def _ends_of(spec, sampler, tol):
+    """(start collapsed, end collapsed, ring) from the placements the sampler made last at
+    p = 0 and p = 1 (``ConeSampler.end_rows``), raising the end rules' ValidityError."""
+    (o0, m0), (o1, m1) = sampler.end_rows[0.0], sampler.end_rows[1.0]
+    ends = [sampler.tracks(np.array([p]), (o[None], m[None]))[0] for p, o, m in ((0.0, o0, m0), (1.0, o1, m1))]
+    start_collapsed = _collapsed(ends[0], tol)
+    end_collapsed = _collapsed(ends[1], tol)
+    coincide = bool(np.linalg.norm(ends[0] - ends[1], axis=-1).max() <= tol)
+    ring = coincide and not start_collapsed and spec.section.closed
+    if not ring and not (start_collapsed or end_collapsed) and spec.section.closed and spec.solid:
+        normals = cross(np.stack([m0[:, 0], m1[:, 0]]), np.stack([m0[:, 1], m1[:, 1]]))
+        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+        if np.linalg.norm(o0 - o1) <= tol and abs(abs(normals[0] @ normals[1]) - 1) < 1e-9:
+            raise ValidityError(
+                "the cone ends where it starts but with a different section (the profile or twist differ "
+                "at p=0 and p=1), so its two end faces overlap; make the profile end as it starts "
+                "(same scale, a twist that is a multiple of 360 degrees) or stop the profile short of x=1"
+            )
+    return start_collapsed, end_collapsed, ring
+
+
 def build_cone(spec):
     """Sample the cone described by ``spec`` and return its B-spline faces (:class:`ConeGeometry`)."""
     tol = validate(spec)
@@ -714,11 +739,6 @@ def build_cone(spec):
     sampler = ConeSampler(spec, pieces, morph)
     length = spec.trajectory.length
 
-    end_p = np.array([0.0, 1.0])
-    end_placement = sampler.placement(end_p)
-    ends = sampler.tracks(end_p, end_placement)
-    start_collapsed = _collapsed(ends[0], tol)
-    end_collapsed = _collapsed(ends[1], tol)
     if sampler.profile2 is not None and spec.solid and spec.section.closed:
         y1 = spec.profile.evaluate(np.array([0.0, 1.0]))[1]
         y2 = sampler.profile2.scale(np.array([0.0, 1.0]))
@@ -728,27 +748,20 @@ def build_cone(spec):
                     "at its %s one profile reaches 0 and the other does not (profile %.4g, profile 2 %.4g): the "
                     "section would flatten to a line there; make both reach 0 or neither" % (where, y1[k], y2[k])
                 )
-    coincide = bool(np.linalg.norm(ends[0] - ends[1], axis=-1).max() <= tol)
-    ring = coincide and not start_collapsed and spec.section.closed
-    if not ring and not (start_collapsed or end_collapsed) and spec.section.closed and spec.solid:
-        origin, maps = end_placement
-        normals = cross(maps[:, :, 0], maps[:, :, 1])
-        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-        if np.linalg.norm(origin[0] - origin[1]) <= tol and abs(abs(normals[0] @ normals[1]) - 1) < 1e-9:
-            raise ValidityError(
-                "the cone ends where it starts but with a different section (the profile or twist differ "
-                "at p=0 and p=1), so its two end faces overlap; make the profile end as it starts "
-                "(same scale, a twist that is a multiple of 360 degrees) or stop the profile short of x=1"
-            )
-
     inner, soft = _break_kinds(spec, length, sampler.frames.breaks, sampler.roll.soft if sampler.roll else ())
     bounds = [0.0] + inner + [1.0]
     segments = list(zip(bounds[:-1], bounds[1:]))
-    periodic = ring and len(segments) == 1 and spec.trajectory.closed and _smooth_closure(sampler)
+    if spec.trajectory.closed:  # a ring is interpolated periodically: its ends are needed first
+        sampler.tracks(np.array([0.0, 1.0]))
+        ring = _ends_of(spec, sampler, tol)[2]
+        periodic = ring and len(segments) == 1 and _smooth_closure(sampler)
+    else:  # only closed trajectories make periodic cones: the ends come with the first samples
+        periodic = False
     counts = _initial_counts(spec, sampler, segments)
     joints = JointSlopes(bounds, soft, tol_u, counts) if len(segments) > 1 else None
     fits = adaptive_segments(sampler.tracks, segments, tol_u, DEGREE, periodic, counts, slopes=joints,
                              probes=joints.probes if joints else None)
+    start_collapsed, end_collapsed, ring = _ends_of(spec, sampler, tol)
     segments, fits = _join_c1(segments, fits, joints.links if joints else [])
     patches = []
     samples = set()

@@ -51,14 +51,25 @@ def patch_surface(patch):
 MAX_U_SPANS = 64
 
 
-def split_long(surface):
-    """The surface as one or more faces of at most MAX_U_SPANS knot spans in u."""
+def _u_cuts(surface, max_spans=MAX_U_SPANS):
+    """Where a surface is cut into faces along u: at every multiple knot (C1 joins, see
+    the note above :func:`shared_pieces`), then into runs of at most ``max_spans`` knot spans."""
     knots = surface.getUKnots()
-    spans = len(knots) - 1
-    if spans <= MAX_U_SPANS:
+    mults = surface.getUMultiplicities()
+    joins = [0] + [i for i in range(1, len(knots) - 1) if mults[i] > 1] + [len(knots) - 1]
+    cuts = [knots[0]]
+    for lo, hi in zip(joins[:-1], joins[1:]):
+        count = -(-(hi - lo) // max_spans)
+        cuts += [knots[lo + round(i * (hi - lo) / count)] for i in range(1, count + 1)]
+    return cuts
+
+
+def split_long(surface):
+    """The surface as one or more faces of at most MAX_U_SPANS knot spans in u, cut at its
+    multiple knots too (:func:`_u_cuts`)."""
+    cuts = _u_cuts(surface)
+    if len(cuts) == 2:
         return [surface.toShape()]
-    pieces = -(-spans // MAX_U_SPANS)
-    cuts = [knots[round(i * spans / pieces)] for i in range(pieces + 1)]
     v0, v1 = surface.bounds()[2:]
     faces = []
     for a, b in zip(cuts[:-1], cuts[1:]):
@@ -136,15 +147,8 @@ def shared_pieces(surface, max_spans=MAX_U_SPANS):
     other's (its u = const line in the parameter plane lies on both); ``replaceShape`` puts
     it, and its vertex, in the second face's place, with the orientation the replaced one had
     (0.3 ms for 7 faces; sewing them measured 0.8 ms a cut). Returns (faces, first edge, last edge)."""
-    knots = surface.getUKnots()
-    mults = surface.getUMultiplicities()
     v0, v1 = surface.bounds()[2:]
-    # cut at every multiple knot (see above), then into runs of at most max_spans spans
-    joins = [0] + [i for i in range(1, len(knots) - 1) if mults[i] > 1] + [len(knots) - 1]
-    cuts = [knots[0]]
-    for lo, hi in zip(joins[:-1], joins[1:]):
-        count = -(-(hi - lo) // max_spans)
-        cuts += [knots[lo + round(i * (hi - lo) / count)] for i in range(1, count + 1)]
+    cuts = _u_cuts(surface, max_spans)  # at every multiple knot (see above), then every max_spans spans
     faces = [surface.toShape(a, b, v0, v1) for a, b in zip(cuts[:-1], cuts[1:])]
     if len(faces) == 1:
         return faces, *_u_iso_edges(faces[0])
@@ -202,7 +206,10 @@ def cone_shape(geometry, solid=True, sew_tol=1e-6):
     """
     if len(geometry.patches) == 1 and geometry.patches[0].v_periodic and not geometry.patches[0].u_periodic \
             and geometry.start_cap == geometry.end_cap == "planar" and not geometry.cap_patches:
-        shape = _single_tube_shape(geometry, solid, sew_tol)
+        try:
+            shape = _single_tube_shape(geometry, solid, sew_tol)
+        except (AttributeError, IndexError, Part.OCCError):  # an edge OCC made otherwise: sew as below
+            shape = None
         if shape is not None:
             return shape
     surfaces = [patch_surface(p) for p in geometry.patches]

@@ -304,3 +304,20 @@ def test_round_tube_enters_solid_modelling():
     assert hollow.isValid()
     # a wall of 0.5 inside a tube of radius 3: the ring's area times the length, within a few %
     assert abs(hollow.Volume / (math.pi * (9 - 6.25) * spine.Length) - 1) < 0.05
+
+
+def test_round_tube_falls_back_to_sewing_when_its_faces_cannot_share_edges(monkeypatch):
+    """Should OCC hand out the faces of one surface with edges the shortcut does not expect,
+    the faces are sewn as for any other cone: the same valid solid, the same volume."""
+    import GenCone.occ.build as build_module
+
+    spine = spine_3d()
+    shape, geometry = build(spine, Part.makeCircle(3.0), tolerance=1e-4)
+
+    def unexpected(face):
+        raise AttributeError("no Direction on this pcurve")
+
+    monkeypatch.setattr(build_module, "_u_iso_edges", unexpected)
+    sewn = build_module.cone_shape(geometry)
+    check_solid(sewn)
+    assert abs(sewn.Volume - shape.Volume) < 1e-9 * shape.Volume

@@ -65,11 +65,17 @@ def _u_cuts(surface, max_spans=MAX_U_SPANS):
 
 
 def split_long(surface):
-    """The surface as one or more faces of at most MAX_U_SPANS knot spans in u, cut at its
-    multiple knots too (:func:`_u_cuts`)."""
-    cuts = _u_cuts(surface)
-    if len(cuts) == 2:
+    """The surface as one or more faces of at most MAX_U_SPANS knot spans in u.
+
+    Not cut at its C1 knots, unlike :func:`shared_pieces`: these faces are separate copies,
+    and separate faces meeting tangentially there made OCC's boolean check see false
+    self-intersections (fuzz seed 73, a star along FreeCAD's helix)."""
+    knots = surface.getUKnots()
+    spans = len(knots) - 1
+    if spans <= MAX_U_SPANS:
         return [surface.toShape()]
+    pieces = -(-spans // MAX_U_SPANS)
+    cuts = [knots[round(i * spans / pieces)] for i in range(pieces + 1)]
     v0, v1 = surface.bounds()[2:]
     faces = []
     for a, b in zip(cuts[:-1], cuts[1:]):

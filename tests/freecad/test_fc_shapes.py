@@ -308,7 +308,8 @@ def test_round_tube_enters_solid_modelling():
 
 def test_round_tube_falls_back_to_sewing_when_its_faces_cannot_share_edges(monkeypatch):
     """Should OCC hand out the faces of one surface with edges the shortcut does not expect,
-    the faces are sewn as for any other cone: the same valid solid, the same volume."""
+    the faces are sewn as for any other cone: the same valid solid. Its OCC volume is good to
+    about 1e-5 only: those faces are not cut at the surface's C1 knots (see split_long)."""
     import GenCone.occ.build as build_module
 
     spine = spine_3d()
@@ -320,4 +321,5 @@ def test_round_tube_falls_back_to_sewing_when_its_faces_cannot_share_edges(monke
     monkeypatch.setattr(build_module, "_u_iso_edges", unexpected)
     sewn = build_module.cone_shape(geometry)
     check_solid(sewn)
-    assert abs(sewn.Volume - shape.Volume) < 1e-9 * shape.Volume
+    assert abs(sewn.Volume - shape.Volume) < 1e-4 * shape.Volume
+    assert len(sewn.Faces) < len(shape.Faces)  # the other path: cut every 64 spans only

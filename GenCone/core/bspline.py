@@ -462,9 +462,10 @@ def spline_interpolation(params, values, degree=3, periodic=False, slopes=None):
     call interpolates many pole tracks. Open curves take the derivatives 1..(degree-1)/2 at each
     end from the polynomial through the end points (exact for polynomials of the degree), except
     the first derivatives given in ``slopes`` ((start, end), each None or shaped like a value:
-    two curves that share one there join C1 when their ends meet); closed curves are periodic (``params`` then has n + 1 entries, the last closing the period,
-    and ``values`` n). The collocation matrix is banded (half-width (degree-1)/2, cyclic when
-    closed), the degree 3 case being thesis Annexe 2's tridiagonal system; it is solved in O(n).
+    two curves that share one there join C1 when their ends meet); closed curves are periodic
+    (``params`` then has n + 1 entries, the last closing the period, and ``values`` n). The
+    collocation matrix is banded (half-width (degree-1)/2, cyclic when closed), the degree 3
+    case being thesis Annexe 2's tridiagonal system; it is solved in O(n).
     Returns (knots, poles): a clamped curve, or an unwrapped periodic one.
     """
     if degree < 1 or degree % 2 == 0:

@@ -34,7 +34,7 @@ from .errors import InputError, NonPlanarSectionError, OpenSectionError, Profile
 from .linalg import clip, cross
 from .frames import FRAME_MODES, make_frames, unit_tangent
 from .laws import TWIST_ALONG, ConstantProfile, LinearTwist, MatchedProfile, OrientationLaw, ProfileLaw, TwistLaw
-from .path import CircularArc, Path
+from .path import CircularArc, Path, torsion
 from .morph import plan_morph
 from .sampling import adaptive_interpolation, adaptive_segments, circle_interpolation
 
@@ -295,12 +295,6 @@ def round_section(spec):
     return arc.radius
 
 
-def _torsion(d):
-    """Torsion (C' x C'') . C''' / |C' x C''|^2 from the derivatives d = (C, C', C'', C''')."""
-    b = cross(d[1], d[2])
-    return np.sum(b * d[3], axis=-1) / np.sum(b * b, axis=-1)
-
-
 class SmoothingRoll:
     """The roll a round tube's section gets in a Frenet frame (see :func:`round_section`).
 
@@ -322,7 +316,7 @@ class SmoothingRoll:
             if len(knots) == 0:
                 continue
             fast = path.fast[i]
-            jumps += list(_torsion(fast.evaluate(knots, 3)) - _torsion(fast.evaluate(knots, 3, left=True)))
+            jumps += list(torsion(fast.evaluate(knots, 3)) - torsion(fast.evaluate(knots, 3, left=True)))
             soft_s += list(path.arc_length_of(i, knots))
         #: arc lengths of the knots where the tracks are C1 (the faces can join C1 there)
         self.soft = np.array(soft_s)

@@ -213,6 +213,14 @@ def unit_tangent(d, left=False, scale=None):
     return tangent
 
 
+def torsion(d):
+    """Torsion (C' x C'') . C''' / |C' x C''|^2 from the derivatives d = (C, C', C'', C''')
+    (NaN where C' and C'' are parallel)."""
+    b = cross(d[1], d[2])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.sum(b * d[3], axis=-1) / np.sum(b * b, axis=-1)
+
+
 def _geometric_derivatives(d, order, left=False, scale=None):
     """Unit tangent T, curvature vector dT/ds and (order 3) its derivative d2T/ds2, from the
     parameter derivatives d = (C, C', C'', C''') (three primes: the third derivative)."""
@@ -424,8 +432,7 @@ class Path:
                 speed = np.linalg.norm(d[1], axis=-1)
                 with np.errstate(divide="ignore", invalid="ignore"):
                     kappa = np.linalg.norm(b, axis=-1) / speed ** 3
-                    tau = np.sum(b * d[3], axis=-1) / np.sum(b * b, axis=-1)
-                kappa, tau = np.nan_to_num(kappa, nan=0.0, posinf=0.0), np.nan_to_num(tau, nan=0.0)
+                kappa, tau = np.nan_to_num(kappa, nan=0.0, posinf=0.0), np.nan_to_num(torsion(d), nan=0.0)
                 # the torsion grows without bound near an inflection, where the curve is
                 # nearly straight: it counts for at most ten times the curvature elsewhere
                 tau = clip(tau, -10.0 * kappa.max(initial=0.0), 10.0 * kappa.max(initial=0.0))

@@ -51,11 +51,12 @@ def patch_surface(patch):
 MAX_U_SPANS = 64
 
 
-def _u_cuts(surface, max_spans=MAX_U_SPANS):
-    """Where a surface is cut into faces along u: at every multiple knot (C1 joins, see
-    the note above :func:`shared_pieces`), then into runs of at most ``max_spans`` knot spans."""
+def _u_cuts(surface, max_spans=MAX_U_SPANS, at_joins=True):
+    """Where a surface is cut into faces along u: with ``at_joins`` at every multiple knot (C1
+    joins, see the note above :func:`shared_pieces`), then into runs of at most ``max_spans``
+    knot spans."""
     knots = surface.getUKnots()
-    mults = surface.getUMultiplicities()
+    mults = surface.getUMultiplicities() if at_joins else [1] * len(knots)
     joins = [0] + [i for i in range(1, len(knots) - 1) if mults[i] > 1] + [len(knots) - 1]
     cuts = [knots[0]]
     for lo, hi in zip(joins[:-1], joins[1:]):
@@ -70,12 +71,9 @@ def split_long(surface):
     Not cut at its C1 knots, unlike :func:`shared_pieces`: these faces are separate copies,
     and separate faces meeting tangentially there made OCC's boolean check see false
     self-intersections (fuzz seed 73, a star along FreeCAD's helix)."""
-    knots = surface.getUKnots()
-    spans = len(knots) - 1
-    if spans <= MAX_U_SPANS:
+    cuts = _u_cuts(surface, at_joins=False)
+    if len(cuts) == 2:
         return [surface.toShape()]
-    pieces = -(-spans // MAX_U_SPANS)
-    cuts = [knots[round(i * spans / pieces)] for i in range(pieces + 1)]
     v0, v1 = surface.bounds()[2:]
     faces = []
     for a, b in zip(cuts[:-1], cuts[1:]):

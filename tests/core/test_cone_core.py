@@ -372,6 +372,15 @@ def test_closed_trajectory_with_different_end_section_raises_validity_error():
         build_cone(spec)
 
 
+def test_open_trajectory_whose_profile_ends_where_it_starts_raises_validity_error():
+    """On an open trajectory the end sections come with the first samples: a profile that
+    goes out to x = 0.8 and back to x = 0.3, where it started, at another scale puts both end
+    faces in one plane at one place: the same ValidityError."""
+    spec = line_spec(square(2.0), PointsProfile([(0.3, 1.0), (0.8, 1.2), (0.3, 0.6)]))
+    with pytest.raises(ValidityError, match="overlap"):
+        build_cone(spec)
+
+
 # --------------------------------------------------------------------------- orientation from the nets
 
 

@@ -282,7 +282,7 @@ class PolyCurve:
         r, k = np.meshgrid(np.arange(p + 1), np.arange(p + 1), indexing="ij")
         valid = r + k <= p
         ratio = np.where(valid, _FACTORIALS[np.minimum(r + k, p)] / _FACTORIALS[k], 0.0)
-        self.stacked = coef[np.minimum(r + k, p)] * ratio[:, :, None, None]
+        self._set_coefficients(coef[np.minimum(r + k, p)] * ratio[:, :, None, None])
         self.degree = p
         self.rational = curve.rational
         self.domain = (lo, hi)
@@ -299,15 +299,72 @@ class PolyCurve:
         out = PolyCurve.__new__(PolyCurve)
         out.curve = piece
         out.a, out.b, out.h, out.mid = self.a[keep], self.b[keep], self.h[keep], self.mid[keep]
-        out.stacked = self.stacked[:, :, keep]
+        out._set_coefficients(self.stacked[:, :, keep])
         out.degree, out.rational, out.domain = self.degree, self.rational, (lo, hi)
         probe = out.evaluate(np.concatenate([out.a, out.mid, out.b[-1:]]), 1)[1]
         out.scales = (max(float(np.linalg.norm(probe, axis=-1).max()), 1e-300), float(np.median(out.h)))
         return out
 
+    def _set_coefficients(self, stacked):
+        #: (order r, power k, span, dim): the k-th Taylor coefficient in tau of d^r/dtau^r
+        self.stacked = stacked
+        n_orders, n_powers, n_spans, dim = stacked.shape
+        #: the same by span, (span, power, order * dim): one matrix product per span evaluates
+        #: every order at all the span's points
+        self._by_span = np.ascontiguousarray(stacked.transpose(2, 1, 0, 3)).reshape(n_spans, n_powers, -1)
+
     @property
     def dim(self):
         return self.curve.dim
+
+    def _spans(self, t, left):
+        if left:
+            return clip(np.searchsorted(self.b, t, side="left"), 0, len(self.a) - 1)
+        return clip(np.searchsorted(self.a, t, side="right") - 1, 0, len(self.a) - 1)
+
+    def _sum(self, t, j, rows, columns):
+        """sum_k c[j, k, columns] tau^k for k < rows: (m, len(columns)).
+
+        Done as one matrix product (points, powers) @ (powers, columns) per span that holds
+        points, which numpy does far faster than Horner's rule on (m, dim) arrays gathered
+        coefficient by coefficient (3354 speeds on FreeCAD's degree-12 helix: 0.36 vs 1.0
+        ms); when the points are spread over many spans (more than one span per 16 points and
+        more than the degree), Horner's rule, whose cost does not grow with the spans, is used.
+        """
+        tau = (t - self.mid[j]) / self.h[j]
+        m = len(t)
+        coef = self._by_span[:, :rows, columns]
+        if m <= 24:  # a few points: the fewest numpy calls (powers by one np.power)
+            powers = tau[:, None] ** _POWERS[:rows]
+            if len(self.a) == 1:
+                return powers @ coef[0]
+            return np.einsum("mk,mkc->mc", powers, coef[j])
+        ordered = m == 1 or bool(np.all(j[1:] >= j[:-1]))
+        order = None if ordered else np.argsort(j, kind="stable")
+        js = j if ordered else j[order]
+        cuts = np.searchsorted(js, np.arange(len(self.a) + 1))
+        used = np.nonzero(cuts[1:] > cuts[:-1])[0]
+        if len(used) > max(self.degree, m // 16):
+            acc = coef[j, rows - 1]
+            for k in range(rows - 2, -1, -1):
+                acc = acc * tau[:, None] + coef[j, k]
+            return acc
+        taus = tau if ordered else tau[order]
+        powers = np.empty((m, rows))
+        powers[:, 0] = 1.0
+        for k in range(1, rows):
+            np.multiply(powers[:, k - 1], taus, out=powers[:, k])
+        out = np.empty((m, coef.shape[-1]))
+        # OpenBLAS threads a product of more than 2^18 multiply-adds, and its sleeping second
+        # thread then takes milliseconds to wake when the other core is busy: keep below that
+        block = max(1, _GEMM_SINGLE // (rows * coef.shape[-1]))
+        for s in used:
+            for lo in range(cuts[s], cuts[s + 1], block):
+                hi = min(lo + block, cuts[s + 1])
+                np.matmul(powers[lo:hi], coef[s], out=out[lo:hi])
+        if not ordered:
+            out[order] = out.copy()
+        return out
 
     def evaluate(self, t, nd=0, left=False):
         """Points and derivatives with respect to t: (nd + 1, m, dim), as Nurbs.evaluate.
@@ -316,17 +373,11 @@ class PolyCurve:
         from the left, which differs where the curve is not C^nd there).
         """
         t = np.atleast_1d(np.asarray(t, dtype=float))
-        if left:
-            j = clip(np.searchsorted(self.b, t, side="left"), 0, len(self.a) - 1)
-        else:
-            j = clip(np.searchsorted(self.a, t, side="right") - 1, 0, len(self.a) - 1)
-        tau = ((t - self.mid[j]) / self.h[j])[None, :, None]
+        j = self._spans(t, left)
         p = self.degree
         r = min(nd, p) + 1
-        c = self.stacked[:r, :, j, :]  # (r, p + 1, m, dim)
-        acc = c[:, p]
-        for k in range(p - 1, -1, -1):
-            acc = acc * tau + c[:, k]
+        dim = self.stacked.shape[-1]
+        acc = self._sum(t, j, p + 1, slice(0, r * dim)).reshape(len(t), r, dim).transpose(1, 0, 2)
         acc = acc / (self.h[j][None, :, None] ** np.arange(r)[:, None, None])
         if r < nd + 1:
             acc = np.concatenate([acc, np.zeros((nd + 1 - r,) + acc.shape[1:])], axis=0)
@@ -335,18 +386,14 @@ class PolyCurve:
         return acc
 
     def derivative(self, t, order):
-        """The ``order``-th derivative alone (m, dim), at a third of the cost of evaluating all
-        orders up to it (polynomial curves; arc-length quadrature needs only the speed)."""
+        """The ``order``-th derivative alone (m, dim), at a fraction of the cost of evaluating
+        all orders up to it (polynomial curves; arc-length quadrature needs only the speed)."""
         if self.rational or order > self.degree:
             return self.evaluate(t, order)[order]
         t = np.atleast_1d(np.asarray(t, dtype=float))
-        j = clip(np.searchsorted(self.a, t, side="right") - 1, 0, len(self.a) - 1)
-        tau = ((t - self.mid[j]) / self.h[j])[:, None]
-        top = self.degree - order
-        c = self.stacked[order, :top + 1, j, :]  # (m, top + 1, dim)
-        acc = c[:, top]
-        for k in range(top - 1, -1, -1):
-            acc = acc * tau + c[:, k]
+        j = self._spans(t, False)
+        dim = self.stacked.shape[-1]
+        acc = self._sum(t, j, self.degree - order + 1, slice(order * dim, (order + 1) * dim))
         return acc / (self.h[j] ** order)[:, None]
 
     def __call__(self, t):
@@ -354,6 +401,9 @@ class PolyCurve:
 
 
 _FACTORIALS = np.array([float(factorial(k)) for k in range(171)])
+_POWERS = np.arange(171, dtype=float)
+#: Multiply-adds of a matrix product below which OpenBLAS stays on one thread (2^18), halved.
+_GEMM_SINGLE = 1 << 17
 
 
 def _derivatives_at(knots, degree, poles, u):
@@ -370,20 +420,23 @@ def _derivatives_at(knots, degree, poles, u):
     q = np.asarray(poles, dtype=float)
     u = np.asarray(u, dtype=float)
     m = u.shape[0]
-    spans = find_span(t, degree, len(q), u)
-    level = _basis_triangle(t, degree, spans, u)
-    out = np.zeros((degree + 1, m, q.shape[1]))
-    index = spans[:, None] - degree + np.arange(degree + 1)  # P^(r)_i goes with N_{i+r, p-r}
     n = len(q)
+    spans = find_span(t, degree, n, u)
+    level = _basis_triangle(t, degree, spans, u)
+    # every order's poles in one array (zero past the n - r poles of order r) and every
+    # order's basis in another (zero past its degree + 1 functions): one product for all
+    ders = np.zeros((degree + 1, n, q.shape[1]))
+    bases = np.zeros((degree + 1, m, degree + 1))
     with np.errstate(divide="ignore", invalid="ignore"):
         for r in range(degree + 1):
-            deg = degree - r
-            out[r] = np.einsum("mj,mjd->md", level[deg], q[index[:, :deg + 1]])
+            ders[r, :n - r] = q
+            bases[r, :, :degree - r + 1] = level[degree - r]
             if r < degree:
                 denom = t[degree + 1:degree + n - r] - t[r + 1:n]
                 factor = np.where(denom > 0, (degree - r) / np.where(denom > 0, denom, 1.0), 0.0)
                 q = factor[:, None] * (q[1:] - q[:-1])
-    return out
+    index = spans[:, None] - degree + np.arange(degree + 1)  # P^(r)_i goes with N_{i+r, p-r}
+    return np.einsum("rmj,rmjd->rmd", bases, ders[:, index])
 
 
 def evaluate_poles(knots, degree, poles, u, nd=0):

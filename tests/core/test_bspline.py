@@ -701,6 +701,41 @@ def test_polycurve_equals_nurbs_evaluation(rational, degree):
         np.testing.assert_allclose(got[k], want[k], rtol=0, atol=1e-10 * scale)
 
 
+@pytest.mark.parametrize("spans", [1, 3, 60], ids=["one-span", "few-spans", "many-spans"])
+@pytest.mark.parametrize("count", [1, 5, 24, 25, 200, 5000], ids=lambda m: "%d-points" % m)
+@pytest.mark.parametrize("rational", [False, True], ids=["polynomial", "rational"])
+def test_polycurve_every_evaluation_path(spans, count, rational):
+    """PolyCurve sums its span polynomials three ways (a few points at once; one matrix
+    product per span, cut into blocks; Horner's rule when the points spread over many spans):
+    each gives Cox-de Boor's values and derivatives, for points in any order, from either
+    side of the knots, and ``derivative`` gives the same as ``evaluate``."""
+    rng = np.random.default_rng(7 * spans + count + rational)
+    degree = 12 if spans == 1 else 5
+    # knots a jittered uniform grid (random ones can make a span of 1e-5, whose third
+    # derivative, ~1e7, neither evaluation gets to 1e-9)
+    inner = (np.arange(1, spans) + rng.uniform(-0.3, 0.3, spans - 1)) / spans
+    knots = np.concatenate([[0.0] * (degree + 1), inner, [1.0] * (degree + 1)])
+    n_poles = degree + spans
+    curve = Nurbs(degree, knots, rng.normal(size=(n_poles, 3)), rng.uniform(0.3, 3.0, n_poles) if rational else None)
+    fast = PolyCurve(curve)
+    lo, hi = curve.domain
+    knots = np.unique(curve.knots)
+    u = rng.uniform(lo, hi, count)  # unsorted
+    u[: min(count, len(knots))] = knots[: min(count, len(knots))]
+    for left in (False, True):
+        got = fast.evaluate(u, 3, left=left)
+        want = curve.evaluate(u, 3)
+        if left:  # at an interior knot, the limit from the left: the end of the piece before it
+            for i in np.flatnonzero(np.isin(u, knots) & (u > lo) & (u < hi)):
+                want[:, i] = curve.split(float(u[i]))[0].evaluate(np.array([u[i]]), 3)[:, 0]
+        for k in range(4):
+            scale = max(1.0, np.abs(want[k]).max())
+            np.testing.assert_allclose(got[k], want[k], rtol=0, atol=1e-9 * scale)
+    for order in (1, 2):
+        np.testing.assert_allclose(fast.derivative(u, order), fast.evaluate(u, order)[order], rtol=0,
+                                   atol=1e-12 * max(1.0, np.abs(fast.evaluate(u, order)[order]).max()))
+
+
 def test_polycurve_of_the_rational_circle():
     """Horner evaluation keeps the 9-pole rational circle exact."""
     fast = PolyCurve(full_circle_9(2.0))

@@ -35,22 +35,37 @@ def _gauss(curve, a, b):
     return h * (speed @ _GL_W)
 
 
-def _hermite(piece, j, ds):
-    """t at arc length ``ds`` past the start of interval j of a table (quintic Hermite in s)."""
-    a, b, ell, tp0, tpp0, tp1, tpp1 = (column[j] for column in piece[:7])
+#: Coefficients of x^0 .. x^5 (columns) of the quintic Hermite basis (rows): the values at 0
+#: and 1, the first and the second derivatives, in the order of :func:`_quintic` below.
+_HERMITE = np.array([
+    [1.0, 0.0, 0.0, -10.0, 15.0, -6.0],  # value at 0
+    [0.0, 1.0, 0.0, -6.0, 8.0, -3.0],  # first derivative at 0
+    [0.0, 0.0, 0.5, -1.5, 1.5, -0.5],  # second derivative at 0
+    [0.0, 0.0, 0.0, 10.0, -15.0, 6.0],  # value at 1
+    [0.0, 0.0, 0.0, -4.0, 7.0, -3.0],  # first derivative at 1
+    [0.0, 0.0, 0.0, 0.5, -1.0, 0.5],  # second derivative at 1
+])
+
+
+def _quintic(piece):
+    """Coefficients (n, 6) in x = ds / length of the quintic Hermite of t(s) on each interval
+    of a table (its ends' t, dt/ds and d2t/ds2)."""
+    a, b, ell, tp0, tpp0, tp1, tpp1 = piece[:7]
+    ell2 = ell * ell
+    return np.stack([a, ell * tp0, ell2 * tpp0, b, ell * tp1, ell2 * tpp1], axis=1) @ _HERMITE
+
+
+def _hermite(coef, lengths, j, ds):
+    """t at arc length ``ds`` past the start of interval j of a table (its :func:`_quintic`
+    coefficients and lengths): Horner's rule in x = ds / length, clipped to [0, 1]."""
+    ell = lengths[j]
     with np.errstate(divide="ignore", invalid="ignore"):
         x = np.where(ell > 0, clip(ds / np.where(ell > 0, ell, 1.0), 0.0, 1.0), 0.0)
-    x2 = x * x
-    x3 = x2 * x
-    x4 = x3 * x
-    x5 = x4 * x
-    h0 = 1 - 10 * x3 + 15 * x4 - 6 * x5
-    h1 = x - 6 * x3 + 8 * x4 - 3 * x5
-    h2 = 0.5 * (x2 - 3 * x3 + 3 * x4 - x5)
-    h3 = 10 * x3 - 15 * x4 + 6 * x5
-    h4 = -4 * x3 + 7 * x4 - 3 * x5
-    h5 = 0.5 * (x3 - 2 * x4 + x5)
-    return h0 * a + h1 * ell * tp0 + h2 * ell ** 2 * tpp0 + h3 * b + h4 * ell * tp1 + h5 * ell ** 2 * tpp1
+    c = coef[j]
+    t = c[:, 5] * x + c[:, 4]
+    for k in (3, 2, 1, 0):
+        t = t * x + c[:, k]
+    return t
 
 
 class ArcLength:
@@ -105,11 +120,11 @@ class ArcLength:
             piece = (a, b, lengths, tp[0], tpp[0], tp[1], tpp[1], newton)
             # check at 1/4, 1/2 and 3/4: the leading error term, x^3 (1 - x)^3, peaks at the
             # midpoint (2.4x its value at the quarters), and the midpoint alone misses the odd part
-            j = np.arange(n)
-            s1, s3 = s1_part, left + s3_part
-            err = np.maximum(np.abs(_hermite(piece, j, s1) - q1) * speed_all[m:m + n],
-                             np.abs(_hermite(piece, j, s3) - q3) * speed_all[m + n:m + 2 * n])
-            err = np.maximum(err, np.abs(_hermite(piece, j, left) - mid) * speed_all[m + 2 * n:m + 3 * n])
+            j = np.tile(np.arange(n), 3)
+            coef = _quintic(piece)
+            t_at = _hermite(coef, lengths, j, np.concatenate([s1_part, left + s3_part, left])).reshape(3, n)
+            err = np.abs(t_at - np.stack([q1, q3, mid])) * speed_all[m:m + 3 * n].reshape(3, n)
+            err = err.max(axis=0)
             bad = ~converged | ((err > inverse_tol * max(total, 1e-300)) & ~newton)
             if level == depth:
                 bad[:] = False
@@ -123,6 +138,7 @@ class ArcLength:
 
     def _set_table(self, piece):
         self._piece = piece
+        self._coef = _quintic(piece)
         self.a, self.b, self.lengths = self._piece[0], self._piece[1], self._piece[2]
         self._newton = self._piece[7]
         self.cumulative = np.concatenate([[0.0], np.cumsum(self.lengths)])
@@ -149,7 +165,7 @@ class ArcLength:
         s = clip(np.atleast_1d(np.asarray(s, dtype=float)), 0.0, self.length)
         j = clip(np.searchsorted(self.cumulative, s, side="right") - 1, 0, len(self.a) - 1)
         target = s - self.cumulative[j]
-        t = _hermite(self._piece, j, target)
+        t = _hermite(self._coef, self.lengths, j, target)
         hard = np.nonzero(self._newton[j])[0]
         if len(hard):
             t[hard] = self._newton_solve(j[hard], target[hard], t[hard], iterations)
@@ -424,25 +440,37 @@ class Path:
         rule on 16 points per knot span (a guide for sampling, not a measure: straight stretches
         and inflections count what the curvature and torsion say there)."""
         if "_turning" not in self.__dict__:
-            tables_s, tables_a = [0.0], [0.0]
-            for i, curve in enumerate(self.fast):
-                t = np.unique(np.concatenate([np.linspace(a, b, 17) for a, b in zip(curve.a, curve.b)]))
-                d = curve.evaluate(t, 3)
-                b = cross(d[1], d[2])
-                speed = np.linalg.norm(d[1], axis=-1)
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    kappa = np.linalg.norm(b, axis=-1) / speed ** 3
-                kappa, tau = np.nan_to_num(kappa, nan=0.0, posinf=0.0), np.nan_to_num(torsion(d), nan=0.0)
-                # the torsion grows without bound near an inflection, where the curve is
-                # nearly straight: it counts for at most ten times the curvature elsewhere
-                tau = clip(tau, -10.0 * kappa.max(initial=0.0), 10.0 * kappa.max(initial=0.0))
-                rate = np.hypot(kappa, tau) * speed  # per unit t
-                steps = 0.5 * (rate[1:] + rate[:-1]) * np.diff(t)
-                ds = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(t))])
-                s_at = self.offsets[i] + ds * (self.tables[i].length / max(ds[-1], 1e-300))
-                tables_s += list(s_at[1:])
-                tables_a += list(tables_a[-1] + np.cumsum(steps))
-            self.__dict__["_turning"] = (np.array(tables_s), np.array(tables_a))
+            steps = np.linspace(0.0, 1.0, 17)[:-1]
+            ts, ds, curve_of = [], [], []
+            for i, curve in enumerate(self.fast):  # 16 points a span and the end, all curves at once below
+                t = np.append((curve.a[:, None] + curve.h[:, None] * steps).ravel(), curve.b[-1])
+                ts.append(t)
+                ds.append(curve.evaluate(t, 3))
+                curve_of.append(np.full(len(t), i))
+            t, d, curve_of = np.concatenate(ts), np.concatenate(ds, axis=1), np.concatenate(curve_of)
+            b = cross(d[1], d[2])
+            speed = np.linalg.norm(d[1], axis=-1)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                kappa = np.linalg.norm(b, axis=-1) / speed ** 3
+                tau = torsion(d)
+            kappa = np.where(np.isfinite(kappa), kappa, 0.0)
+            # the torsion grows without bound near an inflection, where the curve is nearly
+            # straight: it counts for at most ten times the curvature elsewhere (on its curve)
+            top = 10.0 * np.maximum.reduceat(kappa, np.searchsorted(curve_of, np.arange(len(self.fast))))[curve_of]
+            tau = clip(np.where(np.isfinite(tau), tau, 0.0), -top, top)
+            rate = np.hypot(kappa, tau) * speed  # per unit t
+            same = curve_of[1:] == curve_of[:-1]  # intervals within one curve
+            dt = np.diff(t)
+            steps_a = np.where(same, 0.5 * (rate[1:] + rate[:-1]) * dt, 0.0)
+            steps_s = np.where(same, 0.5 * (speed[1:] + speed[:-1]) * dt, 0.0)
+            # each curve's trapezoid lengths scaled to its table's length
+            per_curve = np.bincount(curve_of[1:][same], steps_s[same], minlength=len(self.fast))
+            lengths = np.array([tb.length for tb in self.tables])
+            steps_s *= (lengths / np.maximum(per_curve, 1e-300))[curve_of[1:]]
+            keep = np.concatenate([[True], same])  # a curve's first point is the last one's end
+            table_s = np.concatenate([[0.0], np.cumsum(steps_s)])[keep]
+            table_a = np.concatenate([[0.0], np.cumsum(steps_a)])[keep]
+            self.__dict__["_turning"] = (table_s, table_a)
         table_s, table_a = self.__dict__["_turning"]
         return np.interp(s, table_s, table_a)
 
@@ -466,9 +494,36 @@ class CircularArc:
         knot span lie on one circle within ``rtol`` of its radius, turning one way. Found once
         per curve (0.7 ms on a circle): the answer is kept on it."""
         found = curve.__dict__.get("_circular_arc")
-        if found is None or found[0] != rtol:
+        if found is None or found[0] not in (rtol, "exact"):
             found = curve.__dict__["_circular_arc"] = (rtol, cls._find(curve, rtol))
         return found[1]
+
+    @classmethod
+    def known(cls, curve, center, normal, radius, angle, rtol=1e-9):
+        """Record that ``curve`` is an arc of the circle of ``center``, axis ``normal`` and
+        ``radius``, over ``angle`` radians, as the caller knows from elsewhere (OCC's own
+        geometry: the OCC adapter tells circles by their type), so :meth:`of` need not test it.
+        Checked cheaply: the curve must be a rational quadratic whose end poles lie on the
+        circle and whose start tangent is perpendicular to the radius and to the axis; else
+        nothing is recorded and :meth:`of` tests it as any curve. Returns the arc or None."""
+        if not (curve.rational and curve.degree == 2 and curve.dim == 3 and radius > 0 and 0 < angle <= 2 * np.pi + 1e-12):
+            return None
+        center = np.asarray(center, dtype=float)
+        normal = np.asarray(normal, dtype=float) / np.linalg.norm(normal)
+        a, b = curve.poles[0], curve.poles[-1]
+        tangent = curve.poles[1] - a
+        size = np.linalg.norm(tangent)
+        e1 = (a - center) / radius
+        slack = rtol * max(1.0, radius)
+        if not (size > 0 and abs(np.linalg.norm(a - center) - radius) <= slack
+                and abs(np.linalg.norm(b - center) - radius) <= slack
+                and abs(tangent @ e1) <= rtol * size and abs(tangent @ normal) <= rtol * size
+                and abs(e1 @ normal) <= rtol):
+            return None
+        e2 = tangent / size
+        arc = cls(center, e1, e2, radius, min(float(angle), 2 * np.pi))
+        curve.__dict__["_circular_arc"] = ("exact", arc)
+        return arc
 
     @classmethod
     def _find(cls, curve, rtol):

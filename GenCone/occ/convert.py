@@ -11,6 +11,7 @@ import FreeCAD
 import Part
 
 from ..core.bspline import Nurbs
+from ..core.path import CircularArc
 from ..core.errors import InputError, NonPlanarSectionError, TrajectoryError, ZeroLengthError
 
 _TOL = 1e-7
@@ -91,21 +92,23 @@ def single_wire(shape, what):
         raise InputError("the %s edges do not form one connected wire (%s)" % (what, err))
 
 
-def wire_to_nurbs(wire, what):
-    """Ordered, consistently oriented NURBS of a wire, in global coordinates."""
+def wire_to_nurbs(wire, what, with_edges=False):
+    """Ordered, consistently oriented NURBS of a wire, in global coordinates (and, with
+    ``with_edges``, the edges they come from)."""
     edges = wire.OrderedEdges
     vertices = wire.OrderedVertexes
-    curves = []
+    curves, used = [], []
     for i, edge in enumerate(edges):
         if edge.Length <= _TOL:
             continue
         start = vec(vertices[i].Point) if i < len(vertices) else None
         curves.append(edge_to_nurbs(edge, start))
+        used.append(edge)
     if not curves:
         raise ZeroLengthError(
             "the %s has zero length (%.3g mm): draw it longer than %g mm" % (what, wire.Length, _TOL)
         )
-    return curves
+    return (curves, used) if with_edges else curves
 
 
 
@@ -155,12 +158,27 @@ def to_local(curves, origin, rows):
 
 def planar_local_curves(obj, what, allow_3d=False):
     """A planar wire's curves in the coordinates of its own plane (x, y, z=0); with ``allow_3d``
-    a non-planar wire is given in its placement's coordinates instead."""
+    a non-planar wire is given in its placement's coordinates instead. Circles and arcs of
+    circles are marked as such (:meth:`CircularArc.known`), from OCC's own geometry."""
     shape = shape_of(obj)
     wire = single_wire(shape, what)
-    curves = wire_to_nurbs(wire, what)
+    curves, edges = wire_to_nurbs(wire, what, with_edges=True)
     origin, rows = local_frame(shape, curves, what, allow_3d)
-    return to_local(curves, origin, rows)
+    local = to_local(curves, origin, rows)
+    for curve, edge in zip(local, edges):
+        _mark_circle(curve, edge, origin, rows)
+    return local
+
+
+def _mark_circle(curve, edge, origin, rows):
+    """Tell the core that ``curve`` (an edge's NURBS in local coordinates) is an arc of a circle,
+    when OCC says the edge is one: the test of :meth:`CircularArc.of` samples the curve (0.6 ms
+    for a circle, FreeCAD's most common section)."""
+    circle = edge.Curve
+    if not isinstance(circle, Part.Circle):
+        return
+    CircularArc.known(curve, rows @ (vec(circle.Center) - origin), rows @ vec(circle.Axis), circle.Radius,
+                      abs(edge.LastParameter - edge.FirstParameter))
 
 
 def trajectory_curves(obj):

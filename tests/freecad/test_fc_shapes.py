@@ -7,6 +7,8 @@ toNurbs() measures 0.9 % off), so the analytic figures below test the geometry i
 
 import math
 
+import numpy as np
+
 import FreeCAD
 import Part
 import pytest
@@ -323,3 +325,49 @@ def test_round_tube_falls_back_to_sewing_when_its_faces_cannot_share_edges(monke
     check_solid(sewn)
     assert abs(sewn.Volume - shape.Volume) < 1e-4 * shape.Volume
     assert len(sewn.Faces) < len(shape.Faces)  # the other path: cut every 64 spans only
+
+
+@pytest.mark.parametrize("make", [
+    lambda: Part.makeCircle(2.5),
+    lambda: Part.makeCircle(1.5, V(3, -2, 1), V(1, 2, 2)),
+    lambda: Part.makeCircle(4.0, V(0, 0, 0), V(0, 0, 1), 30, 250),
+    lambda: Part.Wire(Part.makeCircle(4.0, V(1, 1, 0), V(0, 0, 1), 30, 250).Edges[0].reversed()),
+    lambda: Part.Wire([Part.makeCircle(3.0, V(0, 0, 0), V(0, 0, 1), 0, 90),
+                       Part.LineSegment(V(0, 3, 0), V(3, 0, 0)).toShape()]),
+], ids=["circle", "tilted-circle", "arc", "reversed-arc", "arc-and-chord"])
+def test_circles_known_from_occ_are_the_arcs_the_curves_are(make):
+    """The OCC adapter marks circles and arcs as such from their OCC type (no sampling): the
+    marked arc is the one CircularArc's own test finds on the same NURBS (centre, start and
+    turning directions, radius, angle), and its points by arc length lie on the curve."""
+    from GenCone.core.path import CircularArc
+    from GenCone.occ.convert import planar_local_curves
+
+    curves = planar_local_curves(make(), "section", allow_3d=True)
+    marked = [c for c in curves if c.__dict__.get("_circular_arc", (None,))[0] == "exact"]
+    assert len(marked) == 1
+    curve = marked[0]
+    known = CircularArc.of(curve)
+    found = CircularArc._find(curve, 1e-12)
+    assert found is not None
+    for name in ("center", "e1", "e2"):
+        np.testing.assert_allclose(getattr(known, name), getattr(found, name), atol=1e-12 * max(1.0, known.radius))
+    assert known.radius == pytest.approx(found.radius, rel=1e-12)
+    assert known.angle == pytest.approx(found.angle, rel=1e-12)
+    s = np.linspace(0.0, known.length, 7)
+    t = np.linspace(*curve.domain, 20001)
+    dense = curve.evaluate(t)[0]
+    gaps = np.min(np.linalg.norm(known.point(s)[:, None, :] - dense[None, :, :], axis=-1), axis=1)
+    assert gaps.max() < 1e-3 * known.radius  # on the curve (to the spacing of its samples)
+    np.testing.assert_allclose(known.point(s[[0, -1]]), curve.ends(), atol=1e-9)
+
+
+def test_a_curve_that_does_not_match_the_circle_occ_names_is_not_marked():
+    """CircularArc.known checks what it is told: a NURBS that is not on the given circle
+    (here: told a wrong radius or centre) is left for the sampled test."""
+    from GenCone.core.path import CircularArc
+    from GenCone.occ.convert import planar_local_curves
+
+    curve = planar_local_curves(Part.makeCircle(2.0), "section")[0]
+    assert CircularArc.known(curve, np.zeros(3), np.array([0, 0, 1.0]), 2.1, 2 * math.pi) is None
+    assert CircularArc.known(curve, np.array([0.1, 0, 0]), np.array([0, 0, 1.0]), 2.0, 2 * math.pi) is None
+    assert CircularArc.known(curve, np.zeros(3), np.array([1.0, 0, 0]), 2.0, 2 * math.pi) is None

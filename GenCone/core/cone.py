@@ -166,8 +166,9 @@ def _closed_net(poles, degree, periodic, axis):
     if not periodic:
         return poles
     n = poles.shape[axis] - degree
-    keep = np.take(poles, np.arange(n), axis=axis)
-    return np.concatenate([keep, np.take(poles, [0], axis=axis)], axis=axis)
+    if axis == 0:
+        return np.concatenate([poles[:n], poles[:1]], axis=0)
+    return np.concatenate([poles[:, :n], poles[:, :1]], axis=1)
 
 
 def _triple(a, b, c):
@@ -191,14 +192,16 @@ def net_volume(geometry):
     """
     if geometry.cap_patches or not (geometry.ring or "none" not in (geometry.start_cap, geometry.end_cap)):
         return None
-    origin = np.concatenate([p.poles.reshape(-1, 3) for p in geometry.patches]).mean(axis=0)
+    patches = geometry.patches
+    origin = (patches[0].poles.reshape(-1, 3) if len(patches) == 1 else
+              np.concatenate([p.poles.reshape(-1, 3) for p in patches])).mean(axis=0)
     corners = [[], [], [], []]
-    for patch in geometry.patches:
+    for patch in patches:
         net = _closed_net(patch.poles - origin, patch.u_degree, patch.u_periodic, 0)
         net = _closed_net(net, patch.v_degree, patch.v_periodic, 1)
         for out, part in zip(corners, (net[:-1, :-1], net[1:, :-1], net[:-1, 1:], net[1:, 1:])):
             out.append(part.reshape(-1, 3))
-    a, b, c, d = (np.concatenate(part) for part in corners)
+    a, b, c, d = (part[0] if len(part) == 1 else np.concatenate(part) for part in corners)
     # quad (i, j) as triangles (a, b, c) and (b, d, c): normals along S_u x S_v; all faces at once
     terms = np.concatenate([_triple(a, b, c), _triple(b, d, c)]) / 6.0
     total, scale = float(terms.sum()), float(np.abs(terms).sum())
@@ -206,9 +209,9 @@ def net_volume(geometry):
         if cap != "planar":
             continue
         segment = geometry.segments[0] if row_index == 0 else geometry.segments[-1]
-        ends = [p for p in geometry.patches if p.u_range == segment]
+        ends = [p for p in patches if p.u_range == segment]
         rows = [_closed_net(p.poles[row_index] - origin, p.v_degree, p.v_periodic, 0) for p in ends]
-        ring = np.concatenate([r[:-1] for r in rows])  # pieces share their end points
+        ring = rows[0][:-1] if len(rows) == 1 else np.concatenate([r[:-1] for r in rows])  # pieces share their end points
         centre = ring.mean(axis=0)
         nxt = np.roll(ring, -1, axis=0)
         terms = sign * _triple(np.broadcast_to(centre, ring.shape), ring, nxt) / 6.0

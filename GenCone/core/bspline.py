@@ -7,6 +7,7 @@ increasing parameters (knots at the data sites); its systems stay tridiagonal, o
 tridiagonal for closed curves, and are solved in O(n) by :mod:`GenCone.core.linalg`.
 """
 
+import functools
 from dataclasses import dataclass
 from math import comb, factorial
 from typing import Optional
@@ -599,6 +600,15 @@ def _clamped_end_blocks(knots_list, p, k, side):
         t = np.stack([np.asarray(kn[:p + k + 1], dtype=float) for kn in knots_list])
     else:  # the reversed curves' first knots
         t = np.stack([kn[-1] + kn[0] - np.asarray(kn[::-1][:p + k + 1], dtype=float) for kn in knots_list])
+    block = _start_blocks(t, p, k)
+    if side == 1:
+        signs = (-1.0) ** np.arange(k + 1)
+        block = (block * signs[None, :, None])[:, :, ::-1]
+    return block
+
+
+def _start_blocks(t, p, k):
+    """:func:`_clamped_end_blocks` at the start of curves whose first knots are the rows of t."""
     sets = len(t)
     rows = np.broadcast_to(np.eye(k + 1), (sets, k + 1, k + 1))  # rows[:, i] = D^(0)_i
     block = np.zeros((sets, k + 1, k + 1))
@@ -608,9 +618,6 @@ def _clamped_end_blocks(knots_list, p, k, side):
         factor = (p - r + 1) / (t[:, p + 1:p + 1 + count] - t[:, r:r + count])
         rows = factor[:, :, None] * (rows[:, 1:] - rows[:, :-1])
         block[:, r] = rows[:, 0]
-    if side == 1:
-        signs = (-1.0) ** np.arange(k + 1)
-        block = (block * signs[None, :, None])[:, :, ::-1]
     return block
 
 
@@ -692,74 +699,142 @@ def spline_interpolations(params_list, values_list, degree=3, slopes_list=None):
     ds = [np.asarray(d, dtype=float) for d in values_list]
     trailing = ds[0].shape[1:]
     width = int(np.prod(trailing)) if trailing else 1
+    uniform = []  # equally spaced sites: their systems are known in advance (_uniform_system)
     for x, d in zip(xs, ds):
         if len(x) < 2 or len(d) != len(x) or d.shape[1:] != trailing:
             raise ValueError("interpolation needs at least 2 points and one value per parameter")
-        if np.any(np.diff(x) <= 0):
+        steps = np.diff(x)
+        if np.any(steps <= 0):
             raise ValueError("interpolation parameters must increase strictly")
+        uniform.append(_UNIFORM_MIN <= len(x) <= _UNIFORM_MAX and steps.max() - steps.min() <= 1e-12 * (x[-1] - x[0]))
     flat = [d.reshape(len(d), width) for d in ds]
     n = np.array([len(x) for x in xs])
     counts = n + p - 1
     knots_list = [np.concatenate([[x[0]] * (p + 1), x[1:-1], [x[-1]] * (p + 1)]) for x in xs]
     pole_off = np.concatenate([[0], np.cumsum(counts)])
-    poles = np.empty((int(pole_off[-1]), width))
-    # end conditions of every set and side, grouped by how many end points they use
-    for side in (0, 1):
-        ends = [(x, f) if side == 0 else (x[::-1], f[::-1]) for x, f in zip(xs, flat)]
-        conditions = np.zeros((len(xs), k + 1, width))
-        conditions[:, 0] = [f[0] for _, f in ends]
-        if k:
-            used = np.minimum(2 * k + 2, n)
-            for kk in np.unique(used):
-                group = np.flatnonzero(used == kk)
-                x = np.stack([ends[g][0][:kk] for g in group])
-                y = np.stack([ends[g][1][:kk] for g in group])
-                scale = x[:, -1] - x[:, 0]
-                xs_ = (x - x[:, :1]) / scale[:, None]
-                dd = y.copy()
-                newton = [dd[:, 0]]
-                for level in range(1, kk):
-                    dd = (dd[:, 1:] - dd[:, :-1]) / (xs_[:, level:] - xs_[:, :-level])[:, :, None]
-                    newton.append(dd[:, 0])
-                basis = np.zeros((len(group), kk, kk))
-                basis[:, 0, 0] = 1.0
-                for m in range(1, kk):
-                    basis[:, 1:m + 1, m] = basis[:, :m, m - 1]
-                    basis[:, :m, m] -= xs_[:, m - 1, None] * basis[:, :m, m - 1]
-                coef = np.einsum("bij,bjf->bif", basis, np.stack(newton, axis=1))
-                for r in range(1, min(k, int(kk) - 1) + 1):
-                    conditions[group, r] = coef[:, r] * (factorial(r) / scale ** r)[:, None]
-            for g, slopes in enumerate(slopes_list or ()):
+    poles = np.zeros((int(pole_off[-1]), width))  # zero: the unknown ones add nothing below
+    # the end conditions of every set at both ends at once: row g is set g's start, row
+    # sets + g its end seen backwards (the reversed data), grouped by how many end points they use
+    sets = len(xs)
+    ends = [(x, f) for x, f in zip(xs, flat)] + [(x[::-1], f[::-1]) for x, f in zip(xs, flat)]
+    conditions = np.zeros((2 * sets, k + 1, width))
+    conditions[:, 0] = np.stack([f[0] for _, f in ends])
+    if k:
+        used = np.tile(np.minimum(2 * k + 2, n), 2)
+        equal = np.tile(uniform, 2)
+        for kk, same in sorted({(int(a), bool(b)) for a, b in zip(used, equal)}):
+            group = np.flatnonzero((used == kk) & (equal == same))
+            x = np.stack([ends[g][0][:kk] for g in group])
+            y = np.stack([ends[g][1][:kk] for g in group])
+            scale = x[:, -1] - x[:, 0]
+            top = min(k, kk - 1)  # the Taylor coefficients 1..top are the ones used
+            if same:  # the end points of equally spaced sites: weights known in advance
+                coef = np.einsum("ri,bif->brf", _uniform_end_weights(kk, top), y)
+                for r in range(1, top + 1):
+                    conditions[group, r] = coef[:, r - 1] * (factorial(r) / scale ** r)[:, None]
+                continue
+            xs_ = (x - x[:, :1]) / scale[:, None]
+            dd = y
+            newton = [dd[:, 0]]
+            for level in range(1, kk):
+                dd = (dd[:, 1:] - dd[:, :-1]) / (xs_[:, level:] - xs_[:, :-level])[:, :, None]
+                newton.append(dd[:, 0])
+            basis = np.zeros((len(group), kk, kk))
+            basis[:, 0, 0] = 1.0
+            for m in range(1, kk):
+                basis[:, 1:m + 1, m] = basis[:, :m, m - 1]
+                basis[:, :m, m] -= xs_[:, m - 1, None] * basis[:, :m, m - 1]
+            coef = np.einsum("bij,bjf->bif", basis[:, 1:top + 1], np.stack(newton, axis=1))
+            for r in range(1, top + 1):
+                conditions[group, r] = coef[:, r - 1] * (factorial(r) / scale ** r)[:, None]
+        for g, slopes in enumerate(slopes_list or ()):
+            for side in (0, 1):
                 if slopes is not None and slopes[side] is not None:
-                    conditions[g, 1] = np.reshape(slopes[side], width)
-        blocks = _clamped_end_blocks(knots_list, p, k, side)
-        if side == 1:
-            blocks = blocks[:, :, ::-1]
-        sol = np.empty_like(conditions)
-        for row in range(k + 1):  # forward substitution, all sets at once
-            sol[:, row] = (conditions[:, row] - np.einsum("bj,bjf->bf", blocks[:, row, :row], sol[:, :row])) \
-                / blocks[:, row, row, None]
-        if side == 1:
-            sol = sol[:, ::-1]
-        for s in range(len(xs)):
-            at = pole_off[s] if side == 0 else pole_off[s + 1] - k - 1
-            poles[at:at + k + 1] = sol[s]
+                    conditions[g + side * sets, 1] = np.reshape(slopes[side], width)
+    starts = np.stack([np.asarray(kn[:p + k + 1]) for kn in knots_list]
+                      + [kn[-1] + kn[0] - kn[::-1][:p + k + 1] for kn in knots_list])
+    blocks = _start_blocks(starts, p, k)  # in the start poles; at the end: the last poles reversed
+    blocks[sets:] *= ((-1.0) ** np.arange(k + 1))[None, :, None]
+    sol = np.empty_like(conditions)
+    for row in range(k + 1):  # forward substitution, all sets and ends at once
+        sol[:, row] = (conditions[:, row] - np.einsum("bj,bjf->bf", blocks[:, row, :row], sol[:, :row])) \
+            / blocks[:, row, row, None]
+    for g in range(sets):
+        poles[pole_off[g]:pole_off[g] + k + 1] = sol[g]
+        poles[pole_off[g + 1] - k - 1:pole_off[g + 1]] = sol[sets + g, ::-1]
     inner = n - 2
-    if np.any(inner > 0):
-        first = k + 1
+    first = k + 1
+    for size in sorted({int(n[g]) for g in range(sets) if uniform[g]}):
+        # equally spaced sites: the system is that of linspace(0, 1, size), whose inverse is
+        # known (one matrix product for all the sets of this size)
+        group = [g for g in range(sets) if uniform[g] and n[g] == size]
+        ders, col, inverse = _uniform_system(size, p)
+        known = np.stack([poles[pole_off[g]:pole_off[g + 1]] for g in group], axis=1)  # (count, sets, width)
+        rhs = np.stack([flat[g][1:-1] for g in group], axis=1)
+        rhs -= np.einsum("rj,rjgw->rgw", ders, known[col])  # the end poles' terms (the rest are zero)
+        sol = _product(inverse, rhs.reshape(size - 2, -1)).reshape(size - 2, len(group), width)
+        for i, g in enumerate(group):
+            poles[pole_off[g] + first:pole_off[g] + first + size - 2] = sol[:, i]
+    rest = [g for g in range(sets) if inner[g] > 0 and not uniform[g]]
+    if rest:
         knot_off = np.concatenate([[0], np.cumsum([len(kn) for kn in knots_list])])
-        seg = np.repeat(np.arange(len(xs)), np.maximum(inner, 0))
-        r = np.concatenate([np.arange(i) for i in inner if i > 0])
-        sites = np.concatenate([x[1:-1] for x in xs])
+        seg = np.repeat(np.array(rest), inner[rest])
+        r = np.concatenate([np.arange(inner[g]) for g in rest])
+        sites = np.concatenate([xs[g][1:-1] for g in rest])
         ders = basis_values(np.concatenate(knots_list), p, knot_off[seg] + p + 1 + r, sites)[:, :p]
-        col = r[:, None] + 1 + np.arange(p)[None, :]
+        col = r[:, None] + 1 + np.arange(p)[None, :]  # row r touches poles r + 1 .. r + p
         unknown = (col >= first) & (col < first + inner[seg][:, None])
-        rows = np.zeros((len(r), 2 * k + 1))
-        rr, jj = np.nonzero(unknown)
-        rows[rr, k + col[rr, jj] - first - r[rr]] = ders[rr, jj]
-        rhs = np.concatenate([f[1:-1] for f in flat])
-        rr, jj = np.nonzero(~unknown)
-        np.subtract.at(rhs, rr, ders[rr, jj][:, None] * poles[pole_off[seg[rr]] + col[rr, jj]])
+        # entry j of row r is on diagonal j - k (column col - first = r + j - k): the band is
+        # the basis itself, less the end poles, which are known...
+        rows = np.where(unknown, ders, 0.0)
+        # ...and go to the right-hand side (the poles not known yet are still zero)
+        rhs = np.concatenate([flat[g][1:-1] for g in rest])
+        rhs -= np.einsum("rj,rjw->rw", ders, poles[pole_off[seg][:, None] + col])
         poles[pole_off[seg] + first + r] = solve_banded(rows, k, rhs)
     return [(kn, poles[pole_off[s]:pole_off[s + 1]].reshape((counts[s],) + trailing))
             for s, kn in enumerate(knots_list)]
+
+
+#: Equally spaced data sets of this many sites have their interpolation systems cached (their
+#: inverse is dense: size^2 numbers); 4 is the fewest with an interior system to speak of.
+_UNIFORM_MIN, _UNIFORM_MAX = 4, 96
+
+
+@functools.lru_cache(maxsize=128)
+def _uniform_system(size, degree):
+    """The interior system of :func:`spline_interpolations` for the sites linspace(0, 1, size):
+    the basis at the interior sites (size - 2, degree), the pole each entry multiplies (same
+    shape), and the inverse of the banded matrix of the unknown poles. It does not depend on
+    where the sites are, only on how many (the basis is invariant under affine maps of the
+    parameter), so every first round of sampling, whose sites are equally spaced, reuses it:
+    one matrix product instead of a banded solve (0.7 ms for the 66 rows of FreeCAD's helix)."""
+    p, k = degree, (degree - 1) // 2
+    x = np.linspace(0.0, 1.0, size)
+    knots = np.concatenate([[0.0] * (p + 1), x[1:-1], [1.0] * (p + 1)])
+    inner = size - 2
+    r = np.arange(inner)
+    ders = basis_values(knots, p, p + 1 + r, x[1:-1])[:, :p]
+    col = r[:, None] + 1 + np.arange(p)[None, :]
+    unknown = (col >= k + 1) & (col < k + 1 + inner)
+    inverse = solve_banded(np.where(unknown, ders, 0.0), k, np.eye(inner))
+    for array in (ders, col, inverse):
+        array.setflags(write=False)
+    return ders, col, inverse
+
+
+@functools.lru_cache(maxsize=None)
+def _uniform_end_weights(count, top):
+    """Weights (top, count): row r - 1 gives the r-th Taylor coefficient at 0 of the polynomial
+    through ``count`` equally spaced points of [0, 1] (as :func:`_taylor_coefficients`) from
+    their values."""
+    weights = _taylor_coefficients(np.linspace(0.0, 1.0, count), np.eye(count))[1:top + 1]
+    weights.setflags(write=False)
+    return weights
+
+
+def _product(a, b):
+    """a @ b in row blocks small enough for OpenBLAS to stay on one thread (see :meth:`PolyCurve._sum`)."""
+    block = max(1, _GEMM_SINGLE // max(1, a.shape[1] * b.shape[1]))
+    if block >= a.shape[0]:
+        return a @ b
+    return np.concatenate([a[i:i + block] @ b for i in range(0, a.shape[0], block)])

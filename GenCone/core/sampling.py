@@ -12,7 +12,7 @@ import functools
 
 import numpy as np
 
-from .bspline import basis_values, evaluate_poles, spline_interpolation, spline_interpolations
+from .bspline import _UNIFORM_MAX, _UNIFORM_MIN, basis_values, evaluate_poles, spline_interpolation, spline_interpolations
 from .errors import InputError
 from .linalg import clip
 
@@ -155,12 +155,37 @@ def _at_midpoints(fits, degree):
     sites = [kn[degree:len(kn) - degree] for kn, _ in fits]  # x_0 .. x_{n-1}
     seg = np.repeat(np.arange(len(fits)), [len(x) - 1 for x in sites])
     i = np.concatenate([np.arange(len(x) - 1) for x in sites])
-    u = np.concatenate([0.5 * (x[:-1] + x[1:]) for x in sites])
-    basis = basis_values(knots, degree, knot_off[seg] + degree + i, u)
+    # equally spaced sites (a first round): the basis at their midpoints is known in advance
+    known = [uniform_midpoint_basis(len(x), degree) if _equally_spaced(x) else None for x in sites]
+    basis = np.empty((len(i), degree + 1))
+    rest = np.concatenate([np.full(len(x) - 1, b is None) for x, b in zip(sites, known)])
+    if np.any(rest):
+        u = np.concatenate([0.5 * (x[:-1] + x[1:]) for x, b in zip(sites, known) if b is None])
+        basis[rest] = basis_values(knots, degree, (knot_off[seg] + degree + i)[rest], u)
+    for s, b in enumerate(known):
+        if b is not None:
+            basis[seg == s] = b
     idx = (pole_off[seg] + i)[:, None] + np.arange(degree + 1)[None, :]
     values = np.einsum("mj,mjf->mf", basis, poles[idx])
     counts = np.cumsum([0] + [len(x) - 1 for x in sites])
     return [values[a:b].reshape((b - a,) + trailing) for a, b in zip(counts[:-1], counts[1:])]
+
+
+def _equally_spaced(x):
+    steps = np.diff(x)
+    return _UNIFORM_MIN <= len(x) <= _UNIFORM_MAX and steps.max() - steps.min() <= 1e-12 * (x[-1] - x[0])
+
+
+@functools.lru_cache(maxsize=128)
+def uniform_midpoint_basis(size, degree):
+    """The non-zero basis functions at the midpoints between the sites linspace(0, 1, size) of
+    a clamped interpolant with knots at its sites (size - 1, degree + 1): the same for any
+    equally spaced sites (the basis is invariant under affine maps of the parameter)."""
+    x = np.linspace(0.0, 1.0, size)
+    knots = np.concatenate([[0.0] * (degree + 1), x[1:-1], [1.0] * (degree + 1)])
+    basis = basis_values(knots, degree, degree + np.arange(size - 1), 0.5 * (x[:-1] + x[1:]))
+    basis.setflags(write=False)
+    return basis
 
 
 def _merge(seg, reused_params, reused_values, fresh, kept):

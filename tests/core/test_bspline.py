@@ -762,3 +762,35 @@ def test_batched_interpolations_equal_one_at_a_time(degree):
         np.testing.assert_allclose(poles, p0, rtol=0, atol=1e-10 * np.abs(p0).max())
         np.testing.assert_allclose(evaluate_poles(knots, degree, poles, x)[0], v, atol=1e-9)  # hits its points
         np.testing.assert_allclose(mid, evaluate_poles(knots, degree, poles, 0.5 * (x[1:] + x[:-1]))[0], atol=1e-12)
+
+
+@pytest.mark.parametrize("degree", [3, 5, 7])
+def test_batched_interpolations_of_equally_spaced_sites_equal_one_at_a_time(degree):
+    """Equally spaced sites (every first round of sampling) take cached systems and end
+    weights (from 4 up to 96 sites): mixed with unequally spaced sets, with and without given
+    end slopes, every set gets the knots and poles spline_interpolation gives it alone, and
+    the interpolants hit their points."""
+    from GenCone.core.bspline import _UNIFORM_MAX, evaluate_poles, spline_interpolation, spline_interpolations
+    from GenCone.core.sampling import _at_midpoints
+
+    rng = np.random.default_rng(100 + degree)
+    sizes = [2, 3, 4, 5, 6, 9, 31, 35, 35, _UNIFORM_MAX, _UNIFORM_MAX + 1]
+    params, values, slopes = [], [], []
+    for i, m in enumerate(sizes):
+        a, b = 10.0 * i + rng.uniform(0, 1), 10.0 * i + rng.uniform(2, 9)
+        x = np.linspace(a, b, m)
+        if i % 4 == 3:  # some sets unequally spaced
+            x = np.sort(np.concatenate([[a, b], rng.uniform(a, b, m - 2)]))
+        params.append(x)
+        values.append(rng.normal(size=(m, 3, 2)))
+        slopes.append(None if i % 3 else (rng.normal(size=(3, 2)), None if i % 2 else rng.normal(size=(3, 2))))
+    for given in (None, slopes):
+        fits = spline_interpolations(params, values, degree, given)
+        mids = _at_midpoints(fits, degree)  # cached bases at the midpoints of equally spaced sites
+        for i, ((knots, poles), x, v, mid) in enumerate(zip(fits, params, values, mids)):
+            k0, p0 = spline_interpolation(x, v, degree, slopes=None if given is None else given[i])
+            assert np.array_equal(knots, k0)
+            np.testing.assert_allclose(poles, p0, rtol=0, atol=1e-9 * max(1.0, np.abs(p0).max()))
+            np.testing.assert_allclose(evaluate_poles(knots, degree, poles, x)[0], v, atol=1e-9)
+            np.testing.assert_allclose(mid, evaluate_poles(knots, degree, poles, 0.5 * (x[1:] + x[:-1]))[0],
+                                       atol=1e-11 * max(1.0, np.abs(p0).max()))

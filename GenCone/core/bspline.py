@@ -214,10 +214,10 @@ class Nurbs:
             new = np.empty((n + 1, pw.shape[1]))
             new[: k - p + 1] = pw[: k - p + 1]
             new[k + 1:] = pw[k:]
-            for i in range(k - p + 1, k + 1):
-                denom = knots[i + p] - knots[i]
-                a = (u - knots[i]) / denom if denom > 0 else 0.0
-                new[i] = a * pw[i] + (1 - a) * pw[i - 1]
+            i = np.arange(k - p + 1, k + 1)  # the poles that move, all at once
+            denom = knots[i + p] - knots[i]
+            a = np.where(denom > 0, (u - knots[i]) / np.where(denom > 0, denom, 1.0), 0.0)[:, None]
+            new[k - p + 1:k + 1] = a * pw[k - p + 1:k + 1] + (1 - a) * pw[k - p:k]
             knots = np.insert(knots, k + 1, u)
             pw = new
         if self.rational:
@@ -287,9 +287,12 @@ class PolyCurve:
         self.degree = p
         self.rational = curve.rational
         self.domain = (lo, hi)
-        probe = self.evaluate(np.concatenate([a, self.mid, b[-1:]]), 1)[1]
+        speed = np.linalg.norm(self.evaluate(np.concatenate([a, self.mid, b[-1:]]), 1)[1], axis=-1)
+        n = len(a)
+        #: the largest speed at each span's start, middle and end (its pieces' scales)
+        self._span_speed = np.maximum(np.maximum(speed[:n], speed[n:2 * n]), np.append(speed[1:n], speed[-1]))
         #: (typical |C'|, typical knot span): the references below which derivatives vanish
-        self.scales = (max(float(np.linalg.norm(probe, axis=-1).max()), 1e-300), float(np.median(self.h)))
+        self.scales = (max(float(self._span_speed.max()), 1e-300), float(np.median(self.h)))
 
     def restricted(self, piece):
         """The PolyCurve of ``piece``, a part of this curve cut at knots (:meth:`Nurbs.split`,
@@ -302,8 +305,8 @@ class PolyCurve:
         out.a, out.b, out.h, out.mid = self.a[keep], self.b[keep], self.h[keep], self.mid[keep]
         out._set_coefficients(self.stacked[:, :, keep])
         out.degree, out.rational, out.domain = self.degree, self.rational, (lo, hi)
-        probe = out.evaluate(np.concatenate([out.a, out.mid, out.b[-1:]]), 1)[1]
-        out.scales = (max(float(np.linalg.norm(probe, axis=-1).max()), 1e-300), float(np.median(out.h)))
+        out._span_speed = self._span_speed[keep]
+        out.scales = (max(float(out._span_speed.max()), 1e-300), float(np.median(out.h)))
         return out
 
     def _set_coefficients(self, stacked):

@@ -505,7 +505,11 @@ def _break_kinds(spec, length, frame_breaks=(), soft=()):
             breaks += list(spec.orientation.breaks)
         else:
             joints = np.union1d(joints, np.asarray(spec.orientation.breaks, dtype=float))
-    if len(joints):
+    if len(joints) and spec.profile.identity_x:  # x(p) = p: the profile crosses each joint at p = joint
+        soft_joint = np.isin(joints, soft) & ~np.isin(joints, spec.trajectory.breaks / length)
+        breaks += [float(b) for b in joints]
+        soft_from = [float(b) for b in joints[soft_joint]]
+    elif len(joints):
         p = np.linspace(0.0, 1.0, 2049)
         if spec.profile.breaks:
             p = np.union1d(p, np.asarray(spec.profile.breaks))

@@ -195,9 +195,15 @@ class FrameField:
             normal = unit(perp)
             if np.any(np.sum(normal[1:] * normal[:-1], axis=-1) < 0.5):
                 return False
-            d_end = curve.evaluate(np.array([hi]), 3, left=True)
-            t_end = unit_tangent(d_end, True, curve.scales)[0]
-            ends.append((normal[0], unit(d_end[2][0] - (d_end[2][0] @ t_end) * t_end), tangent[0]))
+            # the last probe is the end (the span before it); its tangent seen from the left
+            # differs only where the curve stops there (a sign by the order of the first
+            # derivative that does not vanish)
+            if speed2[-1] > (1e-9 * curve.scales[0]) ** 2:
+                end_normal = normal[-1]
+            else:
+                t_end = unit_tangent(d[:, -1:], True, curve.scales)[0]
+                end_normal = unit(d[2][-1] - (d[2][-1] @ t_end) * t_end)
+            ends.append((normal[0], end_normal, tangent[0]))
         n = len(ends)
         joints = [(i, i + 1) for i in range(n - 1)] + ([(n - 1, 0)] if path.closed else [])
         jumps = [float(signed_angle(ends[i][1], ends[j][0], ends[j][2])) for i, j in joints]

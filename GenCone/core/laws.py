@@ -23,6 +23,8 @@ class ProfileLaw:
     profile is only C0 (the surface gets a crease there)."""
 
     breaks = ()
+    #: True when x(p) = p exactly (the section moves along the trajectory at a steady pace)
+    identity_x = False
 
     def evaluate(self, p):
         raise NotImplementedError
@@ -59,6 +61,8 @@ class ProfileLaw:
 
 class ConstantProfile(ProfileLaw):
     """P(p) = (p, value): the section keeps one scale along the whole trajectory."""
+
+    identity_x = True
 
     def __init__(self, value=1.0):
         value = float(value)

@@ -6,6 +6,7 @@ import FreeCAD
 import Part
 
 from ..core.cone import net_volume
+from ..core.linalg import cross
 from ..core.errors import ValidityError
 
 
@@ -176,7 +177,7 @@ def _plane_cap(edge, row, forward):
     shared), on the plane of the end row of poles ``row`` (Newell's normal, which the row
     turns positively about when v increases). The wire must turn positively about the plane's
     normal: ``forward`` says whether the edge, as the face holds it, runs with v."""
-    normal = np.sum(np.cross(row, np.roll(row, -1, axis=0)), axis=0)
+    normal = np.sum(cross(row, np.roll(row, -1, axis=0)), axis=0)
     normal /= np.linalg.norm(normal)
     if not forward:
         normal = -normal

@@ -154,6 +154,26 @@ def test_breaks_of_the_profile_stay_edges_of_a_round_tube():
     assert geometry.segments[0][1] == pytest.approx(0.5)
 
 
+@pytest.mark.parametrize("section", ["round", "square"])
+def test_a_steady_profile_crosses_the_joints_where_the_general_search_finds_them(section):
+    """Without a profile x(p) = p, so the profile crosses a joint of the trajectory at p =
+    joint / L, which _break_kinds takes directly; a profile through two points (the same
+    straight x(p), evaluated as a cubic) goes through the search on the grid. Both give the
+    same breaks and kinds (soft knots of a round tube, hard ones of a square)."""
+    curves = [circle(2.0)] if section == "round" else square(2.0)
+    found = []
+    for profile in (None, PointsProfile([(0.0, 1.0), (1.0, 1.0)])):
+        spec = tube(curves) if profile is None else tube(curves, profile=profile)
+        assert spec.profile.identity_x == (profile is None)
+        sampler = ConeSampler(spec, prepare_section(spec.section, 1e-5))
+        soft = sampler.roll.soft if sampler.roll else ()
+        found.append(_break_kinds(spec, spec.trajectory.length, sampler.frames.breaks, soft))
+    (direct, kinds), (searched, kinds2) = found
+    assert len(direct) == 6
+    np.testing.assert_allclose(direct, searched, rtol=0, atol=1e-12)
+    assert kinds == kinds2 == ([True] * 6 if section == "round" else [False] * 6)
+
+
 def two_arcs(ratio, radius=30.0):
     """A quarter circle of radius 30 and, tangent to it at (30, 0), a quarter circle of radius
     30 * ratio turning the same way: the curvature jumps by (1 - 1/ratio) / 30 at the joint."""

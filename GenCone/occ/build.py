@@ -114,7 +114,7 @@ def _sewn_shell(faces):
     sewn = Part.Compound(faces)
     sewn.sewShape()
     shells = sewn.Shells
-    if len(shells) != 1 or len(shells[0].Faces) != len(faces):
+    if len(shells) != 1 or shells[0].countElement("Face") != len(faces):  # (no list of named faces)
         return None, len(shells)
     return shells[0], 1
 
@@ -163,7 +163,9 @@ def shared_pieces(surface, max_spans=MAX_U_SPANS):
         swaps.append((right, _oriented_like(left, right)))
         swaps.append((right.Vertexes[0], _oriented_like(left.Vertexes[0], right.Vertexes[0])))
     faces = Part.Compound(faces).replaceShape(swaps).Faces
-    return faces, _u_iso_edges(faces[0])[0], _u_iso_edges(faces[-1])[1]
+    # the first face's start edge and the last one's end edge were not replaced: they are the
+    # same edges in the new faces
+    return faces, ends[0][0], ends[-1][1]
 
 
 def _runs_with_v(edge, face):
@@ -200,7 +202,7 @@ def _single_tube_shape(geometry, solid, sew_tol):
     if shell is None or not shell.isClosed():
         return None
     shell.limitTolerance(sew_tol)
-    return oriented_solid(shell, geometry, one_surface=True) if solid else shell
+    return oriented_solid(shell, geometry, lateral=faces[0]) if solid else shell
 
 
 def cone_shape(geometry, solid=True, sew_tol=1e-6):
@@ -255,7 +257,7 @@ def cone_shape(geometry, solid=True, sew_tol=1e-6):
 _NET_SIGN_TRUST = 1e-4
 
 
-def oriented_solid(shell, geometry, one_surface=False):
+def oriented_solid(shell, geometry, lateral=None):
     """The solid of a closed ``shell`` of the cone's faces, its faces pointing out.
 
     ``Part.Solid`` orients the shell by classifying a point against every face (OCC's
@@ -266,14 +268,15 @@ def oriented_solid(shell, geometry, one_surface=False):
     B-spline face's orientation in it tells which way the shell points. The solid is then made
     by putting the shell into a solid (``replaceShape`` on a box, 0.07 ms). Where the sign
     cannot be trusted (ruled caps, a nearly flat cone, lateral faces of both orientations),
-    ``Part.Solid`` decides as before. ``one_surface``: the lateral faces are pieces of one
-    surface sharing their edges (:func:`shared_pieces`), so they agree, and the first one found
-    tells (``face.Surface`` copies the surface: 0.04 ms a face).
+    ``Part.Solid`` decides as before. ``lateral``: a lateral face of a shell whose lateral faces
+    are pieces of one surface sharing their edges (:func:`shared_pieces`), so they agree: that
+    face, as the shell holds it, tells (without asking every face for its surface, which
+    copies it: 0.03 ms a face, 0.1 under FreeCAD 1.0).
     """
     measured = net_volume(geometry)
     faces = shell.Faces
-    if one_surface:
-        lateral = next(([f] for f in faces if isinstance(f.Surface, Part.BSplineSurface)), [])
+    if lateral is not None:
+        lateral = [f for f in faces if f.isSame(lateral)][:1]
     else:
         lateral = [f for f in faces if isinstance(f.Surface, Part.BSplineSurface)]
     orientations = {f.Orientation for f in lateral}
@@ -286,7 +289,7 @@ def oriented_solid(shell, geometry, one_surface=False):
         shell = shell.reversed()  # the same faces, turned (a copy took 0.4 ms on a 9-face tube)
     box = Part.makeBox(1.0, 1.0, 1.0)
     solid = box.replaceShape([(box.Shells[0], shell)])
-    if solid.ShapeType != "Solid" or len(solid.Faces) != len(faces):
+    if solid.ShapeType != "Solid" or solid.countElement("Face") != len(faces):
         return Part.Solid(shell)
     return solid
 

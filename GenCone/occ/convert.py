@@ -34,6 +34,15 @@ def edge_to_nurbs(edge, start=None):
     if abs(first - curve.FirstParameter) > 1e-12 or abs(last - curve.LastParameter) > 1e-12:
         curve.segment(first, last)
     knots = np.repeat(curve.getKnots(), curve.getMultiplicities())
+    # a curve made not periodic keeps one knot outside each end of its domain (a circle: [-a,
+    # 0, 0, a, ...]); where the domain's end knot is there degree times, that knot does not
+    # act inside the domain (N_0 = (t_p+1 - u) / (t_p+1 - t_1) N_1,p-1 there), so the curve is
+    # clamped by moving it onto the end: its end points are then its end poles
+    p = curve.Degree
+    if knots[0] < knots[1] == knots[p]:
+        knots[0] = knots[1]
+    if knots[-1] > knots[-2] == knots[-p - 1]:
+        knots[-1] = knots[-2]
     poles = np.array([vec(p) for p in curve.getPoles()])
     weights = np.array(curve.getWeights()) if curve.isRational() else None
     nurbs = Nurbs(curve.Degree, knots, poles, weights)

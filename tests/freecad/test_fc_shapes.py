@@ -371,3 +371,30 @@ def test_a_curve_that_does_not_match_the_circle_occ_names_is_not_marked():
     assert CircularArc.known(curve, np.zeros(3), np.array([0, 0, 1.0]), 2.1, 2 * math.pi) is None
     assert CircularArc.known(curve, np.array([0.1, 0, 0]), np.array([0, 0, 1.0]), 2.0, 2 * math.pi) is None
     assert CircularArc.known(curve, np.zeros(3), np.array([1.0, 0, 0]), 2.0, 2 * math.pi) is None
+
+
+@pytest.mark.parametrize("make", [
+    lambda: Part.makeCircle(2.5).Edges[0],
+    lambda: Part.makeCircle(1.5, V(3, -2, 1), V(1, 2, 2), 30, 250).Edges[0],
+    lambda: Part.Ellipse(V(0, 0, 0), 4.0, 1.5).toShape(),
+    lambda: Part.makeHelix(15.0, 30.0, 15.0).Edges[0],
+    lambda: Part.makeLine(V(0, 0, 0), V(1, 2, 3)),
+], ids=["circle", "arc", "ellipse", "helix", "line"])
+def test_edges_convert_to_clamped_nurbs_on_the_edge(make):
+    """edge_to_nurbs gives the edge exactly, clamped: its end poles are the edge's end points
+    (a periodic circle made not periodic keeps a knot outside each end, which is moved onto
+    the end: it does not act inside the domain), and its points at 201 parameters lie on the
+    edge (distance by OCC)."""
+    from GenCone.occ.convert import edge_to_nurbs
+
+    edge = make()
+    nurbs = edge_to_nurbs(edge)
+    p = nurbs.degree
+    assert nurbs.knots[0] == nurbs.knots[p] and nurbs.knots[-1] == nurbs.knots[-p - 1]
+    ends = sorted([tuple(nurbs.poles[0]), tuple(nurbs.poles[-1])])
+    vertices = sorted([tuple(edge.valueAt(edge.FirstParameter)), tuple(edge.valueAt(edge.LastParameter))])
+    np.testing.assert_allclose(ends, vertices, atol=1e-9)
+    np.testing.assert_allclose(nurbs.evaluate(np.array(nurbs.domain))[0], nurbs.poles[[0, -1]], atol=1e-12)
+    points = nurbs.evaluate(np.linspace(*nurbs.domain, 201))[0]
+    gap = max(edge.distToShape(Part.Vertex(V(*q)))[0] for q in points)
+    assert gap < 1e-9

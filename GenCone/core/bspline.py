@@ -709,7 +709,7 @@ def spline_interpolations(params_list, values_list, degree=3, slopes_list=None):
         steps = np.diff(x)
         if np.any(steps <= 0):
             raise ValueError("interpolation parameters must increase strictly")
-        uniform.append(_UNIFORM_MIN <= len(x) <= _UNIFORM_MAX and steps.max() - steps.min() <= 1e-12 * (x[-1] - x[0]))
+        uniform.append(equally_spaced(x, steps))
     flat = [d.reshape(len(d), width) for d in ds]
     n = np.array([len(x) for x in xs])
     counts = n + p - 1
@@ -801,6 +801,15 @@ def spline_interpolations(params_list, values_list, degree=3, slopes_list=None):
 #: Equally spaced data sets of this many sites have their interpolation systems cached (their
 #: inverse is dense: size^2 numbers); 4 is the fewest with an interior system to speak of.
 _UNIFORM_MIN, _UNIFORM_MAX = 4, 96
+
+
+def equally_spaced(x, steps=None):
+    """Whether the sites ``x`` are equally spaced (to 1e-12 of their range) and as many as the
+    cached systems of :func:`_uniform_system` and the sampler's midpoint bases cover."""
+    if not _UNIFORM_MIN <= len(x) <= _UNIFORM_MAX:
+        return False
+    steps = np.diff(x) if steps is None else steps
+    return bool(steps.max() - steps.min() <= 1e-12 * (x[-1] - x[0]))
 
 
 @functools.lru_cache(maxsize=128)

@@ -441,13 +441,13 @@ class Path:
         and inflections count what the curvature and torsion say there)."""
         if "_turning" not in self.__dict__:
             steps = np.linspace(0.0, 1.0, 17)[:-1]
-            ts, ds, curve_of = [], [], []
+            ts, derivs, curve_of = [], [], []
             for i, curve in enumerate(self.fast):  # 16 points a span and the end, all curves at once below
                 t = np.append((curve.a[:, None] + curve.h[:, None] * steps).ravel(), curve.b[-1])
                 ts.append(t)
-                ds.append(curve.evaluate(t, 3))
+                derivs.append(curve.evaluate(t, 3))
                 curve_of.append(np.full(len(t), i))
-            t, d, curve_of = np.concatenate(ts), np.concatenate(ds, axis=1), np.concatenate(curve_of)
+            t, d, curve_of = np.concatenate(ts), np.concatenate(derivs, axis=1), np.concatenate(curve_of)
             b = cross(d[1], d[2])
             speed = np.linalg.norm(d[1], axis=-1)
             with np.errstate(divide="ignore", invalid="ignore"):

@@ -12,7 +12,7 @@ import functools
 
 import numpy as np
 
-from .bspline import _UNIFORM_MAX, _UNIFORM_MIN, basis_values, evaluate_poles, spline_interpolation, spline_interpolations
+from .bspline import basis_values, equally_spaced, evaluate_poles, spline_interpolation, spline_interpolations
 from .errors import InputError
 from .linalg import clip
 
@@ -156,7 +156,7 @@ def _at_midpoints(fits, degree):
     seg = np.repeat(np.arange(len(fits)), [len(x) - 1 for x in sites])
     i = np.concatenate([np.arange(len(x) - 1) for x in sites])
     # equally spaced sites (a first round): the basis at their midpoints is known in advance
-    known = [uniform_midpoint_basis(len(x), degree) if _equally_spaced(x) else None for x in sites]
+    known = [_uniform_midpoint_basis(len(x), degree) if equally_spaced(x) else None for x in sites]
     basis = np.empty((len(i), degree + 1))
     rest = np.concatenate([np.full(len(x) - 1, b is None) for x, b in zip(sites, known)])
     if np.any(rest):
@@ -171,13 +171,8 @@ def _at_midpoints(fits, degree):
     return [values[a:b].reshape((b - a,) + trailing) for a, b in zip(counts[:-1], counts[1:])]
 
 
-def _equally_spaced(x):
-    steps = np.diff(x)
-    return _UNIFORM_MIN <= len(x) <= _UNIFORM_MAX and steps.max() - steps.min() <= 1e-12 * (x[-1] - x[0])
-
-
 @functools.lru_cache(maxsize=128)
-def uniform_midpoint_basis(size, degree):
+def _uniform_midpoint_basis(size, degree):
     """The non-zero basis functions at the midpoints between the sites linspace(0, 1, size) of
     a clamped interpolant with knots at its sites (size - 1, degree + 1): the same for any
     equally spaced sites (the basis is invariant under affine maps of the parameter)."""

@@ -37,17 +37,18 @@ def _basis_triangle(knots, degree, spans, u):
     derivative curves (:func:`_derivatives_at`)."""
     u = np.asarray(u, dtype=float)
     m = u.shape[0]
-    left = np.empty((m, degree + 1))
-    right = np.empty((m, degree + 1))
+    steps = np.arange(1, degree + 1)
+    # left[:, j - 1] = u - t_{span + 1 - j}, right[:, j - 1] = t_{span + j} - u, j = 1..degree
+    left = u[:, None] - knots[spans[:, None] + 1 - steps]
+    right = knots[spans[:, None] + steps] - u[:, None]
     level = [np.ones((m, 1))]
     for j in range(1, degree + 1):
-        left[:, j] = u - knots[spans + 1 - j]
-        right[:, j] = knots[spans + j] - u
-        r_part = right[:, 1:j + 1]
-        l_part = left[:, j:0:-1]
+        r_part = right[:, :j]
+        l_part = left[:, j - 1::-1]
         temp = level[-1] / (r_part + l_part)
-        nxt = np.zeros((m, j + 1))
+        nxt = np.empty((m, j + 1))
         nxt[:, :j] = r_part * temp
+        nxt[:, j] = 0.0
         nxt[:, 1:] += l_part * temp
         level.append(nxt)
     return level
@@ -431,14 +432,18 @@ def _derivatives_at(knots, degree, poles, u):
     # order's basis in another (zero past its degree + 1 functions): one product for all
     ders = np.zeros((degree + 1, n, q.shape[1]))
     bases = np.zeros((degree + 1, m, degree + 1))
+    # the factors (degree - r) / (t_{i+degree+1} - t_{i+r+1}) of every order r at once (rows r,
+    # first n - r - 1 entries used; 0 where the knots coincide)
+    r_of = np.arange(degree)[:, None]
+    i_of = np.arange(n - 1)[None, :]
+    denom = t[np.minimum(i_of + degree + 1, len(t) - 1)] - t[np.minimum(i_of + r_of + 1, len(t) - 1)]
     with np.errstate(divide="ignore", invalid="ignore"):
-        for r in range(degree + 1):
-            ders[r, :n - r] = q
-            bases[r, :, :degree - r + 1] = level[degree - r]
-            if r < degree:
-                denom = t[degree + 1:degree + n - r] - t[r + 1:n]
-                factor = np.where(denom > 0, (degree - r) / np.where(denom > 0, denom, 1.0), 0.0)
-                q = factor[:, None] * (q[1:] - q[:-1])
+        factors = np.where(denom > 0, (degree - r_of) / np.where(denom > 0, denom, 1.0), 0.0)
+    for r in range(degree + 1):
+        ders[r, :n - r] = q
+        bases[r, :, :degree - r + 1] = level[degree - r]
+        if r < degree:
+            q = factors[r, :n - r - 1, None] * (q[1:] - q[:-1])
     index = spans[:, None] - degree + np.arange(degree + 1)  # P^(r)_i goes with N_{i+r, p-r}
     return np.einsum("rmj,rmjd->rmd", bases, ders[:, index])
 

@@ -172,8 +172,10 @@ def _closed_net(poles, degree, periodic, axis):
 
 
 def _triple(a, b, c):
-    """a . (b x c) row by row for (m, 3) arrays."""
-    return np.sum(a * cross(b, c), axis=1)
+    """a . (b x c) for vectors given by their components (3, ...): contiguous component arrays
+    make this a few whole-array steps (a cross product on (m, 3) rows is several times slower)."""
+    return (a[0] * (b[1] * c[2] - b[2] * c[1]) + a[1] * (b[2] * c[0] - b[0] * c[2])
+            + a[2] * (b[0] * c[1] - b[1] * c[0]))
 
 
 def net_volume(geometry):
@@ -195,16 +197,16 @@ def net_volume(geometry):
     patches = geometry.patches
     origin = (patches[0].poles.reshape(-1, 3) if len(patches) == 1 else
               np.concatenate([p.poles.reshape(-1, 3) for p in patches])).mean(axis=0)
-    corners = [[], [], [], []]
+    total = scale = 0.0
     for patch in patches:
         net = _closed_net(patch.poles - origin, patch.u_degree, patch.u_periodic, 0)
         net = _closed_net(net, patch.v_degree, patch.v_periodic, 1)
-        for out, part in zip(corners, (net[:-1, :-1], net[1:, :-1], net[:-1, 1:], net[1:, 1:])):
-            out.append(part.reshape(-1, 3))
-    a, b, c, d = (part[0] if len(part) == 1 else np.concatenate(part) for part in corners)
-    # quad (i, j) as triangles (a, b, c) and (b, d, c): normals along S_u x S_v; all faces at once
-    terms = np.concatenate([_triple(a, b, c), _triple(b, d, c)]) / 6.0
-    total, scale = float(terms.sum()), float(np.abs(terms).sum())
+        net = np.ascontiguousarray(np.moveaxis(net, -1, 0))  # (3, rows, columns)
+        a, b, c, d = net[:, :-1, :-1], net[:, 1:, :-1], net[:, :-1, 1:], net[:, 1:, 1:]
+        # quad (i, j) as triangles (a, b, c) and (b, d, c): normals along S_u x S_v
+        for terms in (_triple(a, b, c), _triple(b, d, c)):
+            total += float(terms.sum())
+            scale += float(np.abs(terms).sum())
     for cap, row_index, sign in ((geometry.start_cap, 0, 1.0), (geometry.end_cap, -1, -1.0)):
         if cap != "planar":
             continue
@@ -212,12 +214,11 @@ def net_volume(geometry):
         ends = [p for p in patches if p.u_range == segment]
         rows = [_closed_net(p.poles[row_index] - origin, p.v_degree, p.v_periodic, 0) for p in ends]
         ring = rows[0][:-1] if len(rows) == 1 else np.concatenate([r[:-1] for r in rows])  # pieces share their end points
-        centre = ring.mean(axis=0)
-        nxt = np.roll(ring, -1, axis=0)
-        terms = sign * _triple(np.broadcast_to(centre, ring.shape), ring, nxt) / 6.0
-        total += float(terms.sum())
+        ring = np.ascontiguousarray(ring.T)
+        terms = _triple(ring.mean(axis=1)[:, None], ring, np.roll(ring, -1, axis=1))
+        total += sign * float(terms.sum())
         scale += float(np.abs(terms).sum())
-    return total, scale
+    return total / 6.0, scale / 6.0
 
 
 def ruled_caps(patches, end):

@@ -161,7 +161,8 @@ def shared_pieces(surface, max_spans=MAX_U_SPANS):
     swaps = []
     for (_, left), (right, _) in zip(ends[:-1], ends[1:]):
         swaps.append((right, _oriented_like(left, right)))
-        swaps.append((right.Vertexes[0], _oriented_like(left.Vertexes[0], right.Vertexes[0])))
+        vertex = right.firstVertex()  # (the one vertex of a closed edge; not a list of named ones)
+        swaps.append((vertex, _oriented_like(left.firstVertex(), vertex)))
     faces = Part.Compound(faces).replaceShape(swaps).Faces
     # the first face's start edge and the last one's end edge were not replaced: they are the
     # same edges in the new faces
@@ -274,10 +275,12 @@ def oriented_solid(shell, geometry, lateral=None):
     copies it: 0.03 ms a face, 0.1 under FreeCAD 1.0).
     """
     measured = net_volume(geometry)
-    faces = shell.Faces
-    if lateral is not None:
-        lateral = [f for f in faces if f.isSame(lateral)][:1]
+    if lateral is not None:  # the shell's own faces, unnamed (FreeCAD 1.0 names each of shell.Faces)
+        count = shell.countElement("Face")
+        lateral = [f for f in shell.childShapes() if f.isSame(lateral)][:1]
     else:
+        faces = shell.Faces
+        count = len(faces)
         lateral = [f for f in faces if isinstance(f.Surface, Part.BSplineSurface)]
     orientations = {f.Orientation for f in lateral}
     if measured is None or abs(measured[0]) < _NET_SIGN_TRUST * measured[1] \
@@ -289,7 +292,7 @@ def oriented_solid(shell, geometry, lateral=None):
         shell = shell.reversed()  # the same faces, turned (a copy took 0.4 ms on a 9-face tube)
     box = Part.makeBox(1.0, 1.0, 1.0)
     solid = box.replaceShape([(box.Shells[0], shell)])
-    if solid.ShapeType != "Solid" or solid.countElement("Face") != len(faces):
+    if solid.ShapeType != "Solid" or solid.countElement("Face") != count:
         return Part.Solid(shell)
     return solid
 

@@ -166,13 +166,18 @@ class Nurbs:
     def __call__(self, u):
         return self.evaluate(u)[0]
 
-    def ends(self):
-        """(start point, end point): the end poles of a clamped curve (its knots degree + 1
-        times at both ends, as OCC hands them over), else evaluated (Cox-de Boor at degree 12
-        costs 0.3 ms a point)."""
+    @property
+    def clamped(self):
+        """Whether the knots are there degree + 1 times at both ends (as OCC hands curves over):
+        the curve then starts at its first pole and ends at its last."""
         p = self.degree
         k = self.knots
-        if k[0] == k[p] and k[-1] == k[-p - 1]:
+        return bool(k[0] == k[p] and k[-1] == k[-p - 1])
+
+    def ends(self):
+        """(start point, end point): the end poles of a clamped curve, else evaluated
+        (Cox-de Boor at degree 12 costs 0.3 ms a point)."""
+        if self.clamped:
             return self.poles[0].copy(), self.poles[-1].copy()
         points = self.evaluate(np.array(self.domain))[0]
         return points[0], points[1]

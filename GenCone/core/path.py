@@ -334,9 +334,11 @@ class Path:
         self.offsets = np.concatenate([[0.0], np.cumsum(lengths)])
         self.length = float(self.offsets[-1])
         self.join_tol = join_tol
-        # the ends, by the span polynomials (Horner is cheaper than Cox-de Boor at high degrees)
-        firsts = [f.evaluate(np.array([f.domain[0]]))[0, 0] for f in self.fast]
-        lasts = [f.evaluate(np.array([f.domain[1]]), left=True)[0, 0] for f in self.fast]
+        # the ends: end poles of clamped curves, else by the span polynomials
+        ends = [f.curve.ends() if f.curve.clamped else
+                (f.evaluate(np.array([f.domain[0]]))[0, 0], f.evaluate(np.array([f.domain[1]]), left=True)[0, 0])
+                for f in self.fast]
+        firsts, lasts = [e[0] for e in ends], [e[1] for e in ends]
         for i in range(len(self.curves) - 1):
             gap = np.linalg.norm(lasts[i] - firsts[i + 1])
             if gap > join_tol * max(1.0, self.length) * 10:

@@ -328,6 +328,10 @@ class PolyCurve:
         return self.curve.dim
 
     def _spans(self, t, left):
+        """The span of each t: the one after a knot, or before it with ``left`` (True, False
+        or one flag per t)."""
+        if isinstance(left, np.ndarray):
+            return np.where(left, self._spans(t, True), self._spans(t, False))
         if left:
             return clip(np.searchsorted(self.b, t, side="left"), 0, len(self.a) - 1)
         return clip(np.searchsorted(self.a, t, side="right") - 1, 0, len(self.a) - 1)
@@ -380,7 +384,8 @@ class PolyCurve:
         """Points and derivatives with respect to t: (nd + 1, m, dim), as Nurbs.evaluate.
 
         At a knot the span after it is used, or the one before it with ``left`` (the limit
-        from the left, which differs where the curve is not C^nd there).
+        from the left, which differs where the curve is not C^nd there); ``left`` may also be
+        one flag per parameter (both limits in one evaluation).
         """
         t = np.atleast_1d(np.asarray(t, dtype=float))
         j = self._spans(t, left)

@@ -106,7 +106,7 @@ class ArcLength:
             integrals = widths * (speed_all[:m].reshape(5 * n, -1) @ _GL_W)
             left, right, whole, s1_part, s3_part = integrals.reshape(5, n)
             lengths = left + right
-            ends = np.concatenate([curve.evaluate(a, 2), curve.evaluate(b, 2, left=True)], axis=1)
+            ends = curve.evaluate(np.concatenate([a, b]), 2, left=np.arange(2 * n) >= n)  # b from the left
             speed = np.linalg.norm(ends[1], axis=-1)
             if level == 0:
                 total = float(np.sum(lengths))
@@ -128,17 +128,21 @@ class ArcLength:
             bad = ~converged | ((err > inverse_tol * max(total, 1e-300)) & ~newton)
             if level == depth:
                 bad[:] = False
-            done.append(tuple(x[~bad] for x in piece))
             if not np.any(bad):
+                if not done:  # all converged at the first level: the table as it is, in order
+                    self._set_table(piece, coef)
+                    return
+                done.append(piece)
                 break
+            done.append(tuple(x[~bad] for x in piece))
             a, b = np.concatenate([a[bad], mid[bad]]), np.concatenate([mid[bad], b[bad]])
         table = [np.concatenate(column) for column in zip(*done)]
         order = np.argsort(table[0])
         self._set_table(tuple(column[order] for column in table))
 
-    def _set_table(self, piece):
+    def _set_table(self, piece, coef=None):
         self._piece = piece
-        self._coef = _quintic(piece)
+        self._coef = _quintic(piece) if coef is None else coef
         self.a, self.b, self.lengths = self._piece[0], self._piece[1], self._piece[2]
         self._newton = self._piece[7]
         self.cumulative = np.concatenate([[0.0], np.cumsum(self.lengths)])
@@ -152,7 +156,10 @@ class ArcLength:
         lo, hi = piece.domain
         tol = 1e-12 * max(1.0, abs(lo), abs(hi))
         keep = (self.a >= lo - tol) & (self.b <= hi + tol)
-        return ArcLength(piece, _table=tuple(column[keep] for column in self._piece))
+        out = ArcLength.__new__(ArcLength)
+        out.curve = piece
+        out._set_table(tuple(column[keep] for column in self._piece), self._coef[keep])
+        return out
 
     def length_at(self, t):
         """Arc length from the start of the curve to parameter ``t``."""
@@ -208,7 +215,8 @@ def unit_tangent(d, left=False, scale=None):
 
     Where C' vanishes (a tripled control point, an over-parametrised curve), the tangent is the
     direction of the first derivative C^(k) that does not, which is the limit of C'/|C'| there:
-    C'(t) ~ C^(k)(t0) (t - t0)^(k-1), so seen from the left (``left``) its sign is (-1)^(k-1).
+    C'(t) ~ C^(k)(t0) (t - t0)^(k-1), so seen from the left (``left``: True, or one flag per
+    point) its sign is (-1)^(k-1).
     ``scale`` is (typical |C'|, typical knot span) of the curve (PolyCurve.scales): C^(k) counts
     as vanishing below 1e-9 |C'| span^(1-k). By default the largest |C'| in d and a span of 1.
     """
@@ -223,7 +231,10 @@ def unit_tangent(d, left=False, scale=None):
             break
         alt = np.linalg.norm(d[k], axis=-1) > 1e-9 * typical * span ** (1 - k)
         fix = weak & alt
-        sign = (-1.0) ** (k - 1) if left else 1.0
+        if isinstance(left, np.ndarray):  # one flag per point
+            sign = np.where(left[fix], (-1.0) ** (k - 1), 1.0)[:, None]
+        else:
+            sign = (-1.0) ** (k - 1) if left else 1.0
         tangent[fix] = sign * _unit(d[k][fix])
         weak = weak & ~alt
     return tangent
@@ -284,8 +295,10 @@ def _weak_pieces(curve, fast, rtol):
     candidates = knots[inner & ((counts > curve.degree - 2) | stops)]
     if len(candidates) == 0:
         return [fast]
-    left = _geometric_derivatives(fast.evaluate(candidates, 3, left=True), 2, True, fast.scales)
-    right = _geometric_derivatives(fast.evaluate(candidates, 3), 2, False, fast.scales)
+    m = len(candidates)
+    sides = np.arange(2 * m) < m  # the limits from the left, then from the right
+    both = _geometric_derivatives(fast.evaluate(np.tile(candidates, 2), 3, left=sides), 2, sides, fast.scales)
+    left, right = [x[:m] for x in both], [x[m:] for x in both]
     size = max(float(np.ptp(curve.poles, axis=0).max()), 1e-300)
     weak = np.linalg.norm(left[0] - right[0], axis=-1) > rtol
     kappa = np.maximum(np.linalg.norm(left[1], axis=-1), 1.0 / size)

@@ -731,6 +731,11 @@ def test_polycurve_every_evaluation_path(spans, count, rational):
         for k in range(4):
             scale = max(1.0, np.abs(want[k]).max())
             np.testing.assert_allclose(got[k], want[k], rtol=0, atol=1e-9 * scale)
+    mixed = rng.random(count) < 0.5  # one side per point: each point as evaluated on its side alone
+    got = fast.evaluate(u, 3, left=mixed)
+    want = np.where(mixed[None, :, None], fast.evaluate(u, 3, left=True), fast.evaluate(u, 3, left=False))
+    for k in range(4):
+        np.testing.assert_allclose(got[k], want[k], rtol=0, atol=1e-12 * max(1.0, np.abs(want[k]).max()))
     for order in (1, 2):
         np.testing.assert_allclose(fast.derivative(u, order), fast.evaluate(u, order)[order], rtol=0,
                                    atol=1e-12 * max(1.0, np.abs(fast.evaluate(u, order)[order]).max()))

@@ -154,6 +154,24 @@ def test_doubled_control_point_still_has_a_tangent():
     np.testing.assert_allclose(t[1], t[2], atol=1e-5)
 
 
+def test_tangents_at_a_stop_seen_from_either_side_by_flags():
+    """Where C' vanishes and C'' does not (a cubic turning back: C ~ C'' (t - t0)^2 / 2), the
+    tangent is +C''/|C''| seen from the right and -C''/|C''| from the left (the curve arrives
+    against the direction it leaves in). ``left`` given as one flag per point gives each point
+    what True or False gives it alone."""
+    curve = Nurbs(3, [0, 0, 0, 0, 1, 1, 1, 1], [[0, 0, 0], [1, 1, 0], [1, 1, 0], [0, 0, 0]])
+    d = curve.evaluate(np.array([0.5, 0.5, 0.25, 0.25]), 3)
+    assert np.linalg.norm(d[1][0]) < 1e-12 and np.linalg.norm(d[2][0]) > 1.0
+    flags = np.array([True, False, True, False])
+    got = unit_tangent(d, flags)
+    second = d[2][0] / np.linalg.norm(d[2][0])
+    np.testing.assert_allclose(got[0], -second, atol=1e-12)
+    np.testing.assert_allclose(got[1], second, atol=1e-12)
+    np.testing.assert_allclose(got[0], unit_tangent(d, True)[0], atol=0)
+    np.testing.assert_allclose(got[1], unit_tangent(d, False)[1], atol=0)
+    np.testing.assert_allclose(got[2:], unit_tangent(d)[2:], atol=0)  # away from the stop no side matters
+
+
 def square_section(half=1.0):
     pts = [[-half, -half, 0], [half, -half, 0], [half, half, 0], [-half, half, 0], [-half, -half, 0]]
     return Section.from_curves([nurbs_line(pts[i], pts[i + 1]) for i in range(4)])

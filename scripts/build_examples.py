@@ -62,9 +62,10 @@ def main():
     for name in example_names():
         info = build(name, out)
         results.append(info)
-        print("%-16s %-5s valid=%s volume=%.1f mm3 faces=%d samples=%d error<=%.2g mm  %.2fs"
+        bound = info["error_bound_mm"]  # NaN for objects without an ErrorBound (a junction)
+        print("%-16s %-5s valid=%s volume=%.1f mm3 faces=%d samples=%d error<=%s  %.2fs"
               % (name, info["shape"], info["valid"], info["volume"], info["faces"], info["samples"],
-                 info["error_bound_mm"], info["seconds"]))
+                 "%.2g mm" % bound if bound == bound else "(no bound)", info["seconds"]))
     with open(os.path.join(out, "examples.json"), "w") as f:
         json.dump(results, f, indent=1)
     bad = [r["name"] for r in results if not (r["valid"] and r["shape"] == "Solid")]

@@ -43,7 +43,7 @@ def edge_to_nurbs(edge, start=None):
         knots[0] = knots[1]
     if knots[-1] > knots[-2] == knots[-p - 1]:
         knots[-1] = knots[-2]
-    poles = np.array([tuple(p) for p in curve.getPoles()], dtype=float)
+    poles = np.array([tuple(pole) for pole in curve.getPoles()], dtype=float)
     weights = np.array(curve.getWeights()) if curve.isRational() else None
     nurbs = Nurbs(curve.Degree, knots, poles, weights)
     if start is not None:

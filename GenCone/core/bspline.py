@@ -699,7 +699,7 @@ def interpolate_uniform(points, closed=False):
 
 
 def spline_interpolations(params_list, values_list, degree=3, slopes_list=None):
-    """:func:`spline_interpolation` (open curves) of several independent data sets at once.
+    """:func:`spline_interpolation` (open curves) of one or several independent data sets at once.
 
     The data sets (the faces of one cone, refined together) share the trailing shape of their
     values. Their end conditions are computed together, and their interior systems are solved
@@ -709,9 +709,6 @@ def spline_interpolations(params_list, values_list, degree=3, slopes_list=None):
     the same as :func:`spline_interpolation` gives each (to rounding)."""
     if degree < 1 or degree % 2 == 0:
         raise ValueError("interpolation degree must be odd, got %r" % (degree,))
-    if len(params_list) == 1:
-        slopes = slopes_list[0] if slopes_list is not None else None
-        return [spline_interpolation(params_list[0], values_list[0], degree, slopes=slopes)]
     p, k = degree, (degree - 1) // 2
     xs = [np.asarray(x, dtype=float) for x in params_list]
     ds = [np.asarray(d, dtype=float) for d in values_list]

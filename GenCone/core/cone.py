@@ -320,7 +320,9 @@ class SmoothingRoll:
             if len(knots) == 0:
                 continue
             fast = path.fast[i]
-            jumps += list(torsion(fast.evaluate(knots, 3)) - torsion(fast.evaluate(knots, 3, left=True)))
+            m = len(knots)  # right limits, then left ones, in one evaluation
+            tau = torsion(fast.evaluate(np.tile(knots, 2), 3, left=np.arange(2 * m) >= m))
+            jumps += list(tau[:m] - tau[m:])
             soft_s += list(path.arc_length_of(i, knots))
         #: arc lengths of the knots where the tracks are C1 (the faces can join C1 there)
         self.soft = np.array(soft_s)
@@ -506,8 +508,8 @@ def _break_kinds(spec, length, frame_breaks=(), soft=()):
             breaks += list(spec.orientation.breaks)
         else:
             joints = np.union1d(joints, np.asarray(spec.orientation.breaks, dtype=float))
+    soft_joint = np.isin(joints, soft) & ~np.isin(joints, spec.trajectory.breaks / length)
     if len(joints) and spec.profile.identity_x:  # x(p) = p: the profile crosses each joint at p = joint
-        soft_joint = np.isin(joints, soft) & ~np.isin(joints, spec.trajectory.breaks / length)
         breaks += [float(b) for b in joints]
         soft_from = [float(b) for b in joints[soft_joint]]
     elif len(joints):
@@ -519,7 +521,6 @@ def _break_kinds(spec, length, frame_breaks=(), soft=()):
         zero_i, zero_k = np.nonzero(f == 0)
         breaks += list(p[zero_i])
         cell, which = np.nonzero(np.sign(f[:-1]) * np.sign(f[1:]) < 0)
-        soft_joint = np.isin(joints, soft) & ~np.isin(joints, spec.trajectory.breaks / length)
         soft_from = [float(b) for b in p[zero_i][soft_joint[zero_k]]]
         lo, hi = p[cell], p[cell + 1]
         flo, fhi = f[cell, which], f[cell + 1, which]

@@ -266,6 +266,15 @@ def _geometric_derivatives(d, order, left=False, scale=None):
     return out[: order + 1]
 
 
+def _both_sides(fast, t, order):
+    """(left, right): :func:`_geometric_derivatives` up to ``order`` of the PolyCurve ``fast``
+    at ``t``, seen from the left and from the right (both limits in one evaluation)."""
+    m = len(t)
+    sides = np.arange(2 * m) < m
+    both = _geometric_derivatives(fast.evaluate(np.tile(t, 2), 3, left=sides), order, sides, fast.scales)
+    return [x[:m] for x in both], [x[m:] for x in both]
+
+
 def split_at_weak_knots(curve, rtol=1e-7):
     """The curve cut at its interior knots where it is not G2: a corner (the tangent turns, as at
     a tripled control point, thesis III.2.4.3), or a jump of the curvature vector (a G1 join,
@@ -295,10 +304,7 @@ def _weak_pieces(curve, fast, rtol):
     candidates = knots[inner & ((counts > curve.degree - 2) | stops)]
     if len(candidates) == 0:
         return [fast]
-    m = len(candidates)
-    sides = np.arange(2 * m) < m  # the limits from the left, then from the right
-    both = _geometric_derivatives(fast.evaluate(np.tile(candidates, 2), 3, left=sides), 2, sides, fast.scales)
-    left, right = [x[:m] for x in both], [x[m:] for x in both]
+    left, right = _both_sides(fast, candidates, 2)
     size = max(float(np.ptp(curve.poles, axis=0).max()), 1e-300)
     weak = np.linalg.norm(left[0] - right[0], axis=-1) > rtol
     kappa = np.maximum(np.linalg.norm(left[1], axis=-1), 1.0 / size)
@@ -404,8 +410,7 @@ class Path:
             if len(candidates) == 0:
                 continue
             fast = self.fast[i]
-            left = _geometric_derivatives(fast.evaluate(candidates, 3, left=True), order, True, fast.scales)
-            right = _geometric_derivatives(fast.evaluate(candidates, 3), order, False, fast.scales)
+            left, right = _both_sides(fast, candidates, order)
             scale = [1.0] + [self.length ** -k for k in range(1, order + 1)]
             weak = np.zeros(len(candidates), dtype=bool)
             for k, (l, r) in enumerate(zip(left, right)):

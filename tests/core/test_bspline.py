@@ -799,3 +799,5 @@ def test_batched_interpolations_of_equally_spaced_sites_equal_one_at_a_time(degr
             np.testing.assert_allclose(evaluate_poles(knots, degree, poles, x)[0], v, atol=1e-9)
             np.testing.assert_allclose(mid, evaluate_poles(knots, degree, poles, 0.5 * (x[1:] + x[:-1]))[0],
                                        atol=1e-11 * max(1.0, np.abs(p0).max()))
+            alone = spline_interpolations([x], [v], degree, None if given is None else [given[i]])[0][1]
+            np.testing.assert_allclose(alone, p0, rtol=0, atol=1e-9 * max(1.0, np.abs(p0).max()))  # a set alone

@@ -265,6 +265,12 @@ def cross(a, b):
     return out
 
 
+def unit(v):
+    """``v`` (..., d) scaled to unit length along its last axis; zero vectors stay zero."""
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    return v / np.where(n > 0, n, 1.0)
+
+
 def clip(x, lo, hi):
     """``np.clip(x, lo, hi)`` for the hot paths: numpy 1.24's clip spends ~10 us per call in
     argument checks, about a twentieth of a build of 100 calls; maximum then minimum give the

@@ -12,7 +12,7 @@ import numpy as np
 
 from .bspline import Nurbs, PolyCurve
 from .errors import TrajectoryError, ZeroLengthError
-from .linalg import clip, cross
+from .linalg import clip, cross, unit
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
 _GL_X = 0.5 * (_GL_X + 1.0)
@@ -205,11 +205,6 @@ class ArcLength:
         return t
 
 
-def _unit(v):
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
-    return v / np.where(n > 0, n, 1.0)
-
-
 def unit_tangent(d, left=False, scale=None):
     """Unit tangents from curve derivatives d = (C, C', C'', ...) (thesis VIII).
 
@@ -224,7 +219,7 @@ def unit_tangent(d, left=False, scale=None):
     if scale is None:
         scale = (max(float(speed.max(initial=0.0)), 1e-300), 1.0)
     typical, span = scale
-    tangent = _unit(d[1])
+    tangent = unit(d[1])
     weak = speed <= 1e-9 * typical
     for k in range(2, len(d)):
         if not np.any(weak):
@@ -235,7 +230,7 @@ def unit_tangent(d, left=False, scale=None):
             sign = np.where(left[fix], (-1.0) ** (k - 1), 1.0)[:, None]
         else:
             sign = (-1.0) ** (k - 1) if left else 1.0
-        tangent[fix] = sign * _unit(d[k][fix])
+        tangent[fix] = sign * unit(d[k][fix])
         weak = weak & ~alt
     return tangent
 

@@ -30,7 +30,7 @@ import numpy as np
 
 from . import quaternion as quat
 from .errors import InputError, TrajectoryError
-from .linalg import clip, cross
+from .linalg import clip, cross, unit
 from .path import unit_tangent
 
 FRAME_MODES = ("Frenet", "RotationMinimizing", "Fixed", "UpVector")
@@ -39,11 +39,6 @@ _CORNER_ANGLE = 1e-6  # radians: tangents that differ by more make a sharp corne
 _NODE_TURN = 0.04  # radians of tangent turning between RMF nodes (RMF error ~ 3e-9 rad on a helix)
 _FLAT = 1e-9  # curvature times length below which the Frenet normal is not trusted
 _POINTWISE_JUMP = 1e-3  # radians: a larger jump of the Frenet normal at a vertex goes the RMF way
-
-
-def unit(v):
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
-    return v / np.where(n > 0, n, 1.0)
 
 
 def frame_matrix(normal, binormal, tangent):
@@ -273,16 +268,16 @@ class FrameField:
             x, t = self.node_x[i], self.node_t[i]
             if i > 0:
                 step = minimal_rotation(self.node_t[i - 1][-1][None], t[0][None])[0]
-                current = _qmul(step, current)
+                current = quat.multiply_one(step, current)
             steps = double_reflection(x[:-1], t[:-1], x[1:], t[1:])
             qs = [current]
-            for st in steps:
-                current = _qmul(st, current)
+            for st in steps.tolist():  # Python floats: the product is then 3.6x faster
+                current = quat.multiply_one(st, current)
                 qs.append(current)
             self.node_q.append(np.array(qs))
 
     def _rmf_at(self, index, s, x, tangent):
-        """RMF frames on curve ``index`` at arc lengths s with positions x and unit tangents."""
+        """RMF normals on curve ``index`` at arc lengths s with positions x and unit tangents."""
         ns = self.node_s[index]
         k = clip(np.searchsorted(ns, s, side="right") - 1, 0, len(ns) - 1)
         step = double_reflection(self.node_x[index][k], self.node_t[index][k], x, tangent)
@@ -298,7 +293,7 @@ class FrameField:
         start = quat.to_matrix(self.node_q[0][0])[:, 0]
         end_q = self.node_q[-1][-1]
         step = minimal_rotation(self.node_t[-1][-1][None], t0[None])[0]
-        end = quat.to_matrix(_qmul(step, end_q))[:, 0]
+        end = quat.to_matrix(quat.multiply_one(step, end_q))[:, 0]
         return float(signed_angle(start, end, t0))
 
     # ----------------------------------------------------------------------- roll (Frenet, UpVector)
@@ -418,12 +413,12 @@ class FrameField:
 
     # ----------------------------------------------------------------------- evaluation
     def _tangents(self, index, t, d):
-        """Unit tangents on curve ``index``; where C' vanishes, from the third derivative too."""
+        """Unit tangents on curve ``index`` from d = (C, C', C''); where C' vanishes, from the
+        third derivative too."""
         curve = self.path.fast[index]
         weak = np.linalg.norm(d[1], axis=-1) <= 1e-9 * curve.scales[0]
-        if np.any(weak) and len(d) < 4:
-            full = curve.evaluate(t, 3)
-            return unit_tangent(full, False, curve.scales)
+        if np.any(weak):
+            return unit_tangent(curve.evaluate(t, 3), False, curve.scales)
         return unit_tangent(d, False, curve.scales)
 
     def at(self, s, located=None):
@@ -448,8 +443,6 @@ class FrameField:
         for i in np.unique(idx):
             m = idx == i
             di = d[:, m]
-            if len(di) < 3:
-                di = self.path.fast[i].evaluate(t[m], 2)
             tg = self._tangents(i, t[m], di)
             n = self._rmf_at(i, s[m], di[0], tg)
             if self.mode == "RotationMinimizing":
@@ -461,16 +454,6 @@ class FrameField:
             normal[m], tangent[m] = n, tg
         normal = unit(normal - np.sum(normal * tangent, axis=1, keepdims=True) * tangent)
         return frame_matrix(normal, cross(tangent, normal), tangent)
-
-
-def _qmul(a, b):
-    """Hamilton product of two quaternions given as sequences (pure Python: used in loops)."""
-    w1, x1, y1, z1 = a
-    w2, x2, y2, z2 = b
-    return [w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
-            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
-            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2]
 
 
 def make_frames(path, mode="Frenet", up=None, spread_closing_twist=True):

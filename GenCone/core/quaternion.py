@@ -25,6 +25,18 @@ def multiply(a, b):
     return np.concatenate([w, v], axis=-1)
 
 
+def multiply_one(a, b):
+    """:func:`multiply` of one pair given as sequences of four floats, in plain Python: a running
+    product (the RMF's nodes) calls it once a step, where it takes 0.5 us on lists of floats
+    and :func:`multiply` 11 us on arrays of four (measured on 2000 steps)."""
+    w1, x1, y1, z1 = a
+    w2, x2, y2, z2 = b
+    return [w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2]
+
+
 def conjugate(q):
     q = np.asarray(q, dtype=float)
     return np.concatenate([q[..., :1], -q[..., 1:]], axis=-1)

@@ -2,8 +2,9 @@
 
 Truths: a rotation matrix -> quaternion -> matrix round trip is the identity in every branch of
 the conversion (including the thesis' degenerate ones: half turns, q_w = 0); the Hamilton
-product composes rotations; slerp stays on the unit sphere and ends at its ends; slerpg moves
-the norm monotonically while the angle is below 90 degrees and refuses otherwise.
+product composes rotations and its scalar form agrees with its array form; slerp stays on the
+unit sphere and ends at its ends; slerpg moves the norm monotonically while the angle is below
+90 degrees and refuses otherwise.
 """
 
 import math
@@ -40,6 +41,17 @@ def test_half_turns_and_degenerate_branches(axis):
         back = quat.from_matrix(m)
         np.testing.assert_allclose(quat.to_matrix(back), m, atol=1e-14)
         assert abs(abs(back @ q) - 1) < 1e-12  # same rotation up to the sign of q
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_scalar_product_agrees_with_the_array_product(seed):
+    """multiply_one (plain Python, for running products) is multiply on one pair, also for
+    non-unit quaternions; the two sum in other orders, so they agree to rounding."""
+    rng = np.random.default_rng(seed)
+    a, b = rng.normal(size=(100, 4)), rng.normal(size=(100, 4))
+    one = np.array([quat.multiply_one(x, y) for x, y in zip(a.tolist(), b.tolist())])
+    np.testing.assert_allclose(one, quat.multiply(a, b), rtol=0, atol=1e-14)
+    assert quat.multiply_one([1.0, 0.0, 0.0, 0.0], b[0].tolist()) == b[0].tolist()
 
 
 def test_product_composes_rotations_and_rotate_matches_the_matrix():

@@ -710,11 +710,11 @@ def _ends_of(spec, sampler, tol):
         normals = cross(np.stack([m0[:, 0], m1[:, 0]]), np.stack([m0[:, 1], m1[:, 1]]))
         normals /= np.linalg.norm(normals, axis=1, keepdims=True)
         if np.linalg.norm(o0 - o1) <= tol and abs(abs(normals[0] @ normals[1]) - 1) < 1e-9:
-            raise ValidityError(
+            raise ValidityError(sampler.frames.closing_error() or (
                 "the cone ends where it starts but with a different section (the profile or twist differ "
                 "at p=0 and p=1), so its two end faces overlap; make the profile end as it starts "
                 "(same scale, a twist that is a multiple of 360 degrees) or stop the profile short of x=1"
-            )
+            ))
     return start_collapsed, end_collapsed, ring
 
 

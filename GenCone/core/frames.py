@@ -22,8 +22,11 @@ from the node before. A mode is then a roll angle phi(s) about the tangent, rela
 
 Where a mode's roll jumps at a vertex of the trajectory (two curves meeting at a corner or with
 a jump of curvature plane), half of the jump is ramped away, linearly by length, over each of
-the two curves, so the frame stays continuous. (On a closed trajectory the loop's own closing
-vertex gets no ramp: the Frenet and up-vector frames come back to themselves around a loop.)
+the two curves, so the frame stays continuous. The closing vertex of a closed trajectory is one
+of them: a closed curve need not be G2 where it closes (FreeCAD's periodic interpolation leaves
+a double knot there, C1: the Frenet normal of a wavy ring turns by tens of degrees), and the
+frame must come back to itself after the RMF's own closing twist, so the jump there is taken
+modulo 2 pi, and a straight stretch over it is one stretch, interpolated across.
 """
 
 import numpy as np
@@ -39,6 +42,7 @@ _CORNER_ANGLE = 1e-6  # radians: tangents that differ by more make a sharp corne
 _NODE_TURN = 0.04  # radians of tangent turning between RMF nodes (RMF error ~ 3e-9 rad on a helix)
 _FLAT = 1e-9  # curvature times length below which the Frenet normal is not trusted
 _POINTWISE_JUMP = 1e-3  # radians: a larger jump of the Frenet normal at a vertex goes the RMF way
+_CLOSED_TWIST = 1e-9  # radians: a smaller closing twist of the RMF is not what keeps a ring open
 
 
 def frame_matrix(normal, binormal, tangent):
@@ -119,6 +123,7 @@ class FrameField:
             raise InputError("unknown FrameMode %r: use one of %s" % (mode, ", ".join(FRAME_MODES)))
         self.path = path
         self.mode = mode
+        self.spread_closing_twist = spread_closing_twist
         self.straight = [c.is_straight() for c in path.curves]
         self.up = None
         if mode == "UpVector":
@@ -144,6 +149,24 @@ class FrameField:
             self._closing = self._closing_twist() if (path.closed and spread_closing_twist) else 0.0
         else:
             self._build_roll()
+
+    def closing_error(self):
+        """Why the frame does not come back to itself around a closed trajectory, as a message
+        naming the frame and the fix, or None when it does. Every mode closes (the closing
+        vertex is ramped like the others, the RMF's closing twist spread) but
+        RotationMinimizing with SpreadClosingTwist off, which comes back turned by the
+        trajectory's closing twist."""
+        if not (self.path.closed and self.mode == "RotationMinimizing" and not self.spread_closing_twist):
+            return None
+        twist = self._closing_twist()
+        if abs(twist) <= _CLOSED_TWIST:
+            return None
+        return (
+            "the cone ends where it starts but its RotationMinimizing frame comes back turned by %.4g degrees "
+            "about the trajectory after the loop (SpreadClosingTwist is off), so the end section is turned from the "
+            "start one and the two end faces overlap; turn SpreadClosingTwist on, or use FrameMode Frenet"
+            % np.degrees(twist)
+        )
 
     # ----------------------------------------------------------------------- vertices
     def _find_corners(self):
@@ -341,6 +364,8 @@ class FrameField:
         phi = np.concatenate(raw_all)
         good = np.nonzero(ok)[0]
         breaks = []
+        closed = self.path.closed
+        twist = self._closing_twist() if closed else 0.0
         if len(good) == 0:
             phi[:] = 0.0
         else:
@@ -354,41 +379,59 @@ class FrameField:
             wild = adjacent & (np.abs(steps) > np.pi / 4)
             ok[good[1:][wild]] = False
             good = np.nonzero(ok)[0]
-            bad = ~ok
-            if np.any(bad):
-                phi[bad] = np.interp(s_all[bad], s_all[good], phi[good])
-                for e in np.nonzero(np.diff(bad.astype(int)) != 0)[0]:
-                    breaks.append(float(s_all[e if bad[e + 1] else e + 1]))
+        bad = ~ok
+        if np.any(bad) and (closed or len(good)):
+            anchor_s, anchor_phi = s_all[good], phi[good]
+            if closed:
+                # a stretch without the rule that runs over the closing vertex is one stretch:
+                # the anchors' images one loop away close it (the RMF comes back turned by
+                # ``twist``); with no anchor at all, the frame starts as the RMF does
+                if len(good) == 0:
+                    anchor_s, anchor_phi = np.zeros(1), np.zeros(1)
+                loop = _wrap_angle(anchor_phi[0] - twist - anchor_phi[-1])
+                anchor_s = np.concatenate([[anchor_s[-1] - self.path.length], anchor_s, [anchor_s[0] + self.path.length]])
+                anchor_phi = np.concatenate([[anchor_phi[0] - loop], anchor_phi, [anchor_phi[-1] + loop]])
+            phi[bad] = np.interp(s_all[bad], anchor_s, anchor_phi)
+            for e in np.nonzero(np.diff(bad.astype(int)) != 0)[0]:
+                breaks.append(float(s_all[e if bad[e + 1] else e + 1]))
         self._roll = []
         start = 0
         for i in range(len(self.node_s)):
             n = len(self.node_s[i])
             self._roll.append({"phi": phi[start:start + n], "ok": ok[start:start + n], "offset": np.zeros(n)})
             start += n
-        self._vertex_ramps()
+        self._vertex_ramps(twist)
         self.breaks = np.union1d(self.breaks, np.array(sorted(set(breaks))))
 
     def _reconcile(self, steps):
         """Steps of the roll between consecutive defined values: the smallest turn, and for the
         Frenet frame an inversion of the normal where the two values are about 180 degrees apart
         (an inflection, or a straight stretch between opposite normals: thesis III.2.4.2-3)."""
-        steps = steps - 2 * np.pi * np.round(steps / (2 * np.pi))
+        steps = _wrap_angle(steps)
         if self.mode == "Frenet":
             flip = np.abs(steps) > np.pi - 0.1
             steps = np.where(flip, steps - np.sign(steps) * np.pi, steps)
         return steps
 
-    def _vertex_ramps(self):
+    def _vertex_ramps(self, twist):
         """Where two curves meet with different rolls, ramp half the jump away on each side.
 
         The nodal rolls are already reconciled along the path, so the jump across a vertex is
-        the smallest one (or what is left of an inversion)."""
+        the smallest one (or what is left of an inversion). The closing vertex of a closed
+        trajectory is one too (FreeCAD's periodic interpolation is only C1 there, so the
+        Frenet normal jumps): there the frame must come back to itself after the RMF has
+        turned by ``twist``, so its jump is the smallest modulo 2 pi, not pi (the Frenet
+        normal of the other sign would turn the section over). A curve alone in its loop
+        takes both ramps: the jump spread linearly over the loop."""
         n = len(self._roll)
-        for i, j in [(i, i + 1) for i in range(n - 1)]:
+        pairs = [(i, i + 1) for i in range(n - 1)] + ([(n - 1, 0)] if self.path.closed else [])
+        for i, j in pairs:
             left, right = self._roll[i], self._roll[j]
             if not (left["ok"][-1] and right["ok"][0]):
                 continue
             jump = right["phi"][0] - left["phi"][-1]
+            if j == 0:
+                jump = _wrap_angle(jump - twist)
             if abs(jump) < 1e-12:
                 continue
             si, sj = self.node_s[i], self.node_s[j]
@@ -454,6 +497,11 @@ class FrameField:
             normal[m], tangent[m] = n, tg
         normal = unit(normal - np.sum(normal * tangent, axis=1, keepdims=True) * tangent)
         return frame_matrix(normal, cross(tangent, normal), tangent)
+
+
+def _wrap_angle(a):
+    """``a`` plus the multiple of 2 pi that brings it into [-pi, pi]."""
+    return a - 2 * np.pi * np.round(a / (2 * np.pi))
 
 
 def make_frames(path, mode="Frenet", up=None, spread_closing_twist=True):

@@ -42,7 +42,7 @@ class ConeJunction:
 
     def execute(self, obj):
         from ..core.cone import join_cones
-        from ..occ import cone_shape, cone_spec, final_guard
+        from ..occ import cone_shape, cone_spec, occ_guard
 
         try:
             first = cone_spec(**_cone_inputs(obj.First, "first"))
@@ -50,7 +50,9 @@ class ConeJunction:
             tol = obj.Tolerance.Value or None
             geometry = join_cones(first, second, tol)
             shape = cone_shape(geometry, solid=first.solid)
-            final_guard(shape, "the joined solid: the bridge between the two cones runs into one of them or into "
+            # the bridge is an interpolation no validity check sees before it is built: OCC's
+            # full check judges it
+            occ_guard(shape, "the joined solid: the bridge between the two cones runs into one of them or into "
                                "itself; place the second cone's start ahead of the first cone's end, in the direction "
                                "it leaves, with room for the bend")
         except Exception as err:

@@ -105,10 +105,10 @@ def test_third_profile_sweeps_a_3d_section(doc):
     assert cone.Profile3Mode == "Points"
     # the section's out-of-plane wave (4 mm high) is scaled by the third profile: 4 at the start,
     # 1 at the end; measured on the free edges of the lateral face's two ends
-    lateral = max(cone.Shape.Faces, key=lambda f: f.Area)
-    u0, u1, v0, v1 = lateral.ParameterRange
-    for u, height in ((u0, 4.0), (u1, 1.0)):
-        zs = [lateral.valueAt(u, v0 + (v1 - v0) * k / 200).z for k in range(201)]
+    lateral = max(cone.Shape.Faces, key=lambda f: f.Area).Surface  # v runs along the cone
+    u0, u1, v0, v1 = lateral.bounds()
+    for v, height in ((v0, 4.0), (v1, 1.0)):
+        zs = [lateral.value(u0 + (u1 - u0) * k / 200, v).z for k in range(201)]
         assert max(zs) - min(zs) == pytest.approx(height, abs=5e-3)
 
 
@@ -171,8 +171,8 @@ def test_morph_through_an_intermediate_section(doc):
 
 
 def test_junction_of_two_cones(doc):
-    """One C2 face joins the end of the first cone to the start of the second (thesis III.2.3.1):
-    a single lateral face, second derivatives continuous across the former boundary, a valid
+    """One C2 surface joins the end of the first cone to the start of the second (thesis
+    III.2.3.1): one lateral surface, second derivatives continuous across the former boundary, a valid
     solid; both cones become the junction's children."""
     first = GenCone.make_cone(Part.makeLine(V(0, 0, 0), V(0, 0, 50)), Part.makeCircle(5.0), doc=doc)
     second = GenCone.make_cone(Part.makeLine(V(20, 0, 80), V(40, 0, 130)), Part.makeCircle(5.0),
@@ -182,15 +182,16 @@ def test_junction_of_two_cones(doc):
     shape = junction.Shape
     check_solid(shape)
     faces = lateral_faces(shape)
-    assert len(faces) == 1
+    # one surface (cut into faces OCC integrates exactly, see GenCone.occ.build), v along the cone
+    assert len({(f.Surface.NbUPoles, f.Surface.NbVPoles, tuple(f.Surface.getVKnots())) for f in faces}) == 1
     surface = faces[0].Surface
-    knots = surface.getUKnots()
+    knots = surface.getVKnots()
     worst = 0.0
-    v0, v1 = surface.bounds()[2:]
-    for u in knots[1:-1]:
-        for v in (v0 + 0.1 * (v1 - v0), v0 + 0.6 * (v1 - v0)):
-            left = surface.getDN(u - 1e-7, v, 2, 0)
-            right = surface.getDN(u + 1e-7, v, 2, 0)
+    u0, u1 = surface.bounds()[:2]
+    for v in knots[1:-1]:
+        for u in (u0 + 0.1 * (u1 - u0), u0 + 0.6 * (u1 - u0)):
+            left = surface.getDN(u, v - 1e-7, 0, 2)
+            right = surface.getDN(u, v + 1e-7, 0, 2)
             worst = max(worst, (left - right).Length / max(left.Length, 1e-9))
     assert worst < 1e-4
     assert junction.First == first and junction.Second == second

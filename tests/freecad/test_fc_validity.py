@@ -17,7 +17,7 @@ import pytest
 import GenCone
 from GenCone.core.errors import ValidityError
 from GenCone.core.validity import surface_crossings
-from GenCone.occ import build_shape, cone_spec, final_guard
+from GenCone.occ import brep_guard, build_shape, cone_spec, occ_guard, occ_problems
 from helpers import V, XZ, circle_sketch, line_sketch, sketch
 from test_fc_document import addon_home
 from test_fc_errors import break_and_check
@@ -196,24 +196,59 @@ def test_surface_crossings_of_built_faces():
     assert surface_crossings(folded.patches + folded.cap_patches) > 0
 
 
-def test_final_guard_refuses_a_self_intersecting_solid():
-    final_guard(Part.makeBox(10, 10, 10))
-    final_guard(Part.makeBox(10, 10, 10).fuse(Part.makeBox(10, 10, 10, V(5, 5, 5))))  # a proper fuse is valid
+def test_occ_guard_refuses_a_self_intersecting_solid():
+    assert occ_problems(Part.makeBox(10, 10, 10)) == []
+    assert occ_problems(Part.makeBox(10, 10, 10).fuse(Part.makeBox(10, 10, 10, V(5, 5, 5)))) == []  # a proper fuse
     overlap = Part.Compound([Part.makeBox(10, 10, 10), Part.makeBox(10, 10, 10, V(5, 5, 5))])
-    with pytest.raises(ValidityError, match="final-guard"):
-        final_guard(overlap)
+    assert overlap.isValid()  # BRepCheck alone does not see it: OCC's boolean check does
+    assert any("boolean check fails" in p for p in occ_problems(overlap))
+    with pytest.raises(ValidityError, match="final-guard: OCC's boolean check fails .* GenCone defect"):
+        occ_guard(overlap)
+    with pytest.raises(ValidityError, match="final-guard: .* on the joined solid"):
+        occ_guard(overlap, "the joined solid")
 
 
-def test_final_guard_refuses_an_inside_out_solid():
-    """BRepCheck and OCC's boolean check both accept a solid whose faces point in: the guard
+def test_occ_guard_refuses_an_inside_out_solid():
+    """BRepCheck and OCC's boolean check both accept a solid whose faces point in: the full check
     measures its volume too."""
     box = Part.makeBox(10, 10, 10)
     shell = box.Shells[0].copy()
     shell.reverse()
     inside_out = box.replaceShape([(box.Shells[0], shell)])
     assert inside_out.isValid() and inside_out.Volume < 0
-    with pytest.raises(ValidityError, match="inside out"):
-        final_guard(inside_out)
+    assert occ_problems(inside_out) == ["a solid is inside out (its volume is negative)"]
+    brep_guard(inside_out)  # the recompute's guard is BRepCheck only: the construction orients the solid
+
+
+def test_brep_guard_refuses_an_invalid_shape():
+    box = Part.makeBox(10, 10, 10)
+    broken = Part.Shell(box.Faces[:5])  # BRepCheck passes an open shell...
+    brep_guard(broken)
+    with pytest.raises(ValidityError, match="BRepCheck"):
+        brep_guard(Part.Shape())  # ...but not an empty shape
+
+
+def close_spring():
+    """bench_validity's close spring: turns 0.29 mm apart, faces joined G1 at the helix knots."""
+    return cone_spec(trajectory=Part.makeHelix(15.0, 45.0, 20.0).Edges[0], section=Part.makeCircle(7.3))
+
+
+@pytest.mark.parametrize("which", ["close spring", 1032, 1661, 3576, 3664])
+def test_solids_that_once_needed_repairs_pass_occs_checks_by_construction(which):
+    """Cones on which OCC's boolean check once reported false problems, which the guard then
+    repaired after the fact: OCC gave up on a face closing to a point (fuzz case 1032), reported
+    an apex face running into itself (1661, 3576, 3664), and two faces meeting tangentially on a
+    helix knot as running into each other (the close spring). Built as a recompute builds them,
+    they pass BRepCheck and OCC's boolean check as they are."""
+    import fuzz_cases
+
+    spec = close_spring() if which == "close spring" else cone_spec(**fuzz_cases.case(which)[1])
+    try:
+        shape, _ = build_shape(spec)
+    except ValidityError as err:  # refused by the check: nothing is built, nothing to repair
+        assert err.findings and not any(f.rule == "final-guard" for f in err.findings)
+        return
+    assert occ_problems(shape) == []
 
 
 def test_old_objects_gain_checks_and_findings(doc):
@@ -287,135 +322,3 @@ def test_a_hand_edited_or_truncated_fcstd_gives_errors_not_a_crash(doc, tmp_path
     assert "Tolerance must be a positive length" in out["status"]
     assert out["invalid"] and out["volume_after"] == pytest.approx(volume, rel=1e-12)
     assert out["truncated"]  # opened what it could or refused; either way the process went on
-
-
-def occ_complaint(name, words):
-    """A stored solid of tests/freecad/data, and whether OCC's boolean check complains about it
-    (with ``words`` in its message; a later OCC may not complain at all)."""
-    shape = Part.read(os.path.join(os.path.dirname(__file__), "data", name))
-    try:
-        shape.check(True)
-    except Exception as err:  # noqa: BLE001 - Part raises ValueError/RuntimeError
-        assert words in str(err)
-        return shape, True
-    return shape, False
-
-
-def test_final_guard_lets_the_grid_decide_when_occ_gives_up():
-    """OCC's boolean check gives up ("BOPAlgo OperationAborted") on some faces closing to a
-    point, decided by the 16th digit of a pole: this solid (fuzz case 1032, built before the
-    end-condition solver changed) is one. That is no finding: the guard lets GenCone's grid of
-    the built faces decide and records a warning; were the faces crossing, it would refuse."""
-    import fuzz_cases
-
-    shape, aborted = occ_complaint("occ_check_aborts.brep", "OperationAborted")
-    geometry = build_shape(cone_spec(**fuzz_cases.case(1032)[1]), check=False, guard=False)[1]
-    patches = geometry.patches + geometry.cap_patches
-    if not aborted:  # a later OCC may finish on it: then the guard simply passes
-        assert final_guard(shape, patches=patches) is None
-        return
-    with pytest.raises(ValidityError, match="GenCone defect"):
-        final_guard(shape)  # without the faces' patches nothing can decide: refused
-    assert "gave up" in final_guard(shape, patches=patches)
-    folded = build_shape(cone_spec(trajectory=Part.makeHelix(4.0, 12.0, 15.0).Edges[0], section=Part.makeCircle(3.0)),
-                         check=False, guard=False)[1]
-    with pytest.raises(ValidityError, match="gave up .* crossing facets"):
-        final_guard(shape, patches=folded.patches)
-
-
-def test_falsely_self_intersecting_face_is_handed_out_in_halves():
-    """The solid of fuzz case 1661, whose face OCC's boolean check takes for running into itself:
-    halved_faces cuts that face in its two halves along u and sews again, and the result passes
-    OCC's checks with the same volume (the same surfaces), so FreeCAD's Check geometry is clean
-    too. A solid whose faces all pass alone is left alone (None), and so is one with a real
-    crossing between two faces."""
-    from GenCone.occ.build import _check_ok, halved_faces
-
-    shape, flagged = occ_complaint("occ_false_self_intersection.brep", "Error in Face: BOPAlgo SelfIntersect")
-    failing = [f for f in shape.Faces if not _check_ok(f)]
-    result = halved_faces(shape)
-    if not failing:  # this OCC finds nothing wrong with any face: nothing to cut
-        assert result is None
-    else:
-        assert flagged and result is not None
-        assert result.ShapeType == shape.ShapeType and result.isValid() and _check_ok(result)
-        assert len(result.Faces) > len(shape.Faces)
-        assert result.Volume == pytest.approx(shape.Volume, rel=1e-4)
-        assert result.Area == pytest.approx(shape.Area, rel=1e-6)
-    assert halved_faces(Part.makeCylinder(2.0, 10.0)) is None
-    crossing = Part.Compound([Part.makeBox(10, 10, 10).Faces[0], Part.makeBox(10, 10, 10, V(-5, 5, -5)).Faces[0]])
-    assert halved_faces(crossing) is None  # each face passes alone: nothing of this kind to cut
-
-
-def close_spring():
-    """bench_validity's close spring: turns 0.29 mm apart, faces joined G1 at the helix knots."""
-    return cone_spec(trajectory=Part.makeHelix(15.0, 45.0, 20.0).Edges[0], section=Part.makeCircle(7.3))
-
-
-def test_faces_meeting_tangentially_are_handed_out_with_a_relaxed_tolerance():
-    """The close spring as built once (stored): OCC's boolean check reports two faces running
-    into each other where they only meet tangentially, on their common edge at a helix knot
-    (their section is that edge), though each face passes alone. relaxed_tolerance gives it
-    1e-5 mm edges, which OCC accepts, and only when GenCone's grid finds no crossing; a
-    recompute hands that solid out, so it passes Check geometry as it is."""
-    from GenCone.occ.build import RELAXED_TOLERANCE, _check_ok, relaxed_tolerance
-
-    shape, flagged = occ_complaint("occ_false_tangent_join.brep", "Error in Face: BOPAlgo SelfIntersect")
-    geometry = build_shape(close_spring(), check=False, guard=False)[1]
-    patches = geometry.patches + geometry.cap_patches
-    if flagged:
-        with pytest.raises(ValidityError, match="final-guard"):
-            final_guard(shape, patches=patches)  # the guard alone refuses it
-    result = relaxed_tolerance(shape, patches)
-    assert result is not None and result.isValid() and _check_ok(result)
-    assert max(e.Tolerance for e in result.Edges) <= RELAXED_TOLERANCE * (1 + 1e-9)
-    assert result.Volume == pytest.approx(shape.Volume, rel=1e-12)
-    folded = build_shape(cone_spec(trajectory=Part.makeHelix(4.0, 12.0, 15.0).Edges[0], section=Part.makeCircle(3.0)),
-                         check=False, guard=False)[1]
-    assert relaxed_tolerance(shape, folded.patches) is None  # a grid that finds crossings: no
-    assert relaxed_tolerance(shape, None) is None  # nothing to decide with
-    false_face, face_flagged = occ_complaint("occ_false_self_intersection.brep", "SelfIntersect")
-    if face_flagged:  # a face failing alone is the halves' case, not this one
-        assert relaxed_tolerance(false_face, patches) is None
-    built, geometry = build_shape(close_spring())
-    assert built.isValid() and _check_ok(built)
-    assert not [f for f in geometry.findings if f.rule == "final-guard"]
-
-
-def test_final_guard_second_look_at_a_false_face_self_intersection():
-    """OCC's boolean check reports a face running into itself on this solid (fuzz case 1661: a
-    rectangle along a helix, closing to a point), but the face cut in halves passes, the halves
-    meet only on their common line (their intersection is 1.92 mm long, the scaled section's
-    side) and the parts away from the cut are 4.8 mm apart: the guard keeps it, with a note.
-    Faces that do cross are still refused."""
-    from GenCone.occ.build import _faces_meet_only_at_their_edges, _meets_only_on
-
-    shape, flagged = occ_complaint("occ_false_self_intersection.brep", "Error in Face: BOPAlgo SelfIntersect")
-    note = final_guard(shape)
-    assert (note is not None) == flagged and (not flagged or "meets the others only on its edges" in note)
-    if flagged:  # with the faces' patches, GenCone's grid stands for OCC's face-by-face sections
-        import fuzz_cases
-
-        geometry = build_shape(cone_spec(**fuzz_cases.case(1661)[1]), check=False, guard=False)[1]
-        assert "grid of the built faces finds no crossing" in final_guard(shape, patches=geometry.patches)
-        folded = build_shape(cone_spec(trajectory=Part.makeHelix(4.0, 12.0, 15.0).Edges[0],
-                                       section=Part.makeCircle(3.0)), check=False, guard=False)[1]
-        with pytest.raises(ValidityError, match="final-guard"):
-            final_guard(shape, patches=folded.patches)
-    def square(*corners):
-        return Part.Face(Part.makePolygon([V(*c) for c in corners + corners[:1]]))
-
-    a = square((0, 0, 0), (10, 0, 0), (10, 10, 0), (0, 10, 0))
-    b = square((5, 2, -5), (5, 8, -5), (5, 8, 5), (5, 2, 5))  # crosses a along a 6 mm line
-    assert a.section(b).Length == pytest.approx(6.0)
-    assert not _meets_only_on(a, b, [])
-    assert not _meets_only_on(a, b, a.Edges)  # the crossing is not on a's sides
-    assert _meets_only_on(a, square((0, 0, 1), (10, 0, 1), (10, 10, 1), (0, 10, 1)), [])  # parallel, apart
-    hinge = square((0, 0, 0), (0, 0, 5), (0, 10, 5), (0, 10, 0))  # meets a along its side x = 0
-    shared = [e for e in a.Edges if abs(e.BoundBox.XMax) < 1e-9 and abs(e.BoundBox.XMin) < 1e-9]
-    assert _meets_only_on(a, hinge, shared)
-    assert not _meets_only_on(a, hinge, [e for e in a.Edges if not any(e.isSame(x) for x in shared)])
-    crossing = Part.Compound([a, b])
-    assert not _faces_meet_only_at_their_edges(crossing)  # each face is fine alone: refused
-    with pytest.raises(ValidityError, match="final-guard"):
-        final_guard(crossing)

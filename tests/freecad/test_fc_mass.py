@@ -1,0 +1,157 @@
+"""Mass properties as FreeCAD's own tools read them (issue 16, item 3): ``Shape.Volume``,
+``Shape.Area`` and ``Shape.CenterOfMass`` of cones against closed forms, to 1e-6 relative.
+
+OCC integrates a face with one Gauss rule per direction over the whole face (see the face-size
+rule in GenCone.occ.build); these cases would be 1e-3 off without that rule."""
+
+import math
+
+import numpy as np
+import FreeCAD
+import Part
+import pytest
+
+from GenCone.occ import build_shape, cone_spec
+from GenCone.occ import build as occ_build
+
+V = FreeCAD.Vector
+
+
+def closed_spine(height=8.0):
+    """A closed periodic B-spline through 8 points (FreeCAD's own interpolation); 3D unless
+    ``height`` is 0."""
+    pts = [V(30 * math.cos(t), 30 * math.sin(t) + 5 * math.sin(2 * t), height * math.sin(3 * t))
+           for t in np.linspace(0, 2 * math.pi, 9)[:-1]]
+    curve = Part.BSplineCurve()
+    curve.interpolate(pts, PeriodicFlag=True)
+    return curve.toShape()
+
+
+def rectangle(w, h):
+    pts = [V(-w / 2, -h / 2, 0), V(w / 2, -h / 2, 0), V(w / 2, h / 2, 0), V(-w / 2, h / 2, 0)]
+    return Part.makePolygon(pts + pts[:1])
+
+
+def curve_centroid(edge, n=4000):
+    """(1/L) integral of C(s) ds, by Gauss-Legendre on each of n pieces of the edge's range
+    (OCC's own evaluation of the curve, no GenCone code)."""
+    x, w = np.polynomial.legendre.leggauss(8)
+    t0, t1 = edge.ParameterRange
+    cuts = np.linspace(t0, t1, n + 1)
+    total, length = np.zeros(3), 0.0
+    for a, b in zip(cuts[:-1], cuts[1:]):
+        for xi, wi in zip(x, w):
+            t = 0.5 * (a + b) + 0.5 * (b - a) * xi
+            speed = edge.derivative1At(t).Length * wi * 0.5 * (b - a)
+            total += speed * np.array(tuple(edge.valueAt(t)))
+            length += speed
+    return total / length, length
+
+
+def relative(a, b):
+    return abs(a / b - 1)
+
+
+@pytest.mark.parametrize("height", [8.0, 0.0])
+def test_rectangle_ring_along_a_closed_spline(height):
+    """A 2x6 rectangle centred on a closed spline, rotation-minimizing (the issue's case: OCC's
+    volume was 1.7 % low on faces of 56 spans): V = A L (Pappus). On the planar spline the frame
+    does not turn about the tangent, so the lateral area is perimeter x L too (the section is
+    centrally symmetric); round the 3D one the frame's closing twist is spread along it, which
+    moves the section's points along their planes and adds area."""
+    spine = closed_spine(height)
+    shape, _ = build_shape(cone_spec(spine, rectangle(2.0, 6.0), frame="RotationMinimizing", tolerance=1e-6))
+    L = spine.Length
+    print("rectangle ring: volume %.2e, area %.2e" % (relative(shape.Volume, 12 * L), relative(shape.Area, 16 * L)))
+    assert relative(shape.Volume, 12.0 * L) < 1e-6
+    if height == 0:
+        assert relative(shape.Area, 16.0 * L) < 1e-6
+
+
+def test_round_tube_along_a_closed_3d_spline():
+    """A circle r = 2 round the same closed spline (Frenet): V = pi r^2 L, A = 2 pi r L, and the
+    centre of mass is the spine's centroid (the section is isotropic and the integral of the
+    curvature vector round a closed curve is 0)."""
+    spine = closed_spine()
+    shape, _ = build_shape(cone_spec(spine, Part.makeCircle(2.0), tolerance=1e-6))
+    centroid, L = curve_centroid(spine)
+    assert relative(L, spine.Length) < 1e-9
+    assert relative(shape.Volume, math.pi * 4 * L) < 1e-6
+    assert relative(shape.Area, 4 * math.pi * L) < 1e-6
+    com = np.array(tuple(shape.CenterOfMass))
+    assert np.linalg.norm(com - centroid) < 1e-6 * 30.0
+
+
+def test_torus():
+    """A circle r = 3 round a circle R = 20: V = 2 pi^2 R r^2, A = 4 pi^2 R r, centre at the axis."""
+    ring = Part.makeCircle(20.0, V(1, 2, 3), V(0, 0, 1))
+    shape, _ = build_shape(cone_spec(ring, Part.makeCircle(3.0), tolerance=1e-6))
+    assert relative(shape.Volume, 2 * math.pi ** 2 * 20 * 9) < 1e-6
+    assert relative(shape.Area, 4 * math.pi ** 2 * 20 * 3) < 1e-6
+    assert (shape.CenterOfMass - V(1, 2, 3)).Length < 1e-6 * 20
+
+
+def test_frustum_volume_area_and_centre_of_mass():
+    h, r0, r1 = 60.0, 10.0, 4.0
+    shape, _ = build_shape(cone_spec(Part.makeLine(V(0, 0, 0), V(0, 0, h)), Part.makeCircle(r0),
+                                     profile=[(0, 1), (1, r1 / r0)], tolerance=1e-6))
+    volume = math.pi * h * (r0 * r0 + r0 * r1 + r1 * r1) / 3
+    area = math.pi * (r0 + r1) * math.hypot(h, r0 - r1) + math.pi * (r0 * r0 + r1 * r1)
+    z = h * (r0 * r0 + 2 * r0 * r1 + 3 * r1 * r1) / (4 * (r0 * r0 + r0 * r1 + r1 * r1))
+    assert relative(shape.Volume, volume) < 1e-6
+    assert relative(shape.Area, area) < 1e-6
+    assert abs(shape.CenterOfMass.z - z) < 1e-6 * h and math.hypot(shape.CenterOfMass.x, shape.CenterOfMass.y) < 1e-6 * h
+
+
+def test_elliptic_tube_along_an_arc_with_planar_caps():
+    """An ellipse 4 x 1.5 swept along a quarter circle of radius 40 (Frenet: the ellipse's axes
+    in the normal and binormal directions), planar caps: V = pi a b L (Pappus, the centroid on
+    the arc), lateral area = perimeter L (the ellipse is centrally symmetric)."""
+    arc = Part.ArcOfCircle(Part.Circle(V(0, 0, 0), V(0, 0, 1), 40.0), 0.0, math.pi / 2).toShape()
+    ellipse = Part.Ellipse(V(0, 0, 0), 4.0, 1.5).toShape()
+    shape, _ = build_shape(cone_spec(arc, Part.Wire(ellipse), tolerance=1e-6))
+    L = arc.Length
+    assert relative(shape.Volume, math.pi * 4.0 * 1.5 * L) < 1e-6
+    caps = [f for f in shape.Faces if isinstance(f.Surface, Part.Plane)]
+    assert len(caps) == 2 and all(relative(f.Area, math.pi * 6.0) < 1e-6 for f in caps)
+    lateral = sum(f.Area for f in shape.Faces if not isinstance(f.Surface, Part.Plane))
+    assert relative(lateral, ellipse.Length * L) < 1e-6
+
+
+def test_the_face_size_rule_is_what_keeps_the_volume():
+    """The same rectangle ring with faces of 4x the spans the rule allows (POINTS_PER_SPAN 1
+    instead of 4): OCC's volume moves off by far more than 1e-6, so the rule is what holds it."""
+    spine = closed_spine()
+    spec = cone_spec(spine, rectangle(2.0, 6.0), frame="RotationMinimizing", tolerance=1e-6)
+    _, geometry = build_shape(spec, check=False, guard=False)
+    exact = 12.0 * spine.Length
+    good = occ_build.cone_shape(geometry).Volume
+    saved = occ_build.POINTS_PER_SPAN
+    try:
+        occ_build.POINTS_PER_SPAN = 1
+        coarse = occ_build.cone_shape(geometry).Volume
+    finally:
+        occ_build.POINTS_PER_SPAN = saved
+    print("rule: %.2e, 4x the spans: %.2e" % (relative(good, exact), relative(coarse, exact)))
+    assert relative(good, exact) < 1e-6 < relative(coarse, exact)
+
+
+@pytest.mark.parametrize("spans, degree", [(1, 1), (1, 3), (3, 5), (40, 5)])
+def test_faces_get_enough_gauss_points_for_their_spans_across(spans, degree):
+    """The rule as OCC sees a surface: every face of it holds at most N / 4 spans in each
+    direction, N = min(61, max(8, 2 (d_v + 1) n_v)) the points OCC's rule takes (knots were
+    inserted along v where N was too small for 15 section spans)."""
+    u_knots = list(np.linspace(0, 1, 16))  # 15 spans across, cubic
+    v_knots = list(np.linspace(0, 1, spans + 1))
+    surface = Part.BSplineSurface()
+    nu, nv = 15 + 3, spans + degree
+    poles = [[(i, j, math.sin(i + j)) for j in range(nv)] for i in range(nu)]
+    surface.buildFromPolesMultsKnots(poles, [4] + [1] * 14 + [4], [degree + 1] + [1] * (spans - 1) + [degree + 1],
+                                     u_knots, v_knots, False, False, 3, degree)
+    ranges = occ_build.face_ranges(surface)
+    n = min(61, max(8, 2 * max(4, (surface.VDegree + 1) * (surface.NbVKnots - 1))))
+    assert surface.VDegree >= 3  # simple knots stay C2
+    for u0, u1, v0, v1 in ranges:
+        across = sum(1 for k in surface.getUKnots() if u0 < k <= u1)
+        along = sum(1 for k in surface.getVKnots() if v0 < k <= v1)
+        assert 4 * across <= n and 4 * along <= n

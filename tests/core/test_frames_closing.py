@@ -19,6 +19,7 @@ from GenCone.core.bspline import Nurbs, spline_interpolation
 from GenCone.core.cone import ConeSpec, Section, build_cone
 from GenCone.core.errors import ValidityError
 from GenCone.core.frames import FrameField, minimal_rotation, rotate_about, signed_angle
+from GenCone.core.laws import ConstantProfile
 from GenCone.core import quaternion as quat
 from GenCone.core.path import Path, nurbs_line
 
@@ -65,9 +66,10 @@ def closing_jump(path):
 
 
 def assert_continuous(frames, s):
+    """No jump: every step of the frames is O(ds) (the ring's frames turn by 0.24 rad/mm at most)."""
     f = frames.at(s)
     steps = np.linalg.norm(np.diff(f, axis=0), axis=(1, 2))
-    assert steps.max() < 0.05 * (s[1] - s[0]) * 10  # O(ds): the ring's frames turn < 0.1 rad/mm
+    assert steps.max() < 0.5 * (s[1] - s[0])
 
 
 def test_a_c1_ring_has_a_jump_of_the_frenet_normal_where_it_closes():
@@ -174,18 +176,13 @@ def test_every_mode_comes_back_round_a_closed_polygon(mode):
 @pytest.mark.parametrize("path_of", [lambda: Path([c1_ring()]), three_piece_ring, skew_quadrilateral])
 @pytest.mark.parametrize("mode", ["Frenet", "UpVector"])
 def test_closed_cones_close_into_rings(path_of, mode):
-    """The cone of a 2 x 6 rectangle (its roll matters) on each closed trajectory is a ring."""
+    """The cone of a 2 x 6 rectangle (its roll matters) on each closed trajectory is a ring
+    (scaled to 0.4 x 1.2 round the quadrilateral, whose mitred corners it must not overlap)."""
     rect = [[1, -3], [1, 3], [-1, 3], [-1, -3], [1, -3]]
     section = Section.from_curves([nurbs_line(rect[i], rect[i + 1]) for i in range(4)])
     scale = 0.2 if path_of is skew_quadrilateral else 1.0
-    spec = ConeSpec(path_of(), section, frame_mode=mode, profile=_constant(scale))
+    spec = ConeSpec(path_of(), section, frame_mode=mode, profile=ConstantProfile(scale))
     assert build_cone(spec).ring
-
-
-def _constant(scale):
-    from GenCone.core.laws import ConstantProfile
-
-    return ConstantProfile(scale)
 
 
 def test_a_frame_that_cannot_close_names_itself_and_the_fix():

@@ -25,6 +25,7 @@ and measures right.
 """
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import List, Optional, Tuple
 
 import numpy as np
@@ -33,7 +34,8 @@ from .bspline import Nurbs, spline_interpolation
 from .errors import InputError, NonPlanarSectionError, OpenSectionError, ProfileError, ValidityError
 from .linalg import clip, cross
 from .frames import FRAME_MODES, make_frames, unit_tangent
-from .laws import TWIST_ALONG, ConstantProfile, LinearTwist, MatchedProfile, OrientationLaw, ProfileLaw, TwistLaw
+from .laws import (TWIST_ALONG, ConstantProfile, LinearTwist, MatchedProfile, OrientationLaw, ProfileLaw, TwistLaw,
+                   turning_points)
 from .path import CircularArc, Path, torsion
 from .morph import plan_morph
 from .sampling import adaptive_interpolation, adaptive_segments, circle_interpolation
@@ -115,8 +117,6 @@ class ConeSpec:
     sections: Optional[List[Tuple[float, Section]]] = None  # key sections at p > 0 (morphing, III.2.3.2)
     solid: bool = True
     tolerance: float = 1e-3
-    #: derived data shared by the validity check and the build (the frame field)
-    cache: dict = field(default_factory=dict, repr=False, compare=False)
 
 
 @dataclass
@@ -334,22 +334,61 @@ class SmoothingRoll:
         return -(np.maximum(s[:, None] - self.soft[None, :], 0.0) @ self.jumps)
 
 
+@dataclass(eq=False)
+class Prepared:
+    """Derived data of one :class:`ConeSpec` that the validity check and the build both use,
+    each made once, when first asked for: the frame field, the smoothing roll of a round tube
+    and the profile's turning points. Nothing is computed when it is made, so a spec that the
+    input rules refuse raises nothing here. Made by :func:`prepare`; it holds for the spec as
+    it is when first asked (a changed spec needs a new one)."""
+
+    spec: ConeSpec
+
+    @cached_property
+    def frames(self):
+        """The frame field of the spec's trajectory and frame mode."""
+        spec = self.spec
+        return make_frames(spec.trajectory, spec.frame_mode, spec.up_vector, spec.spread_closing_twist)
+
+    @cached_property
+    def roll(self):
+        """The :class:`SmoothingRoll` of a round tube (:func:`round_section`) in a Frenet frame
+        defined all along an open trajectory, when it has knots to smooth; else None."""
+        spec = self.spec
+        if not self.frames.pointwise or spec.trajectory.closed or round_section(spec) is None:
+            return None
+        roll = SmoothingRoll(spec.trajectory)
+        return roll if len(roll.soft) else None
+
+    @cached_property
+    def profile_turns(self):
+        """The profile parameters p where x(p) turns back (:func:`turning_points`)."""
+        return [t for t, _ in turning_points(self.spec.profile)]
+
+
+def prepare(spec):
+    """The :class:`Prepared` data of ``spec``, to hand to :func:`build_cone` and to the
+    validity check so that both use the same frames."""
+    return Prepared(spec)
+
+
 class ConeSampler:
     """Exact evaluation of the cone of the prepared section: placements and pole tracks.
 
     A round tube in a Frenet frame (:func:`round_section`) is turned by its
     :class:`SmoothingRoll` instead of the twist, which cannot change its shape.
+    ``prepared``: the spec's :class:`Prepared` (made here when not given).
     """
 
-    def __init__(self, spec, pieces, morph=None):
+    def __init__(self, spec, pieces, morph=None, prepared=None):
+        if prepared is None:
+            prepared = prepare(spec)
+        elif prepared.spec is not spec:
+            raise ValueError("the prepared data given to ConeSampler belong to another ConeSpec")
         self.spec = spec
         self.morph = morph
         self.path = spec.trajectory
-        key = ("frames", spec.frame_mode, tuple(spec.up_vector), spec.spread_closing_twist)
-        self.frames = spec.cache.get(key)
-        if self.frames is None:
-            self.frames = make_frames(self.path, spec.frame_mode, spec.up_vector, spec.spread_closing_twist)
-            spec.cache[key] = self.frames
+        self.frames = prepared.frames
         self.profile2, self.profile3 = matched_profiles(spec)
         self._miters = _miter_shears(self.path, self.frames) if spec.frame_mode != "Fixed" else None
         self.pieces = pieces
@@ -357,12 +396,7 @@ class ConeSampler:
         sizes = [len(pc.poles) for pc in pieces]
         self.slices = np.split(np.arange(sum(sizes)), np.cumsum(sizes)[:-1])
         self.end_rows = {}  # p (0 or 1) -> (origin, map) of the last placement there
-        self.roll = None
-        if self.frames.pointwise and morph is None and not self.path.closed and round_section(spec) is not None:
-            roll = spec.cache.get("roll")
-            if roll is None:
-                roll = spec.cache["roll"] = SmoothingRoll(self.path)
-            self.roll = roll if len(roll.soft) else None
+        self.roll = prepared.roll if morph is None else None
 
     def placement(self, p):
         """Origins T (m, 3) and linear maps A = F . Omega . Pi (m, 3, 3) at parameters p."""
@@ -718,8 +752,10 @@ def _ends_of(spec, sampler, tol):
     return start_collapsed, end_collapsed, ring
 
 
-def build_cone(spec):
-    """Sample the cone described by ``spec`` and return its B-spline faces (:class:`ConeGeometry`)."""
+def build_cone(spec, prepared=None):
+    """Sample the cone described by ``spec`` and return its B-spline faces (:class:`ConeGeometry`).
+    ``prepared``: the spec's :class:`Prepared`, shared with the validity check (made here when
+    not given)."""
     tol = validate(spec)
     grid = np.linspace(0.0, 1.0, 2001)
     scales = [spec.profile.evaluate(grid)[1]]
@@ -739,7 +775,7 @@ def build_cone(spec):
         pieces = prepare_section(spec.section, tol / (2 * scale), SECTION_SHARE)
     section_error = max(pc.error for pc in pieces) * scale
     tol_u = tol - section_error
-    sampler = ConeSampler(spec, pieces, morph)
+    sampler = ConeSampler(spec, pieces, morph, prepared)
     length = spec.trajectory.length
 
     if sampler.profile2 is not None and spec.solid and spec.section.closed:

@@ -25,6 +25,8 @@ class ProfileLaw:
     breaks = ()
     #: True when x(p) = p exactly (the section moves along the trajectory at a steady pace)
     identity_x = False
+    #: True when the profile is (p, constant): one scale all along, no curve of its own to check
+    is_constant = False
 
     def evaluate(self, p):
         raise NotImplementedError
@@ -63,6 +65,7 @@ class ConstantProfile(ProfileLaw):
     """P(p) = (p, value): the section keeps one scale along the whole trajectory."""
 
     identity_x = True
+    is_constant = True
 
     def __init__(self, value=1.0):
         value = float(value)

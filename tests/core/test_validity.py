@@ -11,8 +11,9 @@ from GenCone.core.cone import ConeSpec, Section
 from GenCone.core.errors import ValidityError
 from GenCone.core.laws import CurveProfile, LinearTwist, PointsProfile
 from GenCone.core.path import Path, nurbs_line
-from GenCone.core.validity import (RULES, _Checker, aabb_pairs, check_spec, require_valid, segment_distance,
-                                   segments_cross_2d, surface_crossings, triangle_distances, triangles_cross)
+from GenCone.core.validity import (RULES, aabb_pairs, check_spec, require_valid, segment_distance, segments_cross_2d,
+                                   surface_crossings, triangle_distances, triangles_cross)
+from GenCone.core.validity.overlap import _sections_overlap
 
 from test_sweep_rules import VASE, axis, circle, polygon
 
@@ -133,7 +134,7 @@ def test_a_section_slipping_between_two_others_is_caught_by_the_bands():
     nz, nx = np.array([0, 0, 1.0]), np.array([1.0, 0, 0])
     for a in (a0, a1):
         for b in (b0, b_mid, b1):
-            assert not _Checker._sections_overlap(a, nz, b, nx)
+            assert not _sections_overlap(a, nz, b, nx)
     # the bands: quads (a0[j], a1[j], a1[j+1], a0[j+1]) and (b0[k], b1[k], b1[k+1], b0[k+1])
     tris_a, tris_b = [], []
     for j in range(4):
@@ -210,6 +211,32 @@ def test_every_violation_is_listed_and_downgraded_rules_only_warn():
     assert warnings and all(f.severity == "warning" for f in warnings)
 
 
+def test_the_check_and_the_build_share_one_prepared():
+    """prepare(spec) makes the derived data once, when first asked for: the check and the build
+    given the same Prepared use the same frame field (and a round tube's roll); a spec the
+    input rules refuse raises nothing when prepared, and a Prepared of another spec is refused."""
+    from GenCone.core.cone import ConeSampler, build_cone, prepare, prepare_section
+
+    t = np.linspace(0.0, 2 * math.pi, 25)
+    knots, poles = spline_interpolation(t, np.stack([10 * np.cos(t), 10 * np.sin(t), t], axis=1), 3)
+    spec = ConeSpec(Path([Nurbs(3, knots, poles)]), one_curve_circle(2.0))
+    prepared = prepare(spec)
+    assert "frames" not in vars(prepared)  # nothing made yet
+    assert check_spec(spec, prepared=prepared) == []
+    frames, roll = prepared.frames, prepared.roll
+    assert roll is not None  # a round tube in a Frenet frame along a cubic: its roll smooths the knots
+    build_cone(spec, prepared)
+    assert prepared.frames is frames and prepared.roll is roll
+    sampler = ConeSampler(spec, prepare_section(spec.section, 1e-3), prepared=prepared)
+    assert sampler.frames is frames and sampler.roll is roll
+    with pytest.raises(ValueError, match="another ConeSpec"):
+        ConeSampler(ConeSpec(spec.trajectory, circle(2.0)), sampler.pieces, prepared=prepared)
+    bad = ConeSpec(axis(), circle(5.0), frame_mode="Sideways")
+    assert [f.rule for f in check_spec(bad, prepared=prepare(bad))] == ["input"]
+    turning = prepare(ConeSpec(axis(), circle(2.0), PointsProfile(TURNING)))
+    assert len(turning.profile_turns) == 2 and prepare(spec).profile_turns == []
+
+
 # --------------------------------------------------------------------------- primitives
 
 
@@ -246,6 +273,7 @@ def test_aabb_pair_runs_give_every_pair_once_in_small_runs(monkeypatch, d):
     a hundred million): each pair in exactly one run, none missing, and aabb_pairs (built from
     the runs) gives the same arrays in the same order whatever the run size."""
     import GenCone.core.validity as validity
+    from GenCone.core.validity import broadphase
 
     rng = np.random.default_rng(10 + d)
     n = 700
@@ -254,7 +282,7 @@ def test_aabb_pair_runs_give_every_pair_once_in_small_runs(monkeypatch, d):
     size = np.where(np.arange(n) < 300, rng.uniform(0, 0.05, n), rng.uniform(1, 8, n))
     hi = lo + size[:, None] * rng.uniform(0.5, 1, (n, d))
     whole = aabb_pairs(lo, hi)
-    monkeypatch.setattr(validity, "_PAIR_RUN", 37)
+    monkeypatch.setattr(broadphase, "_PAIR_RUN", 37)
     runs = list(validity.aabb_pair_runs(lo, hi))
     assert len(runs) > 10
     pairs = [(a, b) for ra, rb in runs for a, b in zip(ra.tolist(), rb.tolist())]
@@ -272,7 +300,7 @@ resource.setrlimit(resource.RLIMIT_AS, (%d, resource.getrlimit(resource.RLIMIT_A
 sys.path.insert(0, %r)
 import numpy as np
 from GenCone.core.cone import SurfacePatch
-from GenCone.core.validity import CROSSINGS_ENOUGH, crossings_text, surface_crossings
+from GenCone.core.validity import TOLERANCES, crossings_text, surface_crossings
 # an annulus wound 30 times over itself, its turns sloping up and down in turn: they cross
 # along one circle, and every triangle's box overlaps those of all the other turns
 u = np.linspace(0, 60 * np.pi, 30 * 64 + 1)
@@ -282,7 +310,7 @@ nu, nv = poles.shape[:2]
 patch = SurfacePatch(1, np.r_[0.0, np.arange(nu), nu - 1.0], False, 1, np.r_[0.0, np.arange(nv), nv - 1.0], False,
                      poles, (0.0, nu - 1.0), 0)
 count = surface_crossings([patch])
-assert count >= CROSSINGS_ENOUGH, count
+assert count >= TOLERANCES.crossings_enough, count
 print(crossings_text(count))
 """
 
@@ -407,15 +435,15 @@ def test_triangle_distances():
 def test_cross_pairs_in_runs(monkeypatch):
     """Boxes crowding into a few cells (a cone closing to a point) give many candidates: they
     are taken in runs, with the same pairs as at once."""
-    from GenCone.core import validity
+    from GenCone.core.validity import broadphase
 
     rng = np.random.default_rng(3)
     slo = rng.normal(size=(300, 3)) * 0.1
     llo = rng.normal(size=(400, 3)) * 0.1
     shi, lhi = slo + 0.05, llo + 0.05
-    whole = validity._cross_pairs(slo, shi, llo, lhi)
-    monkeypatch.setattr(validity, "_PAIR_RUN", 50)
-    runs = validity._cross_pairs(slo, shi, llo, lhi)
+    whole = broadphase._cross_pairs(slo, shi, llo, lhi)
+    monkeypatch.setattr(broadphase, "_PAIR_RUN", 50)
+    runs = broadphase._cross_pairs(slo, shi, llo, lhi)
     i, j = np.nonzero(np.all((slo[:, None] <= lhi[None]) & (llo[None] <= shi[:, None]), axis=2))
     assert len(i) > 1000
     expected = set(zip(i.tolist(), j.tolist()))
@@ -545,7 +573,7 @@ def tube_band(centre, axis_dir, radius, length, k=16):
 ])
 def test_face_crossings_of_a_band_and_a_square_face(centre, radius, hit, near):
     """A band of a tube running along x (parallel to the face z = 0, 0 <= x, y <= 10)."""
-    from GenCone.core.validity import _face_crossings
+    from GenCone.core.validity.ends import _face_crossings
 
     first, second = tube_band(centre, (0.0, 1.0, 0.0), radius, 2.0)
     h, n = _face_crossings(square_face(), first, second, 1e-9, 0.05)

@@ -167,20 +167,45 @@ def make_junction(first, second, tolerance=None, doc=None, name="ConeJunction"):
     return obj
 
 
-def check(obj=None, **inputs):
+#: The rule name of what OCC's own checks find on a built shape (:func:`check` with ``occ``).
+OCC_RULE = "occ-check"
+
+
+def check(obj=None, occ=False, **inputs):
     """Validity findings (:class:`GenCone.core.validity.Finding`) of a GeneralizedCone object,
     or of make_cone-style keyword inputs, without building anything: an empty list when the
-    cone is valid. Inputs that cannot be read give one finding of the ``input`` rule."""
+    cone is valid. Inputs that cannot be read give one finding of the ``input`` rule.
+
+    ``occ``: also run OCC's own checks (BRepCheck, the boolean operations' check that booleans,
+    fillets and STEP export rely on, inside-out solids: :func:`GenCone.occ.occ_problems`) on the
+    shape, which a recompute does not pay for (0.2-3 s); each problem is a finding of the
+    ``occ-check`` rule. For an object that is its current shape (also a ConeJunction's); for
+    keyword inputs the cone is built first, when the check passes."""
     from .objects.cone import warned_rules
+    from .occ import occ_problems
 
-    try:
-        if obj is not None:
-            warn = warned_rules(obj.Checks)
-            spec = cone_spec(**inputs_of(obj))
-        else:
-            warn = tuple(inputs.pop("warn", ()) or ())
-            spec = cone_spec(**inputs)
-    except GenConeError as err:
-        return [Finding(INPUT_RULE, str(err))]
-    return check_spec(spec, warn)
-
+    if obj is not None and getattr(getattr(obj, "Proxy", None), "Type", None) == "ConeJunction":
+        findings = []
+    else:
+        try:
+            if obj is not None:
+                warn = warned_rules(obj.Checks)
+                spec = cone_spec(**inputs_of(obj))
+            else:
+                warn = tuple(inputs.pop("warn", ()) or ())
+                spec = cone_spec(**inputs)
+        except GenConeError as err:
+            return [Finding(INPUT_RULE, str(err))]
+        findings = check_spec(spec, warn)
+    if not occ:
+        return findings
+    if obj is not None:
+        shape = obj.Shape
+    elif any(f.severity == "error" for f in findings):
+        return findings
+    else:
+        shape = build_shape(spec, warn, check=False)[0]
+    if shape.isNull():
+        return findings + [Finding(OCC_RULE, "there is no shape to check: recompute the object first")]
+    return findings + [Finding(OCC_RULE, "%s; the shape may fail booleans, fillets or STEP export: please report "
+                                         "it with this file" % problem) for problem in occ_problems(shape)]

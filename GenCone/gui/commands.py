@@ -89,6 +89,46 @@ class CommandConeJunction:
             report("Cone junction", str(err))
 
 
+def gencone_objects(selection):
+    """The GeneralizedCone and ConeJunction objects among selected objects."""
+    return [o for o in selection if getattr(getattr(o, "Proxy", None), "Type", None) in ("GeneralizedCone", "ConeJunction")]
+
+
+class CommandCheckWithOCC:
+    """OCC's full check of the selected cones, on demand: a recompute trusts GenCone's validity
+    check and construction and runs only BRepCheck, so this is where a user (or a STEP export
+    about to happen) gets OCC's boolean check, as Part's Check geometry runs it."""
+
+    def GetResources(self):
+        return {
+            "Pixmap": resources.icon("GenCone_CheckOCC"),
+            "MenuText": "Check with OCC",
+            "ToolTip": "Run OCC's own checks (BRepCheck and the boolean operations' check) on the selected\n"
+                       "generalized cones and junctions, with GenCone's validity check; a recompute does not\n"
+                       "run OCC's boolean check (it takes 0.2-3 s). Select one or more cones.",
+        }
+
+    def IsActive(self):
+        return bool(gencone_objects(FreeCADGui.Selection.getSelection()))
+
+    def Activated(self):
+        from PySide import QtGui
+
+        import GenCone
+
+        lines = []
+        for obj in gencone_objects(FreeCADGui.Selection.getSelection()):
+            findings = GenCone.check(obj, occ=True)
+            for f in findings:
+                FreeCAD.Console.PrintWarning("%s: %s\n" % (obj.Label, f))
+            if findings:
+                lines.append("%s: %d problem(s)\n%s" % (obj.Label, len(findings), "\n".join("  " + str(f) for f in findings)))
+            else:
+                FreeCAD.Console.PrintMessage("%s: OCC's checks and GenCone's validity check pass\n" % obj.Label)
+                lines.append("%s: OCC's checks and GenCone's validity check pass" % obj.Label)
+        QtGui.QMessageBox.information(FreeCADGui.getMainWindow(), "Check with OCC", "\n\n".join(lines))
+
+
 def report(title, message):
     """Tell the user in the report view and in a message box."""
     FreeCAD.Console.PrintError("%s: %s\n" % (title, message))
@@ -99,5 +139,6 @@ def report(title, message):
 
 FreeCADGui.addCommand("GenCone_GeneralizedCone", CommandGeneralizedCone())
 FreeCADGui.addCommand("GenCone_ConeJunction", CommandConeJunction())
+FreeCADGui.addCommand("GenCone_CheckWithOCC", CommandCheckWithOCC())
 
-COMMANDS = ["GenCone_GeneralizedCone", "GenCone_ConeJunction"]
+COMMANDS = ["GenCone_GeneralizedCone", "GenCone_ConeJunction", "GenCone_CheckWithOCC"]

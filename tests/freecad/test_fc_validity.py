@@ -322,3 +322,14 @@ def test_a_hand_edited_or_truncated_fcstd_gives_errors_not_a_crash(doc, tmp_path
     assert "Tolerance must be a positive length" in out["status"]
     assert out["invalid"] and out["volume_after"] == pytest.approx(volume, rel=1e-12)
     assert out["truncated"]  # opened what it could or refused; either way the process went on
+
+
+def test_check_with_occ_on_demand(bend):
+    """GenCone.check(obj, occ=True) adds what OCC's own checks find on the object's shape (a
+    recompute does not pay for OCC's boolean check); keyword inputs are built to be checked."""
+    assert GenCone.check(bend, occ=True) == []
+    assert GenCone.check(trajectory=Part.makeLine(V(0, 0, 0), V(0, 0, 40)), section=Part.makeCircle(4.0), occ=True) == []
+    bend.Shape = Part.Compound([Part.makeBox(10, 10, 10), Part.makeBox(10, 10, 10, V(5, 5, 5))])  # as if it were built so
+    findings = GenCone.check(bend, occ=True)
+    assert [f.rule for f in findings] == ["occ-check"] and "boolean check fails" in findings[0].message
+    assert GenCone.check(bend) == []  # without occ: the validity check alone, which passes

@@ -123,6 +123,21 @@ def run():
     step("scale_after_cancel", cone.ProfileScale)
     step("task_panel_closed", not Gui.Control.activeDialog())
 
+    # Check with OCC: enabled on a cone only, its verdict in a message box
+    from GenCone.gui import commands
+
+    Gui.Selection.clearSelection()
+    Gui.Selection.addSelection(doc.Name, traj.Name)
+    step("check_enabled_on_a_sketch", commands.CommandCheckWithOCC().IsActive())
+    Gui.Selection.clearSelection()
+    Gui.Selection.addSelection(doc.Name, cone.Name)
+    step("check_enabled_on_a_cone", commands.CommandCheckWithOCC().IsActive())
+    verdict = []
+    close_modal_later(verdict)
+    Gui.runCommand("GenCone_CheckWithOCC")
+    QtGui.QApplication.processEvents()
+    step("check_message", verdict)
+
     # a second cone and the junction command on the two cones
     second = GenCone_make(doc)
     Gui.Selection.clearSelection()

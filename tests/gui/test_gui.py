@@ -3,6 +3,7 @@ panel, undo, a screenshot. The driver (gui_driver.py) runs inside FreeCAD and re
 
 import json
 import os
+import signal
 import subprocess
 
 import pytest
@@ -23,11 +24,16 @@ def gui_run(tmp_path_factory):
     env = dict(os.environ, HOME=str(home), GENCONE_GUI_OUT=str(out), GENCONE_GUI_SHOT=shot,
                QTWEBENGINE_DISABLE_SANDBOX="1", XDG_RUNTIME_DIR=str(tmp))
     cmd = ["xvfb-run", "-a", "-s", "-screen 0 1280x900x24", "freecad", os.path.join(HERE, "gui_driver.py")]
+    # its own process group, so a hang ends what this test started and nothing else (xvfb-run
+    # does not pass a kill on to FreeCAD)
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
     try:
-        proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
-        log = proc.stdout[-3000:] + proc.stderr[-3000:]
+        stdout, stderr = proc.communicate(timeout=300)
+        log = stdout[-3000:] + stderr[-3000:]
     except subprocess.TimeoutExpired as err:
-        subprocess.run(["pkill", "-f", "gui_driver.py"])  # xvfb-run does not pass the kill on
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate()
         log = "timed out after %s s" % err.timeout
     partial = str(out) + ".partial"
     last = json.loads(open(partial).read())["steps"][-1:] if os.path.exists(partial) else []
@@ -84,3 +90,8 @@ def test_junction_command_joins_two_selected_cones(gui_run):
     assert gui_run["junctions_after_command"] == 1
     assert gui_run["junction_valid"]
     assert gui_run["junction_children"] == ["GeneralizedCone", "SecondCone"]
+
+
+def test_check_with_occ_command_reports_on_the_selected_cone(gui_run):
+    assert gui_run["check_enabled_on_a_sketch"] is False and gui_run["check_enabled_on_a_cone"] is True
+    assert len(gui_run["check_message"]) == 1 and "OCC's checks and GenCone's validity check pass" in gui_run["check_message"][0]

@@ -8,9 +8,11 @@ A circle of radius r is swept along a 3D spine in Frenet mode twice:
 * Part Sweep: ``Part.BRepOffsetAPI.MakePipeShell`` with ``setFrenetMode(True)``, the circle
   placed at the spine start perpendicular to its tangent, ``build()``, ``makeSolid()``.
 
-Both timed regions start from the spine edge and the radius and end with the solid. GenCone is
-timed without its validity check and final guard (Part Sweep checks nothing); "GC recompute"
-times them too, for information.
+Both timed regions start from the spine edge and the radius and end with the solid. The
+headline is GenCone's document recompute ("GC rec"): a GeneralizedCone whose inputs are
+Part::Feature objects, recomputed as FreeCAD does (reading the inputs, the validity check, the
+build, BRepCheck), which is what the user waits for; the build alone ("GC = PS ...", no check
+and no guard, as Part Sweep checks nothing) is printed beside it.
 
 Measured for every shape (the exact tube is the set of points at distance r from the spine):
 
@@ -46,8 +48,8 @@ tracks) and cone_shape (Part surfaces, caps, shell, solid), and within cone_shap
 every face, is timed too for comparison) and, for comparison, what sewing the same faces as
 loose copies takes (a round tube is one surface whose faces share their edges: not sewn).
 
-Target (issue): GenCone time <= 3x Part Sweep (default tolerances) at an error no larger,
-checked on every spine; prints TARGET MET or TARGET MISSED. The exit code is 0 unless
+Target (issue 16): GenCone's recompute <= 2x Part Sweep (default tolerances) at an error no
+larger, checked on every spine; prints TARGET MET or TARGET MISSED. The exit code is 0 unless
 something crashes.
 """
 
@@ -83,7 +85,7 @@ from GenCone.occ import build_shape, cone_spec  # noqa: E402
 
 V = FreeCAD.Vector
 
-TARGET_RATIO = 3.0
+TARGET_RATIO = 2.0  # the user's recompute (check included) / Part Sweep, issue 16
 RADIUS = 2.0
 GENCONE_DEFAULT_TOL = 1e-3
 # (label, setTolerance(Tol3d, BoundTol, TolAngular) arguments; None = MakePipeShell's defaults 1e-4, 1e-4, 1e-2)
@@ -156,12 +158,39 @@ def spine_info(edge, r, samples=2001):
 # --------------------------------------------------------------------------- builders
 
 
-def build_gencone(spine, r, tol, checked=False):
-    """The build alone (like Part Sweep, which checks nothing); ``checked``: a document's
-    recompute, with the validity check before and the final guard (OCC's boolean check) after."""
+def build_gencone(spine, r, tol):
+    """The build alone (like Part Sweep, which checks nothing)."""
     spec = cone_spec(spine, Part.makeCircle(r), frame="Frenet", tolerance=tol)
-    shape, geometry = build_shape(spec, check=checked, guard=checked)
+    shape, geometry = build_shape(spec, check=False, guard=False)
     return shape, geometry
+
+
+_DOCUMENTS = []
+
+
+def gencone_recompute(spine, r, tol):
+    """What the user gets: a GeneralizedCone in a document whose trajectory and section are
+    Part::Feature objects, recomputed as FreeCAD recomputes it (``touch`` then
+    ``doc.recompute()``: reading the inputs, the validity check, the build, BRepCheck and the
+    shape stored in the object). Returns the callable to time."""
+    import GenCone
+
+    doc = FreeCAD.newDocument("BenchTube%d" % len(_DOCUMENTS))
+    _DOCUMENTS.append(doc)
+    spine_obj = doc.addObject("Part::Feature", "Spine")
+    spine_obj.Shape = spine
+    circle = doc.addObject("Part::Feature", "Circle")
+    circle.Shape = Part.Wire(Part.makeCircle(r))
+    cone = GenCone.make_cone(spine_obj, circle, frame="Frenet", tolerance=tol, doc=doc)
+
+    def run():
+        cone.touch()
+        doc.recompute()
+        if cone.Status != "OK":
+            raise RuntimeError(cone.Status)
+        return cone.Shape, None
+
+    return run
 
 
 def build_sweep(spine, r, tols=None):
@@ -383,9 +412,9 @@ def run_spine(name, label, make, args, log):
         results[key] = m
 
     add_gencone("GC default", "GenCone default Tolerance", GENCONE_DEFAULT_TOL)
-    configs["GC recompute"] = {"builder": "GenCone", "setting": "default Tolerance, with the validity check and "
-                               "the final guard, as a document recompute", "tolerance": GENCONE_DEFAULT_TOL,
-                               "build": (lambda: build_gencone(spine, r, GENCONE_DEFAULT_TOL, checked=True))}
+    configs["GC recompute"] = {"builder": "GenCone", "setting": "default Tolerance, a document recompute "
+                               "(validity check, build, BRepCheck)", "tolerance": GENCONE_DEFAULT_TOL,
+                               "build": gencone_recompute(spine, r, GENCONE_DEFAULT_TOL)}
     results["GC recompute"] = dict(results["GC default"])
     matched = {}
     unmatched = {}
@@ -398,6 +427,10 @@ def run_spine(name, label, make, args, log):
         key = "GC = PS " + sname
         add_gencone(key, "tolerance matched to PS " + sname, tol, tried)
         matched[sname] = key
+        configs["GC rec = PS " + sname] = {"builder": "GenCone", "setting": "tolerance matched to PS %s, a document "
+                                           "recompute" % sname, "tolerance": tol,
+                                           "build": gencone_recompute(spine, r, tol)}
+        results["GC rec = PS " + sname] = dict(results[key])
 
     times = timed({k: c["build"] for k, c in configs.items()}, args.reps)
     for k in configs:
@@ -406,9 +439,9 @@ def run_spine(name, label, make, args, log):
     log("")
     log("PS = Part Sweep: default = MakePipeShell defaults (Tol3d 1e-4, BoundTol 1e-4, TolAngular 1e-2), "
         "loose = setTolerance(1e-3, 1e-3, 1e-2), tight = setTolerance(1e-6, 1e-6, 1e-4)")
-    log("GC = GenCone: default = Tolerance 1e-3 mm; 'GC = PS x' = largest tolerance whose dense error <= PS x's; "
-        "'GC recompute' = GC default plus the validity check and the final guard (OCC's boolean check), which a "
-        "document recompute runs and Part Sweep does not (for information, not in the comparison)")
+    log("GC = GenCone: default = Tolerance 1e-3 mm; 'GC = PS x' = the build alone at the largest tolerance whose "
+        "dense error <= PS x's; 'GC rec ...' = the same cone recomputed in a document as FreeCAD does it (reading "
+        "the inputs, the validity check, the build, BRepCheck): what the user waits for, the headline")
     head = "%-16s %9s %9s %9s %9s %9s %9s %9s %9s %9s %5s  %s" % (
         "config", "tolerance", "time ms", "err grid", "err dense", "GC bound", "volErrOCC", "volErrQuad",
         "areaErrQ", "areaErrOCC", "solid", "lateral surface (poles, degrees)")
@@ -441,8 +474,9 @@ def run_spine(name, label, make, args, log):
         notes.append(msg.strip())
 
     log("")
-    comparisons = [(matched[s], "PS " + s) for s, _ in SWEEP_SETTINGS if s in matched]
-    comparisons.append(("GC default", "PS default"))
+    comparisons = [("GC rec = PS " + s, "PS " + s) for s, _ in SWEEP_SETTINGS if s in matched]
+    comparisons += [(matched[s], "PS " + s) for s, _ in SWEEP_SETTINGS if s in matched]
+    comparisons += [("GC recompute", "PS default"), ("GC default", "PS default")]
     comp_out = []
     log("%-16s vs %-12s %10s %12s %12s  %s" % ("GenCone", "Part Sweep", "time ratio", "err GenCone", "err Sweep",
                                                "GenCone error no larger"))
@@ -454,11 +488,13 @@ def run_spine(name, label, make, args, log):
                                                        "yes" if ok_err else "no"))
         comp_out.append({"gencone": gk, "sweep": sk, "ratio": ratio, "err_gencone": g["err_dense"],
                          "err_sweep": s["err_dense"], "error_no_larger": ok_err})
-    primary = next((c for c in comp_out if c["gencone"] == "GC = PS default"), None)
+    primary = next((c for c in comp_out if c["gencone"] == "GC rec = PS default"), None)
+    build = next((c for c in comp_out if c["gencone"] == "GC = PS default"), None)
     met = bool(primary and primary["ratio"] <= TARGET_RATIO and primary["error_no_larger"])
-    log("Spine %r: GenCone / Part Sweep (default tolerances) at an error no larger = %s -> %s (target <= %gx)"
-        % (name, "%.2fx" % primary["ratio"] if primary else "n/a (no matching tolerance)",
-           "met" if met else "missed", TARGET_RATIO))
+    log("Spine %r: GenCone's recompute / Part Sweep (default tolerances) at an error no larger = %s -> %s (target "
+        "<= %gx); the build alone %s" % (name, "%.2fx" % primary["ratio"] if primary else "n/a (no matching tolerance)",
+                                         "met" if met else "missed", TARGET_RATIO,
+                                         "%.2fx" % build["ratio"] if build else "n/a"))
 
     clean = {k: {kk: vv for kk, vv in v.items() if kk != "build"} for k, v in configs.items()}
     return {
@@ -471,6 +507,7 @@ def run_spine(name, label, make, args, log):
         "unmatched": unmatched,
         "notes": notes,
         "primary_ratio": primary["ratio"] if primary else None,
+        "build_ratio": build["ratio"] if build else None,
         "target_met": met,
         "_spine_edge": spine,
         "_matched_tol": configs[matched["default"]]["tolerance"] if "default" in matched else None,
@@ -559,10 +596,12 @@ def main(argv=None):
 
     log("")
     log("=" * 118)
-    log("Summary (GenCone time / Part Sweep time, both at Part Sweep's default tolerances, GenCone's error no larger):")
+    log("Summary (GenCone's document recompute / Part Sweep, at Part Sweep's default tolerances, GenCone's error no "
+        "larger; the build alone beside it):")
     for s in spines:
-        log("  %-8s %s  %s" % (s["name"], "%.2fx" % s["primary_ratio"] if s["primary_ratio"] else "n/a",
-                              "met" if s["target_met"] else "missed"))
+        log("  %-8s recompute %s  %s   (build alone %s)" % (
+            s["name"], "%.2fx" % s["primary_ratio"] if s["primary_ratio"] else "n/a",
+            "met" if s["target_met"] else "missed", "%.2fx" % s["build_ratio"] if s["build_ratio"] else "n/a"))
     overall = all(s["target_met"] for s in spines)
     log("TARGET MET" if overall else "TARGET MISSED")
 

@@ -18,11 +18,12 @@ def build_shape(spec, warn=(), check=True, guard=True):
     was downgraded did warn (:func:`downgraded_guard`). Benchmarks of the build alone turn
     ``check`` and ``guard`` off.
     """
-    from ..core.cone import build_cone
+    from ..core.cone import build_cone, prepare
     from ..core.validity import require_valid
 
-    findings = require_valid(spec, warn) if check else []
-    geometry = build_cone(spec)
+    prepared = prepare(spec)  # the path's frames, roll and turning points, made once for both
+    findings = require_valid(spec, warn, prepared) if check else []
+    geometry = build_cone(spec, prepared)
     geometry.findings = findings
     shape = cone_shape(geometry, solid=spec.solid)
     if guard:

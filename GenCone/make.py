@@ -9,7 +9,7 @@ from .core.validity import INPUT_RULE, RULES, Finding, check_spec
 from .core.quaternion import to_angles_nbt
 from .objects.cone import GeneralizedCone, inputs_of
 from .occ import build_shape
-from .occ.inputs import cone_spec, is_number, is_point_list, xy
+from .occ.inputs import cone_spec, law_input
 
 
 def _as_document_input(doc, value, name, created):
@@ -70,30 +70,29 @@ def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", sol
     GeneralizedCone(obj)
     obj.Trajectory = trajectory if isinstance(trajectory, tuple) else (trajectory, [])
     obj.Section = section
-    if profile is None:
-        obj.ProfileScale = 1.0
-    elif is_number(profile):
-        obj.ProfileScale = float(profile)
-    elif is_point_list(profile):
-        obj.ProfilePoints = [FreeCAD.Vector(x, y, 0) for x, y in (xy(p) for p in profile)]
+    kind, value = law_input(profile)
+    if kind in ("none", "number"):
+        obj.ProfileScale = 1.0 if value is None else value
+    elif kind == "points":
+        obj.ProfilePoints = [FreeCAD.Vector(x, y, 0) for x, y in value]
     else:
-        obj.Profile = _as_document_input(doc, profile, "Profile", created)
-    if is_number(twist):
-        obj.Twist = float(twist)
-    elif twist is not None:
-        obj.TwistPoints = [FreeCAD.Vector(x, a, 0) for x, a in (xy(p) for p in twist)]
+        obj.Profile = _as_document_input(doc, value, "Profile", created)
+    kind, value = law_input(twist)
+    if kind == "number":
+        obj.Twist = value
+    elif kind == "points":
+        obj.TwistPoints = [FreeCAD.Vector(x, a, 0) for x, a in value]
     for n, law in ((2, profile2), (3, profile3)):
-        if law is None:
-            continue
-        if is_number(law):
+        kind, value = law_input(law)
+        if kind == "number":
             setattr(obj, "Profile%dMode" % n, "Scale")
-            setattr(obj, "Profile%dScale" % n, float(law))
-        elif is_point_list(law):
+            setattr(obj, "Profile%dScale" % n, value)
+        elif kind == "points":
             setattr(obj, "Profile%dMode" % n, "Points")
-            setattr(obj, "Profile%dPoints" % n, [FreeCAD.Vector(x, y, 0) for x, y in (xy(p) for p in law)])
-        else:
+            setattr(obj, "Profile%dPoints" % n, [FreeCAD.Vector(x, y, 0) for x, y in value])
+        elif kind == "curve":
             setattr(obj, "Profile%dMode" % n, "Curve")
-            setattr(obj, "Profile%d" % n, _as_document_input(doc, law, "Profile%d" % n, created))
+            setattr(obj, "Profile%d" % n, _as_document_input(doc, value, "Profile%d" % n, created))
     if sections:
         obj.Sections = [_as_document_input(doc, sec, "MorphSection", created) for _, sec in sections]
         obj.SectionPositions = [float(p) for p, _ in sections]
@@ -120,12 +119,8 @@ def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", sol
         ViewProviderGeneralizedCone(obj.ViewObject)
     doc.recompute()
     if obj.Status != "OK":
-        # rebuild outside the recompute to raise the very error the object reported
-        try:
-            build_shape(cone_spec(**inputs_of(obj)), tuple(warn or ()))
-            error = GenConeError(obj.Status or "the cone could not be built")
-        except GenConeError as err:
-            error = err
+        # the very error the recompute raised (with its findings), which the proxy keeps
+        error = obj.Proxy.last_error or GenConeError(obj.Status or "the cone could not be built")
         for o in [obj] + created:
             doc.removeObject(o.Name)
         raise error

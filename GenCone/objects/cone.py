@@ -129,6 +129,9 @@ class GeneralizedCone:
 
     Type = "GeneralizedCone"
 
+    #: the error of the last failed recompute, for make_cone to raise (not saved with the file)
+    last_error = None
+
     def __init__(self, obj):
         obj.Proxy = self
         self.set_properties(obj)
@@ -220,10 +223,11 @@ class GeneralizedCone:
             warn = warned_rules(obj.Checks)
             shape, geometry = build_shape(cone_spec(**inputs_of(obj)), warn)
         except Exception as err:
-            err = report_failure(obj, err)
+            err = self.last_error = report_failure(obj, err)
             findings = getattr(err, "findings", None) or []
             obj.Findings = [str(f) for f in findings] or [str(err) if isinstance(err, ValidityError) else "input: %s" % err]
             raise err
+        self.last_error = None
         obj.Shape = shape
         obj.Status = "OK"
         obj.Findings = [str(f) for f in geometry.findings]

@@ -30,25 +30,41 @@ def xy(point):
     return tuple(point)
 
 
+def law_input(value):
+    """The one reading of a law given as make_cone takes it (the profiles, the twist): (kind,
+    value) with kind "none", "number" (a float), "points" (a list of (x, y) float pairs) or
+    "curve" (the object, shape or (object, sub-names) as given). make_cone, the object's
+    properties and :func:`cone_spec` all go through it."""
+    if value is None:
+        return "none", None
+    if is_number(value):
+        return "number", float(value)
+    if is_point_list(value):
+        return "points", [xy(p) for p in value]
+    return "curve", value
+
+
 def profile_law(profile):
     """None, a number, (x, y) points, or a planar curve (sketch, edge, wire) drawn in XY."""
-    if profile is None:
+    kind, value = law_input(profile)
+    if kind == "none":
         return ConstantProfile(1.0)
-    if is_number(profile):
-        return ConstantProfile(profile)
-    if is_point_list(profile):
-        return PointsProfile([xy(p) for p in profile])
-    return CurveProfile(planar_local_curves(profile, "profile"))
+    if kind == "number":
+        return ConstantProfile(value)
+    if kind == "points":
+        return PointsProfile(value)
+    return CurveProfile(planar_local_curves(value, "profile"))
 
 
 def twist_law(twist):
     """None, a total angle in degrees, or (x, degrees) points."""
-    if twist is None:
+    kind, value = law_input(twist)
+    if kind == "none":
         return LinearTwist(0.0)
-    if is_number(twist):
-        return LinearTwist(twist)
-    if is_point_list(twist):
-        return PointsTwist([xy(p) for p in twist])
+    if kind == "number":
+        return LinearTwist(value)
+    if kind == "points":
+        return PointsTwist(value)
     raise InputError("the twist must be None, a number of degrees or a list of (x, degrees) points, got %r" % (twist,))
 
 

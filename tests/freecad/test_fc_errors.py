@@ -196,3 +196,20 @@ def test_freecad_is_alive_after_errors(doc):
                               doc=doc)
     cone = GenCone.make_cone(Part.makeLine(V(0, 0, 0), V(0, 0, 10)), Part.makeCircle(1.0), doc=doc)
     assert cone.Shape.isValid() and FreeCAD.ActiveDocument is not None
+
+
+def test_a_failed_make_cone_raises_the_recompute_error_without_building_again(doc, monkeypatch):
+    """make_cone raises the very error the recompute reported (a ValidityError with its
+    findings) and leaves nothing in the document; the validity check ran once, in the recompute."""
+    import GenCone.core.validity as validity
+    from GenCone.core.errors import ValidityError
+
+    calls = []
+    real = validity.require_valid
+    monkeypatch.setattr(validity, "require_valid", lambda *a, **k: calls.append(1) or real(*a, **k))
+    arc = Part.ArcOfCircle(Part.Circle(V(10, 0, 0), V(0, 0, 1), 10.0), 2.0, 4.0).toShape()
+    before = len(doc.Objects)
+    with pytest.raises(ValidityError, match="local-overlap") as err:
+        GenCone.make_cone(arc, Part.makeCircle(12.0), doc=doc)
+    assert err.value.findings and {f.rule for f in err.value.findings} >= {"local-overlap"}
+    assert calls == [1] and len(doc.Objects) == before

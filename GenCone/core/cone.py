@@ -398,11 +398,20 @@ class ConeSampler:
         self.end_rows = {}  # p (0 or 1) -> (origin, map) of the last placement there
         self.roll = prepared.roll if morph is None else None
 
-    def placement(self, p):
-        """Origins T (m, 3) and linear maps A = F . Omega . Pi (m, 3, 3) at parameters p."""
+    def placement(self, p, x=None):
+        """Origins T (m, 3) and linear maps A = F . Omega . Pi (m, 3, 3) at parameters p.
+
+        ``x``: abscissas (m,) to place the sections at instead of the profile's x(p), the laws
+        of p (scales, a twist along the profile) still read p: the validity check differentiates
+        along the trajectory at a fixed p this way."""
         spec = self.spec
         p = np.atleast_1d(np.asarray(p, dtype=float))
-        x, y = spec.profile.evaluate(p)
+        given = x is not None
+        if given:
+            y = spec.profile.evaluate(p)[1]
+            x = np.asarray(x, dtype=float)
+        else:
+            x, y = spec.profile.evaluate(p)
         q = x if spec.twist_along == "Trajectory" else p
         s = clip(x, 0.0, 1.0) * self.path.length
         theta = spec.twist.evaluate(q) if self.roll is None else self.roll(s)
@@ -424,7 +433,7 @@ class ConeSampler:
         if spec.orientation is not None:
             local = spec.orientation.matrices(q) @ local
         maps = frames @ local
-        for end in np.flatnonzero((p == 0.0) | (p == 1.0))[:2]:  # kept for build_cone
+        for end in [] if given else np.flatnonzero((p == 0.0) | (p == 1.0))[:2]:  # kept for build_cone
             self.end_rows[float(p[end])] = (origin[end], maps[end])
         return origin, maps
 

@@ -190,8 +190,8 @@ def _oriented_like(new, old):
 def _cone_iso_edges(face):
     """(edge at the first v, edge at the last v) of a face of a u-periodic surface cut along v,
     told by their lines in the parameter plane (v = const: direction (+-1, 0)). Sub-shapes are
-    asked for as little as possible: FreeCAD 1.0 names them (0.06 ms for ``face.Edges``, 0.02
-    for ``edge.Vertexes``, 15x and 8x FreeCAD 0.20's), a pcurve costs 0.002 ms."""
+    asked for as little as possible: FreeCAD 1.0 names every sub-shape it hands out, which
+    costs far more than reading a pcurve."""
     iso = []
     for e in face.Edges:
         line = face.curveOnSurface(e)[0]
@@ -206,7 +206,7 @@ def shared_pieces(surface):
     their cut edges: each face is cut from the same surface, so the edge of one at a cut is
     also the other's (its v = const line in the parameter plane lies on both); ``replaceShape``
     puts it, and its vertex, in the second face's place, with the orientation the replaced one
-    had (0.3 ms for 7 faces; sewing them measured 0.8 ms a cut). Returns (faces, first edge,
+    had (cheaper than sewing them). Returns (faces, first edge,
     last edge), or None when the surface must be cut across too."""
     ranges = face_ranges(surface)
     u0, u1 = surface.bounds()[:2]
@@ -252,7 +252,7 @@ def _single_tube_shape(geometry, solid):
     tube joined C1 into one surface, :func:`GenCone.core.cone.build_cone`): the surface cut
     into faces that share their edges (:func:`shared_pieces`) and caps on the end edges
     themselves, so nothing needs sewing (the sewing of a compound of faces that already share
-    every edge only gathers them into a shell: 0.2 ms). None when the faces do not close or
+    every edge only gathers them into a shell). None when the faces do not close or
     the surface must be cut across."""
     patch = geometry.patches[0]
     pieces = shared_pieces(patch_surface(patch))
@@ -318,17 +318,17 @@ def oriented_solid(shell, geometry, lateral=None):
     """The solid of a closed ``shell`` of the cone's faces, its faces pointing out.
 
     ``Part.Solid`` orients the shell by classifying a point against every face (OCC's
-    BRepLib::OrientClosedSolid, 12.5 ms on the 9 faces of bench_tube's B-spline tube). GenCone
+    BRepLib::OrientClosedSolid), which costs more than the rest of the build. GenCone
     knows the answer from its own nets (:func:`GenCone.core.cone.net_volume`): the core
     patches' natural normals S_p x S_section point out when the signed volume is positive, and
     the Part surfaces, transposed, have the opposite natural normal. The sewn shell's faces are
     consistent, so one B-spline face's orientation in it tells which way the shell points; the
-    solid is then made by putting the shell into a solid (``replaceShape`` on a box, 0.07 ms).
+    solid is then made by putting the shell into a solid (``replaceShape`` on a box).
     Where the sign cannot be trusted (ruled caps, a nearly flat cone, lateral faces of both
     orientations), ``Part.Solid`` decides. ``lateral``: a lateral face of a shell whose lateral
     faces are pieces of one surface sharing their edges (:func:`shared_pieces`), so they agree:
     that face, as the shell holds it, tells (without asking every face for its surface, which
-    copies it: 0.03 ms a face, 0.1 under FreeCAD 1.0).
+    copies it).
     """
     measured = net_volume(geometry)
     if lateral is not None:  # the shell's own faces, unnamed (FreeCAD 1.0 names each of shell.Faces)
@@ -345,7 +345,7 @@ def oriented_solid(shell, geometry, lateral=None):
     natural_out = measured[0] < 0  # the Part surfaces are the core patches transposed
     forward = lateral[0].Orientation == "Forward"
     if natural_out != forward:
-        shell = shell.reversed()  # the same faces, turned (a copy took 0.4 ms on a 9-face tube)
+        shell = shell.reversed()  # the same faces, turned (no copy)
     box = Part.makeBox(1.0, 1.0, 1.0)
     solid = box.replaceShape([(box.Shells[0], shell)])
     if solid.ShapeType != "Solid" or solid.countElement("Face") != count:

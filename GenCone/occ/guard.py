@@ -1,12 +1,13 @@
 """The guard on a built shape, and OCC's full check of it on demand.
 
 A recompute trusts the validity check and the construction (:mod:`GenCone.occ.build`), and
-pays only for BRepCheck (:func:`brep_guard`, ``isValid``: a few ms). OCC's boolean check
+pays only for BRepCheck (:func:`brep_guard`, ``isValid``, cheap). OCC's boolean check
 (``check(True)``: self-intersections, small edges, curves off their surfaces), which booleans,
-fillets and STEP export rely on, takes 0.2-3 s on a cone: it runs when an expert has downgraded
-a validity rule to a warning (then nothing else vouches for the shape), for a junction's bridge
-(which no check sees before it is built), in the tests and the fuzz, and when a user asks
-(:func:`occ_problems`, ``GenCone.check(obj, occ=True)``, the "Check with OCC" command).
+fillets and STEP export rely on, costs tens to hundreds of times the build: it runs when an
+expert has downgraded a validity rule to a warning (then nothing else vouches for the shape),
+for a junction's bridge (which no check sees before it is built), in the tests and the fuzz,
+and when a user asks (:func:`occ_problems`, ``GenCone.check(obj, occ=True)``, the "Check with
+OCC" command).
 """
 
 from ..core.errors import ValidityError

@@ -33,7 +33,7 @@ def check_spec(spec, warn=(), prepared=None, tolerances=TOLERANCES):
         rows = place_rows(spec, prepared, tol, tolerances)
     except GenConeError as err:
         return _graded(findings, warn) + [Finding(INPUT_RULE, str(err))]
-    folds = local_folds(rows, tolerances)
+    folds = local_folds(rows)
     findings += folds
     if rows.distinct >= 3:
         near_folds = rows.travel_at([f.p for f in folds])

@@ -1,16 +1,18 @@
 #!/usr/bin/python3
-"""Benchmark: what the validity check costs against a recompute, on the examples and tubes.
+"""Benchmark: what the validity check costs against the build, on the examples and tubes.
 
 For each case the cone's inputs are read once (``cone_spec``), then, best of --reps each:
 
-* check: :func:`GenCone.core.validity.check_spec` on a fresh spec (it computes the frame
-  field, which the build then reuses: that time is charged to the check);
-* build: :func:`GenCone.occ.build_shape` without check and guard, on a spec whose frames the
-  check has already computed (what a recompute does after the check);
-* guard: the final guard (OCC's ``isValid`` and ``check(True)``) on the built solid.
+* check: :func:`GenCone.core.validity.check_spec` with a fresh :class:`Prepared` (it computes
+  the frame field, which the build then reuses: that time is charged to the check);
+* build: :func:`GenCone.occ.build_shape` without check and guard, with the Prepared the check
+  filled (what a recompute does after the check);
+* guard: BRepCheck (``isValid``) on the built solid, the recompute's guard;
+* OCC's full check (``check(True)``), which a recompute no longer runs, for comparison.
 
-A recompute is check + build + guard. Printed: each time, check / recompute (the issue asks
-for <= 20 %) and check / build. Run: /usr/bin/python3 benchmarks/bench_validity.py [--reps 3]
+A recompute is check + build + guard. Printed: each time, check / recompute and check / build
+(issue 16 asks for the check to take at most half the build's time).
+Run: /usr/bin/python3 benchmarks/bench_validity.py [--reps 3]
 """
 
 import argparse
@@ -38,7 +40,8 @@ import Part  # noqa: E402
 
 from GenCone.core.validity import check_spec  # noqa: E402
 from GenCone.objects.cone import inputs_of  # noqa: E402
-from GenCone.occ import build_shape, cone_spec, guarded_shape  # noqa: E402
+from GenCone.core.cone import build_cone, prepare  # noqa: E402
+from GenCone.occ import brep_guard, cone_shape, cone_spec  # noqa: E402
 
 V = FreeCAD.Vector
 EXAMPLES = ["vase", "twisted_bar", "ring", "tapered_spring", "horn", "picture_frame", "handrail", "duct_transition",
@@ -66,12 +69,14 @@ def best(fn, reps):
 
 
 def measure(inputs, reps):
-    check_t, findings = best(lambda: check_spec(cone_spec(**inputs)), reps)
     spec = cone_spec(**inputs)
-    check_spec(spec)  # fills the frame cache as a recompute's check does
-    build_t, (shape, geometry) = best(lambda: build_shape(spec, check=False, guard=False), reps)
-    guard_t, _ = best(lambda: guarded_shape(shape, geometry), reps)  # as a recompute guards it
-    return check_t, build_t, guard_t, findings
+    check_t, findings = best(lambda: check_spec(spec, (), prepare(spec)), reps)
+    prepared = prepare(spec)
+    check_spec(spec, (), prepared)  # fills the frames as a recompute's check does
+    build_t, shape = best(lambda: cone_shape(build_cone(spec, prepared), spec.solid), reps)
+    guard_t, _ = best(lambda: brep_guard(shape), reps)
+    occ_t, _ = best(lambda: shape.check(True), 1)
+    return check_t, build_t, guard_t, occ_t, findings
 
 
 def main():
@@ -84,19 +89,20 @@ def main():
         cone = importlib.import_module(name).build(doc)
         cases[name] = inputs_of(cone)
     cases.update(tube_cases())
-    print("%-16s %9s %9s %9s %12s %12s  findings" % ("case", "check ms", "build ms", "guard ms", "check/recomp",
-                                                     "check/build"))
+    print("%-16s %9s %9s %9s %9s %12s %12s  findings" % ("case", "check ms", "build ms", "guard ms", "OCC ms",
+                                                          "check/recomp", "check/build"))
     ratios, build_ratios = [], []
     for name, inputs in cases.items():
-        c, b, g, findings = measure(inputs, args.reps)
+        c, b, g, o, findings = measure(inputs, args.reps)
         ratios.append(c / (c + b + g))
         build_ratios.append(c / b)
-        print("%-16s %9.1f %9.1f %9.1f %11.0f%% %11.0f%%  %d" % (name, c * 1e3, b * 1e3, g * 1e3, 100 * ratios[-1],
-                                                               100 * build_ratios[-1], len(findings)))
+        print("%-16s %9.1f %9.1f %9.1f %9.0f %11.0f%% %11.0f%%  %d" % (
+            name, c * 1e3, b * 1e3, g * 1e3, o * 1e3, 100 * ratios[-1], 100 * build_ratios[-1], len(findings)))
     median = sorted(ratios)[len(ratios) // 2]
-    print("median check / recompute: %.0f%%  (target <= 20%%: %s); median check / build alone: %.0f%%"
-          % (100 * median, "met" if median <= 0.2 else "MISSED", 100 * sorted(build_ratios)[len(build_ratios) // 2]))
-
+    worst = max(build_ratios)
+    print("median check / recompute: %.0f%%; check / build alone: median %.0f%%, worst %.0f%% (target <= 50%%: %s)"
+          % (100 * median, 100 * sorted(build_ratios)[len(build_ratios) // 2], 100 * worst,
+             "met" if worst <= 0.5 else "MISSED"))
 
 if __name__ == "__main__":
     main()

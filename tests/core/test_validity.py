@@ -45,6 +45,19 @@ def helix(radius, pitch, turns, per_turn=48):
     return Path([Nurbs(5, knots, poles)])
 
 
+def one_curve_circle(r, centre=(0.0, 0.0), start=0.0):
+    """A circle as one rational quadratic of three 120-degree spans, as FreeCAD gives it, its
+    first pole at angle ``start``: the check samples it at 24 points, whose chords are 0.86 %
+    of r inside the circle."""
+    poles = []
+    for k in range(3):
+        a = start + 2 * math.pi * k / 3
+        poles.append([centre[0] + r * math.cos(a), centre[1] + r * math.sin(a), 0.0])
+        poles.append([centre[0] + 2 * r * math.cos(a + math.pi / 3), centre[1] + 2 * r * math.sin(a + math.pi / 3), 0.0])
+    poles.append(poles[0])
+    return Section.from_curves([Nurbs(2, [0, 0, 0, 1, 1, 2, 2, 3, 3, 3], np.array(poles), [1, .5, 1, .5, 1, .5, 1])])
+
+
 def rules(findings):
     return sorted({f.rule for f in findings if f.severity == "error"})
 
@@ -62,6 +75,105 @@ def test_local_fold_is_where_the_section_reaches_the_centre_of_curvature(r, fold
         f = found[0]
         assert "centre of curvature" in f.message and "radius 5 mm" in f.message
         assert 0 <= f.p <= 1 and f.x == pytest.approx(f.p) and f.s == pytest.approx(f.p * 10.0)
+
+
+@pytest.mark.parametrize("ratio, folds", [(0.99, False), (1.005, True)])
+def test_a_tube_folds_exactly_beyond_the_radius_of_its_bend(ratio, folds):
+    """A circle of radius r along an arc of radius R = 30 (Frenet frame, constant profile):
+    the sweep folds where 1 - r / R < 0, so r = 0.99 R passes (its inner wall 0.3 mm from the
+    centre of curvature) and r = 1.005 R is refused."""
+    spec = ConeSpec(Path(arc(30.0, 2.0)), one_curve_circle(ratio * 30.0))
+    found = check_spec(spec)
+    assert rules(found) == (["local-overlap"] if folds else [])
+    if folds:
+        assert "radius 30 mm" in found[0].message and "extends 30.15 mm" in found[0].message
+
+
+def local_rule(spec):
+    """The local rule's findings alone (the global looks refuse a tube whose inner wall comes
+    within the touching distance of itself across the bend)."""
+    from GenCone.core.cone import prepare, validate
+    from GenCone.core.validity.local import local_folds
+    from GenCone.core.validity.rows import place_rows
+    from GenCone.core.validity.tolerances import TOLERANCES
+
+    return local_folds(place_rows(spec, prepare(spec), validate(spec), TOLERANCES))[0]
+
+
+def turned_circle(r):
+    """One rational curve whose samples miss the point nearest the centre of curvature."""
+    return one_curve_circle(r, start=0.4)
+
+
+@pytest.mark.parametrize("radius, tolerance, section", [(5.0, 1e-3, circle), (30.0, 1e-5, one_curve_circle),
+                                                         (30.0, 1e-5, turned_circle), (300.0, 1e-2, circle)])
+def test_the_local_margin_is_the_tolerance(radius, tolerance, section):
+    """The margin is derived, not tuned: the section must stay the cone's Tolerance away from
+    the centre of curvature (the built surface is within Tolerance of the exact one). So the
+    largest tube the local rule accepts along an arc of radius R has r = R - Tolerance: found
+    by bisection to a thousandth of the Tolerance (which also shows the ratio exact to that,
+    between the section's samples too: Newton on the curve finds its point)."""
+    lo, hi = radius - 4 * tolerance, radius + 4 * tolerance
+    while hi - lo > 1e-3 * tolerance:
+        mid = 0.5 * (lo + hi)
+        if local_rule(ConeSpec(Path(arc(radius, 2.0)), section(mid), tolerance=tolerance)):
+            hi = mid
+        else:
+            lo = mid
+    print("R = %g, Tolerance %g: largest r accepted R - %.6g Tolerance" % (radius, tolerance, (radius - lo) / tolerance))
+    assert lo == pytest.approx(radius - tolerance, abs=2e-3 * tolerance)
+
+
+def parabola(a=20.0, h=5.0):
+    """The parabola y = h x^2 / a^2 from x = -a to 2a (one quadratic Bezier): its curvature,
+    2 h / a^2 at the vertex x = 0, falls off on both sides, and the vertex is at no row."""
+    return Path([Nurbs(2, [0, 0, 0, 1, 1, 1], np.array([[-a, h, 0], [a / 2, -2 * h, 0], [2 * a, 4 * h, 0]], float))])
+
+
+@pytest.mark.parametrize("off, folds", [(-2.0, False), (-0.5, True)])
+def test_the_fold_between_rows_is_found_by_refining_in_p(off, folds):
+    """Along the parabola the section comes nearest its centre of curvature at the vertex,
+    where the radius of curvature is rho = a^2 / (2 h): a circle of radius rho + off Tolerance
+    folds exactly when off > -1, though no row is at the vertex (the rows' ratios alone, off
+    it by a fraction of their spacing, would miss the fold at off = -0.5)."""
+    rho = 20.0 ** 2 / (2 * 5.0)
+    found = local_rule(ConeSpec(parabola(), circle(rho + off * 1e-3)))
+    assert bool(found) == folds
+    if folds:
+        x = found[0].x * parabola().length  # the vertex is where the tangent is horizontal
+        d = parabola().evaluate(np.array([x]), 1)[1][0]
+        assert abs(d[1] / d[0]) < 1e-4
+
+
+KEYS = [(0.0, 0.0, 0.0, 0.0), (1.0, 40.0, 0.0, 0.0)]  # the section tilts about N by 40 degrees
+
+
+@pytest.mark.parametrize("along", ["Trajectory", "Profile"])
+@pytest.mark.parametrize("stretch, folds", [(1.01, False), (0.99, True)])
+def test_a_section_tilting_too_fast_folds(along, stretch, folds):
+    """Orientation keys tilting a square of half side a about N by phi(x) = 40 degrees x along
+    a straight line of length L: a point at y moves across the tilted plane at
+    1 + y phi' / cos(phi) times the spine's speed, least at y = -a and phi = 40 degrees. With
+    the margin (Tolerance across the plane) the sweep is accepted for L > (a + Tolerance)
+    phi_1 / cos(phi_1). Along the profile (x = p) the tilt is a derivative at a fixed abscissa."""
+    from GenCone.core.laws import OrientationLaw
+
+    a, phi = 10.0, math.radians(40.0)
+    length = stretch * (a + 1e-3) * phi / math.cos(phi)
+    square = polygon([(-a, -a), (a, -a), (a, a), (-a, a)])
+    spec = ConeSpec(axis(length), square, orientation=OrientationLaw(KEYS), twist_along=along)
+    assert bool(local_rule(spec)) == folds
+
+
+@pytest.mark.parametrize("last, folds", [(0.98, False), (1.02, True)])
+def test_a_morphing_section_folds_where_it_grows_past_the_bend(last, folds):
+    """A circle of radius 0.9 R morphing into one of radius ``last`` R along an arc of radius
+    R: the sweep folds only if the section grows past the centre of curvature."""
+    spec = ConeSpec(Path(arc(30.0, 2.0)), one_curve_circle(27.0), sections=[(1.0, one_curve_circle(last * 30.0))])
+    found = local_rule(spec)
+    assert bool(found) == folds
+    if folds:
+        assert found[0].p > 0.5
 
 
 def test_a_fat_section_on_the_convex_side_passes():
@@ -357,18 +469,6 @@ def test_helix_turns_that_just_touch(gap, touching):
     found = check_spec(ConeSpec(helix(10.0, 6.0, 2.5), circle(r)))
     assert ("band-overlap" in rules(found)) == touching
     assert rules(found) == (["band-overlap"] if touching else [])
-
-
-def one_curve_circle(r, centre=(0.0, 0.0)):
-    """A circle as one rational quadratic of three 120-degree spans, as FreeCAD gives it: the
-    check samples it at 24 points, whose chords are 0.86 % of r inside the circle."""
-    poles = []
-    for k in range(3):
-        a = 2 * math.pi * k / 3
-        poles.append([centre[0] + r * math.cos(a), centre[1] + r * math.sin(a), 0.0])
-        poles.append([centre[0] + 2 * r * math.cos(a + math.pi / 3), centre[1] + 2 * r * math.sin(a + math.pi / 3), 0.0])
-    poles.append(poles[0])
-    return Section.from_curves([Nurbs(2, [0, 0, 0, 1, 1, 2, 2, 3, 3, 3], np.array(poles), [1, .5, 1, .5, 1, .5, 1])])
 
 
 @pytest.mark.parametrize("grow, touching", [(0.003, True), (-0.02, False)])

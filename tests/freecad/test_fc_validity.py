@@ -117,6 +117,28 @@ def test_corner_too_sharp_for_the_section(doc):
     assert not doc.Objects
 
 
+@pytest.mark.parametrize("ratio", [0.99, 1.005])
+def test_a_tube_just_inside_the_radius_of_its_bend_builds_and_one_just_beyond_is_refused(doc, ratio):
+    """A circle of radius r along an arc of radius R = 30 mm over 2 rad (Frenet frame): the
+    local fold is judged exactly, so r = 0.99 R (the inner wall 0.3 mm from the centre of
+    curvature) builds a valid solid, OCC's full check passes and its volume is Pappus'
+    pi r^2 R angle; r = 1.005 R folds through itself and is refused."""
+    R, angle = 30.0, 2.0
+    r = ratio * R
+    if ratio > 1:
+        with pytest.raises(ValidityError) as info:
+            GenCone.make_cone(arc_sketch(doc, R, angle), circle_sketch(doc, r), doc=doc)
+        assert [f.rule for f in info.value.findings] == ["local-overlap"]
+        assert "reaches the centre of curvature" in str(info.value)
+        return
+    cone = GenCone.make_cone(arc_sketch(doc, R, angle), circle_sketch(doc, r), doc=doc)
+    assert cone.Status == "OK" and cone.Findings == []
+    shape = cone.Shape
+    assert shape.isValid()
+    shape.check(True)  # raises on any problem OCC's checks find, self-intersection included
+    assert shape.Volume == pytest.approx(math.pi * r * r * R * angle, rel=1e-5)
+
+
 def test_make_cone_raises_every_finding_and_leaves_nothing(doc):
     with pytest.raises(ValidityError) as info:
         GenCone.make_cone(Part.makeHelix(4.0, 12.0, 3.0).Edges[0], Part.makeCircle(3.5), doc=doc)

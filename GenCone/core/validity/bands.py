@@ -8,14 +8,16 @@ import numpy as np
 from ..linalg import cross
 from .broadphase import _cross_pairs, aabb_pairs
 from .primitives import crossing_pairs, triangle_distances
+from .rows import off_run
 
 
 def band_overlaps(rows, folds, tolerances):
     """("band-overlap", i, k) of the bands (between joined rows i, i + 1 and k, k + 1) that
     cross, and ("band-touch", i, k) of those that come within ``tolerances.touch`` of the size
     of each other, for band pairs farther apart along the cone than two section radii, or
-    closer where the trajectory has turned between them. ``folds``: where along the cone
-    (travel) the local folds are; the bands near them are that finding already."""
+    closer where the trajectory has turned between them. ``folds``: the stretches along the
+    cone (travel, (n, 2)) where the local look found folds; the bands near them are that
+    finding already."""
     spec = rows.spec
     pts, origin, radius, travel, loop, ring = rows.points, rows.origins, rows.radius, rows.travel, rows.loop, rows.ring
     n_rows = len(pts)
@@ -42,8 +44,8 @@ def band_overlaps(rows, folds, tolerances):
         # a local fold also makes the bands next to it cross: those are that finding already
         if len(folds) and np.any(turned):
             reach = radii * np.maximum(radius[ba], radius[bb])
-            for t in folds:
-                turned &= (np.abs(travel[ba] - t) > reach) & (np.abs(travel[bb] - t) > reach)
+            for run in folds:
+                turned &= (off_run(travel[ba], run) > reach) & (off_run(travel[bb], run) > reach)
         far |= turned
         ba, bb = ba[far], bb[far]
     # the near look leaves out the bands within two section radii of a local fold, as above,
@@ -51,8 +53,8 @@ def band_overlaps(rows, folds, tolerances):
     # build refuses by its own rule, "ends where it starts"), as the end faces' look does
     quiet = np.ones(n_bands, dtype=bool)
     reach = radii * float(radius.max())
-    for t in folds:
-        quiet &= np.abs(travel[:n_bands] - t) > reach
+    for run in folds:
+        quiet &= off_run(travel[:n_bands], run) > reach
     if spec.trajectory.closed and not ring:
         quiet &= (travel[:n_bands] > reach) & (travel[-1] - travel[1:n_bands + 1] > reach)
     if not len(ba):

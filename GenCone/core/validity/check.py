@@ -33,10 +33,10 @@ def check_spec(spec, warn=(), prepared=None, tolerances=TOLERANCES):
         rows = place_rows(spec, prepared, tol, tolerances)
     except GenConeError as err:
         return _graded(findings, warn) + [Finding(INPUT_RULE, str(err))]
-    folds = local_folds(rows)
+    folds, runs = local_folds(rows)
     findings += folds
     if rows.distinct >= 3:
-        near_folds = rows.travel_at([f.p for f in folds])
+        near_folds = rows.travel_at(runs.ravel()).reshape(-1, 2)
         overlaps = (section_overlaps(rows, tolerances) + band_overlaps(rows, near_folds, tolerances)
                     + end_face_overlaps(rows, near_folds, tolerances))
         findings += overlap_findings(overlaps, rows, tolerances)

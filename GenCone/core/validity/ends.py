@@ -5,12 +5,13 @@ import numpy as np
 
 from ..linalg import cross, unit
 from .primitives import segment_distance, segments_cross_2d
+from .rows import off_run
 
 
 def end_face_overlaps(rows, folds, tolerances):
     """("end-overlap", end row, band row) of the bands that cross the cone's planar end faces
-    (closed sections of a solid that is not a ring, planar sections). ``folds``: where along
-    the cone (travel) the local folds are."""
+    (closed sections of a solid that is not a ring, planar sections). ``folds``: the stretches
+    along the cone (travel, (n, 2)) where the local look found folds."""
     spec = rows.spec
     if not (spec.section.closed and spec.solid and not rows.ring and spec.profile3 is None):
         return []
@@ -54,8 +55,8 @@ def _end_face_hits(rows, folds, tolerances):
             gap = np.minimum(gap, n_rows - 1 - gap)
         keep = (gap >= 1) & ((way > reach) | ((gap >= 2) & (chord < tolerances.turned_chord * way)))
         # a local fold also runs through the end faces near it: that is its finding already
-        for t in folds:
-            keep &= (np.abs(travel[bands] - t) > reach) & (np.abs(travel[bands + 1] - t) > reach)
+        for run in folds:
+            keep &= (off_run(travel[bands], run) > reach) & (off_run(travel[bands + 1], run) > reach)
         lo, hi = poly.min(axis=0) - margin, poly.max(axis=0) + margin
         keep &= np.all(band_lo <= hi, axis=1) & np.all(band_hi >= lo, axis=1)
         near_rows = bands[keep]

@@ -37,24 +37,26 @@ from .rows import curve_params
 _OFFSETS = np.array([[0.0, -2.0, -1.0, 1.0, 2.0], [0.0, 1.0, 2.0, 3.0, 4.0], [0.0, -1.0, -2.0, -3.0, -4.0]])
 _WEIGHTS = np.array([[0.0, 1.0, -8.0, 8.0, -1.0], [-25.0, 48.0, -36.0, 16.0, -3.0],
                      [25.0, -48.0, 36.0, -16.0, 3.0]]) / 12.0
-# The step of the differences, in units of x (the trajectory's length) and of p: the truncation
-# error of a fourth-order difference is (h w)^4 / 30 for a placement turning w radians per unit,
-# below 1e-13 wherever the trajectory bends over more than a thousandth of its length; the
-# rounding error, 1.5 eps / h of the coordinates' size, is below 1e-9 of a cone within a hundred
-# of its lengths of the origin. Both are far below the margin (Tolerance over the bend's radius)
-# that the ratio is compared with.
+# The step of the differences, in units of x (the trajectory's length) and of p. Truncation:
+# (h w)^4 / 30 centred, (h w)^4 / 5 one-sided, for a placement turning w radians per unit; below
+# 1e-12 wherever the trajectory bends with a radius over a thousandth of its length (h w <= 1e-3).
+# Rounding: 1.5 eps |T| / h of the spine's speed, below 2e-8 for a cone within a hundred of its
+# lengths of the origin. Both are far below the margin they are compared with (Tolerance over
+# the radius of the bend: 3e-5 for 1e-3 mm on a bend of 30 mm).
 _STEP = 1e-6
 # Newton steps on a boundary curve from a sample's neighbourhood: quadratic convergence from
-# the samples' spacing (24 or more a knot span) reaches rounding in three or four.
+# the samples' spacing (8 or more a knot span, 24 or more a curve) reaches rounding in four.
 _NEWTON = 6
-# Successive parabolas in p at each local minimum of the rows' ratios: the ratio is smooth at
-# the rows' spacing, so the bracket's minimum is met to rounding in a few.
+# Successive parabolas in p at each local minimum of the sampled ratios: the ratio is smooth at
+# the rows' spacing, and the parabolas converge superlinearly from there.
 _PARABOLAS = 4
 
 
 def local_folds(rows):
-    """Findings where neighbouring sections cross each other: at most four, one per run of
-    profile parameters where the least ratio of a section falls below its margin, at its worst."""
+    """(findings, runs) where neighbouring sections cross each other: the findings, at most
+    four, one per run of profile parameters where the least ratio of a section falls below its
+    margin, at its worst; the runs (n, 2), every one's first and last p (the global looks
+    leave out what is near them: the fold's consequences)."""
     spec = rows.spec
     boundary = _Boundary(rows)
     joints = _joints(rows)
@@ -66,7 +68,7 @@ def local_folds(rows):
     ps, seg = np.concatenate(samples), np.concatenate(seg)
     judged = _judge(rows, boundary, joints, ps, seg)
     ps, seg, judged = _refine(rows, boundary, joints, ps, seg, judged)
-    bad_runs = []
+    bad_runs, runs = [], []
     for k in range(len(rows.segments)):
         at = np.flatnonzero(seg == k)
         if not len(at):
@@ -75,6 +77,7 @@ def local_folds(rows):
         edges = np.flatnonzero(np.diff(np.r_[0, bad.astype(int), 0]))
         for start, stop in zip(edges[::2], edges[1::2]):
             bad_runs.append(at[start + int(np.argmin(judged["g"][at[start:stop]]))])
+            runs.append((ps[at[start]], ps[at[stop - 1]]))
     out = []
     for i in bad_runs[:4]:
         p = float(ps[i])
@@ -101,7 +104,7 @@ def local_folds(rows):
                        "(twist, orientation or frame) too fast for its size there, so the cone folds through "
                        "itself; slow the turn down or shrink the profile there" % (p, x, s))
         out.append(finding("local-overlap", message, p=p, x=x, s=s))
-    return out
+    return out, np.array(runs).reshape(-1, 2)
 
 
 def _joints(rows):

@@ -141,9 +141,12 @@ class PlacedRows:
     def travel_at(self, ps):
         """Where along the cone (``travel``) the joined rows at or after profile parameters
         ``ps`` are."""
-        if not len(ps):
-            return np.zeros(0)
         return self.travel[np.clip(np.searchsorted(self.p, np.asarray(ps)), 0, len(self.travel) - 1)]
+
+
+def off_run(travel, run):
+    """How far along the cone ``travel`` is from the stretch ``run`` (start, end): 0 inside."""
+    return np.maximum(np.maximum(run[0] - travel, travel - run[1]), 0.0)
 
 
 def placed(sampler, section, p):

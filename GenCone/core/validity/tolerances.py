@@ -11,9 +11,6 @@ from dataclasses import dataclass
 class CheckTolerances:
     """Every tuned constant of the check, with what it guards."""
 
-    #: a section point whose across-plane speed falls below this fraction of the spine's counts as
-    #: reaching the centre of curvature (0 is the exact fold; the margin covers the sampling)
-    local_margin: float = 0.02
     #: at most this many placed rows: the rows' refinement stops there (the cost of the global looks)
     max_rows: int = 720
     #: a row is added where the placed midpoint section is off its neighbours' average by more

@@ -11,8 +11,8 @@ from GenCone.core.cone import ConeSpec, Section
 from GenCone.core.errors import ValidityError
 from GenCone.core.laws import CurveProfile, LinearTwist, PointsProfile
 from GenCone.core.path import Path, nurbs_line
-from GenCone.core.validity import (RULES, aabb_pairs, check_spec, require_valid, segment_distance, segments_cross_2d,
-                                   surface_crossings, triangle_distances, triangles_cross)
+from GenCone.core.validity import (RULES, TOLERANCES, aabb_pairs, check_spec, require_valid, segment_distance,
+                                   segments_cross_2d, surface_crossings, triangle_distances, triangles_cross)
 from GenCone.core.validity.overlap import _sections_overlap
 
 from test_sweep_rules import VASE, axis, circle, polygon
@@ -678,3 +678,60 @@ def test_face_crossings_of_a_band_and_a_square_face(centre, radius, hit, near):
     first, second = tube_band(centre, (0.0, 1.0, 0.0), radius, 2.0)
     h, n = _face_crossings(square_face(), first, second, 1e-9, 0.05)
     assert (bool(h[0]), bool(n[0])) == (hit, near)
+
+
+# --------------------------------------------------------------------------- the tuned constants, pinned
+# Each constant of CheckTolerances has a case whose answer is known in closed form and sits just
+# inside its threshold (within 5 %), one on each side: the default gives the right answer, and
+# the constant moved by 10 % either way (dataclasses.replace) gives the other one.
+
+
+def row_count(spec, **changed):
+    """Rows the check places (all faces' rows), with the tolerances ``changed``."""
+    from dataclasses import replace
+
+    from GenCone.core.cone import prepare, validate
+    from GenCone.core.validity.rows import place_rows
+
+    tolerances = replace(TOLERANCES, **changed)
+    return sum(len(p) for p in place_rows(spec, prepare(spec), validate(spec), tolerances).row_p)
+
+
+@pytest.mark.parametrize("radius, rows", [(154.6, 130), (171.0, 258)])
+def test_row_chord_pinned(radius, rows):
+    """Rows along an arc of radius R over 2 rad (two faces of 16 steps of 1/16 rad), circle of
+    radius 1: a midpoint row is off its neighbours' average by the sagitta (R + 1)(1 - cos(d/2))
+    of its outer point. At d = 1/32 rad that is 0.95 of row_chord (R = 154.6: the halves are
+    not refined again, 130 rows) or 1.05 of it (R = 171: refined once more, 258 rows)."""
+    spec = ConeSpec(Path(arc(radius, 2.0)), circle(1.0))
+    sagitta = (radius + 1.0) * (1.0 - math.cos(1.0 / 64.0))
+    assert sagitta == pytest.approx((0.95 if rows == 130 else 1.05) * 0.02, rel=2e-3)  # of the size, 1
+    assert row_count(spec) == rows
+    moved = TOLERANCES.row_chord * (0.9 if rows == 130 else 1.1)
+    assert row_count(spec, row_chord=moved) == (258 if rows == 130 else 130)
+
+
+@pytest.mark.parametrize("angle, rows", [(6.08, 68), (7.35, 145)])
+def test_row_turn_pinned(angle, rows):
+    """Rows along an arc of radius 2 (circle of radius 1, sagittae below row_chord): the section
+    plane turns by the arc's angle step, 6.08 / 32 = 0.19 rad (0.95 of row_turn: the first
+    midpoints are enough, 4 faces x 17 rows) or 7.35 / 35 = 0.21 rad (1.05: refined once more,
+    5 faces x 29 rows)."""
+    spec = ConeSpec(Path(arc(2.0, angle)), circle(1.0))
+    step = angle / (32 if rows == 68 else 35)
+    assert step == pytest.approx((0.95 if rows == 68 else 1.05) * 0.2, rel=1e-3)
+    assert row_count(spec) == rows
+    moved = TOLERANCES.row_turn * (0.9 if rows == 68 else 1.1)
+    assert row_count(spec, row_turn=moved) == (132 if rows == 68 else 75)
+
+
+@pytest.mark.parametrize("faces, rows", [(10, 1290), (12, 780)])
+def test_max_rows_pinned(faces, rows):
+    """Rows along quarter arcs of radius 300 (faces of 4 steps, circle of radius 1): each round
+    halves every step until the sagitta of the outer point is within row_chord (five rounds,
+    129 rows a face) unless a round starts with max_rows or more. Ten faces start their fifth
+    round with 650 rows (0.90 of max_rows) and end with 1290; twelve stop at 780 (1.08 of it)."""
+    spec = ConeSpec(Path(arc(300.0, faces * math.pi / 2)), circle(1.0))
+    assert row_count(spec) == rows
+    moved = int(round(TOLERANCES.max_rows * (0.9 if faces == 10 else 1.1)))
+    assert row_count(spec, max_rows=moved) == (650 if faces == 10 else 1548)

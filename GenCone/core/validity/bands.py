@@ -64,31 +64,39 @@ def band_overlaps(rows, folds, tolerances):
 
 def band_slack(rows, tolerances):
     """How far the check's bands between consecutive joined rows can be off the cone, per
-    band: ``tolerances.slack_safety`` times the sum of the middle row's distance from the average of the
-    two rows, the sections' sides' distance from their chords at their middle, and the
-    quads' twist (a quad's two triangles against its bilinear patch, a quarter of
-    P00 - P10 - P01 + P11). Each is the largest deviation of its kind for smooth surfaces
-    (which are close to quadratic at this spacing); at most 4 times ``tolerances.band_slack`` of
-    the size, and that where the sections' sides cannot be lined up."""
+    band (the first of :func:`deviations`)."""
+    return deviations(rows, tolerances)[0]
+
+
+def deviations(rows, tolerances):
+    """(per band, per row): how far the check's bands between consecutive joined rows can be
+    off the cone, and how far each row's polygon is inside its exact section.
+
+    A band's slack is ``tolerances.slack_safety`` times the sum of the middle row's distance
+    from the average of the two rows, the sections' sides' distance from their chords at their
+    middle (a row's own deviation), and the quads' twist (a quad's two triangles against its
+    bilinear patch, a quarter of P00 - P10 - P01 + P11). Each is the largest deviation of its
+    kind for smooth surfaces (which are close to quadratic at this spacing); at most 4 times
+    ``tolerances.band_slack`` of the size, and that (for bands and rows) where the sections'
+    sides cannot be lined up."""
     pts, rows_p, ring, size = rows.points, rows.p, rows.ring, rows.size
     ends = np.r_[rows_p[1:], 1.0] if ring else rows_p[1:]
+    mids = rows.section_midpoints()
+    if mids is None:
+        return np.full(len(ends), tolerances.band_slack * size), np.full(len(rows_p), tolerances.band_slack * size)
     mid_rows = rows.positions(0.5 * (rows_p[:len(ends)] + ends))[0]
     nxt = np.roll(pts, -1, axis=0)[:len(ends)]
     row_dev = np.linalg.norm(mid_rows - 0.5 * (pts[:len(ends)] + nxt), axis=2).max(axis=1)
     quad = pts[:len(ends)] - np.roll(pts[:len(ends)], -1, axis=1) - nxt + np.roll(nxt, -1, axis=1)
-    closed_section = rows.spec.section.closed
-    if not closed_section:
+    if not rows.spec.section.closed:
         quad = quad[:, :-1]
     twist = 0.25 * np.linalg.norm(quad, axis=2).max(axis=1)
-    mids = rows.section_midpoints()
-    if mids is None:
-        return np.full(len(ends), tolerances.band_slack * size)
     side_mid = rows.positions(rows_p, mids)[0]
     chord = 0.5 * (pts + np.roll(pts, -1, axis=1))
-    sag = np.linalg.norm(side_mid - chord[:, :side_mid.shape[1]], axis=2).max(axis=1)
-    sag = np.maximum(sag, np.roll(sag, -1))[:len(ends)] if ring else np.maximum(sag[:-1], sag[1:])
+    row_sag = np.linalg.norm(side_mid - chord[:, :side_mid.shape[1]], axis=2).max(axis=1)
+    sag = np.maximum(row_sag, np.roll(row_sag, -1))[:len(ends)] if ring else np.maximum(row_sag[:-1], row_sag[1:])
     slack = tolerances.slack_safety * (row_dev + sag + twist) + 1e-6 * size
-    return np.minimum(slack, 4.0 * tolerances.band_slack * size)
+    return np.minimum(slack, 4.0 * tolerances.band_slack * size), row_sag
 
 
 def _band_triangles(pts, closed_section, bands=None, cyclic=False):

@@ -5,6 +5,7 @@ import numpy as np
 
 from ..linalg import cross, unit
 from .primitives import segment_distance, segments_cross_2d
+from .bands import deviations
 from .rows import off_run
 
 
@@ -23,16 +24,18 @@ def _end_face_hits(rows, folds, tolerances):
     the planar face filling the first or last section (even-odd inside its polygon). The
     bands next to the end along the cone are left out as in the band check (within two
     section radii, unless the trajectory has turned between them). Bands and face are flat
-    between their points, off the cone by up to the share of the section size the rows are
-    refined to (and the sections' chords): bands that come within ``tolerances.near_face`` of
-    the size of the face are sampled again ``tolerances.fine`` times finer along p and along
-    the section, and what comes within ``tolerances.touch`` of the size of the face is taken
-    for a crossing (an earlier turn of a helix can run just inside the rim of the end face)."""
+    between their points: the bands off the cone by up to their slack, the face's polygon
+    inside the exact section by its row's sag (:func:`deviations`). So a band that comes within
+    ``tolerances.touch`` of the size of the face comes within the largest slack, the sag and
+    that of the polygon: such bands are sampled again ``tolerances.fine`` times finer along p
+    and along the section, and what comes within ``tolerances.touch`` of the size of the face
+    is taken for a crossing (an earlier turn of a helix can run just inside the rim of the end
+    face)."""
     pts, origin, normal, travel, radius, rows_p = rows.points, rows.origins, rows.normals, rows.travel, rows.radius, rows.p
     size, fine_factor, radii = rows.size, tolerances.fine, tolerances.apart_radii
     n_rows, n_cols = pts.shape[:2]
     eps = 1e-9 * size
-    margin = tolerances.near_face * size
+    slack, sag = deviations(rows, tolerances)
     out = []
     bands = np.arange(n_rows - 1)
     band_lo, band_hi = rows.band_lo, rows.band_hi  # of the bands between rows k and k + 1 (not a ring here)
@@ -40,6 +43,7 @@ def _end_face_hits(rows, folds, tolerances):
         poly = pts[end]
         if radius[end] <= 1e-9 * size:
             continue  # the cone closes to a point there: no face
+        margin = float(slack.max()) + float(sag[end]) + tolerances.touch * size
         n = normal[end]
         c = poly.mean(axis=0)
         gap = np.minimum(np.abs(bands - end), np.abs(bands + 1 - end))

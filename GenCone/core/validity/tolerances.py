@@ -26,8 +26,6 @@ class CheckTolerances:
     slack_safety: float = 1.25
     #: parts of the cone closer than this (of the size) count as touching: the solid is refused
     touch: float = 1e-3
-    #: bands that come this close (of the size) to an end face get the finer look
-    near_face: float = 0.02
     #: the finer looks (touching bands, bands near an end face) sample this many times finer
     #: along p and along the section
     fine: int = 8

@@ -114,7 +114,11 @@ def lateral_count(shape):
 
 def row(name, spine, r, profile, reps, exact_volume):
     length = spine.Length
-    ps_time, ps_shape = best(lambda: part_sweep(spine, r), reps)
+    try:
+        ps_time, ps_shape = best(lambda: part_sweep(spine, r), reps)
+    except Part.OCCError as err:  # MakePipeShell gives up on long helices (MakeSolid)
+        ps_time, ps_shape = float("nan"), None
+        print("  Part Sweep failed on %s: %s" % (name, err))
     run, cone = recompute_of(spine, r, profile, "Scale" + "".join(c for c in name if c.isalnum()))
     rec_time, shape = best(run, reps)
     spec = cone_spec(spine, Part.makeCircle(r), profile=profile, frame="Frenet")
@@ -124,12 +128,13 @@ def row(name, spine, r, profile, reps, exact_volume):
         "name": name, "length": length,
         "part_sweep_s": ps_time, "recompute_s": rec_time, "build_s": build_time, "check_s": check_time,
         "ratio": rec_time / ps_time, "check_over_build": check_time / build_time,
-        "faces_gencone": lateral_count(shape), "faces_sweep": lateral_count(ps_shape),
+        "faces_gencone": lateral_count(shape), "faces_sweep": lateral_count(ps_shape) if ps_shape else 0,
         "samples": cone.Samples,
     }
     if exact_volume is not None:
         out["vol_err_gencone"] = shape.Volume / exact_volume - 1
-        out["vol_err_sweep"] = abs(ps_shape.Volume) / exact_volume - 1
+        if ps_shape is not None:
+            out["vol_err_sweep"] = abs(ps_shape.Volume) / exact_volume - 1
     return out
 
 
@@ -161,9 +166,10 @@ def main(argv=None):
     targets = []
     h32 = next((r for r in rows if r["name"] == "helix 32 turns"), None)
     if h32 is not None:
-        targets.append(("recompute <= 0.5x Part Sweep on the 32-turn helix", h32["ratio"] <= 0.5, "%.2fx" % h32["ratio"]))
+        targets.append(("recompute <= 0.5x Part Sweep on the 32-turn helix", bool(h32["ratio"] <= 0.5),
+                        "%.2fx" % h32["ratio"]))
     worst = max(rows, key=lambda r: r["check_over_build"])
-    targets.append(("check <= half the build on every row", worst["check_over_build"] <= 0.5,
+    targets.append(("check <= half the build on every row", bool(worst["check_over_build"] <= 0.5),
                     "worst %.2f (%s)" % (worst["check_over_build"], worst["name"])))
     for what, ok, figure in targets:
         print("%s: %s -> %s" % (what, figure, "met" if ok else "missed"))

@@ -105,24 +105,18 @@ def surface_crossings(geometry):
 
 
 def judge(shape, geometry):
-    """The fuzz's oracle: "valid", "invalid", or "valid-by-grid". It is GenCone's final guard as
-    a recompute runs it (:func:`GenCone.occ.guarded_shape`: BRepCheck and OCC's boolean check,
-    which finds faces running into other faces, with the guard's repairs of OCC's false
-    positives, each of which hands out only a solid OCC then accepts) and no crossing on a fine
-    grid of the built faces; "valid-by-grid" when the guard kept the solid on a second look
-    (OCC's boolean check gave up, or a face it saw running into itself could not be handed out
-    in pieces that pass) and noted it."""
-    from GenCone.core.errors import ValidityError
-    from GenCone.occ import guarded_shape
+    """The fuzz's oracle: "valid", "invalid", or "valid-by-grid": no crossing on a fine grid of
+    the built faces, then OCC's own checks (:func:`GenCone.occ.occ_problems`: BRepCheck, the
+    boolean check, inside-out solids) find nothing; "valid-by-grid" when OCC's boolean check
+    gave up (OperationAborted) and only the grid decided."""
+    from GenCone.occ import occ_problems
 
     if surface_crossings(geometry):  # first: OCC's boolean check can take minutes on a fold
         return "invalid"
-    geometry.findings = []
-    try:
-        guarded_shape(shape, geometry)
-    except ValidityError:
-        return "invalid"
-    return "valid-by-grid" if any(f.rule == "final-guard" for f in geometry.findings) else "valid"
+    problems = occ_problems(shape)
+    if problems and all("OperationAborted" in p for p in problems):
+        return "valid-by-grid"
+    return "invalid" if problems else "valid"
 
 
 def classify(inputs):

@@ -164,7 +164,8 @@ def _cap(surfaces, v_value):
     its lateral surfaces, one edge per face the lateral surface is cut into across."""
     edges = []
     for surface in surfaces:
-        u_cuts = sorted({r[0] for r in face_ranges(surface)} | {r[1] for r in face_ranges(surface)})
+        ranges = face_ranges(surface)
+        u_cuts = sorted({r[0] for r in ranges} | {r[1] for r in ranges})
         curve = surface.vIso(v_value)
         edges += [Part.Edge(curve, a, b) for a, b in zip(u_cuts[:-1], u_cuts[1:])]
     return Part.Face(Part.Wire(Part.__sortEdges__(edges)))

@@ -11,8 +11,9 @@ from GenCone.core.cone import ConeSpec, Section
 from GenCone.core.errors import ValidityError
 from GenCone.core.laws import CurveProfile, LinearTwist, PointsProfile
 from GenCone.core.path import Path, nurbs_line
-from GenCone.core.validity import (RULES, TOLERANCES, aabb_pairs, check_spec, require_valid, segment_distance,
-                                   segments_cross_2d, surface_crossings, triangle_distances, triangles_cross)
+from GenCone.core.validity import (RULES, TOLERANCES, aabb_pairs, check_spec, crossings_text, require_valid,
+                                   segment_distance, segments_cross_2d, surface_crossings, triangle_distances,
+                                   triangles_cross)
 from GenCone.core.validity.overlap import _sections_overlap
 
 from test_sweep_rules import VASE, axis, circle, polygon
@@ -735,3 +736,145 @@ def test_max_rows_pinned(faces, rows):
     assert row_count(spec) == rows
     moved = int(round(TOLERANCES.max_rows * (0.9 if faces == 10 else 1.1)))
     assert row_count(spec, max_rows=moved) == (650 if faces == 10 else 1548)
+
+
+def crossing_planes(n):
+    """A horizontal square of 10 mm in n x n spans and a tilted plane across it in n x 1 spans
+    (degree 1): they cross along a segment, so every grid finds crossing facets."""
+    from GenCone.core.cone import SurfacePatch
+
+    def plane(origin, du, dv, nu, nv):
+        u, v = np.linspace(0, 1, nu + 1), np.linspace(0, 1, nv + 1)
+        poles = np.asarray(origin) + u[:, None, None] * np.asarray(du) + v[None, :, None] * np.asarray(dv)
+        return SurfacePatch(1, np.r_[0.0, u, 1.0], False, 1, np.r_[0.0, v, 1.0], False, poles, (0.0, 1.0), 0)
+
+    return [plane([0.0, 0.0, 0.0], [10.0, 0, 0], [0, 10.0, 0], n, n),
+            plane([5.03, 0.0, -1.0], [0.0, 10.0, 0.37], [0.3, 0.0, 2.0], n, 1)]
+
+
+@pytest.mark.parametrize("spans, coarse, counted", [(15, 186, 372), (17, 210, 210)])
+def test_crossings_enough_pinned(spans, coarse, counted):
+    """The built-surface grid on two crossing planes: 186 crossing facet pairs on the first grid
+    for 15 spans (0.93 of crossings_enough: so few may be the chords of flat triangles, they
+    are counted again on a grid twice as fine: 372) and 210 for 17 spans (1.05: a fold,
+    counted no further)."""
+    from dataclasses import replace
+
+    patches = crossing_planes(spans)
+    assert surface_crossings(patches) == counted
+    moved = replace(TOLERANCES, crossings_enough=int(round(TOLERANCES.crossings_enough * (0.9 if spans == 15 else 1.1))))
+    assert surface_crossings(patches, tolerances=moved) == (coarse if spans == 15 else 2 * coarse)
+    if spans == 17:
+        assert crossings_text(counted) == "at least 210 crossing facets"
+
+
+def turns_touch(gap, section=circle, **changed):
+    """Whether the check finds consecutive turns of a helix (radius 10 mm, pitch 6 mm, 1.5
+    turns) touching, for a tube whose turns are ``gap`` mm apart (spine to spine distance less
+    the diameter, exactly), with the tolerances ``changed``. (A shell: the end faces' look,
+    which takes most of the time here, does not change what the bands' look finds.)"""
+    from dataclasses import replace
+
+    r = 0.5 * (helix_turn_distance(10.0, 6.0) - gap)
+    found = check_spec(ConeSpec(helix(10.0, 6.0, 1.5), section(r), solid=False),
+                       tolerances=replace(TOLERANCES, **changed))
+    assert rules(found) in ([], ["band-overlap"])
+    return bool(found)
+
+
+def test_touch_gives_the_right_answer_where_it_is_known():
+    """Turns 0.95 of the touching distance (touch times the size, the tube's radius) apart touch;
+    1.3 of it apart they do not. Between 1 and 1.18 the check still finds them touching: its
+    finer look keeps its triangles' slack (see the pins)."""
+    size = 0.5 * helix_turn_distance(10.0, 6.0)
+    assert turns_touch(0.95 * 1e-3 * size)
+    assert not turns_touch(1.3 * 1e-3 * size)
+
+
+# gap (mm) just inside the check's threshold (0.0035096 mm for these turns, measured by bisection),
+# the constant moved by 10 % and whether they touch then; the thresholds with the constant moved:
+# touch x0.9 0.0032113, x1.1 0.0038079; fine 9 0.003395, 7 0.0036768 (the nearest integers);
+# slack_safety x0.9 0.003455, x1.1 0.0035642
+TOUCH_PINS = [("touch", 0.00336, 0.9, False), ("touch", 0.00366, 1.1, True),
+              ("fine", 0.00345, 9 / 8, False), ("fine", 0.00359, 7 / 8, True),
+              ("slack_safety", 0.00348, 0.9, False), ("slack_safety", 0.00354, 1.1, True)]
+
+
+@pytest.mark.parametrize("name, gap, factor, moved", TOUCH_PINS)
+def test_touching_constants_pinned(name, gap, factor, moved):
+    """The touching look on the helix's turns: a gap just inside the threshold the defaults
+    give (touching below 0.0035096 mm); moving touch, fine (to 9 or 7) or slack_safety by about
+    10 % moves the threshold past it (the finer look's remaining slack is slack_safety times
+    the measured deviations over fine squared)."""
+    assert turns_touch(gap) == (not moved)
+    value = getattr(TOLERANCES, name) * factor
+    assert turns_touch(gap, **{name: int(round(value)) if name == "fine" else value}) == moved
+
+
+def notched_circle(r):
+    """circle(r) with a side too short to be sampled: the sections' sides then do not line up
+    with the check's polygon, so the band slack falls back to band_slack of the size."""
+    curves = circle(r).curves
+    end = curves[0].ends()[1]
+    return Section.from_curves([curves[0], nurbs_line(end, end + 1e-14)] + curves[1:])
+
+
+@pytest.mark.parametrize("gap, factor, moved", [(0.00562, 0.9, False), (0.0059, 1.1, True)])
+def test_band_slack_pinned(gap, factor, moved):
+    """With the fallback slack (band_slack of the size for every band) the turns of the helix
+    touch below 0.0057588 mm (0.0054796 with band_slack x0.9, 0.0060384 with x1.1)."""
+    assert turns_touch(gap, notched_circle) == (not moved)
+    assert turns_touch(gap, notched_circle, band_slack=TOLERANCES.band_slack * factor) == moved
+
+
+@pytest.mark.parametrize("angle, overlaps", [(2.28, False), (2.52, True)])
+def test_apart_radii_pinned(angle, overlaps):
+    """A circle of radius 6 along an arc of radius 5 folds all along: every section crosses the
+    arc's axis, so every two sections overlap. The local rule reports the fold; the sections
+    farther apart along the cone than apart_radii section radii (the global look's) are
+    reported as overlapping too: over 2.28 rad the ends are 11.4 mm apart along the arc (0.95
+    of two radii, only the fold), over 2.52 rad 12.6 mm (1.05: the ends overlap as well)."""
+    from dataclasses import replace
+
+    spec = ConeSpec(Path(arc(5.0, angle)), circle(6.0))
+    assert rules(check_spec(spec)) == (["global-overlap", "local-overlap"] if overlaps else ["local-overlap"])
+    moved = replace(TOLERANCES, apart_radii=TOLERANCES.apart_radii * (1.1 if overlaps else 0.9))
+    assert rules(check_spec(spec, tolerances=moved)) == (["local-overlap"] if overlaps else
+                                                        ["global-overlap", "local-overlap"])
+
+
+@pytest.mark.parametrize("ratio, refused", [(0.9995, True), (0.998, False)])
+def test_turned_chord_pinned(ratio, refused):
+    """A tube of radius r along an arc of radius R = 30 mm: its inner wall, R - r from the axis,
+    comes within the touching distance of itself across the bend, and band pairs closer along
+    the cone than two radii are compared where the arc has turned between them (chord under
+    turned_chord of the way: turned by more than 1.58 rad). The check refuses from
+    r/R = 0.99894 on (inner-wall parts 1.58 rad apart 1.42 (R - r) apart); with turned_chord
+    x0.9 (2.2 rad: no pair left within two radii) only the fold refuses, from 0.99997; with
+    x1.1 (0.49 rad) from 0.99679."""
+    from dataclasses import replace
+
+    spec = ConeSpec(Path(arc(30.0, 2.0)), one_curve_circle(ratio * 30.0), solid=False)
+    assert bool(check_spec(spec)) == refused
+    moved = replace(TOLERANCES, turned_chord=TOLERANCES.turned_chord * (0.9 if refused else 1.1))
+    assert bool(check_spec(spec, tolerances=moved)) == (not refused)
+
+
+def test_a_crossing_only_the_turned_bands_find():
+    """A circle of radius 48 beside a helix (radius 4.5 mm, pitch 52 mm), its centre 1.2 radii
+    off the trajectory: it runs into the next turn (the built surface crosses itself: 300
+    crossing facets on the grid of the built faces) closer along the cone than two radii, where
+    the chord is 0.88 of the way: found by the turned bands (turned_chord 0.9), and missed
+    with turned_chord x0.9."""
+    from dataclasses import replace
+
+    from GenCone.core.bspline import interpolate_uniform
+
+    t = np.linspace(0.0, 2.5 * 2 * math.pi, 300)
+    pts = np.c_[4.5 * np.cos(t), 4.5 * np.sin(t), 52.0 / (2 * math.pi) * t]
+    knots, poles = spline_interpolation(np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))], pts, 3)
+    a = np.linspace(0.0, 2 * math.pi, 48, endpoint=False)
+    section = Section.from_curves([interpolate_uniform(np.c_[-57.6 + 48 * np.cos(a), 48 * np.sin(a), 0 * a], closed=True)])
+    spec = ConeSpec(Path([Nurbs(3, knots, poles)]), section)
+    assert rules(check_spec(spec)) == ["band-overlap"]
+    assert check_spec(spec, tolerances=replace(TOLERANCES, turned_chord=0.9 * TOLERANCES.turned_chord)) == []

@@ -1,7 +1,10 @@
 """The tuned constants of the validity check, in one place.
 
 Lengths are fractions of the section's size (the largest distance of a placed boundary point
-from the trajectory), so the check judges a cone the same at any scale.
+from the trajectory), so the check judges a cone the same at any scale. The local fold has none:
+it is judged exactly, with the cone's Tolerance as its margin; the end faces' near look takes
+the bands' slack. tests/core/test_validity.py pins each constant ("the tuned constants,
+pinned") with cases just inside it on either side.
 """
 
 from dataclasses import dataclass
@@ -19,7 +22,8 @@ class CheckTolerances:
     #: ... or where the section plane turns by more than this many radians between rows
     row_turn: float = 0.2
     #: how far the check's bands can be off the cone (of the size) where the band slack cannot
-    #: be measured (the rows are refined to row_chord, a circle's 24-point chords are 0.86 % inside it)
+    #: be measured (the rows are refined to row_chord, a circle's 24-point chords are 0.86 % inside
+    #: it); four times this caps the measured slack
     band_slack: float = 0.03
     #: the band slack is the measured deviations (row, sides, quad twist) times this: their sum is
     #: the largest deviation of a quadratic surface, the factor covers the rest

@@ -308,15 +308,17 @@ def turning_points(law, samples=4001):
     p = np.linspace(0.0, 1.0, samples)
     if law.breaks:
         p = np.union1d(p, np.asarray(law.breaks))
+    if getattr(law, "identity_x", False):
+        return []
     x = law.evaluate(p)[0]
     dx = np.diff(x)
-    keep = np.abs(dx) > 1e-14
-    idx = np.nonzero(keep)[0]
-    brackets = [(p[a], p[b + 1], np.sign(dx[a])) for a, b in zip(idx[:-1], idx[1:])
-                if np.sign(dx[a]) != np.sign(dx[b])]  # sign +1: x rises then falls (a maximum)
-    if not brackets:
+    idx = np.flatnonzero(np.abs(dx) > 1e-14)
+    signs = np.sign(dx[idx])
+    turn = np.flatnonzero(signs[:-1] != signs[1:])
+    if not len(turn):
         return []
-    lo, hi, sign = (np.array(column) for column in zip(*brackets))
+    # bracket each extremum of x between the moves before and after it (sign +1: x rises then falls)
+    lo, hi, sign = p[idx[turn]], p[idx[turn + 1] + 1], signs[turn]
     for _ in range(80):  # ternary search for the extremum of x, all turns at once
         m1, m2 = lo + (hi - lo) / 3, hi - (hi - lo) / 3
         f = law.evaluate(np.concatenate([m1, m2]))[0]

@@ -5,6 +5,7 @@ from dataclasses import replace
 from ..cone import prepare, validate
 from ..errors import GenConeError, ValidityError
 from .bands import band_overlaps
+from .certificate import certify
 from .curves import profile_crossings, trajectory_crossings
 from .ends import end_face_overlaps
 from .findings import INPUT_RULE, Finding, format_findings
@@ -14,20 +15,24 @@ from .rows import place_rows
 from .tolerances import TOLERANCES
 
 
-def check_spec(spec, warn=(), prepared=None, tolerances=TOLERANCES):
+def check_spec(spec, warn=(), prepared=None, tolerances=TOLERANCES, certificate=True):
     """All findings for the cone ``spec`` (a :class:`ConeSpec`), without building anything.
 
     The input rules (:func:`GenCone.core.cone.validate`) come first and stop the check; then
-    the curve rules, the local fold, the global looks (sections, bands, end faces) and the
+    the tube certificate (:func:`.certificate.certify`), which proves most tubes valid at once;
+    for the cones it cannot prove, the curve rules, the local fold, the global looks (sections, bands, end faces) and the
     profile's turn-backs. The rules in ``warn`` are reported as warnings. ``prepared``: the
     spec's :class:`GenCone.core.cone.Prepared`, shared with the build (made here when not
-    given); ``tolerances``: the check's :class:`CheckTolerances`."""
+    given); ``tolerances``: the check's :class:`CheckTolerances`; ``certificate=False`` runs
+    the rules even on a cone the certificate proves valid (the tests compare the two)."""
     try:
         tol = validate(spec)
     except GenConeError as err:
         return [Finding(INPUT_RULE, str(err))]
     if prepared is None:
         prepared = prepare(spec)
+    if certificate and certify(spec, prepared, tol, tolerances).valid:
+        return []
     findings = profile_crossings(spec) + trajectory_crossings(spec, tol)
     try:
         rows = place_rows(spec, prepared, tol, tolerances)

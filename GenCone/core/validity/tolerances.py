@@ -45,6 +45,16 @@ class CheckTolerances:
     #: the built-surface grid stops counting here: so many crossings are a fold, not the chords of
     #: flat triangles, and need no finer look
     crossings_enough: int = 200
+    #: the tube certificate (:mod:`.certificate`) cuts the trajectory into intervals of this many
+    #: section radii: their length is slack in its far test
+    cert_step: float = 0.25
+    #: ... its near window is this many times the arc whose chord reaches the far test's
+    #: distance at the curvature bound: room for the far test to pass beyond the window
+    cert_window: float = 1.05
+    #: ... it takes the largest sampled curvature times this (the curvature between samples)
+    cert_curvature_safety: float = 1.25
+    #: ... and it leaves a profile to the full check where x'(p) falls below this share of its mean
+    cert_pace: float = 0.05
 
 
 #: The tolerances the check uses unless given others.

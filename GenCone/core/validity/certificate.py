@@ -1,0 +1,197 @@
+"""The tube certificate: a proof of validity for the commonest cones, without comparing sections.
+
+Most cones users build are tubes: a section kept in the normal plane of a smooth trajectory,
+within some radius rho of it, moving steadily along it. Such a cone is valid when the
+trajectory has room for rho (its reach), and that is cheap to prove:
+
+* Near (the local fold and its neighbourhood). Let X lie in the sections at arc lengths t and
+  u, d = |u - t|: then g(v) = (X - c(v)) . T(v) vanishes at both, so (Rolle) its derivative
+  g'(v) = -1 + kappa(v) (X - c(v)) . N(v) vanishes at some v between them, where therefore
+  |X - c(v)| >= 1 / kappa, kappa the largest curvature. But |X - c(v)| <= rho + d / 2 (from the
+  nearer of c(t), c(u)). So where kappa (rho + W / 2) < 1, no two sections within W of each
+  other along the trajectory meet. The same bound keeps the cone immersed (dF/dp has the
+  component x'(p) (1 - kappa (w . N)) > 0 along T, while every other derivative lies in the
+  section plane), so there is no local fold.
+* Far. The trajectory is cut into n intervals of arc length h; the part of the cone over
+  interval i lies in the ball of radius h / 2 + rho about the interval's middle point m_i.
+  Intervals that hold two points farther apart along the trajectory than W must have
+  |m_i - m_j| > h + 2 rho + touch: their balls, hence their parts of the cone, are apart by
+  more than the check's touching distance. W is the arc whose chord, bent at the curvature
+  bound (chord >= 2 sin(kappa a / 2) / kappa), just exceeds that distance, with
+  ``cert_window`` to spare: the pairs the near test leaves to the far one are then far enough
+  apart in space wherever the trajectory does not come back near itself.
+
+Every point of the built surface is within Tolerance of the exact cone, so rho here is the
+section's reach plus Tolerance. The certificate only accepts; when it cannot prove validity
+(a section too large for the bends, a trajectory coming back near itself, or a cone outside its
+scope: morphs, orientation keys, corners, a closed trajectory, a profile that turns back or
+stalls, a Fixed frame) the full check decides. The sampled quantities are the trajectory's
+curvature (times ``cert_curvature_safety``), the profile's scales and the section's extent (each
+with the largest step between samples added); positions and arc lengths are exact.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..cone import matched_profiles
+from ..linalg import cross
+from ..path import CircularArc
+from .rows import curve_params
+
+# Profile samples for the scales and x'(p); knots of point-based laws are uniform in p, so this
+# puts 1024 / (points - 1) samples between consecutive profile points.
+_PROFILE_SAMPLES = 1025
+# Section samples per curve: curve_params times this many.
+_SECTION_FACTOR = 8
+# Above this many trajectory intervals the certificate is not worth its memory: the full check.
+_MAX_INTERVALS = 200000
+# Curvature samples per knot span of the trajectory's curves (besides the intervals' ends and
+# middles): a span's curvature is a smooth function sampled well at this density.
+_SPAN_SAMPLES = 16
+# Block pairs measured at once by the far test (memory: this times 64^2 distances at most).
+_BLOCK_PAIRS = 256
+
+
+@dataclass(frozen=True)
+class Certificate:
+    """What :func:`certify` found: ``valid`` (proved), else ``reason`` (why not proved)."""
+
+    valid: bool
+    reason: str = ""
+    radius: float = 0.0  # rho: the section's reach from the trajectory, Tolerance included
+    curvature: float = 0.0  # kappa: the trajectory's largest curvature, times the safety
+    window: float = 0.0  # W
+    step: float = 0.0  # h
+    intervals: int = 0  # n
+
+
+def certify(spec, prepared, tol, tolerances):
+    """The :class:`Certificate` of ``spec`` (its :class:`Prepared` data, Tolerance ``tol`` and
+    the check's :class:`CheckTolerances`)."""
+    out_of_scope = _scope(spec, prepared)
+    if out_of_scope:
+        return Certificate(False, out_of_scope)
+    p = np.linspace(0.0, 1.0, _PROFILE_SAMPLES)
+    if spec.profile.breaks:
+        p = np.union1d(p, np.asarray(spec.profile.breaks, dtype=float))
+    x, y = spec.profile.evaluate(p)
+    pace = np.diff(x) / np.diff(p)
+    if not np.all(pace >= tolerances.cert_pace * max(float(x[-1] - x[0]), 0.0)) or x[-1] <= x[0]:
+        return Certificate(False, "the profile stalls or turns back along the trajectory")
+    scales, least = y, float(np.min(y))
+    if spec.profile2 is not None:
+        y2 = matched_profiles(spec)[0].scale(p)
+        scales, least = np.maximum(y, y2), min(least, float(np.min(y2)))
+    if not least > 0.0:
+        return Certificate(False, "a section shrinks to a point")
+    scale = float(scales.max() + np.abs(np.diff(scales)).max(initial=0.0))
+    size = scale * _section_extent(spec.section)
+    rho = size + tol
+
+    path = spec.trajectory
+    s0, s1 = float(np.clip(x[0], 0, 1)) * path.length, float(np.clip(x[-1], 0, 1)) * path.length
+    n = int(max(np.ceil((s1 - s0) / (tolerances.cert_step * rho)), 8))
+    if n > _MAX_INTERVALS:
+        return Certificate(False, "the trajectory is too long for the section's size (%d intervals)" % n)
+    h = (s1 - s0) / n
+    nodes = s0 + h * 0.5 * np.arange(2 * n + 1)  # interval ends (even) and middles (odd)
+    points = path.evaluate(nodes)[0]
+    kappa = tolerances.cert_curvature_safety * _largest_curvature(path, s0, s1, nodes)
+    gap = h + 2.0 * rho + tolerances.touch * size
+    if not kappa * gap < 2.0:
+        return Certificate(False, "the section is too large for the trajectory's bends")
+    window = tolerances.cert_window * (h + 2.0 * np.arcsin(0.5 * kappa * gap) / kappa if kappa > 0 else h + gap)
+    near = kappa * (rho + 0.5 * window)
+    found = dict(radius=rho, curvature=kappa, window=window, step=h, intervals=n)
+    if not near < 1.0:
+        return Certificate(False, "the section is too large for the trajectory's bends (%.3g)" % near, **found)
+    # intervals i < j hold points farther apart than the window when (j - i + 1) h > window
+    pair = _close_pair(points[1::2], h, gap, int(np.floor(window / h)))
+    if pair is not None:
+        return Certificate(False, "the trajectory comes back near itself (s=%.6g and s=%.6g mm)"
+                           % tuple(nodes[2 * np.asarray(pair) + 1]), **found)
+    return Certificate(True, **found)
+
+
+def _largest_curvature(path, s0, s1, nodes):
+    """The largest curvature of ``path`` between arc lengths s0 and s1 at the ``nodes`` and
+    at _SPAN_SAMPLES points of every knot span of its curves."""
+    d = path.evaluate(nodes, 2)
+    kappa = float(np.max(np.linalg.norm(cross(d[1], d[2]), axis=1) / np.linalg.norm(d[1], axis=1) ** 3))
+    for i, fast in enumerate(path.fast):
+        t = (fast.a[:, None] + fast.h[:, None] * np.linspace(0.0, 1.0, _SPAN_SAMPLES + 1)[None, :]).ravel()
+        s = path.arc_length_of(i, t)
+        t = t[(s >= s0) & (s <= s1)]
+        if len(t):
+            d = fast.evaluate(t, 2)
+            kappa = max(kappa, float(np.max(np.linalg.norm(cross(d[1], d[2]), axis=1)
+                                            / np.linalg.norm(d[1], axis=1) ** 3)))
+    return kappa
+
+
+def _close_pair(middle, h, gap, skip):
+    """The first pair (i, j) of interval middles ``middle`` (n, 3), j >= i + ``skip``, closer
+    than ``gap``, or None. Intervals are h long, so a block of B consecutive ones lies within
+    B h / 2 of its middle interval's point: blocks whose balls are apart by more than ``gap``
+    hold no such pair, and only the pairs of the other blocks are measured (the intervals of a
+    block pair far along the trajectory but near in space: a coil's next turn)."""
+    n = len(middle)
+    size = int(np.clip(np.cbrt(n), 4, 64))
+    blocks = -(-n // size)
+    first = np.arange(blocks) * size
+    last = np.minimum(first + size, n) - 1
+    centre = middle[(first + last) // 2]
+    reach = 0.5 * h * (last - first + 1)
+    dist = np.linalg.norm(centre[:, None, :] - centre[None, :, :], axis=-1)
+    near = dist <= reach[:, None] + reach[None, :] + gap
+    near &= last[None, :] - first[:, None] >= skip  # some pair of the two is far enough along
+    bi, bj = np.nonzero(np.triu(near))
+    padded = np.full((blocks * size, 3), np.nan)  # a short last block: its missing points meet nothing
+    padded[:n] = middle
+    padded = padded.reshape(blocks, size, 3)
+    offsets = np.arange(size)
+    for lo in range(0, len(bi), _BLOCK_PAIRS):
+        a, b = bi[lo:lo + _BLOCK_PAIRS], bj[lo:lo + _BLOCK_PAIRS]
+        with np.errstate(invalid="ignore"):
+            close = np.linalg.norm(padded[a][:, :, None, :] - padded[b][:, None, :, :], axis=-1) <= gap
+        close &= (first[b] - first[a])[:, None, None] + offsets[None, None, :] - offsets[None, :, None] >= skip
+        if np.any(close):
+            k, u, v = np.argwhere(close)[0]
+            return int(first[a[k]] + u), int(first[b[k]] + v)
+    return None
+
+
+def _scope(spec, prepared):
+    """Why ``spec`` is outside the certificate's scope, or ""."""
+    if spec.sections:
+        return "a morphing section"
+    if spec.orientation is not None:
+        return "orientation keys"
+    if spec.frame_mode == "Fixed":
+        return "a Fixed frame"
+    if spec.trajectory.closed:
+        return "a closed trajectory"
+    if not spec.section.planar:
+        return "a 3D section"
+    if prepared.profile_turns:
+        return "the profile turns back"
+    if prepared.frames.corners:
+        return "the trajectory has corners"
+    return ""
+
+
+def _section_extent(section):
+    """An upper bound of the section's distance from its origin: exact for circular arcs
+    (centre's distance plus radius), else the largest of dense samples plus half the longest
+    step between them."""
+    extent = 0.0
+    for curve in section.curves:
+        arc = CircularArc.of(curve) if curve.rational else None
+        if arc is not None:
+            extent = max(extent, float(np.linalg.norm(arc.center[:2])) + arc.radius)
+            continue
+        pts = curve(curve_params(curve, _SECTION_FACTOR))[:, :2]
+        step = float(np.linalg.norm(np.diff(pts, axis=0), axis=1).max(initial=0.0))
+        extent = max(extent, float(np.linalg.norm(pts, axis=1).max()) + 0.5 * step)
+    return extent

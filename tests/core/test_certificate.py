@@ -84,7 +84,8 @@ def test_the_section_reach_counts_every_scale():
     (lambda s: replace(s, sections=[(1.0, circle(0.8))]), "morphing"),
     (lambda s: replace(s, orientation=OrientationLaw([(0.0, 0.0, 0.0, 0.0), (1.0, 10.0, 0.0, 0.0)])), "orientation"),
     (lambda s: replace(s, frame_mode="Fixed"), "Fixed"),
-    (lambda s: replace(s, trajectory=Path(arc(10.0, 2 * math.pi))), "closed"),
+    (lambda s: replace(s, trajectory=Path(arc(10.0, 2 * math.pi)), profile=PointsProfile([(0, 1), (1, 1.2)])),
+     "does not close into a ring"),
     (lambda s: replace(s, trajectory=Path([nurbs_line([0, 0, 0], [10, 0, 0]), nurbs_line([10, 0, 0], [10, 10, 0])])), "corners"),
     (lambda s: replace(s, profile=PointsProfile([(0, 1), (0.7, 1), (0.5, 1), (1, 1)])), "turns back"),
 ])
@@ -93,6 +94,38 @@ def test_what_the_certificate_leaves_to_the_full_check(make, reason):
     assert cert(spec).valid
     found = cert(make(spec))
     assert not found.valid and reason in found.reason
+
+
+@pytest.mark.parametrize("r, proved", [(1.0, True), (3.0, True), (10.0, False), (12.0, False)])
+def test_a_torus_is_proved_round_its_loop(r, proved):
+    """A circle of radius r round a closed circle of radius 10 (a torus: valid for r < 10, the
+    section reaching the axis at r = 10): the thin rings are proved, r >= 10 never."""
+    spec = ConeSpec(Path(arc(10.0, 2 * math.pi)), circle(r), frame_mode="RotationMinimizing")
+    assert cert(spec).valid == proved
+
+
+def peanut(waist):
+    """A closed planar cubic through 12 points of a peanut-shaped loop whose two lobes come
+    ``waist`` mm apart at its waist, far along the loop from each other."""
+    t = np.linspace(0.0, 2 * math.pi, 13)[:-1]
+    x = 30 * np.cos(t)
+    y = (0.5 * waist + 12 * (1 + np.cos(2 * t))) * np.sin(t)
+    pts = np.stack([x, y, np.zeros_like(t)], axis=1)
+    knots, poles = spline_interpolation(np.arange(13.0), pts, 3, periodic=True)
+    return Path([Nurbs(3, knots, poles, periodic=True)])
+
+
+@pytest.mark.parametrize("waist, proved", [(3.0, False), (30.0, True)])
+def test_a_loop_pinched_at_its_waist_is_never_proved(waist, proved):
+    """Round a peanut-shaped loop whose lobes pass ``waist`` mm apart: tubes of radius 2
+    overlap at a waist of 3 mm (far along the loop: the far test, across the closing point's
+    wrap), and are proved at 30."""
+    path = peanut(waist)
+    gap = float(np.min(np.linalg.norm(path.point(np.linspace(0, path.length, 4001))[:, None, :2]
+                                      - np.array([[0.0, 0.0]]), axis=2)))
+    assert gap == pytest.approx(0.5 * waist, rel=0.2)  # the loop passes the origin on either side
+    found = cert(ConeSpec(path, circle(2.0), frame_mode="RotationMinimizing"))
+    assert found.valid == proved, found.reason
 
 
 def random_cone(rng):

@@ -24,8 +24,8 @@ trajectory has room for rho (its reach), and that is cheap to prove:
 Every point of the built surface is within Tolerance of the exact cone, so rho here is the
 section's reach plus Tolerance. The certificate only accepts; when it cannot prove validity
 (a section too large for the bends, a trajectory coming back near itself, or a cone outside its
-scope: morphs, orientation keys, corners, a closed trajectory, a profile that turns back or
-stalls, a Fixed frame) the full check decides. The sampled quantities are the trajectory's
+scope: morphs, orientation keys, corners, a closed trajectory whose cone is not a ring, a
+profile that turns back or stalls, a Fixed frame) the full check decides. The sampled quantities are the trajectory's
 curvature (times ``cert_curvature_safety``), the profile's scales and the section's extent (each
 with the largest step between samples added); positions and arc lengths are exact.
 """
@@ -34,10 +34,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..cone import matched_profiles
+from ..cone import ConeSampler, matched_profiles
 from ..linalg import cross
 from ..path import CircularArc
-from .rows import curve_params
+from .rows import curve_params, placed, sample_section
 
 # Profile samples for the scales and x'(p); knots of point-based laws are uniform in p, so this
 # puts 1024 / (points - 1) samples between consecutive profile points.
@@ -91,6 +91,9 @@ def certify(spec, prepared, tol, tolerances):
 
     path = spec.trajectory
     s0, s1 = float(np.clip(x[0], 0, 1)) * path.length, float(np.clip(x[-1], 0, 1)) * path.length
+    loop = bool(path.closed and s1 - s0 >= path.length * (1.0 - 1e-12))
+    if loop and not _ring(spec, prepared, tol):
+        return Certificate(False, "a closed trajectory whose cone does not close into a ring")
     n = int(max(np.ceil((s1 - s0) / (tolerances.cert_step * rho)), 8))
     if n > _MAX_INTERVALS:
         return Certificate(False, "the trajectory is too long for the section's size (%d intervals)" % n)
@@ -107,7 +110,7 @@ def certify(spec, prepared, tol, tolerances):
     if not near < 1.0:
         return Certificate(False, "the section is too large for the trajectory's bends (%.3g)" % near, **found)
     # intervals i < j hold points farther apart than the window when (j - i + 1) h > window
-    pair = _close_pair(points[1::2], h, gap, int(np.floor(window / h)))
+    pair = _close_pair(points[1::2], h, gap, int(np.floor(window / h)), loop)
     if pair is not None:
         return Certificate(False, "the trajectory comes back near itself (s=%.6g and s=%.6g mm)"
                            % tuple(nodes[2 * np.asarray(pair) + 1]), **found)
@@ -130,12 +133,13 @@ def _largest_curvature(path, s0, s1, nodes):
     return kappa
 
 
-def _close_pair(middle, h, gap, skip):
-    """The first pair (i, j) of interval middles ``middle`` (n, 3), j >= i + ``skip``, closer
-    than ``gap``, or None. Intervals are h long, so a block of B consecutive ones lies within
-    B h / 2 of its middle interval's point: blocks whose balls are apart by more than ``gap``
-    hold no such pair, and only the pairs of the other blocks are measured (the intervals of a
-    block pair far along the trajectory but near in space: a coil's next turn)."""
+def _close_pair(middle, h, gap, skip, loop=False):
+    """The first pair (i, j) of interval middles ``middle`` (n, 3), j >= i + ``skip`` (on a
+    ``loop``, ``skip`` or more apart either way round), closer than ``gap``, or None.
+    Intervals are h long, so a block of B consecutive ones lies within B h / 2 of its middle
+    interval's point: blocks whose balls are apart by more than ``gap`` hold no such pair, and
+    only the pairs of the other blocks are measured (the intervals of a block pair far along
+    the trajectory but near in space: a coil's next turn)."""
     n = len(middle)
     size = int(np.clip(np.cbrt(n), 4, 64))
     blocks = -(-n // size)
@@ -145,7 +149,12 @@ def _close_pair(middle, h, gap, skip):
     reach = 0.5 * h * (last - first + 1)
     dist = np.linalg.norm(centre[:, None, :] - centre[None, :, :], axis=-1)
     near = dist <= reach[:, None] + reach[None, :] + gap
-    near &= last[None, :] - first[:, None] >= skip  # some pair of the two is far enough along
+    # whether some pair of the two blocks is far enough along (the farthest pair's separation)
+    low, high = first[None, :] - last[:, None], last[None, :] - first[:, None]
+    if loop:
+        half = (low <= n // 2) & (high >= n // 2)
+        high = np.where(half, n // 2, np.maximum(np.minimum(low, n - low), np.minimum(high, n - high)))
+    near &= high >= skip
     bi, bj = np.nonzero(np.triu(near))
     padded = np.full((blocks * size, 3), np.nan)  # a short last block: its missing points meet nothing
     padded[:n] = middle
@@ -155,11 +164,24 @@ def _close_pair(middle, h, gap, skip):
         a, b = bi[lo:lo + _BLOCK_PAIRS], bj[lo:lo + _BLOCK_PAIRS]
         with np.errstate(invalid="ignore"):
             close = np.linalg.norm(padded[a][:, :, None, :] - padded[b][:, None, :, :], axis=-1) <= gap
-        close &= (first[b] - first[a])[:, None, None] + offsets[None, None, :] - offsets[None, :, None] >= skip
+        apart = (first[b] - first[a])[:, None, None] + offsets[None, None, :] - offsets[None, :, None]
+        if loop:
+            apart = np.minimum(apart, n - apart)
+        close &= apart >= skip
         if np.any(close):
             k, u, v = np.argwhere(close)[0]
             return int(first[a[k]] + u), int(first[b[k]] + v)
     return None
+
+
+def _ring(spec, prepared, tol):
+    """Whether the cone along a closed trajectory closes into a ring: a closed section placed at
+    p = 0 and p = 1 within Tolerance (the build's own rule, GenCone.core.cone._ends_of)."""
+    if not spec.section.closed:
+        return False
+    section = sample_section(spec, tol)
+    ends = placed(ConeSampler(spec, section[0], prepared=prepared), section, np.array([0.0, 1.0]))[0]
+    return bool(np.linalg.norm(ends[0] - ends[1], axis=1).max() <= tol)
 
 
 def _scope(spec, prepared):
@@ -170,8 +192,6 @@ def _scope(spec, prepared):
         return "orientation keys"
     if spec.frame_mode == "Fixed":
         return "a Fixed frame"
-    if spec.trajectory.closed:
-        return "a closed trajectory"
     if not spec.section.planar:
         return "a 3D section"
     if prepared.profile_turns:

@@ -14,7 +14,7 @@ from typing import Optional
 
 import numpy as np
 
-from .linalg import clip, solve_banded, solve_cyclic_banded, solve_lower_triangular, solve_tridiagonal
+from .linalg import clip, norm, solve_banded, solve_cyclic_banded, solve_lower_triangular, solve_tridiagonal
 
 
 def find_span(knots, degree, n_poles, u):
@@ -139,7 +139,7 @@ class Nurbs:
                 "B-spline needs %d knots for %d poles of degree %d, got %d"
                 % (len(self.poles) + self.degree + 1, len(self.poles), self.degree, len(self.knots))
             )
-        if np.any(np.diff(self.knots) < 0):
+        if (self.knots[1:] < self.knots[:-1]).any():  # (np.any(np.diff(...)): 3x the numpy calls)
             raise ValueError("B-spline knots must not decrease")
 
     @property
@@ -195,8 +195,7 @@ class Nurbs:
         inner = self.knots[(self.knots > lo) & (self.knots < hi)]
         if len(inner) == 0:
             return True
-        _, counts = np.unique(inner, return_counts=True)
-        return bool(counts.max() < self.degree)
+        return bool(distinct_knots(inner)[1].max() < self.degree)
 
     def is_straight(self, tol=1e-9):
         """True when every pole lies on the chord: the curve is a straight segment."""
@@ -224,7 +223,7 @@ class Nurbs:
             denom = knots[i + p] - knots[i]
             a = np.where(denom > 0, (u - knots[i]) / np.where(denom > 0, denom, 1.0), 0.0)[:, None]
             new[k - p + 1:k + 1] = a * pw[k - p + 1:k + 1] + (1 - a) * pw[k - p:k]
-            knots = np.insert(knots, k + 1, u)
+            knots = np.concatenate([knots[:k + 1], [u], knots[k + 1:]])  # (np.insert: 10x slower)
             pw = new
         if self.rational:
             return Nurbs(p, knots, pw[:, :-1] / pw[:, -1:], pw[:, -1])
@@ -269,10 +268,9 @@ class PolyCurve:
         self.curve = curve
         p = curve.degree
         lo, hi = curve.domain
-        knots = np.unique(curve.knots)
+        knots = distinct_knots(curve.knots)[0]
         knots = knots[(knots >= lo) & (knots <= hi)]
-        keep = np.diff(knots) > 0
-        a, b = knots[:-1][keep], knots[1:][keep]
+        a, b = knots[:-1], knots[1:]
         self.a, self.b = a, b
         self.h = b - a
         self.mid = 0.5 * (a + b)
@@ -284,21 +282,17 @@ class PolyCurve:
         scale = np.array([1.0 / factorial(k) for k in range(p + 1)])
         powers = self.h[None, :] ** np.arange(p + 1)[:, None]  # (p + 1, m)
         coef = ders * (scale[:, None] * powers)[..., None]  # Taylor coefficients in tau
-        # coefficients of every derivative order r, aligned for one Horner pass:
-        # d^r/dtau^r sum_k c_k tau^k = sum_k c_{k+r} (k+r)!/k! tau^k
-        r, k = np.meshgrid(np.arange(p + 1), np.arange(p + 1), indexing="ij")
-        valid = r + k <= p
-        ratio = np.where(valid, _FACTORIALS[np.minimum(r + k, p)] / _FACTORIALS[k], 0.0)
-        self._set_coefficients(coef[np.minimum(r + k, p)] * ratio[:, :, None, None])
+        index, ratio = _derivative_alignment(p)
+        self._set_coefficients(coef[index] * ratio)
         self.degree = p
         self.rational = curve.rational
         self.domain = (lo, hi)
-        speed = np.linalg.norm(self.evaluate(np.concatenate([a, self.mid, b[-1:]]), 1)[1], axis=-1)
+        speed = norm(self.evaluate(np.concatenate([a, self.mid, b[-1:]]), 1)[1])
         n = len(a)
         #: the largest speed at each span's start, middle and end (its pieces' scales)
         self._span_speed = np.maximum(np.maximum(speed[:n], speed[n:2 * n]), np.append(speed[1:n], speed[-1]))
         #: (typical |C'|, typical knot span): the references below which derivatives vanish
-        self.scales = (max(float(self._span_speed.max()), 1e-300), float(np.median(self.h)))
+        self.scales = (max(float(self._span_speed.max()), 1e-300), _median(self.h))
 
     def restricted(self, piece):
         """The PolyCurve of ``piece``, a part of this curve cut at knots (:meth:`Nurbs.split`,
@@ -312,8 +306,18 @@ class PolyCurve:
         out._set_coefficients(self.stacked[:, :, keep])
         out.degree, out.rational, out.domain = self.degree, self.rational, (lo, hi)
         out._span_speed = self._span_speed[keep]
-        out.scales = (max(float(out._span_speed.max()), 1e-300), float(np.median(out.h)))
+        out.scales = (max(float(out._span_speed.max()), 1e-300), _median(out.h))
         return out
+
+    def end_derivatives(self):
+        """The point and its first three derivatives at the start of the domain (from the right)
+        and at its end (from the left), each (4, dim): one evaluation for the frames' corners,
+        the miters and the Frenet test, which all ask for them (made once, kept)."""
+        ends = self.__dict__.get("_end_derivatives")
+        if ends is None:
+            d = self.evaluate(np.array(self.domain), 3, left=np.array([False, True]))
+            ends = self.__dict__["_end_derivatives"] = (d[:, 0], d[:, 1])
+        return ends
 
     def _set_coefficients(self, stacked):
         #: (order r, power k, span, dim): the k-th Taylor coefficient in tau of d^r/dtau^r
@@ -330,6 +334,8 @@ class PolyCurve:
     def _spans(self, t, left):
         """The span of each t: the one after a knot, or before it with ``left`` (True, False
         or one flag per t)."""
+        if len(self.a) == 1:  # one span (each half of FreeCAD's helix): nothing to search
+            return np.zeros(len(t), dtype=np.intp)
         if isinstance(left, np.ndarray):
             return np.where(left, self._spans(t, True), self._spans(t, False))
         if left:
@@ -345,9 +351,12 @@ class PolyCurve:
         ms); when the points are spread over many spans (more than one span per 16 points and
         more than the degree), Horner's rule, whose cost does not grow with the spans, is used.
         """
-        tau = (t - self.mid[j]) / self.h[j]
         m = len(t)
         coef = self._by_span[:, :rows, columns]
+        if len(self.a) == 1:  # one span: one product, no sorting by span
+            tau = (t - self.mid[0]) / self.h[0]
+            return _product(_powers(tau, rows).T, coef[0])
+        tau = (t - self.mid[j]) / self.h[j]
         if m <= 24:  # a few points: the fewest numpy calls (powers by one np.power)
             powers = tau[:, None] ** _POWERS[:rows]
             if len(self.a) == 1:
@@ -363,11 +372,7 @@ class PolyCurve:
             for k in range(rows - 2, -1, -1):
                 acc = acc * tau[:, None] + coef[j, k]
             return acc
-        taus = tau if ordered else tau[order]
-        powers = np.empty((m, rows))
-        powers[:, 0] = 1.0
-        for k in range(1, rows):
-            np.multiply(powers[:, k - 1], taus, out=powers[:, k])
+        powers = _powers(tau if ordered else tau[order], rows).T
         out = np.empty((m, coef.shape[-1]))
         # OpenBLAS threads a product of more than 2^18 multiply-adds, and its sleeping second
         # thread then takes milliseconds to wake when the other core is busy: keep below that
@@ -413,6 +418,49 @@ class PolyCurve:
 
     def __call__(self, t):
         return self.evaluate(t)[0]
+
+
+def _powers(tau, rows):
+    """tau^0 .. tau^(rows - 1), (rows, m): one power a row, so each step writes contiguous
+    memory (the (m, rows) layout strides every write: 2x slower on the arc-length table's 1677
+    points a span; the transpose goes to the matrix product as it is)."""
+    powers = np.empty((rows, len(tau)))
+    powers[0] = 1.0
+    for k in range(1, rows):
+        np.multiply(powers[k - 1], tau, out=powers[k])
+    return powers
+
+
+def distinct_knots(knots):
+    """(distinct knots, multiplicities) of a non-decreasing knot vector: ``np.unique(knots,
+    return_counts=True)`` without its sort (the knots are sorted already)."""
+    knots = np.asarray(knots, dtype=float)
+    if len(knots) == 0:
+        return knots, np.zeros(0, dtype=np.intp)
+    first = np.flatnonzero(np.concatenate([[True], knots[1:] != knots[:-1]]))
+    return knots[first], np.diff(np.append(first, len(knots)))
+
+
+def _median(x):
+    """``float(np.median(x))`` of a short 1-D array, without np.median's ~8 us of generality
+    (the mean of the two middle values of an even count, as numpy takes it)."""
+    x = np.sort(x)
+    n = len(x)
+    return float(x[n // 2]) if n % 2 else float((x[n // 2 - 1] + x[n // 2]) / 2)
+
+
+@functools.lru_cache(maxsize=None)
+def _derivative_alignment(p):
+    """(index, ratio) that turn a span's Taylor coefficients c_0..c_p (in tau) into those of
+    every derivative order r, aligned for one Horner pass: d^r/dtau^r sum_k c_k tau^k =
+    sum_k c_{k+r} (k+r)!/k! tau^k, so entry (r, k) takes c[index[r, k]] times ratio[r, k]
+    (0 past the degree). Made once per degree."""
+    r, k = np.meshgrid(np.arange(p + 1), np.arange(p + 1), indexing="ij")
+    index = np.minimum(r + k, p)
+    ratio = np.where(r + k <= p, _FACTORIALS[index] / _FACTORIALS[k], 0.0)[:, :, None, None]
+    index.setflags(write=False)
+    ratio.setflags(write=False)
+    return index, ratio
 
 
 _FACTORIALS = np.array([float(factorial(k)) for k in range(171)])
@@ -786,7 +834,11 @@ def spline_interpolations(params_list, values_list, degree=3, slopes_list=None):
         ders, col, inverse = _uniform_system(size, p)
         known = np.stack([poles[pole_off[g]:pole_off[g + 1]] for g in group], axis=1)  # (count, sets, width)
         rhs = np.stack([flat[g][1:-1] for g in group], axis=1)
-        rhs -= np.einsum("rj,rjgw->rgw", ders, known[col])  # the end poles' terms (the rest are zero)
+        # the end poles' terms: only the first and last k rows touch an end pole (the other
+        # poles are still zero), so only they are computed (the bench_tube B-spline's 7 faces:
+        # 0.14 -> 0.03 ms)
+        edge = np.r_[0:min(k, size - 2), max(k, size - 2 - k):size - 2]
+        rhs[edge] -= np.einsum("rj,rjgw->rgw", ders[edge], known[col[edge]])
         sol = _product(inverse, rhs.reshape(size - 2, -1)).reshape(size - 2, len(group), width)
         for i, g in enumerate(group):
             poles[pole_off[g] + first:pole_off[g] + first + size - 2] = sol[:, i]

@@ -30,9 +30,9 @@ from typing import List, Optional, Tuple
 
 import numpy as np
 
-from .bspline import Nurbs, spline_interpolation
+from .bspline import Nurbs, distinct_knots, spline_interpolation
 from .errors import InputError, NonPlanarSectionError, OpenSectionError, ProfileError, ValidityError
-from .linalg import clip, cross
+from .linalg import clip, cross, norm
 from .frames import FRAME_MODES, make_frames, unit_tangent
 from .laws import (TWIST_ALONG, ConstantProfile, LinearTwist, MatchedProfile, OrientationLaw, ProfileLaw, TwistLaw,
                    turning_points)
@@ -64,7 +64,7 @@ def _cut_at_stops(curve):
     lo, hi = curve.domain
     inner = curve.knots[(curve.knots > lo) & (curve.knots < hi)]
     full = (not curve.rational and len(inner) > 0
-            and np.unique(inner, return_counts=True)[1].max() >= curve.degree)
+            and distinct_knots(inner)[1].max() >= curve.degree)
     if not (repeated or full):
         return [curve]
     return [piece.curve for piece in split_at_weak_knots(curve)]
@@ -215,7 +215,7 @@ def net_volume(geometry):
         rows = [_closed_net(p.poles[row_index] - origin, p.v_degree, p.v_periodic, 0) for p in ends]
         ring = rows[0][:-1] if len(rows) == 1 else np.concatenate([r[:-1] for r in rows])  # pieces share their end points
         ring = np.ascontiguousarray(ring.T)
-        terms = _triple(ring.mean(axis=1)[:, None], ring, np.roll(ring, -1, axis=1))
+        terms = _triple(ring.mean(axis=1)[:, None], ring, np.concatenate([ring[:, 1:], ring[:, :1]], axis=1))
         total += sign * float(terms.sum())
         scale += float(np.abs(terms).sum())
     return total / 6.0, scale / 6.0
@@ -269,7 +269,7 @@ def prepare_section(section, tol, circle_share=1.0):
             pieces.append(SectionPiece(DEGREE, knots, poles, True, err))
             continue
         path = arc or Path([curve], accuracy=1e-9)
-        knots_count = len(np.unique(curve.knots))
+        knots_count = len(distinct_knots(curve.knots)[0])
         params, knots, poles, err = adaptive_interpolation(
             path.point, 0.0, path.length, tol, DEGREE, periodic=single_closed, n0=2 * knots_count + 4,
             what="section edge %d" % (index + 1),
@@ -458,7 +458,11 @@ class ConeSampler:
         origin, maps = self.placement(p) if placed is None else placed
         if self.morph is not None:
             return origin[:, None, :] + np.einsum("mij,mkj->mki", maps, self.morph.tracks_poles(p))
-        return origin[:, None, :] + np.einsum("mij,kj->mki", maps, self.section_poles)
+        # one (3m, 3) x (3, K) product: einsum does not use BLAS here (150 placements of
+        # bench_tube's helix: 0.14 -> 0.01 ms)
+        m, k = len(maps), len(self.section_poles)
+        out = (maps.reshape(3 * m, 3) @ self.section_poles.T).reshape(m, 3, k).transpose(0, 2, 1)
+        return out + origin[:, None, :]
 
 
 def matched_profiles(spec):
@@ -476,8 +480,8 @@ def _miter_shears(path, frames):
     end = np.zeros((n, 3))
     for i, j, _ in frames.corners:
         fi, fj = path.fast[i], path.fast[j]
-        t_in = unit_tangent(fi.evaluate(np.array([fi.domain[1]]), 3, left=True), True, fi.scales)[0]
-        t_out = unit_tangent(fj.evaluate(np.array([fj.domain[0]]), 3), False, fj.scales)[0]
+        t_in = unit_tangent(fi.end_derivatives()[1][:, None], True, fi.scales)[0]
+        t_out = unit_tangent(fj.end_derivatives()[0][:, None], False, fj.scales)[0]
         m = t_in + t_out
         m /= np.linalg.norm(m)
         end[i] = m / (t_in @ m) - t_in
@@ -622,7 +626,7 @@ def _initial_counts(spec, sampler, segments):
     p = (np.array([a for a, _ in segments])[:, None] * (1.0 - p) + np.array([b for _, b in segments])[:, None] * p)
     x = spec.profile.evaluate(p.ravel())[0].reshape(p.shape)
     travel = np.sum(np.abs(np.diff(x, axis=1)), axis=1)
-    spans = sum(max(1, len(np.unique(c.knots)) - 1) for c in sampler.path.curves)
+    spans = sum(max(1, len(distinct_knots(c.knots)[0]) - 1) for c in sampler.path.curves)
     # radians the frame turns under the section: a curve of few long spans (FreeCAD's helix:
     # 2 turns in 2 spans of degree 12) wiggles more than its spans say
     turned = sampler.path.turning(clip(x, 0.0, 1.0) * sampler.path.length)
@@ -689,9 +693,9 @@ class JointSlopes:
         slopes = [[None, None] for _ in range(self.segments)]
         self.links = []
         for j, i in enumerate(self.at):
-            jump = float(np.linalg.norm(left[j] - right[j], axis=-1).max())
+            jump = float(norm(left[j] - right[j]).max())
             if self.soft[i - 1]:
-                if jump > self.rtol * max(float(np.linalg.norm(right[j], axis=-1).max()), 1e-300):
+                if jump > self.rtol * max(float(norm(right[j]).max()), 1e-300):
                     continue
             elif not jump <= self.hard_limit[j]:
                 continue
@@ -728,7 +732,7 @@ def _join_c1(segments, fits, links, degree=DEGREE):
 
 
 def _collapsed(tracks, tol):
-    return bool(np.linalg.norm(tracks - tracks[:1], axis=-1).max() <= tol)
+    return bool(norm(tracks - tracks[:1]).max() <= tol)
 
 
 def _smooth_closure(sampler, h=1e-5):
@@ -747,7 +751,7 @@ def _ends_of(spec, sampler, tol):
     ends = [sampler.tracks(np.array([p]), (o[None], m[None]))[0] for p, o, m in ((0.0, o0, m0), (1.0, o1, m1))]
     start_collapsed = _collapsed(ends[0], tol)
     end_collapsed = _collapsed(ends[1], tol)
-    coincide = bool(np.linalg.norm(ends[0] - ends[1], axis=-1).max() <= tol)
+    coincide = bool(norm(ends[0] - ends[1]).max() <= tol)
     ring = coincide and not start_collapsed and spec.section.closed
     if not ring and not (start_collapsed or end_collapsed) and spec.section.closed and spec.solid:
         normals = cross(np.stack([m0[:, 0], m1[:, 0]]), np.stack([m0[:, 1], m1[:, 1]]))

@@ -33,7 +33,7 @@ import numpy as np
 
 from . import quaternion as quat
 from .errors import InputError, TrajectoryError
-from .linalg import clip, cross, unit
+from .linalg import clip, cross, norm, unit
 from .path import unit_tangent
 
 FRAME_MODES = ("Frenet", "RotationMinimizing", "Fixed", "UpVector")
@@ -96,11 +96,11 @@ def double_reflection(x0, t0, x1, t1):
     in rotation-minimizing motion.
     """
     v1 = x1 - x0
-    c1 = np.linalg.norm(v1, axis=-1, keepdims=True)
+    c1 = norm(v1, keepdims=True)
     n1 = v1 / np.where(c1 > 0, c1, 1.0)
     t_l = t0 - 2.0 * np.sum(n1 * t0, axis=-1, keepdims=True) * n1
     v2 = t1 - t_l
-    c2 = np.linalg.norm(v2, axis=-1, keepdims=True)
+    c2 = norm(v2, keepdims=True)
     n2 = v2 / np.where(c2 > 0, c2, 1.0)
     q = np.concatenate([-np.sum(n2 * n1, axis=-1, keepdims=True), cross(n2, n1)], axis=-1)
     degenerate = (c1[..., 0] <= 1e-14) | (c2[..., 0] <= 1e-14)
@@ -179,8 +179,8 @@ class FrameField:
         corners = []
         for i, j in pairs:
             fi, fj = path.fast[i], path.fast[j]
-            a = unit_tangent(fi.evaluate(np.array([fi.domain[1]]), 3, left=True), True, fi.scales)[0]
-            b = unit_tangent(fj.evaluate(np.array([fj.domain[0]]), 3), False, fj.scales)[0]
+            a = unit_tangent(fi.end_derivatives()[1][:, None], True, fi.scales)[0]
+            b = unit_tangent(fj.end_derivatives()[0][:, None], False, fj.scales)[0]
             angle = float(np.arccos(clip(a @ b, -1.0, 1.0)))
             if angle > np.pi - 1e-6:
                 s = path.offsets[j] if j else path.length
@@ -208,7 +208,7 @@ class FrameField:
             tangent = unit_tangent(d, False, curve.scales)
             perp = d[2] - np.sum(d[2] * tangent, axis=-1, keepdims=True) * tangent
             speed2 = np.sum(d[1] * d[1], axis=-1)
-            if np.any(np.linalg.norm(perp, axis=-1) / np.maximum(speed2, 1e-300) * path.length <= 1e3 * _FLAT):
+            if np.any(norm(perp) / np.maximum(speed2, 1e-300) * path.length <= 1e3 * _FLAT):
                 return False
             normal = unit(perp)
             if np.any(np.sum(normal[1:] * normal[:-1], axis=-1) < 0.5):
@@ -266,7 +266,7 @@ class FrameField:
         else the deterministic normal of a straight line."""
         path = self.path
         curve = path.fast[0]
-        d = curve.evaluate(np.array([curve.domain[0]]), 3)
+        d = curve.end_derivatives()[0][:, None]
         t0 = unit_tangent(d, False, curve.scales)[0]
         perp = d[2][0] - (d[2][0] @ t0) * t0
         speed2 = float(d[1][0] @ d[1][0])
@@ -325,7 +325,7 @@ class FrameField:
         if self.mode == "Frenet":
             perp = d[2] - np.sum(d[2] * tangent, axis=-1, keepdims=True) * tangent
             speed2 = np.sum(d[1] * d[1], axis=-1)
-            size = np.linalg.norm(perp, axis=-1)
+            size = norm(perp)
             curvature = size / np.maximum(speed2, 1e-300)
             ok = (curvature * self.path.length > _FLAT) & (speed2 > 0)
             if self.straight[index]:
@@ -333,7 +333,7 @@ class FrameField:
             target = unit(perp)
         else:
             b = self.up - np.sum(self.up * tangent, axis=-1, keepdims=True) * tangent
-            size = np.linalg.norm(b, axis=-1)
+            size = norm(b)
             if np.any(size < 1e-6):
                 where = s[np.argmin(size)]
                 raise TrajectoryError(
@@ -354,7 +354,7 @@ class FrameField:
             curve = self.path.fast[i]
             t = self.path.tables[i].parameter_at(s - self.path.offsets[i])
             d = curve.evaluate(t, 3)
-            d[:, -1] = curve.evaluate(np.array([curve.domain[1]]), 3, left=True)[:, 0]
+            d[:, -1] = curve.end_derivatives()[1]
             normal = quat.to_matrix(self.node_q[i])[..., 0]
             raw, ok = self._rule_angles(i, s, d, self.node_t[i], normal)
             raw_all.append(raw)
@@ -459,7 +459,7 @@ class FrameField:
         """Unit tangents on curve ``index`` from d = (C, C', C''); where C' vanishes, from the
         third derivative too."""
         curve = self.path.fast[index]
-        weak = np.linalg.norm(d[1], axis=-1) <= 1e-9 * curve.scales[0]
+        weak = norm(d[1]) <= 1e-9 * curve.scales[0]
         if np.any(weak):
             return unit_tangent(curve.evaluate(t, 3), False, curve.scales)
         return unit_tangent(d, False, curve.scales)
@@ -470,10 +470,13 @@ class FrameField:
             return np.broadcast_to(self.first, (len(s), 3, 3)).copy()
         idx, t, d = located if located is not None else self.path.locate_evaluate(s, 2)
         if self.pointwise:
-            tangent = np.empty((len(s), 3))
-            for i in np.unique(idx):
-                m = idx == i
-                tangent[m] = self._tangents(i, t[m], d[:, m])
+            if len(self.path.fast) == 1:
+                tangent = self._tangents(0, t, d)
+            else:
+                tangent = np.empty((len(s), 3))
+                for i in np.unique(idx):
+                    m = idx == i
+                    tangent[m] = self._tangents(i, t[m], d[:, m])
             normal = unit(d[2] - np.sum(d[2] * tangent, axis=-1, keepdims=True) * tangent)
             if self._joint_ramps is not None:
                 path = self.path

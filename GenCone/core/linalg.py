@@ -265,9 +265,16 @@ def cross(a, b):
     return out
 
 
+def norm(v, keepdims=False):
+    """``np.linalg.norm(v, axis=-1)`` of real vectors, the same numbers (numpy sums the squares
+    the same way) without its argument handling: ~2 us a call instead of ~5, over the 60 calls
+    of a build."""
+    return np.sqrt(np.add.reduce(v * v, axis=-1, keepdims=keepdims))
+
+
 def unit(v):
     """``v`` (..., d) scaled to unit length along its last axis; zero vectors stay zero."""
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    n = norm(v, keepdims=True)
     return v / np.where(n > 0, n, 1.0)
 
 

@@ -8,11 +8,13 @@ refined until it is within 1e-11 L, so t = arclength^-1(x L) costs one polynomia
 (a safeguarded Newton iteration takes over where the speed vanishes).
 """
 
+import functools
+
 import numpy as np
 
-from .bspline import Nurbs, PolyCurve
+from .bspline import Nurbs, PolyCurve, distinct_knots
 from .errors import TrajectoryError, ZeroLengthError
-from .linalg import clip, cross, unit
+from .linalg import clip, cross, norm, unit
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
 _GL_X = 0.5 * (_GL_X + 1.0)
@@ -21,8 +23,8 @@ _GL_W = 0.5 * _GL_W
 
 def _speed(curve, t):
     if isinstance(curve, PolyCurve):
-        return np.linalg.norm(curve.derivative(t, 1), axis=-1)
-    return np.linalg.norm(curve.evaluate(t, 1)[1], axis=-1)
+        return norm(curve.derivative(t, 1))
+    return norm(curve.evaluate(t, 1)[1])
 
 
 def _gauss(curve, a, b):
@@ -68,6 +70,18 @@ def _hermite(coef, lengths, j, ds):
     return t
 
 
+@functools.lru_cache(maxsize=None)
+def _start_steps(degree):
+    """np.linspace(0, 1, 3 (degree + 1) + 1): where :class:`ArcLength` cuts a knot span first."""
+    steps = np.linspace(0.0, 1.0, 3 * (degree + 1) + 1)
+    steps.setflags(write=False)
+    return steps
+
+
+#: 16 points a knot span for :meth:`Path.turning`
+_TURNING_STEPS = np.linspace(0.0, 1.0, 17)[:-1]
+
+
 class ArcLength:
     """Arc-length table of one curve: intervals on which 8-point Gauss-Legendre is converged."""
 
@@ -87,7 +101,7 @@ class ArcLength:
         # start from 3 (degree + 1) pieces per knot span: a polynomial span of degree p turns at
         # most ~p times, and three pieces a turn converge in one or two levels (degree + 1
         # pieces took three or four: 6.9 -> 4.4 ms on bench_tube's helix, measured under load)
-        steps = np.linspace(0.0, 1.0, 3 * (curve.degree + 1) + 1)
+        steps = _start_steps(curve.degree)
         a = (curve.a[:, None] + curve.h[:, None] * steps[None, :-1]).ravel()
         b = np.concatenate([a[1:], curve.b[-1:]])
         total = vmax = None  # from the first level's own evaluations (below)
@@ -107,7 +121,7 @@ class ArcLength:
             left, right, whole, s1_part, s3_part = integrals.reshape(5, n)
             lengths = left + right
             ends = curve.evaluate(np.concatenate([a, b]), 2, left=np.arange(2 * n) >= n)  # b from the left
-            speed = np.linalg.norm(ends[1], axis=-1)
+            speed = norm(ends[1])
             if level == 0:
                 total = float(np.sum(lengths))
                 vmax = max(float(speed_all.max(initial=0.0)), float(speed.max(initial=0.0)), 1e-300)
@@ -215,7 +229,7 @@ def unit_tangent(d, left=False, scale=None):
     ``scale`` is (typical |C'|, typical knot span) of the curve (PolyCurve.scales): C^(k) counts
     as vanishing below 1e-9 |C'| span^(1-k). By default the largest |C'| in d and a span of 1.
     """
-    speed = np.linalg.norm(d[1], axis=-1)
+    speed = norm(d[1])
     if scale is None:
         scale = (max(float(speed.max(initial=0.0)), 1e-300), 1.0)
     typical, span = scale
@@ -224,7 +238,7 @@ def unit_tangent(d, left=False, scale=None):
     for k in range(2, len(d)):
         if not np.any(weak):
             break
-        alt = np.linalg.norm(d[k], axis=-1) > 1e-9 * typical * span ** (1 - k)
+        alt = norm(d[k]) > 1e-9 * typical * span ** (1 - k)
         fix = weak & alt
         if isinstance(left, np.ndarray):  # one flag per point
             sign = np.where(left[fix], (-1.0) ** (k - 1), 1.0)[:, None]
@@ -247,7 +261,7 @@ def _geometric_derivatives(d, order, left=False, scale=None):
     """Unit tangent T, curvature vector dT/ds and (order 3) its derivative d2T/ds2, from the
     parameter derivatives d = (C, C', C'', C''') (three primes: the third derivative)."""
     c1, c2, c3 = d[1], d[2], d[3]
-    v = np.linalg.norm(c1, axis=-1, keepdims=True)
+    v = norm(c1, keepdims=True)
     t = unit_tangent(d, left, scale)
     along = np.sum(c2 * t, axis=-1, keepdims=True)  # dv/dt
     with np.errstate(divide="ignore", invalid="ignore"):  # undefined (NaN) where the curve stops
@@ -288,12 +302,12 @@ def _split_at_weak_knots(curve, rtol=1e-7):
 
 def _weak_pieces(curve, fast, rtol):
     lo, hi = curve.domain
-    knots, counts = np.unique(curve.knots, return_counts=True)
+    knots, counts = distinct_knots(curve.knots)
     inner = (knots > lo) & (knots < hi)
     if not np.any(inner):
         return [fast]
     # a knot of low continuity, or one where the curve stops (C' = 0: a tripled control point)
-    speed = np.linalg.norm(fast.evaluate(knots[inner], 1)[1], axis=-1)
+    speed = norm(fast.evaluate(knots[inner], 1)[1])
     stops = np.zeros(len(knots), dtype=bool)
     stops[inner] = speed <= 1e-9 * fast.scales[0]
     candidates = knots[inner & ((counts > curve.degree - 2) | stops)]
@@ -301,9 +315,9 @@ def _weak_pieces(curve, fast, rtol):
         return [fast]
     left, right = _both_sides(fast, candidates, 2)
     size = max(float(np.ptp(curve.poles, axis=0).max()), 1e-300)
-    weak = np.linalg.norm(left[0] - right[0], axis=-1) > rtol
-    kappa = np.maximum(np.linalg.norm(left[1], axis=-1), 1.0 / size)
-    weak |= np.linalg.norm(left[1] - right[1], axis=-1) > rtol * kappa
+    weak = norm(left[0] - right[0]) > rtol
+    kappa = np.maximum(norm(left[1]), 1.0 / size)
+    weak |= norm(left[1] - right[1]) > rtol * kappa
     if not np.any(weak):
         return [fast]
     pieces = []
@@ -400,7 +414,7 @@ class Path:
         out = []
         for i, curve in enumerate(self.curves):
             lo, hi = curve.domain
-            knots, counts = np.unique(curve.knots, return_counts=True)
+            knots, counts = distinct_knots(curve.knots)
             candidates = knots[(knots > lo) & (knots < hi) & (counts > curve.degree - order)]
             if len(candidates) == 0:
                 continue
@@ -409,8 +423,8 @@ class Path:
             scale = [1.0] + [self.length ** -k for k in range(1, order + 1)]
             weak = np.zeros(len(candidates), dtype=bool)
             for k, (l, r) in enumerate(zip(left, right)):
-                size = np.maximum(np.linalg.norm(l, axis=-1), scale[k])
-                weak |= np.linalg.norm(l - r, axis=-1) > 1e-7 * size
+                size = np.maximum(norm(l), scale[k])
+                weak |= norm(l - r) > 1e-7 * size
             if np.any(weak):
                 out.append((i, candidates[weak]))
         return out
@@ -418,6 +432,8 @@ class Path:
     def locate(self, s):
         """(curve index, curve parameter) of each arc length ``s``."""
         s = clip(np.atleast_1d(np.asarray(s, dtype=float)), 0.0, self.length)
+        if len(self.tables) == 1:  # one curve: no split by curve (the B-spline spines)
+            return np.zeros(len(s), dtype=np.intp), self.tables[0].parameter_at(s)
         idx = clip(np.searchsorted(self.offsets, s, side="right") - 1, 0, len(self.curves) - 1)
         t = np.empty_like(s)
         for i in np.unique(idx):
@@ -436,6 +452,8 @@ class Path:
     def locate_evaluate(self, s, nd=0):
         """(curve index, parameter, derivatives) at arc lengths ``s``: one inversion for all."""
         idx, t = self.locate(s)
+        if len(self.fast) == 1:
+            return idx, t, self.fast[0].evaluate(t, nd)
         out = np.empty((nd + 1, len(t), self.curves[0].dim))
         for i in np.unique(idx):
             m = idx == i
@@ -455,7 +473,7 @@ class Path:
         rule on 16 points per knot span (a guide for sampling, not a measure: straight stretches
         and inflections count what the curvature and torsion say there)."""
         if "_turning" not in self.__dict__:
-            steps = np.linspace(0.0, 1.0, 17)[:-1]
+            steps = _TURNING_STEPS
             ts, derivs, curve_of = [], [], []
             for i, curve in enumerate(self.fast):  # 16 points a span and the end, all curves at once below
                 t = np.append((curve.a[:, None] + curve.h[:, None] * steps).ravel(), curve.b[-1])
@@ -464,9 +482,9 @@ class Path:
                 curve_of.append(np.full(len(t), i))
             t, d, curve_of = np.concatenate(ts), np.concatenate(derivs, axis=1), np.concatenate(curve_of)
             b = cross(d[1], d[2])
-            speed = np.linalg.norm(d[1], axis=-1)
+            speed = norm(d[1])
             with np.errstate(divide="ignore", invalid="ignore"):
-                kappa = np.linalg.norm(b, axis=-1) / speed ** 3
+                kappa = norm(b) / speed ** 3
                 tau = torsion(d)
             kappa = np.where(np.isfinite(kappa), kappa, 0.0)
             # the torsion grows without bound near an inflection, where the curve is nearly

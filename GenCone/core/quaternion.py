@@ -11,7 +11,7 @@ the cases where another pivot wins).
 import numpy as np
 
 from .errors import InputError
-from .linalg import cross
+from .linalg import cross, norm
 
 
 def multiply(a, b):
@@ -44,7 +44,7 @@ def conjugate(q):
 
 def normalize(q):
     q = np.asarray(q, dtype=float)
-    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+    return q / norm(q, keepdims=True)
 
 
 def from_axis_angle(axis, angle):
@@ -144,8 +144,8 @@ def slerpg(q1, q2, u, check=True):
     q1 = np.asarray(q1, dtype=float)
     q2 = np.asarray(q2, dtype=float)
     u = np.asarray(u, dtype=float)[..., None]
-    n1 = np.linalg.norm(q1, axis=-1, keepdims=True)
-    n2 = np.linalg.norm(q2, axis=-1, keepdims=True)
+    n1 = norm(q1, keepdims=True)
+    n2 = norm(q2, keepdims=True)
     cos = np.clip(np.sum(q1 * q2, axis=-1, keepdims=True) / np.maximum(n1 * n2, 1e-300), -1.0, 1.0)
     theta = np.arccos(cos)
     if check and np.any(theta >= np.pi / 2):

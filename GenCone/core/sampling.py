@@ -14,7 +14,7 @@ import numpy as np
 
 from .bspline import basis_values, equally_spaced, evaluate_poles, spline_interpolation, spline_interpolations
 from .errors import InputError
-from .linalg import clip
+from .linalg import clip, norm
 
 MAX_SAMPLES = 20000
 
@@ -27,8 +27,8 @@ MIDPOINT_MARGIN = 1.25
 def _norm_error(approx, exact):
     diff = approx - exact
     if diff.ndim == 2:
-        return np.linalg.norm(diff, axis=-1)
-    return np.linalg.norm(diff, axis=-1).reshape(len(diff), -1).max(axis=1)
+        return norm(diff)
+    return norm(diff).reshape(len(diff), -1).max(axis=1)
 
 
 def _too_hard(what, tol, err, where, reason):

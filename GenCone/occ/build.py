@@ -48,9 +48,8 @@ SEW_TOLERANCE = 1e-6
 
 def knots_and_mults(flat):
     """Distinct knots and their multiplicities from a flat knot vector."""
-    flat = np.asarray(flat, dtype=float)
     knots, mults = [], []
-    for k in flat:
+    for k in np.asarray(flat, dtype=float).tolist():  # Python floats: numpy scalars cost 10x here
         if knots and abs(k - knots[-1]) <= 1e-14 * max(1.0, abs(k)):
             mults[-1] += 1
         else:
@@ -63,7 +62,7 @@ def _direction(flat, degree, periodic, count):
     """Knots and multiplicities of one direction, and the number of poles OCC takes."""
     if periodic:
         n = count - degree
-        return [float(k) for k in flat[degree : n + degree + 1]], [1] * (n + 1), n
+        return np.asarray(flat[degree : n + degree + 1], dtype=float).tolist(), [1] * (n + 1), n
     knots, mults = knots_and_mults(flat)
     return knots, mults, count
 
@@ -240,7 +239,7 @@ def _plane_cap(edge, row, forward):
     turns positively about when the section parameter increases). The wire must turn
     positively about the plane's normal: ``forward`` says whether the edge, as the face holds
     it, runs with the section parameter."""
-    normal = np.sum(cross(row, np.roll(row, -1, axis=0)), axis=0)
+    normal = np.sum(cross(row, np.concatenate([row[1:], row[:1]])), axis=0)  # (np.roll: 5x slower)
     normal /= np.linalg.norm(normal)
     if not forward:
         normal = -normal

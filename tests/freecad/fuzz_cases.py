@@ -4,7 +4,8 @@
 trajectories (lines, arcs, helices, B-splines, polylines), sections (circles, ellipses,
 rectangles, polygons, stars, off-centre circles), profiles (constant, points), twists and frame
 modes, sized so that a good share of them fold or overlap. ``classify(inputs)`` runs the
-check, then builds with and without it and applies the final guard.
+check, then builds the cone without the check and without the final guard and asks the
+independent judge (fuzz_judge.py) whether that solid is valid.
 """
 
 import math
@@ -14,6 +15,7 @@ import numpy as np
 import FreeCAD
 import Part
 
+from fuzz_judge import judge
 from GenCone.core.errors import GenConeError
 from GenCone.core.validity import check_spec
 from GenCone.occ import build_shape, cone_spec
@@ -97,56 +99,39 @@ def case(seed):
     return "%s/%s/%s%s/%s" % (tkind, skind, pkind, "/twist" if "twist" in inputs else "", inputs["frame"]), inputs
 
 
-def surface_crossings(geometry):
-    """Crossing triangle pairs of a fine grid on the built faces (core.validity.surface_crossings)."""
-    from GenCone.core.validity import surface_crossings as crossings
-
-    return crossings(geometry.patches + list(geometry.cap_patches))
-
-
-def judge(shape, geometry):
-    """The fuzz's oracle: "valid", "invalid", or "valid-by-grid": no crossing on a fine grid of
-    the built faces, then OCC's own checks (:func:`GenCone.occ.occ_problems`: BRepCheck, the
-    boolean check, inside-out solids) find nothing; "valid-by-grid" when OCC's boolean check
-    gave up (OperationAborted) and only the grid decided."""
-    from GenCone.occ import occ_problems
-
-    if surface_crossings(geometry):  # first: OCC's boolean check can take minutes on a fold
-        return "invalid"
-    problems = occ_problems(shape)
-    if problems and all("OperationAborted" in p for p in problems):
-        return "valid-by-grid"
-    return "invalid" if problems else "valid"
-
-
 def classify(inputs):
-    """(outcome, findings) of one case. Outcomes:
+    """(outcome, findings, verdict) of one case; ``verdict`` is the judge's
+    (:func:`fuzz_judge.judge`, on the solid built without GenCone's check and guard), or None
+    when nothing was built. Outcomes:
 
     * "input": cone_spec or the check's input rules refuse the inputs (range, planarity...);
-    * "passed": the check passed and the solid is valid (:func:`judge`); "passed-by-grid" when
-      OCC's boolean check gave up on it and the grid of its faces decided;
-    * "missed": the check passed but the solid is not valid (must never happen);
+    * "passed": the check passed and the judge finds the solid valid; "passed-by-mesh" when the
+      judge's mesh decided alone (OCC's boolean check gave up, or found faces running into
+      themselves that the mesh finds sound);
+    * "missed": the check passed but the judge finds the solid invalid (must never happen);
     * "build-refused": the check passed and the build itself stops with a GenConeError (a
       clear error, no solid handed out);
     * "rejected-invalid": the check refused it, and the unchecked solid is not valid either
       (or cannot be built);
-    * "rejected-valid": the check refused a solid found valid (its conservativeness).
+    * "rejected-valid": the check refused a solid the judge finds valid (its conservativeness).
     """
     try:
         spec = cone_spec(**inputs)
     except GenConeError:
-        return "input", []
+        return "input", [], None
     findings = check_spec(spec)
     errors = [f for f in findings if f.severity == "error"]
     if errors and errors[0].rule == "input":
-        return "input", errors
+        return "input", errors, None
     try:
-        shape, geometry = build_shape(spec, check=False, guard=False)
+        shape, _ = build_shape(spec, check=False, guard=False)
     except GenConeError:
+        verdict = None
         outcome = "unbuildable"
     else:
-        outcome = judge(shape, geometry)
+        verdict = judge(shape, spec.tolerance)
+        outcome = verdict.outcome
     if errors:
-        return ("rejected-valid" if outcome.startswith("valid") else "rejected-invalid"), errors
-    return {"valid": "passed", "valid-by-grid": "passed-by-grid", "invalid": "missed",
-            "unbuildable": "build-refused"}[outcome], findings
+        return ("rejected-valid" if outcome.startswith("valid") else "rejected-invalid"), errors, verdict
+    return {"valid": "passed", "valid-by-mesh": "passed-by-mesh", "invalid": "missed",
+            "unbuildable": "build-refused"}[outcome], findings, verdict

@@ -98,9 +98,9 @@ def certify(spec, prepared, tol, tolerances):
     if n > _MAX_INTERVALS:
         return Certificate(False, "the trajectory is too long for the section's size (%d intervals)" % n)
     h = (s1 - s0) / n
-    nodes = s0 + h * 0.5 * np.arange(2 * n + 1)  # interval ends (even) and middles (odd)
-    points = path.evaluate(nodes)[0]
-    kappa = tolerances.cert_curvature_safety * _largest_curvature(path, s0, s1, nodes)
+    middles = s0 + h * (np.arange(n) + 0.5)
+    d = path.evaluate(middles, 2)
+    kappa = tolerances.cert_curvature_safety * _largest_curvature(path, s0, s1, d)
     gap = h + 2.0 * rho + tolerances.touch * size
     if not kappa * gap < 2.0:
         return Certificate(False, "the section is too large for the trajectory's bends")
@@ -109,18 +109,23 @@ def certify(spec, prepared, tol, tolerances):
     found = dict(radius=rho, curvature=kappa, window=window, step=h, intervals=n)
     if not near < 1.0:
         return Certificate(False, "the section is too large for the trajectory's bends (%.3g)" % near, **found)
-    # intervals i < j hold points farther apart than the window when (j - i + 1) h > window
-    pair = _close_pair(points[1::2], h, gap, int(np.floor(window / h)), loop)
+    # intervals i < j hold points farther apart than the window when (j - i + 1) h > window;
+    # middles k h apart with (W - h) <= k h <= pi / kappa are apart by Schur's comparison
+    # (a chord is at least the chord of the arc of curvature kappa as long: >= gap by W's choice)
+    skip = int(np.floor(window / h))
+    if kappa > 0:
+        skip = max(skip, int(np.floor(np.pi / (kappa * h))) + 1)
+    pair = _close_pair(d[0], h, gap, skip, loop)
     if pair is not None:
         return Certificate(False, "the trajectory comes back near itself (s=%.6g and s=%.6g mm)"
-                           % tuple(nodes[2 * np.asarray(pair) + 1]), **found)
+                           % tuple(middles[np.asarray(pair)]), **found)
     return Certificate(True, **found)
 
 
-def _largest_curvature(path, s0, s1, nodes):
-    """The largest curvature of ``path`` between arc lengths s0 and s1 at the ``nodes`` and
-    at _SPAN_SAMPLES points of every knot span of its curves."""
-    d = path.evaluate(nodes, 2)
+def _largest_curvature(path, s0, s1, d):
+    """The largest curvature of ``path`` between arc lengths s0 and s1 at the points whose
+    derivatives are ``d`` (:meth:`Path.evaluate`, order 2: the intervals' middles) and at
+    _SPAN_SAMPLES points of every knot span of its curves."""
     kappa = float(np.max(np.linalg.norm(cross(d[1], d[2]), axis=1) / np.linalg.norm(d[1], axis=1) ** 3))
     for i, fast in enumerate(path.fast):
         t = (fast.a[:, None] + fast.h[:, None] * np.linspace(0.0, 1.0, _SPAN_SAMPLES + 1)[None, :]).ravel()
@@ -139,23 +144,24 @@ def _close_pair(middle, h, gap, skip, loop=False):
     Intervals are h long, so a block of B consecutive ones lies within B h / 2 of its middle
     interval's point: blocks whose balls are apart by more than ``gap`` hold no such pair, and
     only the pairs of the other blocks are measured (the intervals of a block pair far along
-    the trajectory but near in space: a coil's next turn)."""
+    the trajectory but near in space: a coil's next turn). The block pairs come from a grid
+    (:func:`_pairs_within`), so the cost grows with the trajectory's length, not its square."""
     n = len(middle)
-    size = int(np.clip(np.cbrt(n), 4, 64))
+    size = int(np.clip(np.ceil(gap / h), 2, 64))  # blocks about as long as the gap
     blocks = -(-n // size)
     first = np.arange(blocks) * size
     last = np.minimum(first + size, n) - 1
     centre = middle[(first + last) // 2]
     reach = 0.5 * h * (last - first + 1)
-    dist = np.linalg.norm(centre[:, None, :] - centre[None, :, :], axis=-1)
-    near = dist <= reach[:, None] + reach[None, :] + gap
+    bi, bj = _pairs_within(centre, 2.0 * float(reach.max()) + gap)
     # whether some pair of the two blocks is far enough along (the farthest pair's separation)
-    low, high = first[None, :] - last[:, None], last[None, :] - first[:, None]
+    low, high = first[bj] - last[bi], last[bj] - first[bi]
     if loop:
         half = (low <= n // 2) & (high >= n // 2)
         high = np.where(half, n // 2, np.maximum(np.minimum(low, n - low), np.minimum(high, n - high)))
-    near &= high >= skip
-    bi, bj = np.nonzero(np.triu(near))
+    keep = high >= skip
+    keep &= np.linalg.norm(centre[bi] - centre[bj], axis=1) <= reach[bi] + reach[bj] + gap
+    bi, bj = bi[keep], bj[keep]
     padded = np.full((blocks * size, 3), np.nan)  # a short last block: its missing points meet nothing
     padded[:n] = middle
     padded = padded.reshape(blocks, size, 3)
@@ -172,6 +178,31 @@ def _close_pair(middle, h, gap, skip, loop=False):
             k, u, v = np.argwhere(close)[0]
             return int(first[a[k]] + u), int(first[b[k]] + v)
     return None
+
+
+def _pairs_within(points, distance):
+    """Index pairs (i, j), i <= j, of ``points`` (m, 3) that may be within ``distance`` of each
+    other: those in the same or neighbouring cells of a grid of that size (a superset; the
+    caller measures). A hash join of sorted cell keys, linear in m for points spread along a
+    curve (GenCone.core.validity.broadphase.aabb_pairs, made for boxes of mixed sizes, costs
+    20 times more on 10 000 points)."""
+    cells = np.floor((points - points.min(axis=0)) / max(distance, 1e-300)).astype(np.int64)
+    span = cells.max(axis=0) + 3
+    key = lambda c: ((c[:, 0] + 1) * span[1] + c[:, 1] + 1) * span[2] + c[:, 2] + 1  # noqa: E731
+    order = np.argsort(key(cells), kind="stable")
+    sorted_keys = key(cells)[order]
+    out_i, out_j = [], []
+    for offset in np.array(np.meshgrid([-1, 0, 1], [-1, 0, 1], [-1, 0, 1])).reshape(3, -1).T:
+        query = key(cells + offset)
+        lo = np.searchsorted(sorted_keys, query, side="left")
+        count = np.searchsorted(sorted_keys, query, side="right") - lo
+        i = np.repeat(np.arange(len(points)), count)
+        start = np.repeat(lo - np.r_[0, np.cumsum(count)[:-1]], count)
+        j = order[start + np.arange(len(i))]
+        mine = i <= j
+        out_i.append(i[mine])
+        out_j.append(j[mine])
+    return np.concatenate(out_i), np.concatenate(out_j)
 
 
 def _ring(spec, prepared, tol):

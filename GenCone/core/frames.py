@@ -459,10 +459,10 @@ class FrameField:
         """Unit tangents on curve ``index`` from d = (C, C', C''); where C' vanishes, from the
         third derivative too."""
         curve = self.path.fast[index]
-        weak = norm(d[1]) <= 1e-9 * curve.scales[0]
-        if np.any(weak):
+        speed = norm(d[1], keepdims=True)
+        if (speed <= 1e-9 * curve.scales[0]).any():
             return unit_tangent(curve.evaluate(t, 3), False, curve.scales)
-        return unit_tangent(d, False, curve.scales)
+        return d[1] / np.where(speed > 0, speed, 1.0)  # unit_tangent(d) where C' does not vanish
 
     def at(self, s, located=None):
         s = np.atleast_1d(np.asarray(s, dtype=float))

@@ -229,14 +229,14 @@ def unit_tangent(d, left=False, scale=None):
     ``scale`` is (typical |C'|, typical knot span) of the curve (PolyCurve.scales): C^(k) counts
     as vanishing below 1e-9 |C'| span^(1-k). By default the largest |C'| in d and a span of 1.
     """
-    speed = norm(d[1])
+    speed = norm(d[1], keepdims=True)
     if scale is None:
         scale = (max(float(speed.max(initial=0.0)), 1e-300), 1.0)
     typical, span = scale
-    tangent = unit(d[1])
-    weak = speed <= 1e-9 * typical
+    tangent = d[1] / np.where(speed > 0, speed, 1.0)  # unit(d[1]), its norm taken once
+    weak = speed[..., 0] <= 1e-9 * typical
     for k in range(2, len(d)):
-        if not np.any(weak):
+        if not weak.any():
             break
         alt = norm(d[k]) > 1e-9 * typical * span ** (1 - k)
         fix = weak & alt

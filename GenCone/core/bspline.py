@@ -146,6 +146,14 @@ class Nurbs:
     def rational(self):
         return self.weights is not None
 
+    def distinct_knots(self):
+        """(distinct knots, multiplicities) of the knot vector (:func:`distinct_knots`), made
+        once per knot vector: the path, the frames and the build each ask for them."""
+        found = self.__dict__.get("_distinct_knots")
+        if found is None or found[0] is not self.knots:
+            found = self.__dict__["_distinct_knots"] = (self.knots, distinct_knots(self.knots))
+        return found[1]
+
     @property
     def dim(self):
         return self.poles.shape[1]
@@ -268,7 +276,7 @@ class PolyCurve:
         self.curve = curve
         p = curve.degree
         lo, hi = curve.domain
-        knots = distinct_knots(curve.knots)[0]
+        knots = curve.distinct_knots()[0]
         knots = knots[(knots >= lo) & (knots <= hi)]
         a, b = knots[:-1], knots[1:]
         self.a, self.b = a, b
@@ -435,10 +443,17 @@ def distinct_knots(knots):
     """(distinct knots, multiplicities) of a non-decreasing knot vector: ``np.unique(knots,
     return_counts=True)`` without its sort (the knots are sorted already)."""
     knots = np.asarray(knots, dtype=float)
-    if len(knots) == 0:
+    n = len(knots)
+    if n == 0:
         return knots, np.zeros(0, dtype=np.intp)
-    first = np.flatnonzero(np.concatenate([[True], knots[1:] != knots[:-1]]))
-    return knots[first], np.diff(np.append(first, len(knots)))
+    new = np.empty(n, dtype=bool)
+    new[0] = True
+    np.not_equal(knots[1:], knots[:-1], out=new[1:])
+    first = np.flatnonzero(new)
+    counts = np.empty(len(first), dtype=np.intp)
+    np.subtract(first[1:], first[:-1], out=counts[:-1])
+    counts[-1] = n - first[-1]
+    return knots[first], counts
 
 
 def _median(x):

@@ -269,7 +269,7 @@ def prepare_section(section, tol, circle_share=1.0):
             pieces.append(SectionPiece(DEGREE, knots, poles, True, err))
             continue
         path = arc or Path([curve], accuracy=1e-9)
-        knots_count = len(distinct_knots(curve.knots)[0])
+        knots_count = len(curve.distinct_knots()[0])
         params, knots, poles, err = adaptive_interpolation(
             path.point, 0.0, path.length, tol, DEGREE, periodic=single_closed, n0=2 * knots_count + 4,
             what="section edge %d" % (index + 1),
@@ -626,7 +626,7 @@ def _initial_counts(spec, sampler, segments):
     p = (np.array([a for a, _ in segments])[:, None] * (1.0 - p) + np.array([b for _, b in segments])[:, None] * p)
     x = spec.profile.evaluate(p.ravel())[0].reshape(p.shape)
     travel = np.sum(np.abs(np.diff(x, axis=1)), axis=1)
-    spans = sum(max(1, len(distinct_knots(c.knots)[0]) - 1) for c in sampler.path.curves)
+    spans = sum(max(1, len(c.distinct_knots()[0]) - 1) for c in sampler.path.curves)
     # radians the frame turns under the section: a curve of few long spans (FreeCAD's helix:
     # 2 turns in 2 spans of degree 12) wiggles more than its spans say
     turned = sampler.path.turning(clip(x, 0.0, 1.0) * sampler.path.length)

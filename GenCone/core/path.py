@@ -12,7 +12,7 @@ import functools
 
 import numpy as np
 
-from .bspline import Nurbs, PolyCurve, distinct_knots
+from .bspline import Nurbs, PolyCurve
 from .errors import TrajectoryError, ZeroLengthError
 from .linalg import clip, cross, norm, unit
 
@@ -302,7 +302,7 @@ def _split_at_weak_knots(curve, rtol=1e-7):
 
 def _weak_pieces(curve, fast, rtol):
     lo, hi = curve.domain
-    knots, counts = distinct_knots(curve.knots)
+    knots, counts = curve.distinct_knots()
     inner = (knots > lo) & (knots < hi)
     if not np.any(inner):
         return [fast]
@@ -414,7 +414,7 @@ class Path:
         out = []
         for i, curve in enumerate(self.curves):
             lo, hi = curve.domain
-            knots, counts = distinct_knots(curve.knots)
+            knots, counts = curve.distinct_knots()
             candidates = knots[(knots > lo) & (knots < hi) & (counts > curve.degree - order)]
             if len(candidates) == 0:
                 continue

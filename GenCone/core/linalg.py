@@ -266,10 +266,21 @@ def cross(a, b):
 
 
 def norm(v, keepdims=False):
-    """``np.linalg.norm(v, axis=-1)`` of real vectors, the same numbers (numpy sums the squares
-    the same way) without its argument handling: ~2 us a call instead of ~5, over the 60 calls
-    of a build."""
-    return np.sqrt(np.add.reduce(v * v, axis=-1, keepdims=keepdims))
+    """``np.linalg.norm(v, axis=-1)`` of real vectors, the same numbers without its argument
+    handling (~2 us a call instead of ~5, over the 60 calls of a build). Short vectors (3D
+    points) sum their squares component by component, in the order numpy's reduction does:
+    a reduction over an axis of 3 is 4x slower (the 3354 speeds of the helix's arc-length
+    table: 40 -> 11 us)."""
+    v = np.asarray(v)
+    if v.ndim < 2 or not 0 < v.shape[-1] <= 4:
+        return np.sqrt(np.add.reduce(v * v, axis=-1, keepdims=keepdims))
+    x = v[..., 0]
+    total = x * x
+    for i in range(1, v.shape[-1]):
+        x = v[..., i]
+        total += x * x
+    total = np.sqrt(total, out=total)
+    return total[..., None] if keepdims else total
 
 
 def unit(v):

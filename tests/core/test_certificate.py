@@ -42,13 +42,14 @@ def test_a_bend_tighter_than_the_section_is_never_proved(ratio, proved):
     assert cert(spec).valid == proved
 
 
-@pytest.mark.parametrize("pitch, radius, proved", [(6.0, 2.0, True), (6.0, 2.9, False), (6.0, 3.1, False)])
-def test_helix_turns_closer_than_the_diameter_are_never_proved(pitch, radius, proved):
-    """A tube along a helix (radius 10, pitch 6): turns D = 5.97 mm apart. r = 3.1 (2r > D:
-    they overlap) and r = 2.9 (0.16 mm apart: the far test's intervals are 0.7 mm long, too
-    coarse to prove it; the full check does) are not proved; r = 2 is."""
-    path = helix(10.0, pitch, 2.5)
-    assert helix_turn_distance(10.0, pitch) == pytest.approx(5.973, abs=0.001)
+@pytest.mark.parametrize("radius, proved", [(2.0, True), (2.9, True), (2.9865, False), (3.1, False)])
+def test_helix_turns_closer_than_the_diameter_are_never_proved(radius, proved):
+    """A tube along a helix (radius 10, pitch 6): turns D = 5.973 mm apart. r = 3.1 (2r > D:
+    they overlap) and r = 2.9865 (2 (r + Tolerance) > D: the built surfaces may meet) are never
+    proved; r = 2.9 (0.17 mm apart: the far test shortens its intervals until it proves them
+    apart) and r = 2 are."""
+    path = helix(10.0, 6.0, 2.5)
+    assert helix_turn_distance(10.0, 6.0) == pytest.approx(5.973, abs=0.001)
     found = cert(ConeSpec(path, circle(radius)))
     assert found.valid == proved
     if not proved:
@@ -195,10 +196,10 @@ def on_arc(r):
 
 
 def test_the_curvature_safety_pinned():
-    """On an arc of radius 10 the near test decides: the largest proved radius (3.4 mm) moves
+    """On an arc of radius 10 the near test decides: the largest proved radius (4.05 mm) moves
     by more than 3 % when the curvature's safety factor moves by 10 %."""
     r = boundary(on_arc, 1.0, 9.0)
-    assert 3.0 < r < 4.0
+    assert 3.5 < r < 4.5
     value = TOLERANCES.cert_curvature_safety
     assert cert(on_arc(0.97 * r)).valid and not cert(on_arc(0.97 * r), cert_curvature_safety=1.1 * value).valid
     assert not cert(on_arc(1.03 * r)).valid and cert(on_arc(1.03 * r), cert_curvature_safety=0.9 * value).valid
@@ -222,15 +223,24 @@ def test_the_window_leaves_the_far_test_room_on_a_line():
 
 
 def test_the_step_pinned():
-    """On the helix of radius 10 and pitch 6 (turns 5.97 mm apart) the far test decides: the
-    largest proved tube radius, 2.62 mm, is where D = h + 2 (r + Tol) with h = cert_step (r +
-    Tol); it moves by more than 0.4 % when cert_step moves by 10 %."""
+    """On the helix of radius 10 and pitch 6 (turns 5.973 mm apart) the far test's first round
+    proves tubes up to r = 2.65 mm, where D = h + 2 (r + Tol) with h = cert_step (r + Tol):
+    just inside that the default proves it in one round of ceil(L / h) intervals, 10 % coarser
+    needs a second round of shorter ones; just outside, the default needs the second round and
+    10 % finer proves it in one."""
     path = helix(10.0, 6.0, 2.5)
     make = lambda r: ConeSpec(path, circle(r))  # noqa: E731
-    r = boundary(make, 2.0, 2.9)
-    assert r == pytest.approx(5.973 / 2.25, rel=0.01)
-    assert not cert(make(0.996 * r), cert_step=1.1 * TOLERANCES.cert_step).valid
-    assert cert(make(1.004 * r), cert_step=0.9 * TOLERANCES.cert_step).valid
+
+    def rounds(r, step):
+        found = cert(make(r), cert_step=step)
+        assert found.valid
+        first = math.ceil(path.length / (step * (r + 1e-3)))
+        return 1 if found.intervals == first else 2
+
+    bound = 5.973 / (2 + TOLERANCES.cert_step) - 1e-3  # D = (2 + step) (r + Tol), touch aside
+    step = TOLERANCES.cert_step
+    assert rounds(0.996 * bound, step) == 1 and rounds(0.996 * bound, 1.1 * step) == 2
+    assert rounds(1.004 * bound, step) == 2 and rounds(1.004 * bound, 0.9 * step) == 1
 
 
 class WaveProfile(ProfileLaw):

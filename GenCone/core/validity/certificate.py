@@ -7,11 +7,13 @@ trajectory has room for rho (its reach), and that is cheap to prove:
 * Near (the local fold and its neighbourhood). Let X lie in the sections at arc lengths t and
   u, d = |u - t|: then g(v) = (X - c(v)) . T(v) vanishes at both, so (Rolle) its derivative
   g'(v) = -1 + kappa(v) (X - c(v)) . N(v) vanishes at some v between them, where therefore
-  |X - c(v)| >= 1 / kappa, kappa the largest curvature. But |X - c(v)| <= rho + d / 2 (from the
-  nearer of c(t), c(u)). So where kappa (rho + W / 2) < 1, no two sections within W of each
-  other along the trajectory meet. The same bound keeps the cone immersed (dF/dp has the
-  component x'(p) (1 - kappa (w . N)) > 0 along T, while every other derivative lies in the
-  section plane), so there is no local fold.
+  |X - c(v)| >= 1 / kappa, kappa the largest curvature. With e the nearer of t and u to v,
+  delta = |v - e| <= d / 2, X - c(e) normal to T(e) and |c(v) - c(e) - (v - e) T(e)| <=
+  kappa delta^2 / 2: |X - c(v)|^2 <= rho^2 + (1 + kappa rho) delta^2. So where
+  kappa^2 (rho^2 + (1 + kappa rho) W^2 / 4) < 1, no two sections within W of each other along
+  the trajectory meet. The same bound keeps the cone immersed (dF/dp has the component
+  x'(p) (1 - kappa (w . N)) > 0 along T, while every other derivative lies in the section
+  plane), so there is no local fold.
 * Far. The trajectory is cut into n intervals of arc length h; the part of the cone over
   interval i lies in the ball of radius h / 2 + rho about the interval's middle point m_i.
   Intervals that hold two points farther apart along the trajectory than W must have
@@ -19,7 +21,9 @@ trajectory has room for rho (its reach), and that is cheap to prove:
   more than the check's touching distance. W is the arc whose chord, bent at the curvature
   bound (chord >= 2 sin(kappa a / 2) / kappa), just exceeds that distance, with
   ``cert_window`` to spare: the pairs the near test leaves to the far one are then far enough
-  apart in space wherever the trajectory does not come back near itself.
+  apart in space wherever the trajectory does not come back near itself. Where it does, but the
+  closest middles leave room (a spring's turns a little more than 2 rho apart), the intervals are
+  shortened to that room and the far test runs again (``_ROUNDS`` times at most).
 
 Every point of the built surface is within Tolerance of the exact cone, so rho here is the
 section's reach plus Tolerance. The certificate only accepts; when it cannot prove validity
@@ -49,6 +53,9 @@ _MAX_INTERVALS = 200000
 # Curvature samples per knot span of the trajectory's curves (besides the intervals' ends and
 # middles): a span's curvature is a smooth function sampled well at this density.
 _SPAN_SAMPLES = 16
+# Rounds of the far test: where two passes of the trajectory come closer than the intervals'
+# slack allows, the intervals are shortened (to the slack the closest pair leaves) and it runs again.
+_ROUNDS = 4
 # Block pairs measured at once by the far test (memory: this times 64^2 distances at most).
 _BLOCK_PAIRS = 256
 
@@ -94,32 +101,43 @@ def certify(spec, prepared, tol, tolerances):
     loop = bool(path.closed and s1 - s0 >= path.length * (1.0 - 1e-12))
     if loop and not _ring(spec, prepared, tol):
         return Certificate(False, "a closed trajectory whose cone does not close into a ring")
-    n = int(max(np.ceil((s1 - s0) / (tolerances.cert_step * rho)), 8))
-    if n > _MAX_INTERVALS:
-        return Certificate(False, "the trajectory is too long for the section's size (%d intervals)" % n)
-    h = (s1 - s0) / n
-    middles = s0 + h * (np.arange(n) + 0.5)
-    d = path.evaluate(middles, 2)
-    kappa = tolerances.cert_curvature_safety * _largest_curvature(path, s0, s1, d)
-    gap = h + 2.0 * rho + tolerances.touch * size
-    if not kappa * gap < 2.0:
-        return Certificate(False, "the section is too large for the trajectory's bends")
-    window = tolerances.cert_window * (h + 2.0 * np.arcsin(0.5 * kappa * gap) / kappa if kappa > 0 else h + gap)
-    near = kappa * (rho + 0.5 * window)
-    found = dict(radius=rho, curvature=kappa, window=window, step=h, intervals=n)
-    if not near < 1.0:
-        return Certificate(False, "the section is too large for the trajectory's bends (%.3g)" % near, **found)
-    # intervals i < j hold points farther apart than the window when (j - i + 1) h > window;
-    # middles k h apart with (W - h) <= k h <= pi / kappa are apart by Schur's comparison
-    # (a chord is at least the chord of the arc of curvature kappa as long: >= gap by W's choice)
-    skip = int(np.floor(window / h))
-    if kappa > 0:
-        skip = max(skip, int(np.floor(np.pi / (kappa * h))) + 1)
-    pair = _close_pair(d[0], h, gap, skip, loop)
-    if pair is not None:
-        return Certificate(False, "the trajectory comes back near itself (s=%.6g and s=%.6g mm)"
-                           % tuple(middles[np.asarray(pair)]), **found)
-    return Certificate(True, **found)
+    step = tolerances.cert_step * rho
+    found = {}
+    for _ in range(_ROUNDS):
+        n = int(max(np.ceil((s1 - s0) / step), 8))
+        if n > _MAX_INTERVALS:
+            return Certificate(False, "the trajectory is too long for the section's size (%d intervals)" % n,
+                               **found)
+        h = (s1 - s0) / n
+        middles = s0 + h * (np.arange(n) + 0.5)
+        d = path.evaluate(middles, 2)
+        kappa = tolerances.cert_curvature_safety * _largest_curvature(path, s0, s1, d)
+        touch = tolerances.touch * size
+        gap = h + 2.0 * rho + touch
+        if not kappa * gap < 2.0:
+            return Certificate(False, "the section is too large for the trajectory's bends", **found)
+        window = tolerances.cert_window * (h + 2.0 * np.arcsin(0.5 * kappa * gap) / kappa if kappa > 0 else h + gap)
+        near = kappa * np.sqrt(rho ** 2 + (1.0 + kappa * rho) * (0.5 * window) ** 2)
+        found = dict(radius=rho, curvature=kappa, window=window, step=h, intervals=n)
+        if not near < 1.0:
+            return Certificate(False, "the section is too large for the trajectory's bends (%.3g)" % near, **found)
+        # intervals i < j hold points farther apart than the window when (j - i + 1) h > window;
+        # middles k h apart with (W - h) <= k h <= pi / kappa are apart by Schur's comparison
+        # (a chord is at least the chord of the arc of curvature kappa as long: >= gap by W's choice)
+        skip = int(np.floor(window / h))
+        if kappa > 0:
+            skip = max(skip, int(np.floor(np.pi / (kappa * h))) + 1)
+        pair, closest = _close_pair(d[0], h, gap, skip, loop)
+        if pair is None:
+            return Certificate(True, **found)
+        # the closest middles leave this room beyond what two sections need: shorter intervals
+        # (less slack) may prove them apart; none can where there is no room
+        room = closest - 2.0 * rho - touch
+        if not room > 0.0:
+            break
+        step = max(min(0.5 * h, 0.45 * room), h / 16.0)
+    return Certificate(False, "the trajectory comes back near itself (s=%.6g and s=%.6g mm)"
+                       % tuple(middles[np.asarray(pair)]), **found)
 
 
 def _largest_curvature(path, s0, s1, d):
@@ -139,8 +157,9 @@ def _largest_curvature(path, s0, s1, d):
 
 
 def _close_pair(middle, h, gap, skip, loop=False):
-    """The first pair (i, j) of interval middles ``middle`` (n, 3), j >= i + ``skip`` (on a
-    ``loop``, ``skip`` or more apart either way round), closer than ``gap``, or None.
+    """The closest pair (i, j) of interval middles ``middle`` (n, 3), j >= i + ``skip`` (on a
+    ``loop``, ``skip`` or more apart either way round), closer than ``gap``, and their
+    distance; (None, inf) when there is none.
     Intervals are h long, so a block of B consecutive ones lies within B h / 2 of its middle
     interval's point: blocks whose balls are apart by more than ``gap`` hold no such pair, and
     only the pairs of the other blocks are measured (the intervals of a block pair far along
@@ -166,18 +185,21 @@ def _close_pair(middle, h, gap, skip, loop=False):
     padded[:n] = middle
     padded = padded.reshape(blocks, size, 3)
     offsets = np.arange(size)
+    best, closest = None, np.inf
     for lo in range(0, len(bi), _BLOCK_PAIRS):
         a, b = bi[lo:lo + _BLOCK_PAIRS], bj[lo:lo + _BLOCK_PAIRS]
         with np.errstate(invalid="ignore"):
-            close = np.linalg.norm(padded[a][:, :, None, :] - padded[b][:, None, :, :], axis=-1) <= gap
+            dist = np.linalg.norm(padded[a][:, :, None, :] - padded[b][:, None, :, :], axis=-1)
         apart = (first[b] - first[a])[:, None, None] + offsets[None, None, :] - offsets[None, :, None]
         if loop:
             apart = np.minimum(apart, n - apart)
-        close &= apart >= skip
-        if np.any(close):
-            k, u, v = np.argwhere(close)[0]
-            return int(first[a[k]] + u), int(first[b[k]] + v)
-    return None
+        dist = np.where((apart >= skip) & (dist <= gap), dist, np.inf)
+        k = int(np.argmin(dist))
+        if dist.flat[k] < closest:
+            closest = float(dist.flat[k])
+            k, u, v = np.unravel_index(k, dist.shape)
+            best = (int(first[a[k]] + u), int(first[b[k]] + v))
+    return best, closest
 
 
 def _pairs_within(points, distance):

@@ -165,19 +165,37 @@ def _first_crossing(rows, pa, pb, closed):
         a0, a1, b0, b1 = a, np.roll(a, -1, axis=1), b, np.roll(b, -1, axis=1)
     else:
         a0, a1, b0, b1 = a[:, :-1], a[:, 1:], b[:, :-1], b[:, 1:]
+    # a curve lying outside the disc about the trajectory point that holds the other cannot
+    # cross it (a vase's two passes, one scaled inside the other): only the others are tested
+    inner_a, outer_a = _radii(a0, a1)
+    inner_b, outer_b = _radii(b0, b1)
+    test = np.flatnonzero(~((outer_b < inner_a) | (outer_a < inner_b)))
+    if not len(test):
+        return None
+    a0, a1, b0, b1 = a0[test], a1[test], b0[test], b1[test]
     na, nb = a0.shape[1], b0.shape[1]
     ia, ib = np.meshgrid(np.arange(na), np.arange(nb), indexing="ij")
     ia, ib = ia.ravel(), ib.ravel()
     step = max(1, 400000 // max(len(ia), 1))
-    for k0 in range(0, len(pa), step):
+    for k0 in range(0, len(test), step):
         sl = slice(k0, k0 + step)
-        m = len(pa[sl])
+        m = len(test[sl])
         crossed, _ = segments_cross_2d(a0[sl][:, ia].reshape(-1, 2), a1[sl][:, ia].reshape(-1, 2),
                                      b0[sl][:, ib].reshape(-1, 2), b1[sl][:, ib].reshape(-1, 2), 1e-9 * size)
         hit = np.nonzero(crossed.reshape(m, -1).any(axis=1))[0]
         if len(hit):
-            return k0 + int(hit[0])
+            return int(test[k0 + int(hit[0])])
     return None
+
+
+def _radii(p0, p1):
+    """The least and largest distances of the polylines of segments p0 -> p1 ((m, k, 2) each)
+    from the origin, per polyline (m,)."""
+    d = p1 - p0
+    t = np.clip(-np.sum(p0 * d, axis=2) / np.maximum(np.sum(d * d, axis=2), 1e-300), 0.0, 1.0)
+    inner = np.linalg.norm(p0 + t[:, :, None] * d, axis=2).min(axis=1)
+    outer = np.maximum(np.linalg.norm(p0, axis=2).max(axis=1), np.linalg.norm(p1, axis=2).max(axis=1))
+    return inner, outer
 
 
 def overlap_findings(overlaps, rows, tolerances):

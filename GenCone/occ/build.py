@@ -170,14 +170,16 @@ def _cap(surfaces, v_value):
     return Part.Face(Part.Wire(Part.__sortEdges__(edges)))
 
 
-def _sewn_shell(faces):
+def _sewn_shell(faces, count=None):
     """(shell, number of shells): the faces sewn into one shell, or None when they do not make
     exactly one with all of them (sewing a compound is cheaper than Part.Shell, which checks
-    the loose faces and sews)."""
+    the loose faces and sews). ``faces`` may hold compounds of faces; ``count`` is then how
+    many faces there are in all."""
     sewn = Part.Compound(faces)
     sewn.sewShape()
     shells = sewn.Shells
-    if len(shells) != 1 or shells[0].countElement("Face") != len(faces):  # (no list of named faces)
+    count = len(faces) if count is None else count
+    if len(shells) != 1 or shells[0].countElement("Face") != count:  # (no list of named faces)
         return None, len(shells)
     return shells[0], 1
 
@@ -191,7 +193,22 @@ def _cone_iso_edges(face):
     """(edge at the first v, edge at the last v) of a face of a u-periodic surface cut along v,
     told by their lines in the parameter plane (v = const: direction (+-1, 0)). Sub-shapes are
     asked for as little as possible: FreeCAD 1.0 names every sub-shape it hands out, which
-    costs far more than reading a pcurve."""
+    costs far more than reading a pcurve. ``surface.toShape(u0, u1, v0, v1)`` of a u-periodic
+    surface puts the seam first and the two v = const edges after it: those two are asked for
+    alone (two named edges instead of three: 43 -> 30 us a face under FreeCAD 1.0), checked, and
+    only when they are not what they should be is every edge read."""
+    try:
+        pair = [face.Edge2, face.Edge3]
+    except (AttributeError, IndexError, Part.OCCError):  # fewer edges: read them all below
+        pair = []
+    iso = []
+    for e in pair:
+        line = face.curveOnSurface(e)[0]
+        if abs(line.Direction.y) < 1e-12:
+            iso.append((line.Location.y, e))
+    if len(iso) == 2 and iso[0][0] != iso[1][0]:
+        iso.sort(key=lambda item: item[0])
+        return iso[0][1], iso[-1][1]
     iso = []
     for e in face.Edges:
         line = face.curveOnSurface(e)[0]
@@ -206,25 +223,29 @@ def shared_pieces(surface):
     their cut edges: each face is cut from the same surface, so the edge of one at a cut is
     also the other's (its v = const line in the parameter plane lies on both); ``replaceShape``
     puts it, and its vertex, in the second face's place, with the orientation the replaced one
-    had (cheaper than sewing them). Returns (faces, first edge,
-    last edge), or None when the surface must be cut across too."""
+    had (cheaper than sewing them). Returns (faces, pieces, first edge, last edge), or None
+    when the surface must be cut across too: ``faces`` a list of the faces, or of one compound
+    of them when there are several (asking it for its faces would name each one under FreeCAD
+    1.0), and ``pieces`` the faces before the edges were shared, whose first is unchanged in it (none
+    of its sub-shapes is replaced) and whose last holds its end edge as it does there (only its
+    start edge is replaced)."""
     ranges = face_ranges(surface)
     u0, u1 = surface.bounds()[:2]
     if any(r[0] != u0 or r[1] != u1 for r in ranges):
         return None
     faces = [surface.toShape(*r) for r in ranges]
     if len(faces) == 1:
-        return faces, *_cone_iso_edges(faces[0])
+        return faces, faces, *_cone_iso_edges(faces[0])
     ends = [_cone_iso_edges(f) for f in faces]
     swaps = []
     for (_, left), (right, _) in zip(ends[:-1], ends[1:]):
         swaps.append((right, _oriented_like(left, right)))
         vertex = right.firstVertex()  # (the one vertex of a closed edge; not a list of named ones)
         swaps.append((vertex, _oriented_like(left.firstVertex(), vertex)))
-    faces = Part.Compound(faces).replaceShape(swaps).Faces
+    shared = Part.Compound(faces).replaceShape(swaps)
     # the first face's start edge and the last one's end edge were not replaced: they are the
     # same edges in the new faces
-    return faces, ends[0][0], ends[-1][1]
+    return [shared], faces, ends[0][0], ends[-1][1]
 
 
 def _runs_with_section(edge, face):
@@ -258,14 +279,14 @@ def _single_tube_shape(geometry, solid):
     pieces = shared_pieces(patch_surface(patch))
     if pieces is None:
         return None
-    faces, first, last = pieces
-    caps = [_plane_cap(first, patch.poles[0, :-patch.v_degree], _runs_with_section(first, faces[0])),
-            _plane_cap(last, patch.poles[-1, :-patch.v_degree], _runs_with_section(last, faces[-1]))]
-    shell, _ = _sewn_shell(faces + caps)
+    faces, cut, first, last = pieces
+    caps = [_plane_cap(first, patch.poles[0, :-patch.v_degree], _runs_with_section(first, cut[0])),
+            _plane_cap(last, patch.poles[-1, :-patch.v_degree], _runs_with_section(last, cut[-1]))]
+    shell, _ = _sewn_shell(faces + caps, len(cut) + 2)
     if shell is None or not shell.isClosed():
         return None
     shell.limitTolerance(SEW_TOLERANCE)
-    return oriented_solid(shell, geometry, lateral=faces[0]) if solid else shell
+    return oriented_solid(shell, geometry, lateral=cut[0]) if solid else shell
 
 
 def cone_shape(geometry, solid=True):
@@ -310,6 +331,18 @@ def cone_shape(geometry, solid=True):
     return oriented_solid(shell, geometry)
 
 
+def _box():
+    """(a unit box, its shell): the solid whose shell :func:`oriented_solid` replaces, made once
+    (replaceShape makes a new shape and leaves it as it is)."""
+    global _BOX
+    if _BOX is None:
+        box = Part.makeBox(1.0, 1.0, 1.0)
+        _BOX = (box, box.Shells[0])
+    return _BOX
+
+
+_BOX = None
+
 # Below this |volume| / sum of |terms| of the control nets (net_volume), the sign is not trusted.
 _NET_SIGN_TRUST = 1e-4
 
@@ -346,8 +379,8 @@ def oriented_solid(shell, geometry, lateral=None):
     forward = lateral[0].Orientation == "Forward"
     if natural_out != forward:
         shell = shell.reversed()  # the same faces, turned (no copy)
-    box = Part.makeBox(1.0, 1.0, 1.0)
-    solid = box.replaceShape([(box.Shells[0], shell)])
+    box, box_shell = _box()
+    solid = box.replaceShape([(box_shell, shell)])
     if solid.ShapeType != "Solid" or solid.countElement("Face") != count:
         return Part.Solid(shell)
     return solid

@@ -366,7 +366,10 @@ def oriented_solid(shell, geometry, lateral=None):
     measured = net_volume(geometry)
     if lateral is not None:  # the shell's own faces, unnamed (FreeCAD 1.0 names each of shell.Faces)
         count = shell.countElement("Face")
-        lateral = [f for f in shell.childShapes() if f.isSame(lateral)][:1]
+        # the sewing keeps the faces in their order, so the first is looked at alone (one named
+        # face instead of a list of them under FreeCAD 1.0), the others only if it is not it
+        first = shell.Face1
+        lateral = [first] if first.isSame(lateral) else [f for f in shell.childShapes() if f.isSame(lateral)][:1]
     else:
         faces = shell.Faces
         count = len(faces)

@@ -298,7 +298,7 @@ class PolyCurve:
         speed = norm(self.evaluate(np.concatenate([a, self.mid, b[-1:]]), 1)[1])
         n = len(a)
         #: the largest speed at each span's start, middle and end (its pieces' scales)
-        self._span_speed = np.maximum(np.maximum(speed[:n], speed[n:2 * n]), np.append(speed[1:n], speed[-1]))
+        self._span_speed = np.maximum(np.maximum(speed[:n], speed[n:2 * n]), np.concatenate([speed[1:n], speed[-1:]]))
         #: (typical |C'|, typical knot span): the references below which derivatives vanish
         self.scales = (max(float(self._span_speed.max()), 1e-300), _median(self.h))
 
@@ -798,8 +798,8 @@ def spline_interpolations(params_list, values_list, degree=3, slopes_list=None):
     conditions = np.zeros((2 * sets, k + 1, width))
     conditions[:, 0] = np.stack([f[0] for _, f in ends])
     if k:
-        used = np.tile(np.minimum(2 * k + 2, n), 2)
-        equal = np.tile(uniform, 2)
+        used = np.concatenate([np.minimum(2 * k + 2, n)] * 2)
+        equal = np.array(uniform * 2)
         for kk, same in sorted({(int(a), bool(b)) for a, b in zip(used, equal)}):
             group = np.flatnonzero((used == kk) & (equal == same))
             x = np.stack([ends[g][0][:kk] for g in group])
@@ -852,7 +852,7 @@ def spline_interpolations(params_list, values_list, degree=3, slopes_list=None):
         # the end poles' terms: only the first and last k rows touch an end pole (the other
         # poles are still zero), so only they are computed (the bench_tube B-spline's 7 faces:
         # 0.14 -> 0.03 ms)
-        edge = np.r_[0:min(k, size - 2), max(k, size - 2 - k):size - 2]
+        edge = _edge_rows(size, k)
         rhs[edge] -= np.einsum("rj,rjgw->rgw", ders[edge], known[col[edge]])
         sol = _product(inverse, rhs.reshape(size - 2, -1)).reshape(size - 2, len(group), width)
         for i, g in enumerate(group):
@@ -911,6 +911,15 @@ def _uniform_system(size, degree):
     for array in (ders, col, inverse):
         array.setflags(write=False)
     return ders, col, inverse
+
+
+@functools.lru_cache(maxsize=None)
+def _edge_rows(size, k):
+    """The rows of the interior system of ``size`` sites that touch an end pole: the first k
+    and the last k (np.r_ costs ~40 us a call)."""
+    rows = np.concatenate([np.arange(min(k, size - 2)), np.arange(max(k, size - 2 - k), size - 2)])
+    rows.setflags(write=False)
+    return rows
 
 
 @functools.lru_cache(maxsize=None)

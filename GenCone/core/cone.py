@@ -394,7 +394,8 @@ class ConeSampler:
         self.pieces = pieces
         self.section_poles = np.concatenate([pc.poles for pc in pieces], axis=0)
         sizes = [len(pc.poles) for pc in pieces]
-        self.slices = np.split(np.arange(sum(sizes)), np.cumsum(sizes)[:-1])
+        starts = np.cumsum([0] + sizes).tolist()
+        self.slices = [np.arange(a, b) for a, b in zip(starts[:-1], starts[1:])]
         self.end_rows = {}  # p (0 or 1) -> (origin, map) of the last placement there
         self.roll = prepared.roll if morph is None else None
 

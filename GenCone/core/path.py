@@ -134,7 +134,7 @@ class ArcLength:
             piece = (a, b, lengths, tp[0], tpp[0], tp[1], tpp[1], newton)
             # check at 1/4, 1/2 and 3/4: the leading error term, x^3 (1 - x)^3, peaks at the
             # midpoint (2.4x its value at the quarters), and the midpoint alone misses the odd part
-            j = np.tile(np.arange(n), 3)
+            j = np.concatenate([np.arange(n)] * 3)  # (np.tile: 5x the cost)
             coef = _quintic(piece)
             t_at = _hermite(coef, lengths, j, np.concatenate([s1_part, left + s3_part, left])).reshape(3, n)
             err = np.abs(t_at - np.stack([q1, q3, mid])) * speed_all[m:m + 3 * n].reshape(3, n)
@@ -280,7 +280,7 @@ def _both_sides(fast, t, order):
     at ``t``, seen from the left and from the right (both limits in one evaluation)."""
     m = len(t)
     sides = np.arange(2 * m) < m
-    both = _geometric_derivatives(fast.evaluate(np.tile(t, 2), 3, left=sides), order, sides, fast.scales)
+    both = _geometric_derivatives(fast.evaluate(np.concatenate([t, t]), 3, left=sides), order, sides, fast.scales)
     return [x[:m] for x in both], [x[m:] for x in both]
 
 
@@ -476,7 +476,7 @@ class Path:
             steps = _TURNING_STEPS
             ts, derivs, curve_of = [], [], []
             for i, curve in enumerate(self.fast):  # 16 points a span and the end, all curves at once below
-                t = np.append((curve.a[:, None] + curve.h[:, None] * steps).ravel(), curve.b[-1])
+                t = np.concatenate([(curve.a[:, None] + curve.h[:, None] * steps).ravel(), curve.b[-1:]])
                 ts.append(t)
                 derivs.append(curve.evaluate(t, 3))
                 curve_of.append(np.full(len(t), i))

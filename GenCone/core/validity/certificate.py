@@ -56,6 +56,8 @@ _SPAN_SAMPLES = 16
 # Rounds of the far test: where two passes of the trajectory come closer than the intervals'
 # slack allows, the intervals are shortened (to the slack the closest pair leaves) and it runs again.
 _ROUNDS = 4
+# Up to this many blocks, every pair of them is a candidate (cheaper than the grid's 27 lookups).
+_ALL_PAIRS = 256
 # Block pairs measured at once by the far test (memory: this times 64^2 distances at most).
 _BLOCK_PAIRS = 256
 
@@ -208,6 +210,8 @@ def _pairs_within(points, distance):
     caller measures). A hash join of sorted cell keys, linear in m for points spread along a
     curve (GenCone.core.validity.broadphase.aabb_pairs, made for boxes of mixed sizes, costs
     20 times more on 10 000 points)."""
+    if len(points) <= _ALL_PAIRS:
+        return np.triu_indices(len(points))
     cells = np.floor((points - points.min(axis=0)) / max(distance, 1e-300)).astype(np.int64)
     span = cells.max(axis=0) + 3
     key = lambda c: ((c[:, 0] + 1) * span[1] + c[:, 1] + 1) * span[2] + c[:, 2] + 1  # noqa: E731

@@ -361,6 +361,20 @@ class Prepared:
         return roll if len(roll.soft) else None
 
     @cached_property
+    def morph(self):
+        """The :class:`~GenCone.core.morph.MorphPlan` of a spec with key sections (the build's:
+        its section edges within half the Tolerance over the largest scale), which the check
+        samples too; None without key sections, or when the profile is 0 everywhere (the build
+        says so)."""
+        spec = self.spec
+        if not spec.sections:
+            return None
+        scale = largest_scale(spec)
+        if scale <= 0:
+            return None
+        return plan_morph([(0.0, spec.section)] + list(spec.sections), float(spec.tolerance) / (2 * scale), DEGREE)
+
+    @cached_property
     def profile_turns(self):
         """The profile parameters p where x(p) turns back (:func:`turning_points`)."""
         return [t for t, _ in turning_points(self.spec.profile)]
@@ -766,23 +780,30 @@ def _ends_of(spec, sampler, tol):
     return start_collapsed, end_collapsed, ring
 
 
-def build_cone(spec, prepared=None):
-    """Sample the cone described by ``spec`` and return its B-spline faces (:class:`ConeGeometry`).
-    ``prepared``: the spec's :class:`Prepared`, shared with the validity check (made here when
-    not given)."""
-    tol = validate(spec)
+def largest_scale(spec):
+    """The largest scale of the section along the cone (all profiles, 2001 samples)."""
     grid = np.linspace(0.0, 1.0, 2001)
     scales = [spec.profile.evaluate(grid)[1]]
     for law in (spec.profile2, spec.profile3):
         if law is not None:
             scales.append(law.evaluate(grid)[1])
-    scale = float(max(np.abs(v).max() for v in scales))
+    return float(max(np.abs(v).max() for v in scales))
+
+
+def build_cone(spec, prepared=None):
+    """Sample the cone described by ``spec`` and return its B-spline faces (:class:`ConeGeometry`).
+    ``prepared``: the spec's :class:`Prepared`, shared with the validity check (made here when
+    not given)."""
+    tol = validate(spec)
+    if prepared is None:
+        prepared = prepare(spec)
+    scale = largest_scale(spec)
     if scale <= 0:
         raise ProfileError("the profile is 0 everywhere, so the section vanishes: give it a positive scale somewhere")
     # half the tolerance for the section edges that must be approximated (exact ones take none)
     morph = None
     if spec.sections:
-        morph = plan_morph([(0.0, spec.section)] + list(spec.sections), tol / (2 * scale), DEGREE)
+        morph = prepared.morph
         pieces = [SectionPiece(d, k, pl[0], per, morph.error) for d, k, pl, per in
                   zip(morph.degrees, morph.knots, morph.poles, morph.periodic)]
     else:

@@ -22,15 +22,17 @@ def curve_params(curve, factor=1):
     return np.linspace(lo, hi, factor * int(np.clip(8 * spans, 24, 96)) + 1)
 
 
-def sample_section(spec, tol, factor=1):
+def sample_section(spec, tol, factor=1, plan=None):
     """The check's section as (pieces, plan, basis): the boundary polygon in the section's own
     coordinates (one :class:`SectionPiece` of degree 1, plan and basis None), or for a morphing
     cone the morph's plan, its pieces and each piece's basis at the sample points;
-    ``factor`` times denser than the check's own (for the finer looks)."""
+    ``factor`` times denser than the check's own (for the finer looks). ``plan``: the morph's
+    plan when it is made already (the build's, :attr:`Prepared.morph`: made once for both)."""
     if spec.sections:
-        size = max(float(np.ptp(np.concatenate([c.poles for c in sec.curves]), axis=0).max())
-                   for _, sec in [(0.0, spec.section)] + list(spec.sections))
-        plan = plan_morph([(0.0, spec.section)] + list(spec.sections), max(1e-3 * size, tol), 3)
+        if plan is None:
+            size = max(float(np.ptp(np.concatenate([c.poles for c in sec.curves]), axis=0).max())
+                       for _, sec in [(0.0, spec.section)] + list(spec.sections))
+            plan = plan_morph([(0.0, spec.section)] + list(spec.sections), max(1e-3 * size, tol), 3)
         pieces = [SectionPiece(d, k, pl[0], per, plan.error) for d, k, pl, per in
                   zip(plan.degrees, plan.knots, plan.poles, plan.periodic)]
         basis = []
@@ -97,7 +99,7 @@ class PlacedRows:
         if factor == 1:
             return self.section
         if factor not in self._denser:
-            self._denser[factor] = sample_section(self.spec, self.tol, factor)
+            self._denser[factor] = sample_section(self.spec, self.tol, factor, self.section[1])
         return self._denser[factor]
 
     def section_midpoints(self):
@@ -172,7 +174,7 @@ def place_rows(spec, prepared, tol, tolerances):
     of the section's size or the section plane turns by more than ``tolerances.row_turn``
     (repeatedly, until ``tolerances.max_rows`` rows)."""
     length = spec.trajectory.length
-    section = sample_section(spec, tol)
+    section = sample_section(spec, tol, plan=prepared.morph)
     sampler = ConeSampler(spec, section[0], section[1], prepared)
     bounds = [0.0] + _break_parameters(spec, length, sampler.frames.breaks) + [1.0]
     segments = list(zip(bounds[:-1], bounds[1:]))

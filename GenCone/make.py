@@ -31,7 +31,7 @@ def _as_document_input(doc, value, name, created):
 
 def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", solid=True, tolerance=0.001,
               doc=None, twist_along="Trajectory", name="GeneralizedCone", up=None, spread_closing_twist=True,
-              orientation=None, profile2=None, profile3=None, sections=None, warn=()):
+              orientation=None, profile2=None, profile3=None, sections=None, warn=(), angular_tolerance=1e-4):
     """Create a GeneralizedCone feature and recompute it.
 
     trajectory: a document object, an (object, ["Edge1", ...]) pair or a Part shape (edge, wire).
@@ -51,6 +51,7 @@ def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", sol
         x and turn back (vertical tangent or cusp) exactly where the profile does.
     sections: [(p, section), ...]: the section morphs into each one, reached at p.
     tolerance: mm between the B-spline surface and the exact cone.
+    angular_tolerance: radians between the surface's normals and the exact cone's.
     warn: validity rules (:data:`GenCone.core.validity.RULES`) reported as warnings instead of
         errors (the object's ``Checks``); the input rules and the final guard always hold.
 
@@ -59,7 +60,7 @@ def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", sol
     and leaves nothing in the document. Returns the new object.
     """
     spec = cone_spec(trajectory, section, profile, twist, twist_along, frame, solid, tolerance, up,
-                     spread_closing_twist, orientation, profile2, profile3, sections)
+                     spread_closing_twist, orientation, profile2, profile3, sections, angular_tolerance)
     validate(spec)
 
     doc = doc or FreeCAD.ActiveDocument or FreeCAD.newDocument()
@@ -106,6 +107,7 @@ def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", sol
                                for x, a in zip(spec.orientation.x, angles)]
     obj.Solid = bool(solid)
     obj.Tolerance = float(tolerance)
+    obj.AngularTolerance = float(spec.angular_tolerance)
     if warn:
         unknown = [r for r in warn if r not in RULES]
         if unknown:

@@ -30,7 +30,7 @@ from typing import List, Optional, Tuple
 
 import numpy as np
 
-from .bspline import Nurbs, distinct_knots, spline_interpolation
+from .bspline import Nurbs, distinct_knots, evaluate_poles, spline_interpolation
 from .errors import InputError, NonPlanarSectionError, OpenSectionError, ProfileError, ValidityError
 from .linalg import clip, cross, norm
 from .frames import FRAME_MODES, make_frames, unit_tangent
@@ -38,7 +38,7 @@ from .laws import (TWIST_ALONG, ConstantProfile, LinearTwist, MatchedProfile, Or
                    turning_points)
 from .path import CircularArc, Path, torsion
 from .morph import plan_morph
-from .sampling import adaptive_interpolation, adaptive_segments, circle_interpolation
+from .sampling import MIDPOINT_MARGIN, adaptive_interpolation, adaptive_segments, circle_interpolation, circle_tangent_error
 
 _JOIN_TOL = 1e-7
 
@@ -117,6 +117,8 @@ class ConeSpec:
     sections: Optional[List[Tuple[float, Section]]] = None  # key sections at p > 0 (morphing, III.2.3.2)
     solid: bool = True
     tolerance: float = 1e-3
+    #: how far (radians) the surface's normals may be off the exact cone's
+    angular_tolerance: float = 1e-4
 
 
 @dataclass
@@ -128,6 +130,7 @@ class SectionPiece:
     poles: np.ndarray  # (n, 3) in section-local coordinates; periodic ones stored unwrapped
     periodic: bool
     error: float  # distance to the exact edge, in the section plane (0 when exact)
+    angle: float = 0.0  # largest angle between its tangents and the exact edge's (radians)
 
 
 @dataclass
@@ -158,6 +161,7 @@ class ConeGeometry:
     section_samples: int
     error_bound: float  # bound on the distance from the surface to the exact cone
     cap_patches: List[SurfacePatch] = field(default_factory=list)
+    angle_error_bound: float = 0.0  # estimate of the largest angle between its normals and the exact cone's
 
 
 def _closed_net(poles, degree, periodic, axis):
@@ -245,11 +249,28 @@ def _planar(points, tol):
 #: meets any share in closed form, at no cost but a few more poles around the section), where
 #: other sections get half; the rest is for the sampling along the profile, whose rounds cost.
 SECTION_SHARE = 0.25
+#: The share of the angular tolerance given to the section's approximated edges (their tangents
+#: turn the surface's normals as much); the pole tracks along the cone get the rest.
+SECTION_ANGLE_SHARE = 0.25
 
 
-def prepare_section(section, tol, circle_share=1.0):
+def _anisotropy(spec):
+    """How much more the placement can turn a section's tangent than the tangent itself turned:
+    the largest ratio of the section's two scales (profiles 1 and 2; 1 when alike)."""
+    if spec.profile2 is None:
+        return 1.0
+    grid = np.linspace(0.0, 1.0, 257)
+    y1 = np.abs(spec.profile.evaluate(grid)[1])
+    y2 = np.abs(matched_profiles(spec)[0].scale(grid))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where((y1 > 0) & (y2 > 0), np.maximum(y1 / y2, y2 / y1), 1.0)
+    return float(ratio.max())
+
+
+def prepare_section(section, tol, circle_share=1.0, angle_tol=None):
     """Polynomial B-splines of the section edges, each within ``tol`` of the exact edge (a whole
-    circle within ``circle_share`` of it)."""
+    circle within ``circle_share`` of it) and, with ``angle_tol``, its tangents within that
+    angle of the exact edge's."""
     pieces = []
     single_closed = section.closed and len(section.curves) == 1
     for index, curve in enumerate(section.curves):
@@ -265,17 +286,61 @@ def prepare_section(section, tol, circle_share=1.0):
         # 1e-9 needs no more samples than the trajectory's 1e-11 at tolerances down to 1e-6
         arc = CircularArc.of(curve)
         if single_closed and arc is not None and abs(arc.angle - 2 * np.pi) <= 1e-9:
-            params, knots, poles, err = circle_interpolation(arc, tol * circle_share, DEGREE)
-            pieces.append(SectionPiece(DEGREE, knots, poles, True, err))
+            params, knots, poles, err = circle_interpolation(arc, tol * circle_share, DEGREE, angle_tol=angle_tol)
+            turned = circle_tangent_error(arc, knots, poles, DEGREE) if angle_tol is not None else 0.0
+            pieces.append(SectionPiece(DEGREE, knots, poles, True, err, turned))
             continue
         path = arc or Path([curve], accuracy=1e-9)
         knots_count = len(curve.distinct_knots()[0])
-        params, knots, poles, err = adaptive_interpolation(
-            path.point, 0.0, path.length, tol, DEGREE, periodic=single_closed, n0=2 * knots_count + 4,
-            what="section edge %d" % (index + 1),
-        )
-        pieces.append(SectionPiece(DEGREE, knots, poles, single_closed, err))
+        found = []
+        angle = None if angle_tol is None else (angle_tol, _tangent_angles(path, single_closed), found)
+        params, knots, poles, err = adaptive_segments(
+            path.point, [(0.0, path.length)], tol, DEGREE, single_closed, [2 * knots_count + 4],
+            "section edge %d" % (index + 1), angle=angle)[0]
+        pieces.append(SectionPiece(DEGREE, knots, poles, single_closed, err, found[0] if found else 0.0))
     return pieces
+
+
+def _central_difference(fn, x, lo, hi, periodic=False, step=1e-6):
+    """Derivatives of ``fn`` (values (m, ...)) at ``x`` in [lo, hi] by differences of a step
+    ``step`` (hi - lo): central inside, second-order one-sided within a step of an end (unless
+    ``periodic``). Truncation (step w)^2 / 6 relative for a function turning w radians per unit,
+    rounding eps / step: both far below the 1e-4 rad the angles are judged against."""
+    h = step * (hi - lo)
+    x = np.asarray(x, dtype=float)
+    back = np.zeros(len(x), dtype=bool) if periodic else x + h > hi
+    ahead = np.zeros(len(x), dtype=bool) if periodic else x - h < lo
+    ahead &= ~back
+    central = ~(back | ahead)
+    direction = np.where(back, -1.0, 1.0)
+    # central: f(x + h) - f(x - h) over 2h; one-sided: -3 f(x) + 4 f(x +- h) - f(x +- 2h) over +-2h
+    points = np.concatenate([x + h, x - h, x, x + direction * h, x + 2 * direction * h])
+    if periodic:
+        points = lo + np.mod(points - lo, hi - lo)
+    v = fn(points)
+    v = v.reshape((5, len(x)) + v.shape[1:])
+    side = (-3.0 * v[2] + 4.0 * v[3] - v[4]) / (2.0 * h)
+    side *= direction.reshape((-1,) + (1,) * (side.ndim - 1))
+    mid = (v[0] - v[1]) / (2.0 * h)
+    return np.where(central.reshape((-1,) + (1,) * (mid.ndim - 1)), mid, side)
+
+
+def _tangent_angles(path, periodic):
+    """The estimate of :func:`adaptive_segments`' angle criterion for a section edge (a point
+    of ``path`` by arc length): at every site, the angle between the interpolant's tangent and
+    the exact edge's; per interval the larger of its two sites' (where the error's derivative
+    peaks, the interpolant meeting the exact curve there), times the midpoint margin."""
+    def estimate(params, knots, poles, values, mid_values, mid_approx):
+        sites = params[:-1] if periodic else params
+        exact = _central_difference(path.point, sites, 0.0, path.length, periodic)
+        spline = evaluate_poles(knots, DEGREE, poles, sites, 1)[1]
+        c = np.sum(exact * spline, axis=1)
+        s = norm(cross(exact, spline))
+        at = np.arctan2(s, c)
+        if periodic:
+            at = np.append(at, at[0])
+        return MIDPOINT_MARGIN * np.maximum(at[:-1], at[1:])
+    return estimate
 
 
 def round_section(spec):
@@ -513,6 +578,12 @@ def validate(spec):
         raise InputError("Tolerance must be a number of mm, got %r" % (spec.tolerance,))
     if not np.isfinite(tol) or tol <= 0:
         raise InputError("Tolerance must be a positive length in mm, got %r" % (spec.tolerance,))
+    try:
+        angular = float(spec.angular_tolerance)
+    except (TypeError, ValueError):
+        angular = float("nan")
+    if not np.isfinite(angular) or angular <= 0:
+        raise InputError("AngularTolerance must be a positive angle in radians, got %r" % (spec.angular_tolerance,))
     if spec.frame_mode not in FRAME_MODES:
         raise InputError("unknown FrameMode %r: use one of %s" % (spec.frame_mode, ", ".join(FRAME_MODES)))
     if spec.twist_along not in TWIST_ALONG:
@@ -780,6 +851,64 @@ def _ends_of(spec, sampler, tol):
     return start_collapsed, end_collapsed, ring
 
 
+def _section_basis(pieces, slices, per_span=8, most=64):
+    """Per section piece: its basis functions and their derivatives (u, K_piece) at ``per_span``
+    points a knot span (at most ``most``), and the slice of its poles among all the pieces'."""
+    out = []
+    for pc, sl in zip(pieces, slices):
+        lo, hi = pc.knots[pc.degree], pc.knots[len(pc.knots) - pc.degree - 1]
+        spans = max(1, len(np.unique(pc.knots[pc.degree:len(pc.knots) - pc.degree])) - 1)
+        u = np.linspace(lo, hi, min(per_span * spans, most) + 1)
+        d = evaluate_poles(pc.knots, pc.degree, np.eye(len(pc.poles)), u, 1)
+        out.append((d[0], d[1], sl))
+    return out
+
+
+def _normal_angles(fn, basis, periodic):
+    """The estimate of :func:`adaptive_segments`' angle criterion for the pole tracks ``fn(p)``
+    of a surface whose section basis is ``basis`` (:func:`_section_basis`): how far the normals
+    of the interpolated surface can be off the exact cone's, per interval of p.
+
+    The surface is S(p, v) = sum_j G_j(p) B_j(v), its normal along S_p x S_v; an error dS_p
+    turns it by at most |dS_p| |S_v| / |S_p x S_v|, an error dS_v by |S_p| |dS_v| / |S_p x S_v|.
+    At the sites the interpolated tracks meet the exact ones (dS_v = 0) and their derivatives
+    err most: |dS_p| <= max_j |G~_j' - G_j'| (the B_j sum to 1), G_j' by differences of the
+    exact tracks. At the midpoints the tracks err most: dS_v = sum_j (G~_j - G_j) B_j'. Per
+    interval: the larger of its sites' turn plus its midpoint's, times the midpoint margin,
+    taken at the section's sample points v. Where the section has collapsed to a point
+    (S_v = 0: an apex) the normal is the apex's business, not counted."""
+    def surface(values, derivs):
+        sp = np.concatenate([np.einsum("uk,mkd->mud", b, derivs[:, sl]) for b, _, sl in basis], axis=1)
+        sv = np.concatenate([np.einsum("uk,mkd->mud", db, values[:, sl]) for _, db, sl in basis], axis=1)
+        return sp, sv
+
+    def turn(num, den, size):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out = np.where(den > 1e-9 * size, num / den, 0.0)
+        return out.max(axis=1)
+
+    def estimate(params, knots, poles, values, mid_values, mid_approx):
+        sites = params[:-1] if periodic else params
+        lo, hi = params[0], params[-1]
+        exact = _central_difference(fn, sites, lo, hi, periodic)
+        spline = evaluate_poles(knots, DEGREE, poles, sites, 1)[1]
+        dsp = norm(spline - exact).max(axis=1)  # (m,)
+        sp, sv = surface(values, exact)
+        area = norm(cross(sp, sv))
+        size = float(norm(sp).max() * norm(sv).max()) + 1e-300
+        at_sites = turn(dsp[:, None] * norm(sv), area, size)
+        mids = 0.5 * (params[:-1] + params[1:])
+        dm = evaluate_poles(knots, DEGREE, poles, mids, 1)[1]
+        sp_m, sv_m = surface(mid_values, dm)
+        dsv = np.concatenate([np.einsum("uk,mkd->mud", db, (mid_approx - mid_values)[:, sl]) for _, db, sl in basis],
+                             axis=1)
+        at_mids = turn(norm(sp_m) * norm(dsv), norm(cross(sp_m, sv_m)), size)
+        if periodic:
+            at_sites = np.append(at_sites, at_sites[0])
+        return MIDPOINT_MARGIN * (np.maximum(at_sites[:-1], at_sites[1:]) + at_mids)
+    return estimate
+
+
 def largest_scale(spec):
     """The largest scale of the section along the cone (all profiles, 2001 samples)."""
     grid = np.linspace(0.0, 1.0, 2001)
@@ -795,6 +924,7 @@ def build_cone(spec, prepared=None):
     ``prepared``: the spec's :class:`Prepared`, shared with the validity check (made here when
     not given)."""
     tol = validate(spec)
+    angular = float(spec.angular_tolerance)
     if prepared is None:
         prepared = prepare(spec)
     scale = largest_scale(spec)
@@ -807,8 +937,10 @@ def build_cone(spec, prepared=None):
         pieces = [SectionPiece(d, k, pl[0], per, morph.error) for d, k, pl, per in
                   zip(morph.degrees, morph.knots, morph.poles, morph.periodic)]
     else:
-        pieces = prepare_section(spec.section, tol / (2 * scale), SECTION_SHARE)
+        pieces = prepare_section(spec.section, tol / (2 * scale), SECTION_SHARE, angular * SECTION_ANGLE_SHARE
+                                 / _anisotropy(spec))
     section_error = max(pc.error for pc in pieces) * scale
+    section_angle = max(pc.angle for pc in pieces) * _anisotropy(spec)
     tol_u = tol - section_error
     sampler = ConeSampler(spec, pieces, morph, prepared)
     length = spec.trajectory.length
@@ -833,8 +965,11 @@ def build_cone(spec, prepared=None):
         periodic = False
     counts = _initial_counts(spec, sampler, segments)
     joints = JointSlopes(bounds, soft, tol_u, counts) if len(segments) > 1 else None
+    turned = []
+    angle = (max(angular - section_angle, 0.5 * angular),
+             _normal_angles(sampler.tracks, _section_basis(pieces, sampler.slices), periodic), turned)
     fits = adaptive_segments(sampler.tracks, segments, tol_u, DEGREE, periodic, counts, slopes=joints,
-                             probes=joints.probes if joints else None)
+                             probes=joints.probes if joints else None, angle=angle)
     start_collapsed, end_collapsed, ring = _ends_of(spec, sampler, tol)
     segments, fits = _join_c1(segments, fits, joints.links if joints else [])
     patches = []
@@ -858,7 +993,7 @@ def build_cone(spec, prepared=None):
                 cap_patches += ruled_caps(ends, end)
     section_samples = sum(len(pc.poles) for pc in pieces)
     return ConeGeometry(patches, segments, caps[0], caps[1], ring, len(samples), section_samples,
-                        error + section_error, cap_patches)
+                        error + section_error, cap_patches, max(turned, default=0.0) + section_angle)
 
 
 def join_cones(first, second, tolerance=None):

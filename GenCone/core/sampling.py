@@ -56,7 +56,7 @@ class _Segment:
 
 
 def adaptive_segments(fn, segments, tol, degree=5, periodic=False, counts=None, what="the cone", slopes=None,
-                      probes=None):
+                      probes=None, angle=None):
     """Interpolants of ``fn`` on each segment (a, b), within ``tol`` at every check point.
 
     ``fn(params)`` returns an array (m, ..., 3) of points; the error of a sample is the largest
@@ -70,6 +70,12 @@ def adaptive_segments(fn, segments, tol, degree=5, periodic=False, counts=None, 
     (start, end) its interpolant takes at its ends (see :func:`spline_interpolation`); or, with
     ``probes`` (parameters), a function of ``fn`` at the probes that returns them: the probes
     are evaluated along with the first samples.
+
+    ``angle``: (tolerance, estimate, found) to hold a second criterion: ``estimate(params,
+    knots, poles, values, mid_values, mid_approx)`` returns one error per interval (an angle:
+    how far the interpolant's normals can be off), intervals over the tolerance are split as
+    the h^degree law of a derivative's error asks, and ``found`` (a list) receives each
+    segment's largest estimate when it is done.
 
     ``fn`` is called once per round, for every segment: the first time at the sites and the
     midpoints of their intervals, then at the new sites and the midpoints of the new intervals
@@ -108,7 +114,12 @@ def adaptive_segments(fn, segments, tol, degree=5, periodic=False, counts=None, 
         for seg, (knots, poles), m, value in zip(active, fits, mids, approx):
             exact = seg.mid_values
             err = MIDPOINT_MARGIN * _norm_error(value, exact)
-            bad = np.nonzero(err > tol)[0]
+            over = err / tol
+            if angle is not None:
+                seg.angle = angle[1](seg.params, knots, poles, seg.values, exact, value)
+                over_angle = seg.angle / angle[0]
+                over = np.maximum(over, over_angle ** ((degree + 1) / degree))  # in the position law's terms
+            bad = np.nonzero(over > 1.0)[0]
             if len(bad) == 0:
                 seg.result = (seg.params, knots, poles, float(err.max(initial=0.0)))
                 continue
@@ -119,7 +130,7 @@ def adaptive_segments(fn, segments, tol, degree=5, periodic=False, counts=None, 
             if widths.min() < 1e-9 * (segs[-1].b - segs[0].a):
                 narrow = bad[np.argmin(widths)]
                 raise _too_hard(what, tol, err[narrow], m[narrow], "the input is not smooth enough there")
-            pieces = clip(np.ceil(1.25 * (err[bad] / tol) ** (1.0 / (degree + 1))), 2, 16).astype(int)
+            pieces = clip(np.ceil(1.25 * over[bad] ** (1.0 / (degree + 1))), 2, 16).astype(int)
             halves = pieces == 2  # a split in two reuses the midpoint already evaluated
             fresh = [seg.params[i] + (seg.params[i + 1] - seg.params[i]) * np.arange(1, k) / k
                      for i, k in zip(bad[~halves], pieces[~halves])]
@@ -140,6 +151,8 @@ def adaptive_segments(fn, segments, tol, degree=5, periodic=False, counts=None, 
                 seg.mid_values[seg.new_mid_at] = values[start:start + len(new_mids)]
                 start += len(new_mids)
         active = still
+    if angle is not None:
+        angle[2][:] = [float(np.max(s.angle, initial=0.0)) for s in segs]
     return [s.result for s in segs]
 
 
@@ -225,7 +238,7 @@ def _cardinal(degree):
     return b, beta
 
 
-def circle_interpolation(arc, tol, degree=5, least=None):
+def circle_interpolation(arc, tol, degree=5, least=None, angle_tol=None):
     """A whole circle (a :class:`CircularArc` of 2 pi) as a periodic B-spline of ``degree`` by
     arc length, in closed form: the interpolant at n equally spaced samples, scaled about the
     centre so that its radius errs as much outwards as inwards, n the least whose error (times
@@ -241,8 +254,9 @@ def circle_interpolation(arc, tol, degree=5, least=None):
     at the midpoints (r mu / lambda); scaling by 2 lambda / (lambda + mu) puts them at equal
     distances on either side of r: the error is r |lambda - mu| / (lambda + mu), half the
     interpolant's, and the section's area and the cone's volume keep no bias from it.
-    Returns (params, knots, poles, error) as :func:`adaptive_interpolation` does for a
-    periodic curve.
+    With ``angle_tol``, n is also the least whose tangents are within that angle of the
+    circle's (:func:`circle_tangent_error`). Returns (params, knots, poles, error) as
+    :func:`adaptive_interpolation` does for a periodic curve.
     """
     p, k = degree, (degree - 1) // 2
     b, beta = _cardinal(p)
@@ -265,8 +279,44 @@ def circle_interpolation(arc, tol, degree=5, least=None):
     while n > least and error(n - 1)[0] <= tol:  # the jump may overshoot
         n -= 1
         err, scale = error(n)
-    period = arc.length
-    x = np.linspace(0.0, period, n + 1)
-    knots = np.concatenate([x[n - p:n] - period, x, x[1:p + 1] + period])
-    u = arc.center + (arc.point(x[:n]) - arc.center) * (2.0 / scale)
-    return x, knots, u[(np.arange(n + p) - k) % n], err
+    def build(n, scale, err):
+        period = arc.length
+        x = np.linspace(0.0, period, n + 1)
+        knots = np.concatenate([x[n - p:n] - period, x, x[1:p + 1] + period])
+        u = arc.center + (arc.point(x[:n]) - arc.center) * (2.0 / scale)
+        return x, knots, u[(np.arange(n + p) - k) % n], err
+
+    out = build(n, scale, err)
+    if angle_tol is not None:
+        floor = n  # the position's least n
+        turned = circle_tangent_error(arc, out[1], out[2], p)
+        while turned > angle_tol:
+            if n > MAX_SAMPLES:
+                raise _too_hard("the section's circle", tol, err, 0.0, "more than %d samples needed" % MAX_SAMPLES)
+            # a derivative's error falls like n^-degree
+            n = max(n + 1, int(np.ceil(n * (turned / angle_tol) ** (1.0 / p))))
+            err, scale = error(n)
+            out = build(n, scale, err)
+            turned = circle_tangent_error(arc, out[1], out[2], p)
+        while n > floor:  # the jump may overshoot
+            err_less, scale_less = error(n - 1)
+            fewer = build(n - 1, scale_less, err_less)
+            if circle_tangent_error(arc, fewer[1], fewer[2], p) > angle_tol:
+                break
+            n, out = n - 1, fewer
+    return out
+
+
+def circle_tangent_error(arc, knots, poles, degree=5, points=256):
+    """The largest angle between the tangents of a periodic interpolant of a whole circle
+    (:func:`circle_interpolation`: equally spaced samples, poles on their rays) and the circle's
+    own tangent at the same point's angle. The interpolant repeats itself, turned, from one
+    sample to the next, so one interval's ``points`` tell the whole curve."""
+    x = knots[degree:len(knots) - degree]
+    u = np.linspace(x[0], x[1], points + 1)
+    d = evaluate_poles(knots, degree, poles, u, 1)
+    normal = np.cross(arc.e1, arc.e2)
+    exact = np.cross(normal, d[0] - arc.center)
+    c = np.sum(d[1] * exact, axis=1)
+    s = np.linalg.norm(np.cross(d[1], exact), axis=1)
+    return float(np.max(np.arctan2(s, c)))

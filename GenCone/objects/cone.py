@@ -18,7 +18,9 @@ from .properties import ensure_enumeration, ensure_property, report_failure
 #: 3: second and third profiles (Profile2Mode, ...) and morph sections (Sections,
 #: SectionPositions); older objects get "Same as profile", "None" and no morph.
 #: 4: the validity check's Checks (every rule an error) and Findings.
-SCHEMA = 4
+#: 5: AngularTolerance (older objects get 1e-4 rad, so they recompute with normals that good)
+#: and AngleErrorBound.
+SCHEMA = 5
 
 PROFILE2_MODES = ("Same as profile", "Scale", "Points", "Curve")
 PROFILE3_MODES = ("None", "Scale", "Points", "Curve")
@@ -115,6 +117,7 @@ def inputs_of(obj):
         frame=obj.FrameMode,
         solid=obj.Solid,
         tolerance=obj.Tolerance.Value,
+        angular_tolerance=obj.AngularTolerance,
         up=obj.UpVector,
         spread_closing_twist=obj.SpreadClosingTwist,
         orientation=orientation_keys(obj.OrientationKeys),
@@ -176,6 +179,9 @@ class GeneralizedCone:
                         "Make a closed solid (caps or a ring); otherwise a shell", True)
         ensure_property(obj, "App::PropertyLength", "Tolerance", "Construction",
                         "Largest distance allowed between the B-spline surface and the exact cone", 0.001)
+        ensure_property(obj, "App::PropertyFloat", "AngularTolerance", "Construction",
+                        "Largest angle allowed between the surface's normals and the exact cone's, in radians "
+                        "(shading, zebra stripes, offsets and fillets read the normals)", 1e-4)
         ensure_enumeration(obj, "Profile2Mode", "Sweep rules",
                            "Scale of the section's y: the same as the profile, a constant (Profile2Scale), points "
                            "(x, y) (Profile2Points) or a curve (Profile2), read at the profile's abscissa and turning back "
@@ -209,6 +215,9 @@ class GeneralizedCone:
                         "Number of profile parameters sampled along the cone", 0, read_only=True)
         ensure_property(obj, "App::PropertyLength", "ErrorBound", "Result",
                         "Bound on the distance between the surface and the exact cone", 0.0, read_only=True)
+        ensure_property(obj, "App::PropertyFloat", "AngleErrorBound", "Result",
+                        "Estimate of the largest angle between the surface's normals and the exact cone's, in "
+                        "radians", 0.0, read_only=True)
         ensure_property(obj, "App::PropertyInteger", "Schema", "Result",
                         "Version of GenCone's property set in this object", SCHEMA, hidden=True)
 
@@ -235,6 +244,7 @@ class GeneralizedCone:
             FreeCAD.Console.PrintWarning("%s: %s\n" % (obj.Label, f))
         obj.Samples = geometry.samples
         obj.ErrorBound = geometry.error_bound
+        obj.AngleErrorBound = float(geometry.angle_error_bound)
 
     def dumps(self):
         return None

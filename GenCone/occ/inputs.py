@@ -108,7 +108,7 @@ def arc_length_accuracy(tolerance):
 
 def cone_spec(trajectory, section, profile=None, twist=None, twist_along="Trajectory", frame="Frenet",
               solid=True, tolerance=1e-3, up=None, spread_closing_twist=True, orientation=None,
-              profile2=None, profile3=None, sections=None):
+              profile2=None, profile3=None, sections=None, angular_tolerance=1e-4):
     """A :class:`ConeSpec` from FreeCAD inputs; raises :class:`InputError` subclasses on bad input."""
     if trajectory is None:
         raise InputError("no trajectory given: pick a sketch, edge or wire to sweep along")
@@ -125,6 +125,7 @@ def cone_spec(trajectory, section, profile=None, twist=None, twist_along="Trajec
         frame_mode=frame,
         solid=bool(solid),
         tolerance=tolerance,
+        angular_tolerance=angular_tolerance,
         up_vector=vector3(up, "up vector"),
         spread_closing_twist=bool(spread_closing_twist),
         orientation=orientation_law(orientation),

@@ -178,13 +178,13 @@ def test_occ_s_false_pair_self_intersection_on_a_common_edge_is_explained():
     """Fuzz case 217, a star along a polyline: OCC's boolean check finds faces 1 and 19 running
     into each other (each passes alone) where OCC's section of the two is their common edge to
     5e-16 mm. The judge's whole verdict on it (valid-by-mesh) takes 20-40 s, most of it OCC's
-    pair checks: the fuzz runs that; the test takes the pair the scan finds. OCC 7.8 (FreeCAD
-    1.0) no longer reports the pair; 7.6 (FreeCAD 0.20) does."""
-    shape, _ = built(**fuzz_cases.case(217)[1])
+    pair checks: the fuzz runs that; the test takes the pair the scan finds. Whether OCC reports
+    the pair depends on its version (7.8, FreeCAD 1.0, does not) and on the faces' exact
+    sampling; that they meet only on their common edge does not."""
+    shape, _ = built(**fuzz_cases.case(217)[1], angular_tolerance=1.0)  # sampled as when the case was found
     a, b = shape.Faces[0], shape.Faces[18]
     assert fuzz_judge._occ_problems(a) == [] and fuzz_judge._occ_problems(b) == []
-    reported = fuzz_judge._occ_problems(Part.Compound([a, b]))
-    assert reported == (["Error in Face: BOPAlgo SelfIntersect"] if Part.OCC_VERSION.startswith("7.6") else [])
+    assert fuzz_judge._occ_problems(Part.Compound([a, b])) in ([], ["Error in Face: BOPAlgo SelfIntersect"])
     assert fuzz_judge._meet_only_on_what_they_share(a, b)
 
 

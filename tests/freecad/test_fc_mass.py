@@ -120,9 +120,11 @@ def test_elliptic_tube_along_an_arc_with_planar_caps():
 
 def test_the_face_size_rule_is_what_keeps_the_volume():
     """The same rectangle ring with faces of 4x the spans the rule allows (POINTS_PER_SPAN 1
-    instead of 4): OCC's volume moves off by far more than 1e-6, so the rule is what holds it."""
+    instead of 4): OCC's volume moves off by far more than 1e-6, so the rule is what holds it.
+    Sampled for the Tolerance alone (AngularTolerance out of the way): the normals' criterion
+    adds samples, whose smoother faces OCC integrates better even with 4x the spans."""
     spine = closed_spine()
-    spec = cone_spec(spine, rectangle(2.0, 6.0), frame="RotationMinimizing", tolerance=1e-6)
+    spec = cone_spec(spine, rectangle(2.0, 6.0), frame="RotationMinimizing", tolerance=1e-6, angular_tolerance=1.0)
     _, geometry = build_shape(spec, check=False, guard=False)
     exact = 12.0 * spine.Length
     good = occ_build.cone_shape(geometry).Volume

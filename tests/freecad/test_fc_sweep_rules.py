@@ -257,3 +257,19 @@ def test_a_c2_section_that_is_not_g2_gets_its_corners(doc):
     top = [f for f in morph.Shape.Faces if abs(f.CenterOfMass.z - 60.0) < 1e-6]
     assert len(top) == 1 and top[0].Area == pytest.approx(64.0, rel=1e-9)
     assert {(round(v.X, 6), round(v.Y, 6)) for v in top[0].Vertexes} >= {(4.0, 4.0), (-4.0, 4.0), (-4.0, -4.0), (4.0, -4.0)}
+
+
+def test_old_objects_gain_the_angular_tolerance(doc):
+    """A cone saved before AngularTolerance (schema 4) gets it (1e-4 rad) and AngleErrorBound
+    on restore, and recomputes with normals within it."""
+    from GenCone.objects.cone import SCHEMA
+
+    cone = GenCone.make_cone(Part.makeLine(V(0, 0, 0), V(0, 0, 20)), Part.makeCircle(2.0), doc=doc)
+    for name in ("AngularTolerance", "AngleErrorBound"):
+        cone.removeProperty(name)
+    cone.Schema = 4
+    cone.Proxy.onDocumentRestored(cone)
+    assert cone.Schema == SCHEMA and cone.AngularTolerance == 1e-4
+    cone.touch()
+    doc.recompute()
+    assert cone.Status == "OK" and 0 < cone.AngleErrorBound <= 1e-4

@@ -12,9 +12,23 @@ from GenCone.core.errors import NonPlanarSectionError, ProfileError
 from helpers import V, circle_sketch, lateral_faces, line_sketch, sketch
 
 
-def check_solid(shape):
+def check_solid(shape, tolerance=1e-3):
+    """A valid solid by OCC's checks (BRepCheck, then the boolean check, which includes its
+    self-intersection test). Where OCC's boolean check gives up (OperationAborted: OCC 7.8,
+    FreeCAD 1.0, on the oval vase's face closing to its apex at some samplings; booleans with
+    the solid still work) and finds nothing else, the fuzz's independent judge (FreeCAD's mesh
+    kernel, no GenCone code) must find it valid."""
     assert shape.ShapeType == "Solid" and shape.isValid()
-    shape.check(True)  # includes OCC's self-intersection test
+    try:
+        shape.check(True)
+    except ValueError as err:
+        problems = [line for line in str(err).splitlines()[1:] if line.strip()]
+        if not problems or any("OperationAborted" not in p for p in problems):
+            raise
+        import fuzz_judge
+
+        verdict = fuzz_judge.judge(shape, tolerance)
+        assert verdict.outcome == "valid-by-mesh" and verdict.test == "occ-gave-up", verdict
 
 
 def square(half):

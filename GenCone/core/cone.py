@@ -301,28 +301,38 @@ def prepare_section(section, tol, circle_share=1.0, angle_tol=None):
     return pieces
 
 
-def _central_difference(fn, x, lo, hi, periodic=False, step=1e-6):
+def _central_difference(fn, x, lo, hi, periodic=False, step=1e-6, at=None):
     """Derivatives of ``fn`` (values (m, ...)) at ``x`` in [lo, hi] by differences of a step
     ``step`` (hi - lo): central inside, second-order one-sided within a step of an end (unless
     ``periodic``). Truncation (step w)^2 / 6 relative for a function turning w radians per unit,
-    rounding eps / step: both far below the 1e-4 rad the angles are judged against."""
-    h = step * (hi - lo)
+    rounding eps / step: both far below the 1e-4 rad the angles are judged against. ``at``: the
+    values at ``x`` when known (the one-sided differences use them)."""
     x = np.asarray(x, dtype=float)
+    lo = np.broadcast_to(np.asarray(lo, dtype=float), x.shape)
+    hi = np.broadcast_to(np.asarray(hi, dtype=float), x.shape)
+    h = step * (hi - lo)
     back = np.zeros(len(x), dtype=bool) if periodic else x + h > hi
     ahead = np.zeros(len(x), dtype=bool) if periodic else x - h < lo
     ahead &= ~back
-    central = ~(back | ahead)
-    direction = np.where(back, -1.0, 1.0)
+    side = back | ahead
+    c, e, hc, he = x[~side], x[side], h[~side], h[side]
+    direction = np.where(back[side], -1.0, 1.0)
     # central: f(x + h) - f(x - h) over 2h; one-sided: -3 f(x) + 4 f(x +- h) - f(x +- 2h) over +-2h
-    points = np.concatenate([x + h, x - h, x, x + direction * h, x + 2 * direction * h])
-    if periodic:
-        points = lo + np.mod(points - lo, hi - lo)
+    points = np.concatenate([c + hc, c - hc, e + direction * he, e + 2 * direction * he]
+                            + ([] if at is not None else [e]))
+    if periodic:  # every difference is central then (k = 0): wrap both neighbours into the period
+        base, width = np.tile(lo, 2), np.tile(hi - lo, 2)
+        points = base + np.mod(points - base, width)
     v = fn(points)
-    v = v.reshape((5, len(x)) + v.shape[1:])
-    side = (-3.0 * v[2] + 4.0 * v[3] - v[4]) / (2.0 * h)
-    side *= direction.reshape((-1,) + (1,) * (side.ndim - 1))
-    mid = (v[0] - v[1]) / (2.0 * h)
-    return np.where(central.reshape((-1,) + (1,) * (mid.ndim - 1)), mid, side)
+    m, k = len(c), len(e)
+    out = np.empty((len(x),) + v.shape[1:])
+    shape = (-1,) + (1,) * (v.ndim - 1)
+    out[~side] = (v[:m] - v[m:2 * m]) / (2.0 * hc.reshape(shape))
+    if k:
+        f0 = at[side] if at is not None else v[2 * m + 2 * k:]
+        one = (-3.0 * f0 + 4.0 * v[2 * m:2 * m + k] - v[2 * m + k:2 * m + 2 * k]) / (2.0 * he.reshape(shape))
+        out[side] = one * direction.reshape(shape)
+    return out
 
 
 def _tangent_angles(path, periodic):
@@ -330,7 +340,10 @@ def _tangent_angles(path, periodic):
     of ``path`` by arc length): at every site, the angle between the interpolant's tangent and
     the exact edge's; per interval the larger of its two sites' (where the error's derivative
     peaks, the interpolant meeting the exact curve there), times the midpoint margin."""
-    def estimate(params, knots, poles, values, mid_values, mid_approx):
+    def estimate(ready):
+        return [one(*args) for args in ready]
+
+    def one(params, knots, poles, values, mid_values, mid_approx):
         sites = params[:-1] if periodic else params
         exact = _central_difference(path.point, sites, 0.0, path.length, periodic)
         spline = evaluate_poles(knots, DEGREE, poles, sites, 1)[1]
@@ -851,7 +864,7 @@ def _ends_of(spec, sampler, tol):
     return start_collapsed, end_collapsed, ring
 
 
-def _section_basis(pieces, slices, per_span=8, most=64):
+def _section_basis(pieces, slices, per_span=4, most=32):
     """Per section piece: its basis functions and their derivatives (u, K_piece) at ``per_span``
     points a knot span (at most ``most``), and the slice of its poles among all the pieces'."""
     out = []
@@ -887,18 +900,37 @@ def _normal_angles(fn, basis, periodic):
             out = np.where(den > 1e-9 * size, num / den, 0.0)
         return out.max(axis=1)
 
-    def estimate(params, knots, poles, values, mid_values, mid_approx):
-        sites = params[:-1] if periodic else params
-        lo, hi = params[0], params[-1]
-        exact = _central_difference(fn, sites, lo, hi, periodic)
-        spline = evaluate_poles(knots, DEGREE, poles, sites, 1)[1]
+    known = {}  # the exact derivatives at sites of earlier rounds (sites stay; only the fit changes)
+
+    def estimate(ready):
+        """One array of estimates per ready segment; the exact derivatives of all of them in
+        one evaluation of the cone."""
+        sites = [params[:-1] if periodic else params for params, *_ in ready]
+        keys = [(float(params[0]), float(params[-1]), float(x)) for (params, *_), xs in zip(ready, sites) for x in xs]
+        todo = np.array([key not in known for key in keys], dtype=bool)
+        if np.any(todo):
+            x = np.array([key[2] for key in keys])[todo]
+            lo = np.array([key[0] for key in keys])[todo]
+            hi = np.array([key[1] for key in keys])[todo]
+            at = np.concatenate([values for _, _, _, values, _, _ in ready])[todo]
+            for key, d in zip([k for k, t in zip(keys, todo) if t], _central_difference(fn, x, lo, hi, periodic, at=at)):
+                known[key] = d
+        out, start = [], 0
+        for (params, knots, poles, values, mid_values, mid_approx), xs in zip(ready, sites):
+            exact = np.stack([known[key] for key in keys[start:start + len(xs)]])
+            start += len(xs)
+            out.append(_segment(params, knots, poles, values, mid_values, mid_approx, xs, exact))
+        return out
+
+    def _segment(params, knots, poles, values, mid_values, mid_approx, sites, exact):
+        mids = 0.5 * (params[:-1] + params[1:])
+        both = evaluate_poles(knots, DEGREE, poles, np.concatenate([sites, mids]), 1)[1]
+        spline, dm = both[:len(sites)], both[len(sites):]
         dsp = norm(spline - exact).max(axis=1)  # (m,)
         sp, sv = surface(values, exact)
         area = norm(cross(sp, sv))
         size = float(norm(sp).max() * norm(sv).max()) + 1e-300
         at_sites = turn(dsp[:, None] * norm(sv), area, size)
-        mids = 0.5 * (params[:-1] + params[1:])
-        dm = evaluate_poles(knots, DEGREE, poles, mids, 1)[1]
         sp_m, sv_m = surface(mid_values, dm)
         dsv = np.concatenate([np.einsum("uk,mkd->mud", db, (mid_approx - mid_values)[:, sl]) for _, db, sl in basis],
                              axis=1)

@@ -71,10 +71,11 @@ def adaptive_segments(fn, segments, tol, degree=5, periodic=False, counts=None, 
     ``probes`` (parameters), a function of ``fn`` at the probes that returns them: the probes
     are evaluated along with the first samples.
 
-    ``angle``: (tolerance, estimate, found) to hold a second criterion: ``estimate(params,
-    knots, poles, values, mid_values, mid_approx)`` returns one error per interval (an angle:
-    how far the interpolant's normals can be off), intervals over the tolerance are split as
-    the h^degree law of a derivative's error asks, and ``found`` (a list) receives each
+    ``angle``: (tolerance, estimate, found) to hold a second criterion, once a segment's
+    positions hold: ``estimate([(params, knots, poles, values, mid_values, mid_approx), ...])``
+    (the segments ready in a round, at once) returns per segment one error per interval (an
+    angle: how far the interpolant's normals can be off), intervals over the tolerance are split
+    as the h^degree law of a derivative's error asks, and ``found`` (a list) receives each
     segment's largest estimate when it is done.
 
     ``fn`` is called once per round, for every segment: the first time at the sites and the
@@ -110,15 +111,20 @@ def adaptive_segments(fn, segments, tol, degree=5, periodic=False, counts=None, 
             fits = spline_interpolations([seg.params for seg in active], [seg.values for seg in active], degree,
                                          [seg.slopes for seg in active] if slopes else None)
             approx = _at_midpoints(fits, degree)
+        errors = [MIDPOINT_MARGIN * _norm_error(value, seg.mid_values) for seg, value in zip(active, approx)]
+        overs = [err / tol for err in errors]
+        if angle is not None:  # estimated once a segment's positions hold, all such segments at once
+            ready = [k for k, over in enumerate(overs) if not np.any(over > 1.0)]
+            if ready:
+                found = angle[1]([(active[k].params, fits[k][0], fits[k][1], active[k].values, active[k].mid_values,
+                                   approx[k]) for k in ready])
+                for k, est in zip(ready, found):
+                    active[k].angle = est
+                    # in the position law's terms, so that the split counts below hold for both
+                    overs[k] = np.maximum(overs[k], (est / angle[0]) ** ((degree + 1) / degree))
         still, plans = [], []
-        for seg, (knots, poles), m, value in zip(active, fits, mids, approx):
+        for seg, (knots, poles), m, value, err, over in zip(active, fits, mids, approx, errors, overs):
             exact = seg.mid_values
-            err = MIDPOINT_MARGIN * _norm_error(value, exact)
-            over = err / tol
-            if angle is not None:
-                seg.angle = angle[1](seg.params, knots, poles, seg.values, exact, value)
-                over_angle = seg.angle / angle[0]
-                over = np.maximum(over, over_angle ** ((degree + 1) / degree))  # in the position law's terms
             bad = np.nonzero(over > 1.0)[0]
             if len(bad) == 0:
                 seg.result = (seg.params, knots, poles, float(err.max(initial=0.0)))
@@ -311,7 +317,20 @@ def circle_tangent_error(arc, knots, poles, degree=5, points=256):
     """The largest angle between the tangents of a periodic interpolant of a whole circle
     (:func:`circle_interpolation`: equally spaced samples, poles on their rays) and the circle's
     own tangent at the same point's angle. The interpolant repeats itself, turned, from one
-    sample to the next, so one interval's ``points`` tell the whole curve."""
+    sample to the next, so one interval's ``points`` tell the whole curve; and it is the same
+    curve for every circle of n samples, scaled and turned, so the angle depends on n alone
+    (kept once measured)."""
+    n = len(knots) - 2 * degree - 1
+    key = (n, degree, points)
+    if key not in _TANGENT_ERRORS:
+        _TANGENT_ERRORS[key] = _tangent_error(arc, knots, poles, degree, points)
+    return _TANGENT_ERRORS[key]
+
+
+_TANGENT_ERRORS = {}
+
+
+def _tangent_error(arc, knots, poles, degree, points):
     x = knots[degree:len(knots) - degree]
     u = np.linspace(x[0], x[1], points + 1)
     d = evaluate_poles(knots, degree, poles, u, 1)

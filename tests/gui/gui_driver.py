@@ -42,6 +42,28 @@ def close_modal_later(record):
     QtCore.QTimer.singleShot(200, close)
 
 
+def wait_for(condition, seconds=20.0):
+    """Process events until ``condition()`` holds (a busy machine can take a while to open or
+    close a task panel); returns whether it did."""
+    import time
+
+    end = time.time() + seconds
+    while not condition():
+        if time.time() > end:
+            return False
+        QtGui.QApplication.processEvents()
+        time.sleep(0.02)
+    return True
+
+
+def open_panel(cone):
+    """Open the cone's task panel once the previous one has closed, and wait for its form."""
+    form = lambda: Gui.getMainWindow().findChild(QtGui.QWidget, "TaskCone")  # noqa: E731
+    wait_for(lambda: not Gui.Control.activeDialog() and form() is None)
+    Gui.ActiveDocument.setEdit(cone.Name, 0)
+    wait_for(lambda: form() is not None)
+
+
 def edit_panel(change, button):
     """Change the open GenCone task panel's widgets, then press its OK or Cancel button."""
     mw = Gui.getMainWindow()
@@ -111,14 +133,12 @@ def run():
     step("icon_exists", os.path.exists(cone.ViewObject.Proxy.getIcon()))
 
     # the task panel, used through its widgets: OK commits, Cancel reverts
-    Gui.ActiveDocument.setEdit(cone.Name, 0)
-    QtGui.QApplication.processEvents()
+    open_panel(cone)
     step("task_panel_open", bool(Gui.Control.activeDialog()))
     edit_panel(lambda form: form.findChild(QtGui.QDoubleSpinBox, "profileScale").setValue(0.5), "Ok")
     step("scale_after_ok", cone.ProfileScale)
     step("volume_after_ok", cone.Shape.Volume)
-    Gui.ActiveDocument.setEdit(cone.Name, 0)
-    QtGui.QApplication.processEvents()
+    open_panel(cone)
     edit_panel(lambda form: form.findChild(QtGui.QDoubleSpinBox, "profileScale").setValue(2.0), "Cancel")
     step("scale_after_cancel", cone.ProfileScale)
     step("task_panel_closed", not Gui.Control.activeDialog())

@@ -38,6 +38,17 @@ def _too_hard(what, tol, err, where, reason):
     )
 
 
+def _too_hard_at(what, tol, angle, seg, err, mids, i, reason):
+    """:func:`_too_hard` for interval ``i`` of ``seg``: about the distance where it misses
+    Tolerance, else about the normals (the angle criterion's AngularTolerance)."""
+    if err[i] > tol or angle is None:
+        return _too_hard(what, tol, err[i], mids[i], reason)
+    return InputError(
+        "%s cannot reach AngularTolerance=%g rad: %s (its normals still %.3g rad off near parameter %.6g); "
+        "increase AngularTolerance or smooth the input there" % (what, angle[0], reason, seg.angle[i], mids[i])
+    )
+
+
 class _Segment:
     def __init__(self, a, b, count, periodic):
         self.a, self.b, self.periodic = a, b, periodic
@@ -129,13 +140,13 @@ def adaptive_segments(fn, segments, tol, degree=5, periodic=False, counts=None, 
             if len(bad) == 0:
                 seg.result = (seg.params, knots, poles, float(err.max(initial=0.0)))
                 continue
-            worst = bad[np.argmax(err[bad])]
+            worst = bad[np.argmax(over[bad])]
             if total > MAX_SAMPLES:
-                raise _too_hard(what, tol, err[worst], m[worst], "more than %d samples needed" % MAX_SAMPLES)
+                raise _too_hard_at(what, tol, angle, seg, err, m, worst, "more than %d samples needed" % MAX_SAMPLES)
             widths = np.diff(seg.params)[bad]
             if widths.min() < 1e-9 * (segs[-1].b - segs[0].a):
                 narrow = bad[np.argmin(widths)]
-                raise _too_hard(what, tol, err[narrow], m[narrow], "the input is not smooth enough there")
+                raise _too_hard_at(what, tol, angle, seg, err, m, narrow, "the input is not smooth enough there")
             pieces = clip(np.ceil(1.25 * over[bad] ** (1.0 / (degree + 1))), 2, 16).astype(int)
             halves = pieces == 2  # a split in two reuses the midpoint already evaluated
             fresh = [seg.params[i] + (seg.params[i + 1] - seg.params[i]) * np.arange(1, k) / k

@@ -68,3 +68,14 @@ def test_the_bound_holds_the_tolerance_and_tightens_with_it(angular):
     assert 0 < geometry.angle_error_bound <= angular
     loose = build_cone(replace(spec, angular_tolerance=10 * angular))
     assert loose.samples <= geometry.samples
+
+
+def test_an_angle_that_cannot_be_reached_is_named():
+    """An estimate that never falls (a stand-in for normals that cannot converge): the error
+    names AngularTolerance and the angle, not the distance, which holds."""
+    from GenCone.core.sampling import adaptive_segments
+
+    fn = lambda p: np.stack([p, p ** 2, 0 * p], axis=1)[:, None, :]  # noqa: E731
+    stuck = lambda ready: [np.full(len(params) - 1, 1.0) for params, *_ in ready]  # noqa: E731
+    with pytest.raises(InputError, match=r"cannot reach AngularTolerance=0.0001 rad: .*normals still 1 rad off"):
+        adaptive_segments(fn, [(0.0, 1.0)], 1e-3, 5, angle=(1e-4, stuck, []))

@@ -415,8 +415,8 @@ class SmoothingRoll:
 @dataclass(eq=False)
 class Prepared:
     """Derived data of one :class:`ConeSpec` that the validity check and the build both use,
-    each made once, when first asked for: the frame field, the smoothing roll of a round tube
-    and the profile's turning points. Nothing is computed when it is made, so a spec that the
+    each made once, when first asked for: the frame field, the smoothing roll of a round tube,
+    the profile's turning points, the section's largest scale and a morph's plan. Nothing is computed when it is made, so a spec that the
     input rules refuse raises nothing here. Made by :func:`prepare`; it holds for the spec as
     it is when first asked (a changed spec needs a new one)."""
 
@@ -439,6 +439,11 @@ class Prepared:
         return roll if len(roll.soft) else None
 
     @cached_property
+    def scale(self):
+        """The section's largest scale along the cone (:func:`largest_scale`)."""
+        return largest_scale(self.spec)
+
+    @cached_property
     def morph(self):
         """The :class:`~GenCone.core.morph.MorphPlan` of a spec with key sections (the build's:
         its section edges within half the Tolerance over the largest scale), which the check
@@ -447,7 +452,7 @@ class Prepared:
         spec = self.spec
         if not spec.sections:
             return None
-        scale = largest_scale(spec)
+        scale = self.scale
         if scale <= 0:
             return None
         return plan_morph([(0.0, spec.section)] + list(spec.sections), float(spec.tolerance) / (2 * scale), DEGREE)
@@ -864,17 +869,20 @@ def _ends_of(spec, sampler, tol):
     return start_collapsed, end_collapsed, ring
 
 
+def piece_basis(piece, per_span, most, nd=0):
+    """The basis functions of a :class:`SectionPiece` (and their derivatives up to ``nd``),
+    (nd + 1, u, K_piece), at equal steps over its domain: ``per_span`` a knot span, at most
+    ``most`` steps."""
+    lo, hi = piece.knots[piece.degree], piece.knots[len(piece.knots) - piece.degree - 1]
+    spans = max(1, len(np.unique(piece.knots[piece.degree:len(piece.knots) - piece.degree])) - 1)
+    u = np.linspace(lo, hi, min(per_span * spans, most) + 1)
+    return evaluate_poles(piece.knots, piece.degree, np.eye(len(piece.poles)), u, nd)
+
+
 def _section_basis(pieces, slices, per_span=4, most=32):
     """Per section piece: its basis functions and their derivatives (u, K_piece) at ``per_span``
     points a knot span (at most ``most``), and the slice of its poles among all the pieces'."""
-    out = []
-    for pc, sl in zip(pieces, slices):
-        lo, hi = pc.knots[pc.degree], pc.knots[len(pc.knots) - pc.degree - 1]
-        spans = max(1, len(np.unique(pc.knots[pc.degree:len(pc.knots) - pc.degree])) - 1)
-        u = np.linspace(lo, hi, min(per_span * spans, most) + 1)
-        d = evaluate_poles(pc.knots, pc.degree, np.eye(len(pc.poles)), u, 1)
-        out.append((d[0], d[1], sl))
-    return out
+    return [tuple(piece_basis(pc, per_span, most, 1)) + (sl,) for pc, sl in zip(pieces, slices)]
 
 
 def _normal_angles(fn, basis, periodic):
@@ -959,20 +967,21 @@ def build_cone(spec, prepared=None):
     angular = float(spec.angular_tolerance)
     if prepared is None:
         prepared = prepare(spec)
-    scale = largest_scale(spec)
+    scale = prepared.scale
     if scale <= 0:
         raise ProfileError("the profile is 0 everywhere, so the section vanishes: give it a positive scale somewhere")
     # half the tolerance for the section edges that must be approximated (exact ones take none)
     morph = None
+    anisotropy = _anisotropy(spec)
     if spec.sections:
         morph = prepared.morph
         pieces = [SectionPiece(d, k, pl[0], per, morph.error) for d, k, pl, per in
                   zip(morph.degrees, morph.knots, morph.poles, morph.periodic)]
     else:
         pieces = prepare_section(spec.section, tol / (2 * scale), SECTION_SHARE, angular * SECTION_ANGLE_SHARE
-                                 / _anisotropy(spec))
+                                 / anisotropy)
     section_error = max(pc.error for pc in pieces) * scale
-    section_angle = max(pc.angle for pc in pieces) * _anisotropy(spec)
+    section_angle = max(pc.angle for pc in pieces) * anisotropy
     tol_u = tol - section_error
     sampler = ConeSampler(spec, pieces, morph, prepared)
     length = spec.trajectory.length

@@ -104,6 +104,7 @@ def certify(spec, prepared, tol, tolerances):
     if loop and not _ring(spec, prepared, tol):
         return Certificate(False, "a closed trajectory whose cone does not close into a ring")
     step = tolerances.cert_step * rho
+    spans = _span_curvature(path, s0, s1)  # the same every round; the middles' are added to it
     found = {}
     for _ in range(_ROUNDS):
         n = int(max(np.ceil((s1 - s0) / step), 8))
@@ -113,7 +114,7 @@ def certify(spec, prepared, tol, tolerances):
         h = (s1 - s0) / n
         middles = s0 + h * (np.arange(n) + 0.5)
         d = path.evaluate(middles, 2)
-        kappa = tolerances.cert_curvature_safety * _largest_curvature(path, s0, s1, d)
+        kappa = tolerances.cert_curvature_safety * max(spans, _curvature(d))
         touch = tolerances.touch * size
         gap = h + 2.0 * rho + touch
         if not kappa * gap < 2.0:
@@ -142,19 +143,22 @@ def certify(spec, prepared, tol, tolerances):
                        % tuple(middles[np.asarray(pair)]), **found)
 
 
-def _largest_curvature(path, s0, s1, d):
-    """The largest curvature of ``path`` between arc lengths s0 and s1 at the points whose
-    derivatives are ``d`` (:meth:`Path.evaluate`, order 2: the intervals' middles) and at
-    _SPAN_SAMPLES points of every knot span of its curves."""
-    kappa = float(np.max(np.linalg.norm(cross(d[1], d[2]), axis=1) / np.linalg.norm(d[1], axis=1) ** 3))
+def _curvature(d):
+    """The largest curvature at the points whose derivatives are ``d`` (:meth:`Path.evaluate`,
+    order 2)."""
+    return float(np.max(np.linalg.norm(cross(d[1], d[2]), axis=1) / np.linalg.norm(d[1], axis=1) ** 3))
+
+
+def _span_curvature(path, s0, s1):
+    """The largest curvature of ``path`` between arc lengths s0 and s1 at _SPAN_SAMPLES points
+    of every knot span of its curves (the intervals' middles are sampled besides)."""
+    kappa = 0.0
     for i, fast in enumerate(path.fast):
         t = (fast.a[:, None] + fast.h[:, None] * np.linspace(0.0, 1.0, _SPAN_SAMPLES + 1)[None, :]).ravel()
         s = path.arc_length_of(i, t)
         t = t[(s >= s0) & (s <= s1)]
         if len(t):
-            d = fast.evaluate(t, 2)
-            kappa = max(kappa, float(np.max(np.linalg.norm(cross(d[1], d[2]), axis=1)
-                                            / np.linalg.norm(d[1], axis=1) ** 3)))
+            kappa = max(kappa, _curvature(fast.evaluate(t, 2)))
     return kappa
 
 

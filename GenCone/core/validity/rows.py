@@ -7,7 +7,7 @@ from typing import List, Tuple
 import numpy as np
 
 from ..bspline import evaluate_poles
-from ..cone import ConeSampler, SectionPiece, _break_parameters
+from ..cone import ConeSampler, SectionPiece, _break_parameters, piece_basis
 from ..linalg import cross, unit
 from ..morph import plan_morph
 
@@ -35,13 +35,8 @@ def sample_section(spec, tol, factor=1, plan=None):
             plan = plan_morph([(0.0, spec.section)] + list(spec.sections), max(1e-3 * size, tol), 3)
         pieces = [SectionPiece(d, k, pl[0], per, plan.error) for d, k, pl, per in
                   zip(plan.degrees, plan.knots, plan.poles, plan.periodic)]
-        basis = []
-        for pc in pieces:
-            lo, hi = pc.knots[pc.degree], pc.knots[len(pc.knots) - pc.degree - 1]
-            spans = max(1, len(np.unique(pc.knots[pc.degree:len(pc.knots) - pc.degree])) - 1)
-            u = np.linspace(lo, hi, factor * min(8 * spans, 64) + 1)
-            eye = np.eye(len(pc.poles))
-            basis.append(evaluate_poles(pc.knots, pc.degree, eye, u)[0])  # (n_u, K_piece)
+        # (n_u, K_piece) each: 8 points a knot span, at most 64, ``factor`` times as many
+        basis = [piece_basis(pc, 8 * factor, 64 * factor)[0] for pc in pieces]
         return pieces, plan, basis
     pts = np.concatenate([curve(curve_params(curve, factor)) for curve in spec.section.curves])
     keep = np.r_[True, np.linalg.norm(np.diff(pts, axis=0), axis=1) > 1e-12 * max(1.0, float(np.abs(pts).max()))]

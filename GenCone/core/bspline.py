@@ -55,59 +55,44 @@ def _basis_triangle(knots, degree, spans, u):
 
 
 def basis_derivatives(knots, degree, spans, u, nd):
-    """Non-zero basis functions and their derivatives up to order ``nd`` (Piegl & Tiller A2.3).
+    """Non-zero basis functions and their derivatives up to order ``nd``.
 
     Returns an array (m, nd + 1, degree + 1): ``[i, k, r]`` is the k-th derivative of
     N_{span_i - degree + r} at ``u[i]``.
+
+    From the Cox-de Boor triangle (:func:`_basis_triangle`): the k-th derivatives are the
+    degree - k basis raised k times by N'_{i,q} = q (N_{i,q-1} / (t_{i+q} - t_i) -
+    N_{i+1,q-1} / (t_{i+q+1} - t_{i+1})) (0 where the knots coincide). O(degree nd) array
+    operations instead of Piegl & Tiller A2.3's O(degree^2 nd) loops (the angle estimate's
+    derivatives: 0.5 -> 0.1 ms a call).
     """
-    if nd == 0:
-        return basis_values(knots, degree, spans, u)[:, None, :]
     u = np.asarray(u, dtype=float)
+    spans = np.asarray(spans)
     m = u.shape[0]
     p = degree
     nd = min(nd, p)
-    ndu = np.zeros((m, p + 1, p + 1))
-    ndu[:, 0, 0] = 1.0
-    left = np.zeros((m, p + 1))
-    right = np.zeros((m, p + 1))
-    for j in range(1, p + 1):
-        left[:, j] = u - knots[spans + 1 - j]
-        right[:, j] = knots[spans + j] - u
-        saved = np.zeros(m)
-        for r in range(j):
-            ndu[:, j, r] = right[:, r + 1] + left[:, j - r]
-            temp = ndu[:, r, j - 1] / ndu[:, j, r]
-            ndu[:, r, j] = saved + right[:, r + 1] * temp
-            saved = left[:, j - r] * temp
-        ndu[:, j, j] = saved
-    ders = np.zeros((m, nd + 1, p + 1))
-    ders[:, 0, :] = ndu[:, :, p]
-    for r in range(p + 1):
-        a = np.zeros((m, 2, p + 1))
-        a[:, 0, 0] = 1.0
-        s1, s2 = 0, 1
-        for k in range(1, nd + 1):
-            d = np.zeros(m)
-            rk = r - k
-            pk = p - k
-            if r >= k:
-                a[:, s2, 0] = a[:, s1, 0] / ndu[:, pk + 1, rk]
-                d = a[:, s2, 0] * ndu[:, rk, pk]
-            j1 = 1 if rk >= -1 else -rk
-            j2 = k - 1 if r - 1 <= pk else p - r
-            for j in range(j1, j2 + 1):
-                a[:, s2, j] = (a[:, s1, j] - a[:, s1, j - 1]) / ndu[:, pk + 1, rk + j]
-                d = d + a[:, s2, j] * ndu[:, rk + j, pk]
-            if r <= pk:
-                a[:, s2, k] = -a[:, s1, k - 1] / ndu[:, pk + 1, r]
-                d = d + a[:, s2, k] * ndu[:, r, pk]
-            ders[:, k, r] = d
-            s1, s2 = s2, s1
-    factor = p
+    level = _basis_triangle(knots, p, spans, u)
+    out = np.zeros((m, nd + 1, p + 1))
+    out[:, 0] = level[p]
+    if nd == 0 or p == 0:
+        return out
+    t = np.asarray(knots, dtype=float)
+    # E_q[:, j] = t_{span + j} - t_{span - q + j}, j = 0 .. q + 1, and its reciprocal (0 on
+    # zero-length spans, whose basis functions are zero)
+    inverse = {}
+    for q in range(p - nd + 1, p + 1):
+        j = np.arange(q + 2)
+        e = t[spans[:, None] + j] - t[spans[:, None] - q + j]
+        inverse[q] = np.divide(1.0, e, out=np.zeros_like(e), where=e > 0)
     for k in range(1, nd + 1):
-        ders[:, k, :] *= factor
-        factor *= p - k
-    return ders
+        d = level[p - k]
+        for q in range(p - k + 1, p + 1):
+            pad = np.zeros((m, q + 2))
+            pad[:, 1:q + 1] = d
+            scaled = pad * inverse[q]
+            d = q * (scaled[:, :q + 1] - scaled[:, 1:])
+        out[:, k] = d
+    return out
 
 
 @dataclass

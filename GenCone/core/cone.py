@@ -30,7 +30,7 @@ from typing import List, Optional, Tuple
 
 import numpy as np
 
-from .bspline import Nurbs, distinct_knots, evaluate_poles, spline_interpolation
+from .bspline import Nurbs, basis_derivatives, distinct_knots, evaluate_poles, find_span, spline_interpolation
 from .errors import InputError, NonPlanarSectionError, OpenSectionError, ProfileError, ValidityError
 from .linalg import clip, cross, norm
 from .frames import FRAME_MODES, make_frames, unit_tangent
@@ -880,9 +880,34 @@ def piece_basis(piece, per_span, most, nd=0):
 
 
 def _section_basis(pieces, slices, per_span=4, most=32):
-    """Per section piece: its basis functions and their derivatives (u, K_piece) at ``per_span``
-    points a knot span (at most ``most``), and the slice of its poles among all the pieces'."""
-    return [tuple(piece_basis(pc, per_span, most, 1)) + (sl,) for pc, sl in zip(pieces, slices)]
+    """The section's basis functions and their derivatives at ``per_span`` points a knot span
+    of each piece (at most ``most``): two block-diagonal matrices (U, K) over all the pieces'
+    poles, so that a row of poles (K, 3) maps to the section's points (or tangents) by one
+    product."""
+    blocks = [piece_basis(pc, per_span, most, 1) for pc in pieces]
+    rows = sum(len(b[0]) for b in blocks)
+    size = sum(len(sl) for sl in slices)
+    values, derivs = np.zeros((rows, size)), np.zeros((rows, size))
+    at = 0
+    for (b, db), sl in zip(blocks, slices):
+        values[at:at + len(b), sl] = b
+        derivs[at:at + len(b), sl] = db
+        at += len(b)
+    return values, derivs
+
+
+def _spline_derivatives(fits, params):
+    """First derivatives of the interpolants ``fits`` ((knots, poles (n, K, 3)) of degree
+    DEGREE) at their ``params``, all in one basis evaluation: (sum m, K, 3)."""
+    knot_off = np.cumsum([0] + [len(kn) for kn, _ in fits])
+    pole_off = np.cumsum([0] + [len(po) for _, po in fits])
+    knots = np.concatenate([kn for kn, _ in fits])
+    poles = np.concatenate([po for _, po in fits])
+    spans = np.concatenate([find_span(kn, DEGREE, len(po), u) + ko for (kn, po), u, ko in zip(fits, params, knot_off)])
+    pole_at = np.concatenate([np.full(len(u), po - ko) for u, ko, po in zip(params, knot_off, pole_off)])
+    ders = basis_derivatives(knots, DEGREE, spans, np.concatenate(params), 1)[:, 1]
+    idx = (spans + pole_at)[:, None] - DEGREE + np.arange(DEGREE + 1)
+    return np.einsum("mj,mjkd->mkd", ders, poles[idx])
 
 
 def _normal_angles(fn, basis, periodic):
@@ -897,23 +922,31 @@ def _normal_angles(fn, basis, periodic):
     exact tracks. At the midpoints the tracks err most: dS_v = sum_j (G~_j - G_j) B_j'. Per
     interval: the larger of its sites' turn plus its midpoint's, times the midpoint margin,
     taken at the section's sample points v. Where the section has collapsed to a point
-    (S_v = 0: an apex) the normal is the apex's business, not counted."""
-    def surface(values, derivs):
-        sp = np.concatenate([np.einsum("uk,mkd->mud", b, derivs[:, sl]) for b, _, sl in basis], axis=1)
-        sv = np.concatenate([np.einsum("uk,mkd->mud", db, values[:, sl]) for _, db, sl in basis], axis=1)
-        return sp, sv
+    (S_v = 0: an apex) the normal is the apex's business, not counted. All the segments ready
+    in a round are estimated at once (one evaluation of the cone, one of the interpolants)."""
+    values_basis, derivs_basis = basis
+
+    def apply(matrix, rows):
+        """``matrix`` (U, K) applied to every row of poles (m, K, 3): (m, U, 3), by one matrix
+        product (einsum does not use BLAS: 5 ms -> 0.1 ms on bench_tube's B-spline tube)."""
+        m, k, d = rows.shape
+        flat = matrix @ rows.transpose(1, 0, 2).reshape(k, m * d)
+        return flat.reshape(len(matrix), m, d).transpose(1, 0, 2)
+
+    def surface(rows, row_derivs):
+        """S_p and S_v (m, U, 3) from the tracks (m, K, 3) and their derivatives."""
+        return apply(values_basis, row_derivs), apply(derivs_basis, rows)
 
     def turn(num, den, size):
-        with np.errstate(divide="ignore", invalid="ignore"):
-            out = np.where(den > 1e-9 * size, num / den, 0.0)
-        return out.max(axis=1)
+        """Per row, the largest num / den over the section, where den is not ~0 (an apex)."""
+        return np.divide(num, den, out=np.zeros_like(num), where=den > 1e-9 * size).max(axis=1)
 
     known = {}  # the exact derivatives at sites of earlier rounds (sites stay; only the fit changes)
 
     def estimate(ready):
-        """One array of estimates per ready segment; the exact derivatives of all of them in
-        one evaluation of the cone."""
+        """One array of estimates per ready segment."""
         sites = [params[:-1] if periodic else params for params, *_ in ready]
+        mids = [0.5 * (params[:-1] + params[1:]) for params, *_ in ready]
         keys = [(float(params[0]), float(params[-1]), float(x)) for (params, *_), xs in zip(ready, sites) for x in xs]
         todo = np.array([key not in known for key in keys], dtype=bool)
         if np.any(todo):
@@ -923,29 +956,41 @@ def _normal_angles(fn, basis, periodic):
             at = np.concatenate([values for _, _, _, values, _, _ in ready])[todo]
             for key, d in zip([k for k, t in zip(keys, todo) if t], _central_difference(fn, x, lo, hi, periodic, at=at)):
                 known[key] = d
-        out, start = [], 0
-        for (params, knots, poles, values, mid_values, mid_approx), xs in zip(ready, sites):
-            exact = np.stack([known[key] for key in keys[start:start + len(xs)]])
-            start += len(xs)
-            out.append(_segment(params, knots, poles, values, mid_values, mid_approx, xs, exact))
-        return out
-
-    def _segment(params, knots, poles, values, mid_values, mid_approx, sites, exact):
-        mids = 0.5 * (params[:-1] + params[1:])
-        both = evaluate_poles(knots, DEGREE, poles, np.concatenate([sites, mids]), 1)[1]
-        spline, dm = both[:len(sites)], both[len(sites):]
-        dsp = norm(spline - exact).max(axis=1)  # (m,)
+        exact = np.stack([known[key] for key in keys])
+        spline = _spline_derivatives([(kn, po) for _, kn, po, *_ in ready], [np.concatenate([s, m]) for s, m in
+                                                                             zip(sites, mids)])
+        n_sites = [len(s) for s in sites]
+        n_mids = [len(m) for m in mids]
+        at_site = np.concatenate([np.ones(n, dtype=bool) if i % 2 == 0 else np.zeros(n, dtype=bool)
+                                  for i, n in enumerate(x for pair in zip(n_sites, n_mids) for x in pair)])
+        spline_sites, dm = spline[at_site], spline[~at_site]
+        values = np.concatenate([v for _, _, _, v, _, _ in ready])
+        mid_values = np.concatenate([v for _, _, _, _, v, _ in ready])
+        mid_approx = np.concatenate([v for _, _, _, _, _, v in ready])
+        dsp = norm(spline_sites - exact).max(axis=1)
         sp, sv = surface(values, exact)
-        area = norm(cross(sp, sv))
-        size = float(norm(sp).max() * norm(sv).max()) + 1e-300
-        at_sites = turn(dsp[:, None] * norm(sv), area, size)
+        lengths_p, lengths_v = norm(sp), norm(sv)
+        # the apex threshold's scale, per segment
+        site_seg = np.repeat(np.arange(len(ready)), n_sites)
+        mid_seg = np.repeat(np.arange(len(ready)), n_mids)
+        size = np.zeros(len(ready))
+        np.maximum.at(size, site_seg, lengths_p.max(axis=1))
+        size_v = np.zeros(len(ready))
+        np.maximum.at(size_v, site_seg, lengths_v.max(axis=1))
+        size = size * size_v + 1e-300
+        at_sites = turn(dsp[:, None] * lengths_v, norm(cross(sp, sv)), size[site_seg][:, None])
         sp_m, sv_m = surface(mid_values, dm)
-        dsv = np.concatenate([np.einsum("uk,mkd->mud", db, (mid_approx - mid_values)[:, sl]) for _, db, sl in basis],
-                             axis=1)
-        at_mids = turn(norm(sp_m) * norm(dsv), norm(cross(sp_m, sv_m)), size)
-        if periodic:
-            at_sites = np.append(at_sites, at_sites[0])
-        return MIDPOINT_MARGIN * (np.maximum(at_sites[:-1], at_sites[1:]) + at_mids)
+        dsv = apply(derivs_basis, mid_approx - mid_values)
+        at_mids = turn(norm(sp_m) * norm(dsv), norm(cross(sp_m, sv_m)), size[mid_seg][:, None])
+        out, s0, m0 = [], 0, 0
+        for ns, nm in zip(n_sites, n_mids):
+            a, mm = at_sites[s0:s0 + ns], at_mids[m0:m0 + nm]
+            s0 += ns
+            m0 += nm
+            if periodic:
+                a = np.append(a, a[0])
+            out.append(MIDPOINT_MARGIN * (np.maximum(a[:-1], a[1:]) + mm))
+        return out
     return estimate
 
 

@@ -38,7 +38,8 @@ from .laws import (TWIST_ALONG, ConstantProfile, LinearTwist, MatchedProfile, Or
                    turning_points)
 from .path import CircularArc, Path, torsion
 from .morph import plan_morph
-from .sampling import MIDPOINT_MARGIN, adaptive_interpolation, adaptive_segments, circle_interpolation, circle_tangent_error
+from .sampling import (MIDPOINT_MARGIN, adaptive_interpolation, adaptive_segments, central_difference,
+                       circle_interpolation, circle_tangent_error, tangent_angles)
 
 _JOIN_TOL = 1e-7
 
@@ -293,67 +294,12 @@ def prepare_section(section, tol, circle_share=1.0, angle_tol=None):
         path = arc or Path([curve], accuracy=1e-9)
         knots_count = len(curve.distinct_knots()[0])
         found = []
-        angle = None if angle_tol is None else (angle_tol, _tangent_angles(path, single_closed), found)
+        angle = None if angle_tol is None else (angle_tol, tangent_angles(path.point, 0.0, path.length, single_closed, DEGREE), found)
         params, knots, poles, err = adaptive_segments(
             path.point, [(0.0, path.length)], tol, DEGREE, single_closed, [2 * knots_count + 4],
             "section edge %d" % (index + 1), angle=angle)[0]
         pieces.append(SectionPiece(DEGREE, knots, poles, single_closed, err, found[0] if found else 0.0))
     return pieces
-
-
-def _central_difference(fn, x, lo, hi, periodic=False, step=1e-6, at=None):
-    """Derivatives of ``fn`` (values (m, ...)) at ``x`` in [lo, hi] by differences of a step
-    ``step`` (hi - lo): central inside, second-order one-sided within a step of an end (unless
-    ``periodic``). Truncation (step w)^2 / 6 relative for a function turning w radians per unit,
-    rounding eps / step: both far below the 1e-4 rad the angles are judged against. ``at``: the
-    values at ``x`` when known (the one-sided differences use them)."""
-    x = np.asarray(x, dtype=float)
-    lo = np.broadcast_to(np.asarray(lo, dtype=float), x.shape)
-    hi = np.broadcast_to(np.asarray(hi, dtype=float), x.shape)
-    h = step * (hi - lo)
-    back = np.zeros(len(x), dtype=bool) if periodic else x + h > hi
-    ahead = np.zeros(len(x), dtype=bool) if periodic else x - h < lo
-    ahead &= ~back
-    side = back | ahead
-    c, e, hc, he = x[~side], x[side], h[~side], h[side]
-    direction = np.where(back[side], -1.0, 1.0)
-    # central: f(x + h) - f(x - h) over 2h; one-sided: -3 f(x) + 4 f(x +- h) - f(x +- 2h) over +-2h
-    points = np.concatenate([c + hc, c - hc, e + direction * he, e + 2 * direction * he]
-                            + ([] if at is not None else [e]))
-    if periodic:  # every difference is central then (k = 0): wrap both neighbours into the period
-        base, width = np.tile(lo, 2), np.tile(hi - lo, 2)
-        points = base + np.mod(points - base, width)
-    v = fn(points)
-    m, k = len(c), len(e)
-    out = np.empty((len(x),) + v.shape[1:])
-    shape = (-1,) + (1,) * (v.ndim - 1)
-    out[~side] = (v[:m] - v[m:2 * m]) / (2.0 * hc.reshape(shape))
-    if k:
-        f0 = at[side] if at is not None else v[2 * m + 2 * k:]
-        one = (-3.0 * f0 + 4.0 * v[2 * m:2 * m + k] - v[2 * m + k:2 * m + 2 * k]) / (2.0 * he.reshape(shape))
-        out[side] = one * direction.reshape(shape)
-    return out
-
-
-def _tangent_angles(path, periodic):
-    """The estimate of :func:`adaptive_segments`' angle criterion for a section edge (a point
-    of ``path`` by arc length): at every site, the angle between the interpolant's tangent and
-    the exact edge's; per interval the larger of its two sites' (where the error's derivative
-    peaks, the interpolant meeting the exact curve there), times the midpoint margin."""
-    def estimate(ready):
-        return [one(*args) for args in ready]
-
-    def one(params, knots, poles, values, mid_values, mid_approx):
-        sites = params[:-1] if periodic else params
-        exact = _central_difference(path.point, sites, 0.0, path.length, periodic)
-        spline = evaluate_poles(knots, DEGREE, poles, sites, 1)[1]
-        c = np.sum(exact * spline, axis=1)
-        s = norm(cross(exact, spline))
-        at = np.arctan2(s, c)
-        if periodic:
-            at = np.append(at, at[0])
-        return MIDPOINT_MARGIN * np.maximum(at[:-1], at[1:])
-    return estimate
 
 
 def round_section(spec):
@@ -446,7 +392,8 @@ class Prepared:
     @cached_property
     def morph(self):
         """The :class:`~GenCone.core.morph.MorphPlan` of a spec with key sections (the build's:
-        its section edges within half the Tolerance over the largest scale), which the check
+        its section edges within half the Tolerance over the largest scale, their tangents within
+        the section's share of AngularTolerance), which the check
         samples too; None without key sections, or when the profile is 0 everywhere (the build
         says so)."""
         spec = self.spec
@@ -455,7 +402,8 @@ class Prepared:
         scale = self.scale
         if scale <= 0:
             return None
-        return plan_morph([(0.0, spec.section)] + list(spec.sections), float(spec.tolerance) / (2 * scale), DEGREE)
+        return plan_morph([(0.0, spec.section)] + list(spec.sections), float(spec.tolerance) / (2 * scale), DEGREE,
+                          float(spec.angular_tolerance) * SECTION_ANGLE_SHARE / _anisotropy(spec))
 
     @cached_property
     def profile_turns(self):
@@ -954,7 +902,7 @@ def _normal_angles(fn, basis, periodic):
             lo = np.array([key[0] for key in keys])[todo]
             hi = np.array([key[1] for key in keys])[todo]
             at = np.concatenate([values for _, _, _, values, _, _ in ready])[todo]
-            for key, d in zip([k for k, t in zip(keys, todo) if t], _central_difference(fn, x, lo, hi, periodic, at=at)):
+            for key, d in zip([k for k, t in zip(keys, todo) if t], central_difference(fn, x, lo, hi, periodic, at=at)):
                 known[key] = d
         exact = np.stack([known[key] for key in keys])
         spline = _spline_derivatives([(kn, po) for _, kn, po, *_ in ready], [np.concatenate([s, m]) for s, m in
@@ -1020,7 +968,7 @@ def build_cone(spec, prepared=None):
     anisotropy = _anisotropy(spec)
     if spec.sections:
         morph = prepared.morph
-        pieces = [SectionPiece(d, k, pl[0], per, morph.error) for d, k, pl, per in
+        pieces = [SectionPiece(d, k, pl[0], per, morph.error, morph.angle) for d, k, pl, per in
                   zip(morph.degrees, morph.knots, morph.poles, morph.periodic)]
     else:
         pieces = prepare_section(spec.section, tol / (2 * scale), SECTION_SHARE, angular * SECTION_ANGLE_SHARE

@@ -25,7 +25,7 @@ import numpy as np
 
 from .errors import InputError
 from .path import Path, unit_tangent
-from .sampling import adaptive_segments
+from .sampling import adaptive_segments, tangent_angles
 
 _PROBES = 240  # points per section to measure the correspondence of two sections
 
@@ -149,6 +149,7 @@ class MorphPlan:
     periodic: List[bool]
     poles: List[np.ndarray]  # per piece: (n_keys, n_poles, 3)
     error: float
+    angle: float = 0.0  # how far (radians) the pieces' tangents can be off the key sections' (with angle_tol)
 
     def tracks_poles(self, p):
         """Poles of the section at profile parameters p: (m, K, 3), K all pieces' poles."""
@@ -159,8 +160,10 @@ class MorphPlan:
         return morph(stacked[k], stacked[k + 1], w[:, None])
 
 
-def plan_morph(sections, tol, degree=5):
-    """A :class:`MorphPlan` for key sections [(p, Section), ...] (the first at p = 0)."""
+def plan_morph(sections, tol, degree=5, angle_tol=None):
+    """A :class:`MorphPlan` for key sections [(p, Section), ...] (the first at p = 0): every
+    piece within ``tol`` of every key section and, with ``angle_tol``, its tangents within that
+    angle of the key sections' (the surface's normals follow the section's tangents)."""
     ps = np.array([float(p) for p, _ in sections])
     closed = [sec.closed for _, sec in sections]
     if len(set(closed)) > 1:
@@ -179,7 +182,7 @@ def plan_morph(sections, tol, degree=5):
     if cuts[-1] < 1.0:
         cuts = np.append(cuts, 1.0)
     single_closed = closed[0] and len(cuts) == 2
-    degrees, knots, periodic, poles, error = [], [], [], [], 0.0
+    degrees, knots, periodic, poles, error, turned = [], [], [], [], 0.0, 0.0
     for a, b in zip(cuts[:-1], cuts[1:]):
         def fn(v, a=a, b=b):
             u = a + (b - a) * np.asarray(v)
@@ -198,11 +201,14 @@ def plan_morph(sections, tol, degree=5):
             pts = fn(np.array([0.0, 1.0]))
             poles.append(np.swapaxes(pts, 0, 1))
             continue
+        found = []
+        angle = None if angle_tol is None else (angle_tol, tangent_angles(fn, 0.0, 1.0, single_closed, degree), found)
         params, kn, pl, err = adaptive_segments(fn, [(0.0, 1.0)], tol, degree, single_closed, [16],
-                                                "the morph sections")[0]
+                                                "the morph sections", angle=angle)[0]
+        turned = max(turned, found[0] if found else 0.0)
         degrees.append(degree)
         knots.append(kn)
         periodic.append(single_closed)
         poles.append(np.swapaxes(pl, 0, 1))  # (keys, n_poles, 3)
         error = max(error, err)
-    return MorphPlan(ps, degrees, knots, periodic, poles, error)
+    return MorphPlan(ps, degrees, knots, periodic, poles, error, turned)

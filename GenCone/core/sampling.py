@@ -14,7 +14,7 @@ import numpy as np
 
 from .bspline import basis_values, equally_spaced, evaluate_poles, spline_interpolation, spline_interpolations
 from .errors import InputError
-from .linalg import clip, norm
+from .linalg import clip, cross, norm
 
 MAX_SAMPLES = 20000
 
@@ -47,6 +47,63 @@ def _too_hard_at(what, tol, angle, seg, err, mids, i, reason):
         "%s cannot reach AngularTolerance=%g rad: %s (its normals still %.3g rad off near parameter %.6g); "
         "increase AngularTolerance or smooth the input there" % (what, angle[0], reason, seg.angle[i], mids[i])
     )
+
+
+def central_difference(fn, x, lo, hi, periodic=False, step=1e-6, at=None):
+    """Derivatives of ``fn`` (values (m, ...)) at ``x`` in [lo, hi] by differences of a step
+    ``step`` (hi - lo): central inside, second-order one-sided within a step of an end (unless
+    ``periodic``). Truncation (step w)^2 / 6 relative for a function turning w radians per unit,
+    rounding eps / step: both far below the 1e-4 rad the angles are judged against. ``at``: the
+    values at ``x`` when known (the one-sided differences use them)."""
+    x = np.asarray(x, dtype=float)
+    lo = np.broadcast_to(np.asarray(lo, dtype=float), x.shape)
+    hi = np.broadcast_to(np.asarray(hi, dtype=float), x.shape)
+    h = step * (hi - lo)
+    back = np.zeros(len(x), dtype=bool) if periodic else x + h > hi
+    ahead = np.zeros(len(x), dtype=bool) if periodic else x - h < lo
+    ahead &= ~back
+    side = back | ahead
+    c, e, hc, he = x[~side], x[side], h[~side], h[side]
+    direction = np.where(back[side], -1.0, 1.0)
+    # central: f(x + h) - f(x - h) over 2h; one-sided: -3 f(x) + 4 f(x +- h) - f(x +- 2h) over +-2h
+    points = np.concatenate([c + hc, c - hc, e + direction * he, e + 2 * direction * he]
+                            + ([] if at is not None else [e]))
+    if periodic:  # every difference is central then (k = 0): wrap both neighbours into the period
+        base, width = np.tile(lo, 2), np.tile(hi - lo, 2)
+        points = base + np.mod(points - base, width)
+    v = fn(points)
+    m, k = len(c), len(e)
+    out = np.empty((len(x),) + v.shape[1:])
+    shape = (-1,) + (1,) * (v.ndim - 1)
+    out[~side] = (v[:m] - v[m:2 * m]) / (2.0 * hc.reshape(shape))
+    if k:
+        f0 = at[side] if at is not None else v[2 * m + 2 * k:]
+        one = (-3.0 * f0 + 4.0 * v[2 * m:2 * m + k] - v[2 * m + k:2 * m + 2 * k]) / (2.0 * he.reshape(shape))
+        out[side] = one * direction.reshape(shape)
+    return out
+
+
+def tangent_angles(fn, lo, hi, periodic, degree=5):
+    """The estimate of :func:`adaptive_segments`' angle criterion for a curve (or several at
+    once: ``fn(u)`` (m, ..., dim)) on [lo, hi], interpolated with ``degree``: at every site, the angle between the
+    interpolant's tangent and the exact curve's (by differences of ``fn``), the largest over
+    the trailing points; per interval the larger of its two sites' (where the error's
+    derivative peaks, the interpolant meeting the exact curve there), times the midpoint
+    margin."""
+    def estimate(ready):
+        return [one(*args) for args in ready]
+
+    def one(params, knots, poles, values, mid_values, mid_approx):
+        sites = params[:-1] if periodic else params
+        exact = central_difference(fn, sites, lo, hi, periodic)
+        spline = evaluate_poles(knots, degree, poles, sites, 1)[1]
+        c = np.sum(exact * spline, axis=-1)
+        s = norm(cross(exact, spline))
+        at = np.arctan2(s, c).reshape(len(sites), -1).max(axis=1)
+        if periodic:
+            at = np.append(at, at[0])
+        return MIDPOINT_MARGIN * np.maximum(at[:-1], at[1:])
+    return estimate
 
 
 class _Segment:

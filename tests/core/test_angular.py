@@ -7,7 +7,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from GenCone.core.cone import ConeSpec, _central_difference, build_cone, validate
+from GenCone.core.cone import ConeSpec, build_cone, validate
+from GenCone.core.sampling import central_difference
 from GenCone.core.errors import InputError
 from GenCone.core.path import CircularArc, Path
 from GenCone.core.sampling import circle_interpolation, circle_tangent_error
@@ -51,7 +52,7 @@ def test_differences_are_exact_to_rounding_inside_and_at_the_ends():
     f = lambda x: np.stack([np.sin(3 * x), np.cos(2 * x), x ** 3], axis=1)  # noqa: E731
     x = np.array([0.0, 1e-9, 0.5, 1.0, 2.0 - 1e-9, 2.0])
     exact = np.stack([3 * np.cos(3 * x), -2 * np.sin(2 * x), 3 * x ** 2], axis=1)
-    assert np.abs(_central_difference(f, x, 0.0, 2.0) - exact).max() < 1e-7
+    assert np.abs(central_difference(f, x, 0.0, 2.0) - exact).max() < 1e-7
 
 
 @pytest.mark.parametrize("bad", [0.0, -1.0, float("nan"), float("inf"), "x", None])
@@ -79,3 +80,53 @@ def test_an_angle_that_cannot_be_reached_is_named():
     stuck = lambda ready: [np.full(len(params) - 1, 1.0) for params, *_ in ready]  # noqa: E731
     with pytest.raises(InputError, match=r"cannot reach AngularTolerance=0.0001 rad: .*normals still 1 rad off"):
         adaptive_segments(fn, [(0.0, 1.0)], 1e-3, 5, angle=(1e-4, stuck, []))
+
+
+def _plan_circle_tangent_error(plan, radius, key=1):
+    """The largest angle between the plan's pieces at key ``key`` (a circle of ``radius`` about
+    the origin) and the circle's own tangent (closed form: perpendicular to the radius), over a
+    dense look along every piece."""
+    from GenCone.core.bspline import evaluate_poles
+
+    worst = 0.0
+    for degree, knots, poles in zip(plan.degrees, plan.knots, plan.poles):
+        lo, hi = knots[degree], knots[len(knots) - degree - 1]
+        d = evaluate_poles(knots, degree, poles[key], np.linspace(lo, hi, 4001), 1)
+        assert np.abs(np.linalg.norm(d[0][:, :2], axis=1) - radius).max() < 1e-3  # the piece is on the circle
+        exact = np.stack([-d[0][:, 1], d[0][:, 0], np.zeros(len(d[0]))], axis=1)
+        s = np.linalg.norm(np.cross(d[1], exact), axis=1)
+        worst = max(worst, float(np.arctan2(s, np.abs(np.sum(d[1] * exact, axis=1))).max()))
+    return worst
+
+
+@pytest.mark.parametrize("angle", [1e-4, 1e-6, 1e-7])
+def test_the_morph_plan_holds_the_section_tangents(angle):
+    """A square morphing into a circle: the plan's pieces at the circle key have tangents
+    within the angle asked (measured against the circle's closed form), the plan reports a
+    bound that covers them, and a tighter angle takes more poles (the plan's 16 first samples
+    a piece are within ~2e-6 rad already: below that, the criterion is what holds it)."""
+    from GenCone.core.morph import plan_morph
+    from test_sweep_rules import polygon
+
+    square = polygon([(-1, -1), (1, -1), (1, 1), (-1, 1), (-1, -1)])
+    keys = [(0.0, square), (1.0, circle(0.9))]
+    plan = plan_morph(keys, 1e-3, 5, angle_tol=angle)
+    measured = _plan_circle_tangent_error(plan, 0.9)
+    assert measured <= plan.angle <= angle
+    loose = plan_morph(keys, 1e-3, 5)
+    assert loose.angle == 0.0  # no criterion asked, none reported
+    if angle <= 1e-6:
+        assert _plan_circle_tangent_error(loose, 0.9) > angle  # the criterion is what holds it
+        assert sum(len(p[0]) for p in plan.poles) > sum(len(p[0]) for p in loose.poles)
+
+
+def test_a_morphing_cone_counts_its_section_tangents_in_the_bound():
+    """The plan's tangent error reaches the cone's AngleErrorBound (it is the section's part)."""
+    from test_sweep_rules import polygon
+
+    square = polygon([(-1, -1), (1, -1), (1, 1), (-1, 1), (-1, -1)])
+    spec = ConeSpec(Path(arc(10.0, 2.0)), square, sections=[(1.0, circle(0.9))], angular_tolerance=1e-4)
+    geometry = build_cone(spec)
+    from GenCone.core.cone import prepare
+    plan = prepare(spec).morph
+    assert 0 < plan.angle <= geometry.angle_error_bound <= 1e-4

@@ -1030,6 +1030,39 @@ def build_cone(spec, prepared=None):
                         error + section_error, cap_patches, max(turned, default=0.0) + section_angle)
 
 
+#: Rounds of refinement of a junction's rows where the joined surface misses Tolerance or
+#: AngularTolerance on a cone's part (each adds the midpoints of the intervals that miss).
+_JOIN_ROUNDS = 8
+
+
+def _hermite_bridge(g0, d0, s0, g1, d1, s1, t):
+    """Rows of the quintic Hermite curve (per pole) from g0 to g1 with first and second
+    derivatives (d0, s0) and (d1, s1) at t = 0 and 1: (len(t), K, 3). Matching the cones'
+    values and both derivatives, the junction's data stay C2 across the bridge's ends."""
+    t = np.asarray(t, dtype=float)[:, None, None]
+    t2, t3 = t * t, t * t * t
+    h0 = 1 - 10 * t3 + 15 * t3 * t - 6 * t3 * t2
+    h1 = t - 6 * t3 + 8 * t3 * t - 3 * t3 * t2
+    h2 = 0.5 * t2 - 1.5 * t3 + 1.5 * t3 * t - 0.5 * t3 * t2
+    h3 = 0.5 * t3 - t3 * t + 0.5 * t3 * t2
+    h4 = -4 * t3 + 7 * t3 * t - 3 * t3 * t2
+    h5 = 10 * t3 - 15 * t3 * t + 6 * t3 * t2
+    return h0 * g0 + h1 * d0 + h2 * s0 + h3 * s1 + h4 * d1 + h5 * g1
+
+
+def _in_chord_length(first, second):
+    """A row's first and second derivatives along p, (d, s) (K, 3), as derivatives along the
+    chord length of the row centres (the junction's parameter u): dG/du = G' / u',
+    d2G/du2 = (G'' - G' u'' / u') / u'^2, with u' = |c'| and u'' = c'.c'' / |c'|."""
+    c1, c2 = first.mean(axis=0), second.mean(axis=0)
+    speed = float(np.linalg.norm(c1))
+    if speed <= 1e-12:
+        raise InputError("a cone of the junction does not move where it is joined (its section stays in place): "
+                         "the bridge needs a cone that leaves its end")
+    accel = float(c1 @ c2) / speed
+    return first / speed, (second - first * accel / speed) / speed ** 2
+
+
 def join_cones(first, second, tolerance=None):
     """Join the end of cone ``first`` to the start of cone ``second`` (thesis III.2.3.1).
 
@@ -1038,9 +1071,19 @@ def join_cones(first, second, tolerance=None):
     section piece: C2 everywhere, across the bridge between the two cones too. The two sections
     are made compatible first (same pieces, same knots: the point insertion of thesis
     III.2.3.1 and III.2.3.2). Each cone must be smooth (no crease), since the surface is C2.
-    Returns a :class:`ConeGeometry` with a single segment.
+
+    The thesis interpolates [M; K] as they are: the one long interval of the bridge makes the
+    spline ring back into both cones (0.05 mm off a 1e-3 mm pipe, 0.06 rad on its normals, near
+    the bridge). Here the bridge gets rows of its own, on the quintic Hermite curve of each pole
+    that continues both cones with their first and second derivatives, spaced like the cones'
+    rows: the data are C2 across, the spline stays on the cones. The joined surface is then
+    measured on the cones' parts, against the exact cones, as the cones are (midpoints of the
+    rows for the distance, the normals at the rows and the midpoints' tangent errors for the
+    angle), and rows are added where it misses Tolerance or AngularTolerance (the smaller of
+    the two cones'). Returns a :class:`ConeGeometry` with a single segment.
     """
     tol = min(validate(first), validate(second)) if tolerance is None else float(tolerance)
+    angular = min(float(first.angular_tolerance), float(second.angular_tolerance))
     for spec, name in ((first, "first"), (second, "second")):
         if spec.sections:
             raise InputError("the %s cone of a junction morphs its section: join cones with one section each" % name)
@@ -1050,8 +1093,11 @@ def join_cones(first, second, tolerance=None):
     for spec in (first, second):
         grid = np.linspace(0.0, 1.0, 2001)
         scale = max(scale, float(np.abs(spec.profile.evaluate(grid)[1]).max()))
-    plan = plan_morph([(0.0, first.section), (1.0, second.section)], tol / (2 * scale), DEGREE)
-    rows, params = [], []
+    plan = plan_morph([(0.0, first.section), (1.0, second.section)], tol / (2 * scale), DEGREE,
+                      angular * SECTION_ANGLE_SHARE)
+    section_error = plan.error * scale
+    tol_u = tol - section_error
+    samplers, params, fits = [], [], []
     for key, spec, name in ((0, first, "first"), (1, second, "second")):
         pieces = [SectionPiece(d, k, pl[key], per, plan.error) for d, k, pl, per in
                   zip(plan.degrees, plan.knots, plan.poles, plan.periodic)]
@@ -1061,24 +1107,81 @@ def join_cones(first, second, tolerance=None):
             raise InputError(
                 "the %s cone has an edge at p=%.4g (a vertex of its trajectory or profile): a junction makes one "
                 "C2 surface, so both cones must be smooth" % (name, creases[0]))
-        ps, _, _, _ = adaptive_segments(sampler.tracks, [(0.0, 1.0)], tol / 4, 3, False, [16],
-                                        "the %s cone of the junction" % name)[0]
-        rows.append(sampler.tracks(ps))
-    matrix = np.concatenate(rows, axis=0)  # thesis III.2.3.1: P = [M; K]
-    centres = matrix.mean(axis=1)
-    steps = np.linalg.norm(np.diff(centres, axis=0), axis=1)
-    if np.any(steps <= 1e-12):
+        ps, knots, poles, _ = adaptive_segments(sampler.tracks, [(0.0, 1.0)], tol_u / 4, 3, False, [16],
+                                                "the %s cone of the junction" % name)[0]
+        samplers.append(sampler)
+        params.append(ps)
+        fits.append((knots, poles))
+    # the bridge's ends: each cone's exact end row, and the derivatives of its own fit there
+    (k0, q0), (k1, q1) = fits
+    d0, s0 = _in_chord_length(*evaluate_poles(k0, 3, q0, np.array([1.0]), 2)[1:, 0])
+    d1, s1 = _in_chord_length(*evaluate_poles(k1, 3, q1, np.array([0.0]), 2)[1:, 0])
+    g0, g1 = samplers[0].tracks(np.array([1.0]))[0], samplers[1].tracks(np.array([0.0]))[0]
+    gap = float(np.linalg.norm(g1.mean(axis=0) - g0.mean(axis=0)))
+    if gap <= 1e-12:
         raise InputError("the second cone starts exactly where the first ends: there is nothing to bridge, "
                          "join them as one cone instead")
-    u = np.concatenate([[0.0], np.cumsum(steps)])
-    u /= u[-1]
-    knots, poles = spline_interpolation(u, matrix, 3)
-    slices = np.split(np.arange(matrix.shape[1]), np.cumsum([len(pl[0]) for pl in plan.poles])[:-1])
+    values_basis, derivs_basis = _section_basis(samplers[0].pieces, samplers[0].slices)
+    rows = [samplers[0].tracks(params[0]), samplers[1].tracks(params[1])]
+    for _ in range(_JOIN_ROUNDS):
+        centres = [r.mean(axis=1) for r in rows]
+        u_cones = [np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(c, axis=0), axis=1))]) for c in centres]
+        step = min(float(np.diff(u_cones[0])[-1]), float(np.diff(u_cones[1])[0]))
+        count = max(2, int(np.ceil(gap / step)))
+        t = np.arange(1, count) / count
+        bridge = _hermite_bridge(g0, d0 * gap, s0 * gap ** 2, g1, d1 * gap, s1 * gap ** 2, t)
+        u = np.concatenate([u_cones[0], u_cones[0][-1] + gap * t, u_cones[0][-1] + gap + u_cones[1]])
+        matrix = np.concatenate([rows[0], bridge, rows[1]], axis=0)  # thesis III.2.3.1: P = [M; K], bridged
+        total = u[-1]
+        knots, poles = spline_interpolation(u / total, matrix, 3)
+        # the joined surface on each cone's part, against the exact cone
+        starts = (0, len(rows[0]) + len(t))
+        error, turned, worse = 0.0, 0.0, []
+        for c, (ps, start) in enumerate(zip(params, starts)):
+            uc = u[start:start + len(ps)] / total
+            mids_p = 0.5 * (ps[:-1] + ps[1:])
+            mids_u = 0.5 * (uc[:-1] + uc[1:])
+            exact_mid = samplers[c].tracks(mids_p)
+            at_mid = evaluate_poles(knots, 3, poles, mids_u, 1)
+            off = norm(at_mid[0] - exact_mid).max(axis=1) * MIDPOINT_MARGIN
+            # normals at the rows: the spline's (S_u x S_v) against the exact cone's (S_p x S_v);
+            # S_v is the same (the spline passes through the rows)
+            exact_dp = central_difference(samplers[c].tracks, ps, 0.0, 1.0, at=rows[c])
+            spline_du = evaluate_poles(knots, 3, poles, uc, 1)[1]
+            sv = np.einsum("uk,mkd->mud", derivs_basis, rows[c])
+            n_exact = cross(np.einsum("uk,mkd->mud", values_basis, exact_dp), sv)
+            n_spline = cross(np.einsum("uk,mkd->mud", values_basis, spline_du), sv)
+            size = float(norm(n_exact).max()) + 1e-300
+            ok = (norm(n_exact) > 1e-9 * size) & (norm(n_spline) > 1e-9 * size)
+            ang = np.where(ok, np.arctan2(norm(cross(n_exact, n_spline)), np.sum(n_exact * n_spline, axis=-1)), 0.0)
+            at_rows = ang.max(axis=1)
+            su_m = np.einsum("uk,mkd->mud", values_basis, at_mid[1])
+            sv_m = np.einsum("uk,mkd->mud", derivs_basis, at_mid[0])
+            dsv = np.einsum("uk,mkd->mud", derivs_basis, at_mid[0] - exact_mid)
+            den = norm(cross(su_m, sv_m))
+            num = norm(su_m) * norm(dsv)
+            at_mids = np.divide(num, den, out=np.zeros_like(num), where=den > 1e-9 * size).max(axis=1)
+            angle = MIDPOINT_MARGIN * (np.maximum(at_rows[:-1], at_rows[1:]) + at_mids)
+            error = max(error, float(off.max()))
+            turned = max(turned, float(angle.max()))
+            bad = (off > tol_u) | (angle > angular - plan.angle)
+            worse.append(mids_p[bad])
+        if not any(len(w) for w in worse):
+            break
+        for c, w in enumerate(worse):
+            if len(w):
+                params[c] = np.sort(np.concatenate([params[c], w]))
+                rows[c] = samplers[c].tracks(params[c])
+    else:
+        raise InputError("the junction cannot reach Tolerance=%g mm and AngularTolerance=%g rad on its cones (still "
+                         "%.3g mm and %.3g rad off after %d refinements): increase them or move the cones apart"
+                         % (tol, angular, error, turned, _JOIN_ROUNDS))
     patches = [SurfacePatch(3, knots, False, d, k, per, poles[:, idx, :], (0.0, 1.0), j)
-               for j, (d, k, per, idx) in enumerate(zip(plan.degrees, plan.knots, plan.periodic, slices))]
+               for j, (d, k, per, idx) in enumerate(zip(plan.degrees, plan.knots, plan.periodic, samplers[0].slices))]
     start = rows[0][0]
     end = rows[1][-1]
     caps = ["none", "none"]
     if first.solid and first.section.closed:
         caps = ["point" if _collapsed(start, tol) else "planar", "point" if _collapsed(end, tol) else "planar"]
-    return ConeGeometry(patches, [(0.0, 1.0)], caps[0], caps[1], False, len(u), matrix.shape[1], tol)
+    return ConeGeometry(patches, [(0.0, 1.0)], caps[0], caps[1], False, len(u), matrix.shape[1],
+                        error + section_error, angle_error_bound=turned + plan.angle)

@@ -66,3 +66,47 @@ def test_the_document_object_reports_its_angle_error_bound(doc):
 def test_a_bad_angular_tolerance_is_refused_by_name(bad):
     with pytest.raises(InputError, match="AngularTolerance must be a positive angle in radians"):
         GenCone.make_cone(helix(), Part.makeCircle(2.5), angular_tolerance=bad)
+
+
+def test_a_junction_stays_on_its_cones_up_to_the_bridge(doc):
+    """Two straight pipes joined (the pipe junction example's): on each pipe's part of the one
+    joined surface, up to where the bridge starts, OCC's points are within Tolerance of the
+    exact pipe (a cylinder, then a frustum: closed forms) and its normals within
+    AngularTolerance of the exact normals; the junction's ErrorBound and AngleErrorBound cover
+    both. (Interpolating the two point matrices as they are, the spline rang back into the
+    pipes near the bridge: 0.05 mm and 0.06 rad off at Tolerance 1e-3.)"""
+    first = GenCone.make_cone(Part.makeLine(V(0, 0, 0), V(0, 0, 60)), Part.makeCircle(10.0), doc=doc)
+    second = GenCone.make_cone(Part.makeLine(V(40, 0, 100), V(90, 0, 160)), Part.makeCircle(14.0),
+                               profile=[(0, 1), (1, 0.6)], doc=doc)
+    junction = GenCone.make_junction(first, second)
+    assert junction.Status == "OK"
+    a2, b2 = FreeCAD.Vector(40, 0, 100), FreeCAD.Vector(90, 0, 160)
+    length2 = (b2 - a2).Length
+    axis2 = (b2 - a2) * (1.0 / length2)
+    slope = -0.4 * 14.0 / length2  # dr/ds of the frustum
+    dist, angle, seen = 0.0, 0.0, [0, 0]
+    for face in junction.Shape.Faces:
+        if isinstance(face.Surface, Part.Plane):
+            continue
+        u0, u1, v0, v1 = face.ParameterRange
+        for u in seams._params(face.Surface, "u", u0, u1, 60):
+            for v in seams._params(face.Surface, "v", v0, v1, 60):
+                x = face.Surface.value(u, v)
+                n = face.normalAt(u, v)
+                if -1e-9 <= x.z <= 59.9:  # the first pipe (the bridge leaves z = 60 upwards)
+                    radial = V(x.x, x.y, 0)
+                    dist = max(dist, abs(radial.Length - 10.0))
+                    exact = radial
+                    seen[0] += 1
+                else:
+                    s = (x - a2).dot(axis2)
+                    if not 0.1 <= s <= length2 + 1e-9:  # the bridge, or too near its end to tell
+                        continue
+                    radial = x - a2 - axis2 * s
+                    dist = max(dist, abs(radial.Length - 14.0 * (1 - 0.4 * s / length2)))
+                    exact = radial * (1.0 / radial.Length) - axis2 * slope
+                    seen[1] += 1
+                angle = max(angle, seams._angle(n, exact))
+    assert min(seen) > 500
+    assert dist <= junction.ErrorBound.Value <= 1e-3, (dist, junction.ErrorBound)
+    assert angle <= junction.AngleErrorBound <= 1e-4, (angle, junction.AngleErrorBound)

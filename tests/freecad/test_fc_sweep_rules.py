@@ -200,14 +200,17 @@ def test_junction_of_two_cones(doc):
     assert len({(f.Surface.NbUPoles, f.Surface.NbVPoles, tuple(f.Surface.getVKnots())) for f in faces}) == 1
     surface = faces[0].Surface
     knots = surface.getVKnots()
-    worst = 0.0
+    worst, largest = 0.0, 0.0
     u0, u1 = surface.bounds()[:2]
     for v in knots[1:-1]:
         for u in (u0 + 0.1 * (u1 - u0), u0 + 0.6 * (u1 - u0)):
             left = surface.getDN(u, v - 1e-7, 0, 2)
             right = surface.getDN(u, v + 1e-7, 0, 2)
-            worst = max(worst, (left - right).Length / max(left.Length, 1e-9))
-    assert worst < 1e-4
+            worst = max(worst, (left - right).Length)
+            largest = max(largest, left.Length)
+    # against the largest second derivative: on the straight pipes it is ~0 (the surface stays
+    # on the cones), where a ratio at the point would be rounding over rounding
+    assert worst < 1e-4 * largest
     assert junction.First == first and junction.Second == second
 
 

@@ -271,16 +271,18 @@ class ExactCone:
 
 # --------------------------------------------------------------------------- reading built faces with OCC
 
-def face_grid(face, grid=40):
-    """(u, v) of a grid x grid of the face's parameter range plus its knot spans' middles in
-    either direction (where interpolants err most)."""
+def face_grid(face, grid=40, per_span=1):
+    """(u, v) of a grid x grid of the face's parameter range plus ``per_span`` points equally
+    spaced inside each of its knot spans in either direction (1: the middles, where
+    interpolants err most)."""
     u0, u1, v0, v1 = face.ParameterRange
     surface = face.Surface
 
     def params(lo, hi, knots):
         values = list(np.linspace(lo, hi, grid))
         ks = [k for k in knots if lo - 1e-12 <= k <= hi + 1e-12]
-        values += [0.5 * (a + b) for a, b in zip(ks, ks[1:])]
+        for a, b in zip(ks, ks[1:]):
+            values += list(np.linspace(a, b, per_span + 2)[1:-1])
         return sorted(values)
 
     uk = surface.getUKnots() if hasattr(surface, "getUKnots") else []
@@ -288,10 +290,10 @@ def face_grid(face, grid=40):
     return params(u0, u1, uk), params(v0, v1, vk)
 
 
-def sample_face(face, grid=40):
+def sample_face(face, grid=40, per_span=1):
     """Points and unit normals (following the face's orientation) of ``face`` on
     :func:`face_grid`, from OCC."""
-    us, vs = face_grid(face, grid)
+    us, vs = face_grid(face, grid, per_span)
     pts, nrm = [], []
     surface = face.Surface
     for u in us:
@@ -309,12 +311,12 @@ def middle_point(face):
     return np.array([[p.x, p.y, p.z]])
 
 
-def measure(exact, faces, grid=40):
+def measure(exact, faces, grid=40, per_span=1):
     """The largest normal angle (signed: the face's orientation must be outward), the largest
     distance to the exact cone, and where the angle peaks (point, angle), over ``faces``."""
     worst_angle, worst_distance, where = 0.0, 0.0, None
     for face in faces:
-        X, n = sample_face(face, grid)
+        X, n = sample_face(face, grid, per_span)
         piece = exact.section.piece_of(exact.section_coordinates(middle_point(face))[1][0])
         piece, z, t, dist = exact.foot(X, piece)
         angle = angle_between(n, exact.outward_normal(piece, z, t))

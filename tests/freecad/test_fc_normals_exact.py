@@ -156,12 +156,12 @@ CASES = {
     "revolution (circle, points profile)": (
         lambda: dict(trajectory=axis(), section=Part.makeCircle(10.0), profile=list(POINTS_PROFILE)),
         lambda: ec.ExactCone(ec.Straight(L, p1=natural_spline_law(POINTS_PROFILE)), ec.Ellipse(10.0, 10.0))),
-    "ellipse twisted 90 deg": (
-        lambda: dict(trajectory=axis(), section=ellipse(8.0, 4.0), twist=90),
-        lambda: ec.ExactCone(ec.Straight(L, twist=90), ec.Ellipse(8.0, 4.0))),
-    "rectangle twisted 90 deg": (
-        lambda: dict(trajectory=axis(), section=rectangle(6.0, 3.0), twist=90),
-        lambda: ec.ExactCone(ec.Straight(L, twist=90), ec.Rectangle(6.0, 3.0))),
+    "ellipse twisted 360 deg": (
+        lambda: dict(trajectory=axis(), section=ellipse(8.0, 4.0), twist=360),
+        lambda: ec.ExactCone(ec.Straight(L, twist=360), ec.Ellipse(8.0, 4.0))),
+    "rectangle twisted 360 deg": (  # at 90 deg Tolerance alone holds its normals to 1.7e-6
+        lambda: dict(trajectory=axis(), section=rectangle(6.0, 3.0), twist=360),
+        lambda: ec.ExactCone(ec.Straight(L, twist=360), ec.Rectangle(6.0, 3.0))),
     "ellipse along an arc, Frenet": (
         lambda: dict(trajectory=arc(), section=ellipse(4.0, 2.0), frame="Frenet"),
         lambda: ec.ExactCone(ec.Arc(ARC_RADIUS, ARC_ANGLE), ec.Ellipse(4.0, 2.0))),
@@ -232,13 +232,35 @@ def test_points_are_within_the_tolerance_of_the_exact_cone(document, name, angul
     assert r["distance"] <= r["error_bound"], r
 
 
+LOOSE = 1.0  # radians: AngularTolerance out of the way, Tolerance (1e-3 mm) alone holds the surface
+
+
 @pytest.mark.parametrize("name", list(CASES))
 def test_the_tighter_angular_tolerance_is_really_tighter(document, name):
-    """At 1e-5 the bound is at most 1e-5, under the default's 1e-4 (so the 1e-5 case checks a
-    tighter surface), and it is not looser than the default's own bound."""
-    default, tight = built(document, name, 1e-4), built(document, name, 1e-5)
-    assert tight["bound"] <= 1e-5 < 1e-4, (default, tight)
-    assert tight["bound"] <= default["bound"] * (1 + 1e-9), (default, tight)
+    """The tests above can fail: with Tolerance alone the normals are off by more than 1e-5
+    (and the bound covers that too); at 1e-5 the bound is at most 1e-5 and not looser than the
+    default's, and the measured angle is below the loose one's."""
+    loose, default, tight = (built(document, name, a) for a in (LOOSE, 1e-4, 1e-5))
+    assert loose["angle"] > 1e-5 and loose["angle"] <= loose["bound"], loose
+    assert tight["bound"] <= 1e-5 and tight["bound"] <= default["bound"] * (1 + 1e-9), (default, tight)
+    assert tight["angle"] < loose["angle"], (loose, tight)
+
+
+DENSE = ["frustum (circle, linear profile)", "second profile (circle, P1 and P2 linear)"]
+
+
+@pytest.mark.parametrize("name", DENSE)
+def test_a_denser_sampling_finds_no_angle_over_the_bound(document, name):
+    """The two cases whose bound is closest to what the grid measures (within 1 %), sampled at
+    7 points inside every knot span in both directions (plus the grid): still covered, at the
+    default and at 1e-5. (The second profile's worst angle at 1e-4 is 11 % over the grid's.)"""
+    for angular in TOLERANCES:
+        r = built(document, name, angular)
+        obj = _BUILT[(name, angular)]
+        faces = [f for f in obj.Shape.Faces if isinstance(f.Surface, Part.BSplineSurface)]
+        angle, distance, where = ec.measure(CASES[name][1](), faces, per_span=7)
+        assert angle <= r["bound"] and angle <= angular, (angle, r["bound"], where)
+        assert distance <= r["error_bound"], (distance, r["error_bound"])
 
 
 # --------------------------------------------------------------------------- the references themselves

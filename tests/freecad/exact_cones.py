@@ -292,16 +292,22 @@ def face_grid(face, grid=40, per_span=1):
 
 def sample_face(face, grid=40, per_span=1):
     """Points and unit normals (following the face's orientation) of ``face`` on
-    :func:`face_grid`, from OCC."""
+    :func:`face_grid`, from OCC: the surface's normal, reversed on a reversed face, which is
+    what ``Face.normalAt`` gives (checked here at the face's middle), at a fifth of its cost."""
     us, vs = face_grid(face, grid, per_span)
     pts, nrm = [], []
     surface = face.Surface
+    sign = -1.0 if face.Orientation == "Reversed" else 1.0
+    u0, u1, v0, v1 = face.ParameterRange
+    um, vm = 0.5 * (u0 + u1), 0.5 * (v0 + v1)
+    if (face.normalAt(um, vm) - surface.normal(um, vm) * sign).Length > 1e-12:
+        raise AssertionError("Face.normalAt is not the surface's normal signed by the face's orientation")
     for u in us:
         for v in vs:
             p = surface.value(u, v)
-            n = face.normalAt(u, v)
+            n = surface.normal(u, v)
             pts.append((p.x, p.y, p.z))
-            nrm.append((n.x, n.y, n.z))
+            nrm.append((sign * n.x, sign * n.y, sign * n.z))
     return np.array(pts), _unit(np.array(nrm))
 
 

@@ -263,6 +263,56 @@ def test_a_denser_sampling_finds_no_angle_over_the_bound(document, name):
         assert distance <= r["error_bound"], (distance, r["error_bound"])
 
 
+THIN = dict(a=10.0, b=1.0, twist=360, length=30.0)
+
+
+@pytest.mark.parametrize("angular", TOLERANCES)
+def test_a_thin_twisted_ellipse_s_normals_are_within_the_bound(document, angular):
+    """A 10 x 1 ellipse (radius of curvature b^2 / a = 0.1 mm at the ends of its major axis)
+    twisted 360 deg over 30 mm. FAILS on 8d7b42a: the bound does not cover what OCC measures,
+    at either tolerance (measured 3.75e-5 rad against an AngleErrorBound of 2.78e-5 at 1e-4;
+    9.8e-6 against 3.0e-6 at 1e-5, 0.2 % under the tolerance itself; 10 x 1 twisted 720 deg
+    over 60 mm, TwistPoints [(0, 0), (1, 720)]: 2.6e-5 against 2.8e-6 at 1e-5, over the
+    tolerance). The worst point is always within 0.03 rad of t = 0 or pi (the major vertices),
+    midway between two profile samples (at the samples the angle is 2e-7): there the section
+    direction's tangent S_u of the face is tilted out of the exact tangent plane (1.3e-5 where
+    the along-cone tangent S_v is tilted 2e-7), i.e. the error of the pole tracks' interpolation
+    along the cone, read through the section's derivative, is under-estimated at the vertex;
+    estimating it at 32 points a knot span instead of 4 (at most 32 a piece) leaves the bound
+    unchanged, so it is not the estimate's sampling of the section."""
+    key = ("thin ellipse 10 x 1 twisted 360 deg over 30 mm", angular)
+    if key not in RESULTS:
+        line = Part.makeLine(V(0, 0, 0), V(0, 0, THIN["length"]))
+        t0 = time.time()
+        obj = GenCone.make_cone(line, ellipse(THIN["a"], THIN["b"]), twist=THIN["twist"], doc=document,
+                                angular_tolerance=angular, name="Thin")
+        t1 = time.time()
+        faces = [f for f in obj.Shape.Faces if isinstance(f.Surface, Part.BSplineSurface)]
+        exact = ec.ExactCone(ec.Straight(THIN["length"], twist=THIN["twist"]), ec.Ellipse(THIN["a"], THIN["b"]))
+        angle, distance, where = ec.measure(exact, faces)
+        RESULTS[key] = dict(angle=angle, bound=obj.AngleErrorBound, distance=distance, error_bound=obj.ErrorBound,
+                            build=t1 - t0, check=time.time() - t1, where=where, faces=len(faces),
+                            tolerance=obj.Tolerance, status=obj.Status)
+    r = RESULTS[key]
+    assert r["distance"] <= r["error_bound"] <= r["tolerance"], r
+    assert r["angle"] <= angular, r
+    assert r["angle"] <= r["bound"], r
+
+
+def test_a_twist_over_360_degrees_is_kept(document):
+    """``make_cone(twist=720)`` must twist by 720 deg. FAILS on 8d7b42a: the Twist property is
+    an App::PropertyAngle (GenCone/objects/cone.py), which FreeCAD clamps to [-360, 360], so
+    the object holds 360 deg and builds a 360 deg twist, silently (the spec validated by
+    make_cone said 720). TwistPoints [(0, 0), (1, 720)] keeps it."""
+    obj = GenCone.make_cone(axis(), ellipse(8.0, 4.0), twist=720, doc=document, name="Twist720")
+    assert abs(obj.Twist.Value - 720.0) < 1e-9, obj.Twist
+    face = next(f for f in obj.Shape.Faces if isinstance(f.Surface, Part.BSplineSurface))
+    u0, u1, v0, v1 = face.ParameterRange
+    points = np.array([tuple(face.Surface.value(u, v)) for u in np.linspace(u0, u1, 7) for v in np.linspace(v0, v1, 7)])
+    distance = ec.ExactCone(ec.Straight(L, twist=720), ec.Ellipse(8.0, 4.0)).foot(points, 0)[3]
+    assert distance.max() <= obj.Tolerance, distance.max()
+
+
 # --------------------------------------------------------------------------- the references themselves
 
 def _occ_face_figures(exact, face):

@@ -271,15 +271,20 @@ def test_a_thin_twisted_ellipse_s_normals_are_within_the_bound(document, angular
     """A 10 x 1 ellipse (radius of curvature b^2 / a = 0.1 mm at the ends of its major axis)
     twisted 360 deg over 30 mm. FAILS on 8d7b42a: the bound does not cover what OCC measures,
     at either tolerance (measured 3.75e-5 rad against an AngleErrorBound of 2.78e-5 at 1e-4;
-    9.8e-6 against 3.0e-6 at 1e-5, 0.2 % under the tolerance itself; 10 x 1 twisted 720 deg
+    9.8e-6 against 3.0e-6 at 1e-5, just under the tolerance itself; 10 x 1 twisted 720 deg
     over 60 mm, TwistPoints [(0, 0), (1, 720)]: 2.6e-5 against 2.8e-6 at 1e-5, over the
-    tolerance). The worst point is always within 0.03 rad of t = 0 or pi (the major vertices),
-    midway between two profile samples (at the samples the angle is 2e-7): there the section
-    direction's tangent S_u of the face is tilted out of the exact tangent plane (1.3e-5 where
-    the along-cone tangent S_v is tilted 2e-7), i.e. the error of the pole tracks' interpolation
-    along the cone, read through the section's derivative, is under-estimated at the vertex;
-    estimating it at 32 points a knot span instead of 4 (at most 32 a piece) leaves the bound
-    unchanged, so it is not the estimate's sampling of the section."""
+    tolerance). The worst point is always within 0.03 rad of t = 0 or pi (the major
+    vertices), midway between two profile samples (2e-7 at the samples).
+
+    Cause (:func:`test_the_thin_ellipse_s_bound_holds_at_the_same_parameters`): the estimate
+    compares normals at the same parameters (p, u); there they are 1e-7 apart, well within the
+    bound. But midway between samples the surface is moved by the pole tracks' error, 5e-7 mm,
+    nearly the same vector all round the vertex, with a part along the surface; the nearest
+    exact point is then that far along the section, where the exact normal has turned by the
+    curvature times that (10 / mm here: 5.7e-7 rad of t, 5.7e-6 rad of normal, plus the tilt along the cone). The normal a
+    point of space sees (shading, offsets) is off by that much. A bound of the normal at the
+    nearest point needs that term: the section's largest curvature (times the scales) times
+    the tracks' position error, which at 1e-5 asks about 10 x fewer error here."""
     key = ("thin ellipse 10 x 1 twisted 360 deg over 30 mm", angular)
     if key not in RESULTS:
         line = Part.makeLine(V(0, 0, 0), V(0, 0, THIN["length"]))
@@ -297,6 +302,54 @@ def test_a_thin_twisted_ellipse_s_normals_are_within_the_bound(document, angular
     assert r["distance"] <= r["error_bound"] <= r["tolerance"], r
     assert r["angle"] <= angular, r
     assert r["angle"] <= r["bound"], r
+
+
+def test_the_thin_ellipse_s_bound_holds_at_the_same_parameters(document):
+    """The diagnosis of the test above, at 1e-5, on the face and the knot span along the cone
+    where the angle peaks. A sample section v_k of the face is the exact placement of
+    GenCone's interpolated section, so turning it back by the twist at its height gives that
+    section's points sigma(u); placed exactly at the height of the span's middle they are the
+    points of the exact-tracks surface at the same parameters (p, u). The face's normal there
+    is within 7e-7 of the exact cone's normal at the same section point (the bound is 3.0e-6),
+    while against the nearest exact point it is off by 9.8e-6: the face is moved by an
+    almost constant 5e-7 mm, and the nearest point slides along the thin end."""
+    built_thin = RESULTS.get(("thin ellipse 10 x 1 twisted 360 deg over 30 mm", 1e-5))
+    line = Part.makeLine(V(0, 0, 0), V(0, 0, THIN["length"]))
+    obj = GenCone.make_cone(line, ellipse(THIN["a"], THIN["b"]), twist=THIN["twist"], doc=document,
+                            angular_tolerance=1e-5, name="ThinDiagnosis")
+    a, b, length = THIN["a"], THIN["b"], THIN["length"]
+    w = math.radians(THIN["twist"]) / length
+    exact = ec.ExactCone(ec.Straight(length, twist=THIN["twist"]), ec.Ellipse(a, b))
+    faces = [f for f in obj.Shape.Faces if isinstance(f.Surface, Part.BSplineSurface)]
+    # the faces holding a major vertex (t = 0 or pi) at their u ends: the angle peaks there
+    worst = max(((ec.measure(exact, [f], grid=12)[0], i) for i, f in enumerate(faces)))[1]
+    face = faces[worst]
+    surface = face.Surface
+    sign = -1.0 if face.Orientation == "Reversed" else 1.0
+    u0, u1, v0, v1 = face.ParameterRange
+    vk = [k for k in surface.getVKnots() if v0 - 1e-12 <= k <= v1 + 1e-12]
+
+    def rot(th):
+        c, s = math.cos(th), math.sin(th)
+        return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+    same, nearest = 0.0, 0.0
+    for va, vb in zip(vk, vk[1:]):
+        vm = 0.5 * (va + vb)
+        for u in np.linspace(u0, u1, 41):
+            site = np.array(tuple(surface.value(u, va)))
+            sigma = rot(-w * site[2]) @ (site - np.array([0, 0, site[2]]))
+            point = np.array(tuple(surface.value(u, vm)))
+            normal = sign * np.array(tuple(surface.normal(u, vm)))
+            t = math.atan2(sigma[1] / b, sigma[0] / a)
+            n_same = exact.outward_normal(0, np.array([point[2]]), np.array([t]))
+            piece, zf, tf, _ = exact.foot(point[None, :], 0)
+            same = max(same, float(ec.angle_between(normal[None], n_same)[0]))
+            nearest = max(nearest, float(ec.angle_between(normal[None], exact.outward_normal(0, zf, tf))[0]))
+    print("\nthin ellipse at 1e-5, worst face: same parameters %.3g, nearest point %.3g, bound %.3g%s"
+          % (same, nearest, obj.AngleErrorBound, "" if built_thin is None else " (whole cone %.3g)" % built_thin["angle"]))
+    assert same <= obj.AngleErrorBound  # the bound holds for what it estimates
+    assert nearest > 2 * obj.AngleErrorBound  # and the nearest point is where it fails
 
 
 def test_a_twist_over_360_degrees_is_kept(document):

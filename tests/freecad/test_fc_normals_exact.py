@@ -277,14 +277,16 @@ def test_a_thin_twisted_ellipse_s_normals_are_within_the_bound(document, angular
     vertices), midway between two profile samples (2e-7 at the samples).
 
     Cause (:func:`test_the_thin_ellipse_s_bound_holds_at_the_same_parameters`): the estimate
-    compares normals at the same parameters (p, u); there they are 1e-7 apart, well within the
-    bound. But midway between samples the surface is moved by the pole tracks' error, 5e-7 mm,
-    nearly the same vector all round the vertex, with a part along the surface; the nearest
-    exact point is then that far along the section, where the exact normal has turned by the
-    curvature times that (10 / mm here: 5.7e-7 rad of t, 5.7e-6 rad of normal, plus the tilt along the cone). The normal a
-    point of space sees (shading, offsets) is off by that much. A bound of the normal at the
-    nearest point needs that term: the section's largest curvature (times the scales) times
-    the tracks' position error, which at 1e-5 asks about 10 x fewer error here."""
+    compares normals at the same parameters (p, u); there they are 7e-7 apart at most, within
+    the bound. But midway between samples the surface is moved by the pole tracks' error,
+    5e-7 mm, nearly the same vector all round the vertex and partly along the surface, so
+    the nearest exact point lies that far along the section from the same-parameter one,
+    where the exact normal has turned by the section's curvature times that distance
+    (10 / mm at the vertex: the foot moves by 5.7e-7 rad of t, d(normal)/dt = ab / b^2 = 10,
+    5.7e-6 rad of the 9.8e-6; the rest from the foot's move along the cone, where the twisted
+    surface's normal turns too). The normal a point of space sees (shading, offsets) is off
+    by that much. A bound at the nearest point needs that term: the placed section's largest
+    curvature times the tracks' tangential position error."""
     key = ("thin ellipse 10 x 1 twisted 360 deg over 30 mm", angular)
     if key not in RESULTS:
         line = Part.makeLine(V(0, 0, 0), V(0, 0, THIN["length"]))

@@ -130,7 +130,8 @@ def helix_edge(radius, pitch, turns, pieces_per_turn=8, degree=11):
     pieces = int(round(pieces_per_turn * turns))
     step = 2 * math.pi * turns / pieces
     u = 0.5 * (1 - np.cos(np.pi * np.arange(degree + 1) / degree))
-    bern = np.array([[math.comb(degree, j) * ui ** j * (1 - ui) ** (degree - j) for j in range(degree + 1)] for ui in u])
+    bern = np.array([[math.comb(degree, j) * ui ** j * (1 - ui) ** (degree - j) for j in range(degree + 1)]
+                     for ui in u])
     poles = []
     for k in range(pieces):
         z = (k + u) * step
@@ -349,7 +350,8 @@ def test_the_thin_ellipse_s_bound_holds_at_the_same_parameters(document):
             same = max(same, float(ec.angle_between(normal[None], n_same)[0]))
             nearest = max(nearest, float(ec.angle_between(normal[None], exact.outward_normal(0, zf, tf))[0]))
     print("\nthin ellipse at 1e-5, worst face: same parameters %.3g, nearest point %.3g, bound %.3g%s"
-          % (same, nearest, obj.AngleErrorBound, "" if built_thin is None else " (whole cone %.3g)" % built_thin["angle"]))
+          % (same, nearest, obj.AngleErrorBound,
+             "" if built_thin is None else " (whole cone %.3g)" % built_thin["angle"]))
     assert same <= obj.AngleErrorBound  # the bound holds for what it estimates
     assert nearest > 2 * obj.AngleErrorBound  # and the nearest point is where it fails
 

@@ -123,7 +123,7 @@ HELIX = dict(radius=15.0, pitch=30.0, turns=1.5)
 def helix_edge(radius, pitch, turns, pieces_per_turn=8, degree=11):
     """The helix (r cos z, r sin z, pitch z / 2 pi) as one B-spline of Bezier pieces of
     ``degree``, each interpolating the helix at Chebyshev-Lobatto points (ends exact, so the
-    pieces join; 1e-12 mm and 1e-10 rad from the closed form, measured below).
+    pieces join; 3.6e-14 mm and 1.7e-11 rad (Frenet normal) from the closed form, tested below).
     FreeCAD's Part::Helix is an approximation 5.6e-7 mm and 3.2e-6 rad (Frenet normal) off the
     exact helix, a third of the 1e-5 tested: it would measure its own error, not the cone's."""
     c = pitch / (2 * math.pi)
@@ -448,5 +448,5 @@ def test_the_helix_trajectory_is_the_closed_form_helix():
     ts = np.linspace(edge.FirstParameter, edge.LastParameter, 3001)
     pts = np.array([tuple(edge.valueAt(t)) for t in ts])
     normals = np.array([tuple(edge.Curve.normal(t)) for t in ts])
-    assert np.max(np.abs(pts - hx.point(ts))) < 1e-10  # the curve's parameter is the helix angle
-    assert np.max(ec.angle_between(normals, hx.frame(ts)[0][:, :, 0])) < 1e-9
+    assert np.max(np.abs(pts - hx.point(ts))) < 1e-12  # the curve's parameter is the helix angle
+    assert np.max(ec.angle_between(normals, hx.frame(ts)[0][:, :, 0])) < 1e-10

@@ -28,12 +28,24 @@ Measured for every shape (the exact tube is the set of points at distance r from
   x0 at the spine start, enough Gauss points per knot span to be exact on polynomial patches,
   at least 2 per span on faces with very many spans).
 * lateral area error: |A - 2 pi r L| / (2 pi r L), A the same quadrature of |S_u x S_v|.
+* normal error ("normal", radians): the largest angle between a lateral face's normal
+  (``Face.normalAt``) and the exact tube's (the unit direction from the nearest spine point), on
+  40 x 40 points of each lateral face plus its knot spans' middles, with OCC alone
+  (``tests/freecad/seams.py``'s ``tube_normal_error``, the one bench_normals.py uses).
 
 Matching "at an error no larger": Part Sweep's dense tube error e_ps is measured first (its
 default tolerances, and two ``setTolerance`` settings that change its result); GenCone's
 tolerance is then the largest of e_ps * 2^k (k = 3, 2, ..., -10) whose measured dense tube
 error is <= e_ps. GenCone at its default Tolerance 0.001 mm is compared too (at a different
 error, for information).
+
+Matching "at an angular error no larger" (Part Sweep's defaults only): Part Sweep's normal error
+n_ps and dense tube error e_ps are the targets. GenCone's AngularTolerance is the largest of
+n_ps * 2^k (the same ladder) whose normal error is <= n_ps with Tolerance left loose (e_ps * 8,
+so that the angle decides); with that AngularTolerance, its Tolerance is then the largest of
+e_ps * 2^k whose normal error <= n_ps AND dense tube error <= e_ps ("GC =a PS default", and
+"GC rec =a PS default" its document recompute). The distance match above keeps GenCone's
+default AngularTolerance (1e-4 rad).
 
 Timing: ``time.perf_counter``, all configurations of a spine timed round-robin in the same
 process, best of --reps. Only ratios within one run are meaningful.
@@ -49,8 +61,9 @@ every face, is timed too for comparison) and, for comparison, what sewing the sa
 loose copies takes (a round tube is one surface whose faces share their edges: not sewn).
 
 Target (issue 16): GenCone's recompute <= 2x Part Sweep (default tolerances) at an error no
-larger, checked on every spine; prints TARGET MET or TARGET MISSED. The exit code is 0 unless
-something crashes.
+larger, checked on every spine; prints TARGET MET or TARGET MISSED. The comparison at an angular
+error no larger (issue 17) has its own summary line and ratios, and says whether it is within the
+same 2x, but does not enter the TARGET line. The exit code is 0 unless something crashes.
 """
 
 import argparse
@@ -83,11 +96,18 @@ import Part  # noqa: E402
 
 from GenCone.occ import build_shape, cone_spec  # noqa: E402
 
+# the normal error is measured by the tests' OCC-only judge (no GenCone code judges GenCone)
+_SEAMS_DIR = os.path.join(ROOT, "tests", "freecad")
+if _SEAMS_DIR not in sys.path:
+    sys.path.append(_SEAMS_DIR)
+import seams  # noqa: E402
+
 V = FreeCAD.Vector
 
 TARGET_RATIO = 2.0  # the user's recompute (check included) / Part Sweep, issue 16
 RADIUS = 2.0
 GENCONE_DEFAULT_TOL = 1e-3
+GENCONE_DEFAULT_ANG = 1e-4  # GenCone's default AngularTolerance (rad), used when none is passed
 # (label, setTolerance(Tol3d, BoundTol, TolAngular) arguments; None = MakePipeShell's defaults 1e-4, 1e-4, 1e-2)
 SWEEP_SETTINGS = [
     ("default", None),
@@ -158,9 +178,14 @@ def spine_info(edge, r, samples=2001):
 # --------------------------------------------------------------------------- builders
 
 
-def build_gencone(spine, r, tol):
-    """The build alone (like Part Sweep, which checks nothing)."""
-    spec = cone_spec(spine, Part.makeCircle(r), frame="Frenet", tolerance=tol)
+def _angular(ang):
+    """cone_spec / make_cone keyword for an AngularTolerance (None: GenCone's default)."""
+    return {} if ang is None else {"angular_tolerance": ang}
+
+
+def build_gencone(spine, r, tol, ang=None):
+    """The build alone (like Part Sweep, which checks nothing); ``ang``: AngularTolerance (None: default)."""
+    spec = cone_spec(spine, Part.makeCircle(r), frame="Frenet", tolerance=tol, **_angular(ang))
     shape, geometry = build_shape(spec, check=False, guard=False)
     return shape, geometry
 
@@ -168,7 +193,7 @@ def build_gencone(spine, r, tol):
 _DOCUMENTS = []
 
 
-def gencone_recompute(spine, r, tol):
+def gencone_recompute(spine, r, tol, ang=None):
     """What the user gets: a GeneralizedCone in a document whose trajectory and section are
     Part::Feature objects, recomputed as FreeCAD recomputes it (``touch`` then
     ``doc.recompute()``: reading the inputs, the validity check, the build, BRepCheck and the
@@ -181,7 +206,7 @@ def gencone_recompute(spine, r, tol):
     spine_obj.Shape = spine
     circle = doc.addObject("Part::Feature", "Circle")
     circle.Shape = Part.Wire(Part.makeCircle(r))
-    cone = GenCone.make_cone(spine_obj, circle, frame="Frenet", tolerance=tol, doc=doc)
+    cone = GenCone.make_cone(spine_obj, circle, frame="Frenet", tolerance=tol, doc=doc, **_angular(ang))
 
     def run():
         cone.touch()
@@ -315,6 +340,7 @@ def measure(shape, spine, r, length, grid, quad=True):
     }
     eg, ed, count = tube_error(shape, spine, r, grid)
     info.update(err_grid=eg, err_dense=ed, err_points=count)
+    info["normal_err"] = seams.tube_normal_error(shape, spine)
     v_exact = math.pi * r * r * length
     a_exact = 2.0 * math.pi * r * length
     info["volume_occ"] = float(shape.Volume)
@@ -375,6 +401,69 @@ def match_gencone(spine, r, target, grid):
     return None, tried
 
 
+def match_gencone_angular(spine, r, dist_target, normal_target, grid):
+    """(Tolerance, AngularTolerance, ladder): the largest AngularTolerance normal_target * 2^k whose
+    normal error is <= normal_target at a loose Tolerance (dist_target * 2^3), then with it the
+    largest Tolerance dist_target * 2^k whose normal error <= normal_target and dense tube error
+    <= dist_target; (None, None, ladder) when the ladder runs out or a build fails."""
+    tried = []
+    cache = {}
+
+    def attempt(tol, ang, distance):
+        try:
+            shape = cache.get((tol, ang)) or build_gencone(spine, r, tol, ang)[0]
+        except Exception as err:  # e.g. InputError: too many samples for this tolerance
+            tried.append({"tolerance": tol, "angular_tolerance": ang, "error": "%s: %s" % (type(err).__name__, err)})
+            return None
+        cache[(tol, ang)] = shape
+        step = {"tolerance": tol, "angular_tolerance": ang, "normal_err": seams.tube_normal_error(shape, spine)}
+        ok = step["normal_err"] <= normal_target
+        if distance:
+            eg, ed, _ = tube_error(shape, spine, r, grid)
+            step.update(err_dense=ed, err_grid=eg)
+            ok = ok and ed <= dist_target
+        tried.append(step)
+        return ok
+
+    loose = dist_target * LADDER[0]
+    ang = None
+    for factor in LADDER:
+        ok = attempt(loose, normal_target * factor, False)
+        if ok is None:
+            return None, None, tried
+        if ok:
+            ang = normal_target * factor
+            break
+    if ang is None:
+        return None, None, tried
+    for factor in LADDER:
+        ok = attempt(dist_target * factor, ang, True)
+        if ok is None:
+            break
+        if ok:
+            return dist_target * factor, ang, tried
+    return None, None, tried
+
+
+def ladder_text(tried):
+    """One ladder's steps: tol[/ang] -> dense error and/or normal error (or the failure)."""
+    out = []
+    for t in tried:
+        head = "%.3g" % t["tolerance"]
+        if "angular_tolerance" in t:
+            head += "/%.3g" % t["angular_tolerance"]
+        if "error" in t:
+            out.append("%s -> FAILED: %s" % (head, t["error"]))
+            continue
+        vals = []
+        if "err_dense" in t:
+            vals.append("%.2e mm" % t["err_dense"])
+        if "normal_err" in t:
+            vals.append("%.2e rad" % t["normal_err"])
+        out.append("%s -> %s" % (head, " ".join(vals)))
+    return ", ".join(out)
+
+
 def run_spine(name, label, make, args, log):
     spine = make()
     r = RADIUS
@@ -401,14 +490,16 @@ def run_spine(name, label, make, args, log):
         configs[key] = {"builder": "PartSweep", "setting": sname, "tolerance": list(tols or (1e-4, 1e-4, 1e-2)),
                         "build": (lambda t=tols: build_sweep(spine, r, t))}
 
-    def add_gencone(key, setting, tol, tried=None):
-        shape, geometry = build_gencone(spine, r, tol)
+    def add_gencone(key, setting, tol, tried=None, ang=None):
+        shape, geometry = build_gencone(spine, r, tol, ang)
         m = measure(shape, spine, r, length, args.grid)
         m.update(gencone_stats(geometry))
         if tried is not None:
             m["ladder"] = tried
         configs[key] = {"builder": "GenCone", "setting": setting, "tolerance": tol,
-                        "build": (lambda t=tol: build_gencone(spine, r, t))}
+                        "build": (lambda t=tol, a=ang: build_gencone(spine, r, t, a))}
+        if ang is not None:
+            configs[key]["angular_tolerance"] = ang
         results[key] = m
 
     add_gencone("GC default", "GenCone default Tolerance", GENCONE_DEFAULT_TOL)
@@ -431,6 +522,23 @@ def run_spine(name, label, make, args, log):
                                            "recompute" % sname, "tolerance": tol,
                                            "build": gencone_recompute(spine, r, tol)}
         results["GC rec = PS " + sname] = dict(results[key])
+    # at an angular error no larger (and a distance no larger): Part Sweep's defaults
+    ang_target = results["PS default"]["normal_err"]
+    tol_a, ang_a, tried_a = match_gencone_angular(spine, r, results["PS default"]["err_dense"], ang_target, args.grid)
+    if tol_a is None:
+        msg = "  no GenCone AngularTolerance/Tolerance reaches PS default's normal error %.2e rad and error %.2e mm; " \
+              "ladder: %s" % (ang_target, results["PS default"]["err_dense"], ladder_text(tried_a))
+        unmatched_angular = tried_a
+        notes.append(msg.strip())
+    else:
+        unmatched_angular = None
+        add_gencone("GC =a PS default", "AngularTolerance and Tolerance matched to PS default's normal and distance "
+                    "errors", tol_a, tried_a, ang_a)
+        configs["GC rec =a PS default"] = {"builder": "GenCone", "setting": "AngularTolerance and Tolerance matched "
+                                           "to PS default, a document recompute", "tolerance": tol_a,
+                                           "angular_tolerance": ang_a,
+                                           "build": gencone_recompute(spine, r, tol_a, ang_a)}
+        results["GC rec =a PS default"] = dict(results["GC =a PS default"])
 
     times = timed({k: c["build"] for k, c in configs.items()}, args.reps)
     for k in configs:
@@ -441,10 +549,14 @@ def run_spine(name, label, make, args, log):
         "loose = setTolerance(1e-3, 1e-3, 1e-2), tight = setTolerance(1e-6, 1e-6, 1e-4)")
     log("GC = GenCone: default = Tolerance 1e-3 mm; 'GC = PS x' = the build alone at the largest tolerance whose "
         "dense error <= PS x's; 'GC rec ...' = the same cone recomputed in a document as FreeCAD does it (reading "
-        "the inputs, the validity check, the build, BRepCheck): what the user waits for, the headline")
-    head = "%-16s %9s %9s %9s %9s %9s %9s %9s %9s %9s %5s  %s" % (
-        "config", "tolerance", "time ms", "err grid", "err dense", "GC bound", "volErrOCC", "volErrQuad",
-        "areaErrQ", "areaErrOCC", "solid", "lateral surface (poles, degrees)")
+        "the inputs, the validity check, the build, BRepCheck): what the user waits for, the headline; "
+        "'GC =a PS default' = AngularTolerance and Tolerance matched so that both the normal error and the dense "
+        "error are <= PS default's")
+    log("normal: the largest angle (rad) between the lateral faces' normals and the exact tube's (OCC alone); "
+        "angTol: GenCone's AngularTolerance (Part Sweep: its TolAngular)")
+    head = "%-20s %9s %9s %9s %9s %9s %9s %9s %9s %9s %9s %9s %5s  %s" % (
+        "config", "tolerance", "angTol", "time ms", "err grid", "err dense", "normal", "GC bound", "volErrOCC",
+        "volErrQuad", "areaErrQ", "areaErrOCC", "solid", "lateral surface (poles, degrees)")
     log(head)
     log("-" * len(head))
     for k, c in configs.items():
@@ -454,14 +566,20 @@ def run_spine(name, label, make, args, log):
         surf = ", ".join("%s %sx%s d%s,%s" % (s["type"].replace("Surface", ""), s["poles"][0], s["poles"][1],
                                              s["degree"][0], s["degree"][1]) for s in m["surfaces"])
         bound = "%.2e" % m["error_bound"] if "error_bound" in m else "-"
-        log("%-16s %9s %9.2f %9.2e %9.2e %9s %9.2e %9.2e %9.2e %9.2e %5s  %s" % (
-            k, tol_s, 1000 * m["time"], m["err_grid"], m["err_dense"], bound, m["vol_err_occ"],
+        if isinstance(tol, list):
+            ang_s = "%.0e" % tol[2]
+        else:
+            ang_s = "%.3g" % c.get("angular_tolerance", GENCONE_DEFAULT_ANG)
+        log("%-20s %9s %9s %9.2f %9.2e %9.2e %9.2e %9s %9.2e %9.2e %9.2e %9.2e %5s  %s" % (
+            k, tol_s, ang_s, 1000 * m["time"], m["err_grid"], m["err_dense"], m["normal_err"], bound, m["vol_err_occ"],
             m["vol_err_quad"], m["area_err_quad"], m["area_err_occ"],
             "yes" if m["valid"] and m["type"] == "Solid" else "NO", surf))
     for k, m in results.items():
         if "samples" in m:
             line = "  %s: %d profile samples x %d section poles" % (k, m["samples"], m["section_samples"])
-            if "ladder" in m:
+            if "ladder" in m and k.endswith("=a PS default"):
+                line += "; ladder (tol/angTol -> err dense, normal): " + ladder_text(m["ladder"])
+            elif "ladder" in m:
                 line += "; tolerance ladder (tol -> err dense): " + ", ".join(
                     "%.3g -> %.2e" % (t["tolerance"], t["err_dense"]) for t in m["ladder"])
             log(line)
@@ -472,22 +590,30 @@ def run_spine(name, label, make, args, log):
             sname, results["PS " + sname]["err_dense"], steps)
         log(msg)
         notes.append(msg.strip())
+    if unmatched_angular is not None:
+        log("  " + notes[-1])
 
     log("")
     comparisons = [("GC rec = PS " + s, "PS " + s) for s, _ in SWEEP_SETTINGS if s in matched]
     comparisons += [(matched[s], "PS " + s) for s, _ in SWEEP_SETTINGS if s in matched]
+    if unmatched_angular is None:
+        comparisons += [("GC rec =a PS default", "PS default"), ("GC =a PS default", "PS default")]
     comparisons += [("GC recompute", "PS default"), ("GC default", "PS default")]
     comp_out = []
-    log("%-16s vs %-12s %10s %12s %12s  %s" % ("GenCone", "Part Sweep", "time ratio", "err GenCone", "err Sweep",
-                                               "GenCone error no larger"))
+    log("%-20s vs %-12s %10s %12s %12s  %-23s %12s %12s  %s" % (
+        "GenCone", "Part Sweep", "time ratio", "err GenCone", "err Sweep", "GenCone error no larger",
+        "normal GC", "normal PS", "normal no larger"))
     for gk, sk in comparisons:
         g, s = results[gk], results[sk]
         ratio = g["time"] / s["time"]
         ok_err = g["err_dense"] <= s["err_dense"]
-        log("%-16s vs %-12s %9.2fx %12.2e %12.2e  %s" % (gk, sk, ratio, g["err_dense"], s["err_dense"],
-                                                       "yes" if ok_err else "no"))
+        ok_normal = g["normal_err"] <= s["normal_err"]
+        log("%-20s vs %-12s %9.2fx %12.2e %12.2e  %-23s %12.2e %12.2e  %s" % (
+            gk, sk, ratio, g["err_dense"], s["err_dense"], "yes" if ok_err else "no", g["normal_err"],
+            s["normal_err"], "yes" if ok_normal else "no"))
         comp_out.append({"gencone": gk, "sweep": sk, "ratio": ratio, "err_gencone": g["err_dense"],
-                         "err_sweep": s["err_dense"], "error_no_larger": ok_err})
+                         "err_sweep": s["err_dense"], "error_no_larger": ok_err, "normal_gencone": g["normal_err"],
+                         "normal_sweep": s["normal_err"], "normal_no_larger": ok_normal})
     primary = next((c for c in comp_out if c["gencone"] == "GC rec = PS default"), None)
     build = next((c for c in comp_out if c["gencone"] == "GC = PS default"), None)
     met = bool(primary and primary["ratio"] <= TARGET_RATIO and primary["error_no_larger"])
@@ -495,6 +621,15 @@ def run_spine(name, label, make, args, log):
         "<= %gx); the build alone %s" % (name, "%.2fx" % primary["ratio"] if primary else "n/a (no matching tolerance)",
                                          "met" if met else "missed", TARGET_RATIO,
                                          "%.2fx" % build["ratio"] if build else "n/a"))
+    primary_a = next((c for c in comp_out if c["gencone"] == "GC rec =a PS default"), None)
+    build_a = next((c for c in comp_out if c["gencone"] == "GC =a PS default"), None)
+    within_a = bool(primary_a and primary_a["ratio"] <= TARGET_RATIO and primary_a["error_no_larger"]
+                    and primary_a["normal_no_larger"])
+    log("Spine %r: GenCone's recompute / Part Sweep (default tolerances) at an angular error no larger (and an error "
+        "no larger) = %s (within %gx: %s); the build alone %s; normal error GenCone %s, Part Sweep %.2e rad"
+        % (name, "%.2fx" % primary_a["ratio"] if primary_a else "n/a (no matching tolerances)", TARGET_RATIO,
+           "yes" if within_a else "no", "%.2fx" % build_a["ratio"] if build_a else "n/a",
+           "%.2e" % primary_a["normal_gencone"] if primary_a else "n/a", ang_target))
 
     clean = {k: {kk: vv for kk, vv in v.items() if kk != "build"} for k, v in configs.items()}
     return {
@@ -505,10 +640,17 @@ def run_spine(name, label, make, args, log):
         "configs": {k: {**clean[k], **results[k]} for k in configs},
         "comparisons": comp_out,
         "unmatched": unmatched,
+        "unmatched_angular": unmatched_angular,
         "notes": notes,
         "primary_ratio": primary["ratio"] if primary else None,
         "build_ratio": build["ratio"] if build else None,
         "target_met": met,
+        "angular_ratio": primary_a["ratio"] if primary_a else None,
+        "angular_build_ratio": build_a["ratio"] if build_a else None,
+        "angular_within_target": within_a,
+        "normal_err_sweep_default": ang_target,
+        "normal_err_gencone_angular": primary_a["normal_gencone"] if primary_a else None,
+        "angular_matched": {"tolerance": tol_a, "angular_tolerance": ang_a},
         "_spine_edge": spine,
         "_matched_tol": configs[matched["default"]]["tolerance"] if "default" in matched else None,
     }
@@ -604,6 +746,18 @@ def main(argv=None):
             "met" if s["target_met"] else "missed", "%.2fx" % s["build_ratio"] if s["build_ratio"] else "n/a"))
     overall = all(s["target_met"] for s in spines)
     log("TARGET MET" if overall else "TARGET MISSED")
+    log("Summary at an angular error no larger (GenCone's AngularTolerance and Tolerance chosen so that its normal "
+        "error and its error are both <= Part Sweep's default; the build alone beside it):")
+    for s in spines:
+        m = s["angular_matched"]
+        log("  %-8s recompute %s  (build alone %s)   AngularTolerance %s, Tolerance %s; normal error GenCone %s, "
+            "Part Sweep %.2e rad" % (
+                s["name"], "%.2fx" % s["angular_ratio"] if s["angular_ratio"] else "n/a",
+                "%.2fx" % s["angular_build_ratio"] if s["angular_build_ratio"] else "n/a",
+                "%.3g" % m["angular_tolerance"] if m["angular_tolerance"] else "-",
+                "%.3g" % m["tolerance"] if m["tolerance"] else "-",
+                "%.2e" % s["normal_err_gencone_angular"] if s["normal_err_gencone_angular"] is not None else "n/a",
+                s["normal_err_sweep_default"]))
 
     if args.stages:
         log("")

@@ -79,6 +79,10 @@ def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", sol
     else:
         obj.Profile = _as_document_input(doc, value, "Profile", created)
     kind, value = law_input(twist)
+    if kind == "number" and abs(value) > 360.0:
+        # FreeCAD's angle properties hold -360..360 (Twist = 720 would become 360, silently):
+        # the same linear law as points
+        kind, value = "points", [(0.0, 0.0), (1.0, float(value))]
     if kind == "number":
         obj.Twist = value
     elif kind == "points":

@@ -828,37 +828,52 @@ def piece_basis(piece, per_span, most, nd=0):
 
 
 def _section_basis(pieces, slices, per_span=4, most=32):
-    """The section's basis functions and their derivatives at ``per_span`` points a knot span
-    of each piece (at most ``most``): two block-diagonal matrices (U, K) over all the pieces'
-    poles, so that a row of poles (K, 3) maps to the section's points (or tangents) by one
-    product."""
-    blocks = [piece_basis(pc, per_span, most, 1) for pc in pieces]
+    """The section's basis functions and their first and second derivatives at ``per_span``
+    points a knot span of each piece (at most ``most``): three block-diagonal matrices (U, K)
+    over all the pieces' poles, so that a row of poles (K, 3) maps to the section's points (or
+    its derivatives) by one product."""
+    blocks = [piece_basis(pc, per_span, most, 2) for pc in pieces]
     rows = sum(len(b[0]) for b in blocks)
     size = sum(len(sl) for sl in slices)
-    values, derivs = np.zeros((rows, size)), np.zeros((rows, size))
+    out = np.zeros((3, rows, size))
     at = 0
-    for (b, db), sl in zip(blocks, slices):
-        values[at:at + len(b), sl] = b
-        derivs[at:at + len(b), sl] = db
-        at += len(b)
-    return values, derivs
+    for block, sl in zip(blocks, slices):
+        out[:, at:at + block.shape[1], sl] = block
+        at += block.shape[1]
+    return out[0], out[1], out[2]
 
 
-def _spline_derivatives(fits, params):
-    """First derivatives of the interpolants ``fits`` ((knots, poles (n, K, 3)) of degree
-    DEGREE) at their ``params``, all in one basis evaluation: (sum m, K, 3)."""
+def _spline_derivatives(fits, params, degree=DEGREE):
+    """First and second derivatives of the interpolants ``fits`` ((knots, poles (n, K, 3)) of
+    ``degree``) at their ``params``, all in one basis evaluation: (2, sum m, K, 3)."""
     knot_off = np.cumsum([0] + [len(kn) for kn, _ in fits])
     pole_off = np.cumsum([0] + [len(po) for _, po in fits])
     knots = np.concatenate([kn for kn, _ in fits])
     poles = np.concatenate([po for _, po in fits])
-    spans = np.concatenate([find_span(kn, DEGREE, len(po), u) + ko for (kn, po), u, ko in zip(fits, params, knot_off)])
+    spans = np.concatenate([find_span(kn, degree, len(po), u) + ko for (kn, po), u, ko in zip(fits, params, knot_off)])
     pole_at = np.concatenate([np.full(len(u), po - ko) for u, ko, po in zip(params, knot_off, pole_off)])
-    ders = basis_derivatives(knots, DEGREE, spans, np.concatenate(params), 1)[:, 1]
-    idx = (spans + pole_at)[:, None] - DEGREE + np.arange(DEGREE + 1)
-    return np.einsum("mj,mjkd->mkd", ders, poles[idx])
+    ders = basis_derivatives(knots, degree, spans, np.concatenate(params), 2)[:, 1:]
+    idx = (spans + pole_at)[:, None] - degree + np.arange(degree + 1)
+    return np.einsum("mrj,mjkd->rmkd", ders, poles[idx])
 
 
-def _normal_angles(fn, basis, periodic):
+def _largest_curvature(sp, sv, spp, spv, svv):
+    """The larger principal curvature (absolute) of a surface from its derivatives (..., 3), by
+    the first and second fundamental forms; 0 where S_p x S_v vanishes (an apex)."""
+    n = cross(sp, sv)
+    area = norm(n)
+    n = np.divide(n, area[..., None], out=np.zeros_like(n), where=area[..., None] > 0)
+    e, f, g = (np.sum(a * b, axis=-1) for a, b in ((sp, sp), (sp, sv), (sv, sv)))
+    l, m, nn = (np.sum(a * n, axis=-1) for a in (spp, spv, svv))
+    det = e * g - f * f
+    ok = det > 0
+    safe = np.where(ok, det, 1.0)
+    mean = (e * nn - 2 * f * m + g * l) / (2 * safe)
+    gauss = (l * nn - m * m) / safe
+    return np.where(ok, np.abs(mean) + np.sqrt(np.maximum(mean * mean - gauss, 0.0)), 0.0)
+
+
+def _normal_angles(fn, basis, periodic, shift=0.0):
     """The estimate of :func:`adaptive_segments`' angle criterion for the pole tracks ``fn(p)``
     of a surface whose section basis is ``basis`` (:func:`_section_basis`): how far the normals
     of the interpolated surface can be off the exact cone's, per interval of p.
@@ -869,10 +884,13 @@ def _normal_angles(fn, basis, periodic):
     err most: |dS_p| <= max_j |G~_j' - G_j'| (the B_j sum to 1), G_j' by differences of the
     exact tracks. At the midpoints the tracks err most: dS_v = sum_j (G~_j - G_j) B_j'. Per
     interval: the larger of its sites' turn plus its midpoint's, times the midpoint margin,
-    taken at the section's sample points v. Where the section has collapsed to a point
+    taken at the section's sample points v. Off by e (the tracks' error at the midpoint, plus
+    ``shift``: the section's own, in mm), the surface's point has its nearest exact point slid
+    along the cone, whose normal turns kappa e more, kappa the cone's larger principal
+    curvature at the interval's sites. Where the section has collapsed to a point
     (S_v = 0: an apex) the normal is the apex's business, not counted. All the segments ready
     in a round are estimated at once (one evaluation of the cone, one of the interpolants)."""
-    values_basis, derivs_basis = basis
+    values_basis, derivs_basis, second_basis = basis
 
     def apply(matrix, rows):
         """``matrix`` (U, K) applied to every row of poles (m, K, 3): (m, U, 3), by one matrix
@@ -905,8 +923,8 @@ def _normal_angles(fn, basis, periodic):
             for key, d in zip([k for k, t in zip(keys, todo) if t], central_difference(fn, x, lo, hi, periodic, at=at)):
                 known[key] = d
         exact = np.stack([known[key] for key in keys])
-        spline = _spline_derivatives([(kn, po) for _, kn, po, *_ in ready], [np.concatenate([s, m]) for s, m in
-                                                                             zip(sites, mids)])
+        spline, spline2 = _spline_derivatives([(kn, po) for _, kn, po, *_ in ready],
+                                              [np.concatenate([s, m]) for s, m in zip(sites, mids)])
         n_sites = [len(s) for s in sites]
         n_mids = [len(m) for m in mids]
         at_site = np.concatenate([np.ones(n, dtype=bool) if i % 2 == 0 else np.zeros(n, dtype=bool)
@@ -930,14 +948,19 @@ def _normal_angles(fn, basis, periodic):
         sp_m, sv_m = surface(mid_values, dm)
         dsv = apply(derivs_basis, mid_approx - mid_values)
         at_mids = turn(norm(sp_m) * norm(dsv), norm(cross(sp_m, sv_m)), size[mid_seg][:, None])
+        # the surface off by e slides the nearest exact point, whose normal turns kappa e more
+        # (kappa the larger principal curvature at the sites; S_pp from the interpolant)
+        kappa = _largest_curvature(sp, sv, apply(values_basis, spline2[at_site]), apply(derivs_basis, exact),
+                                   apply(second_basis, values)).max(axis=1)
+        off = norm(mid_approx - mid_values).max(axis=1) + shift
         out, s0, m0 = [], 0, 0
         for ns, nm in zip(n_sites, n_mids):
-            a, mm = at_sites[s0:s0 + ns], at_mids[m0:m0 + nm]
+            a, mm, k = at_sites[s0:s0 + ns], at_mids[m0:m0 + nm], kappa[s0:s0 + ns]
+            if periodic:
+                a, k = np.append(a, a[0]), np.append(k, k[0])
+            out.append(MIDPOINT_MARGIN * (np.maximum(a[:-1], a[1:]) + mm + np.maximum(k[:-1], k[1:]) * off[m0:m0 + nm]))
             s0 += ns
             m0 += nm
-            if periodic:
-                a = np.append(a, a[0])
-            out.append(MIDPOINT_MARGIN * (np.maximum(a[:-1], a[1:]) + mm))
         return out
     return estimate
 
@@ -1001,7 +1024,7 @@ def build_cone(spec, prepared=None):
     joints = JointSlopes(bounds, soft, tol_u, counts) if len(segments) > 1 else None
     turned = []
     angle = (max(angular - section_angle, 0.5 * angular),
-             _normal_angles(sampler.tracks, _section_basis(pieces, sampler.slices), periodic), turned)
+             _normal_angles(sampler.tracks, _section_basis(pieces, sampler.slices), periodic, section_error), turned)
     fits = adaptive_segments(sampler.tracks, segments, tol_u, DEGREE, periodic, counts, slopes=joints,
                              probes=joints.probes if joints else None, angle=angle)
     start_collapsed, end_collapsed, ring = _ends_of(spec, sampler, tol)
@@ -1121,7 +1144,7 @@ def join_cones(first, second, tolerance=None):
     if gap <= 1e-12:
         raise InputError("the second cone starts exactly where the first ends: there is nothing to bridge, "
                          "join them as one cone instead")
-    values_basis, derivs_basis = _section_basis(samplers[0].pieces, samplers[0].slices)
+    values_basis, derivs_basis, second_basis = _section_basis(samplers[0].pieces, samplers[0].slices)
     rows = [samplers[0].tracks(params[0]), samplers[1].tracks(params[1])]
     for _ in range(_JOIN_ROUNDS):
         centres = [r.mean(axis=1) for r in rows]
@@ -1147,10 +1170,15 @@ def join_cones(first, second, tolerance=None):
             # normals at the rows: the spline's (S_u x S_v) against the exact cone's (S_p x S_v);
             # S_v is the same (the spline passes through the rows)
             exact_dp = central_difference(samplers[c].tracks, ps, 0.0, 1.0, at=rows[c])
-            spline_du = evaluate_poles(knots, 3, poles, uc, 1)[1]
+            _, spline_du, spline_duu = evaluate_poles(knots, 3, poles, uc, 2)
             sv = np.einsum("uk,mkd->mud", derivs_basis, rows[c])
+            su = np.einsum("uk,mkd->mud", values_basis, spline_du)
             n_exact = cross(np.einsum("uk,mkd->mud", values_basis, exact_dp), sv)
-            n_spline = cross(np.einsum("uk,mkd->mud", values_basis, spline_du), sv)
+            n_spline = cross(su, sv)
+            # the larger principal curvature, of the joined surface (in u) at the rows
+            kappa = _largest_curvature(su, sv, np.einsum("uk,mkd->mud", values_basis, spline_duu),
+                                       np.einsum("uk,mkd->mud", derivs_basis, spline_du),
+                                       np.einsum("uk,mkd->mud", second_basis, rows[c])).max(axis=1)
             size = float(norm(n_exact).max()) + 1e-300
             ok = (norm(n_exact) > 1e-9 * size) & (norm(n_spline) > 1e-9 * size)
             ang = np.where(ok, np.arctan2(norm(cross(n_exact, n_spline)), np.sum(n_exact * n_spline, axis=-1)), 0.0)
@@ -1161,7 +1189,8 @@ def join_cones(first, second, tolerance=None):
             den = norm(cross(su_m, sv_m))
             num = norm(su_m) * norm(dsv)
             at_mids = np.divide(num, den, out=np.zeros_like(num), where=den > 1e-9 * size).max(axis=1)
-            angle = MIDPOINT_MARGIN * (np.maximum(at_rows[:-1], at_rows[1:]) + at_mids)
+            slide = np.maximum(kappa[:-1], kappa[1:]) * (off / MIDPOINT_MARGIN + section_error)
+            angle = MIDPOINT_MARGIN * (np.maximum(at_rows[:-1], at_rows[1:]) + at_mids + slide)
             error = max(error, float(off.max()))
             turned = max(turned, float(angle.max()))
             bad = (off > tol_u) | (angle > angular - plan.angle)

@@ -85,24 +85,34 @@ def central_difference(fn, x, lo, hi, periodic=False, step=1e-6, at=None):
 
 def tangent_angles(fn, lo, hi, periodic, degree=5):
     """The estimate of :func:`adaptive_segments`' angle criterion for a curve (or several at
-    once: ``fn(u)`` (m, ..., dim)) on [lo, hi], interpolated with ``degree``: at every site, the angle between the
-    interpolant's tangent and the exact curve's (by differences of ``fn``), the largest over
-    the trailing points; per interval the larger of its two sites' (where the error's
-    derivative peaks, the interpolant meeting the exact curve there), times the midpoint
-    margin."""
+    once: ``fn(u)`` (m, ..., dim)) on [lo, hi], interpolated with ``degree``: how far the
+    interpolant's tangents can be off the exact curve's at the nearest exact point, per
+    interval, the largest over the trailing points.
+
+    At the sites the interpolant meets the exact curve and its tangent errs most: the angle
+    between the two (the exact one by differences of ``fn``). Between them the interpolant is
+    off by the midpoint's error e, which slides the nearest exact point along a curve turning
+    kappa radians a unit of length: kappa e more (kappa of the interpolant at the sites, a
+    close estimate of the curve's). Per interval: the larger of its sites' angle, plus kappa e
+    at its midpoint, times the midpoint margin."""
     def estimate(ready):
         return [one(*args) for args in ready]
 
     def one(params, knots, poles, values, mid_values, mid_approx):
         sites = params[:-1] if periodic else params
         exact = central_difference(fn, sites, lo, hi, periodic)
-        spline = evaluate_poles(knots, degree, poles, sites, 1)[1]
+        _, spline, second = evaluate_poles(knots, degree, poles, sites, 2)
         c = np.sum(exact * spline, axis=-1)
         s = norm(cross(exact, spline))
         at = np.arctan2(s, c).reshape(len(sites), -1).max(axis=1)
+        speed = norm(spline)
+        curving = np.divide(norm(cross(spline, second)), speed ** 3, out=np.zeros_like(speed), where=speed > 0)
+        curving = curving.reshape(len(sites), -1).max(axis=1)
         if periodic:
             at = np.append(at, at[0])
-        return MIDPOINT_MARGIN * np.maximum(at[:-1], at[1:])
+            curving = np.append(curving, curving[0])
+        off = norm(mid_approx - mid_values).reshape(len(params) - 1, -1).max(axis=1)
+        return MIDPOINT_MARGIN * (np.maximum(at[:-1], at[1:]) + np.maximum(curving[:-1], curving[1:]) * off)
     return estimate
 
 

@@ -154,7 +154,8 @@ class GeneralizedCone:
         ensure_property(obj, "App::PropertyFloat", "ProfileScale", "Sweep rules",
                         "Constant scale of the section when there is no Profile nor ProfilePoints", 1.0)
         ensure_property(obj, "App::PropertyAngle", "Twist", "Sweep rules",
-                        "Total rotation of the section in its plane, reached at the end (linear law)", 0.0)
+                        "Total rotation of the section in its plane, reached at the end (linear law). FreeCAD's angle "
+                        "properties hold -360..360 degrees: for more turns give TwistPoints (0, 0), (1, angle)", 0.0)
         ensure_property(obj, "App::PropertyVectorList", "TwistPoints", "Sweep rules",
                         "Twist as (x, degrees) points with increasing x in 0..1; overrides Twist")
         ensure_enumeration(obj, "TwistAlong", "Sweep rules",

@@ -270,7 +270,7 @@ THIN = dict(a=10.0, b=1.0, twist=360, length=30.0)
 @pytest.mark.parametrize("angular", TOLERANCES)
 def test_a_thin_twisted_ellipse_s_normals_are_within_the_bound(document, angular):
     """A 10 x 1 ellipse (radius of curvature b^2 / a = 0.1 mm at the ends of its major axis)
-    twisted 360 deg over 30 mm. FAILS on 8d7b42a: the bound does not cover what OCC measures,
+    twisted 360 deg over 30 mm. Failed on 8d7b42a (before the estimate's kappa e term): the bound did not cover what OCC measures,
     at either tolerance (measured 3.75e-5 rad against an AngleErrorBound of 2.78e-5 at 1e-4;
     9.8e-6 against 3.0e-6 at 1e-5, just under the tolerance itself; 10 x 1 twisted 720 deg
     over 60 mm, TwistPoints [(0, 0), (1, 720)]: 2.6e-5 against 2.8e-6 at 1e-5, over the
@@ -286,8 +286,8 @@ def test_a_thin_twisted_ellipse_s_normals_are_within_the_bound(document, angular
     (10 / mm at the vertex: the foot moves by 5.7e-7 rad of t, d(normal)/dt = ab / b^2 = 10,
     5.7e-6 rad of the 9.8e-6; the rest from the foot's move along the cone, where the twisted
     surface's normal turns too). The normal a point of space sees (shading, offsets) is off
-    by that much. A bound at the nearest point needs that term: the placed section's largest
-    curvature times the tracks' tangential position error."""
+    by that much. A bound at the nearest point needs that term: the cone's larger principal
+    curvature times the tracks' position error (GenCone.core.cone._normal_angles has it now)."""
     key = ("thin ellipse 10 x 1 twisted 360 deg over 30 mm", angular)
     if key not in RESULTS:
         line = Part.makeLine(V(0, 0, 0), V(0, 0, THIN["length"]))
@@ -307,15 +307,16 @@ def test_a_thin_twisted_ellipse_s_normals_are_within_the_bound(document, angular
     assert r["angle"] <= r["bound"], r
 
 
-def test_the_thin_ellipse_s_bound_holds_at_the_same_parameters(document):
+def test_the_thin_ellipse_s_bound_holds_at_the_same_parameters_and_at_the_nearest_point(document):
     """The diagnosis of the test above, at 1e-5, on the face and the knot span along the cone
     where the angle peaks. A sample section v_k of the face is the exact placement of
     GenCone's interpolated section, so turning it back by the twist at its height gives that
     section's points sigma(u); placed exactly at the height of the span's middle they are the
     points of the exact-tracks surface at the same parameters (p, u). The face's normal there
-    is within 7e-7 of the exact cone's normal at the same section point (the bound is 3.0e-6),
-    while against the nearest exact point it is off by 9.8e-6: the face is moved by an
-    almost constant 5e-7 mm, and the nearest point slides along the thin end."""
+    is within 7e-7 of the exact cone's normal at the same section point (the bound was 3.0e-6),
+    while against the nearest exact point it was off by 9.8e-6: the face is moved by an
+    almost constant 5e-7 mm, and the nearest point slides along the thin end. With the
+    estimate's kappa e term the bound covers both (and the sampling follows it)."""
     built_thin = RESULTS.get(("thin ellipse 10 x 1 twisted 360 deg over 30 mm", 1e-5))
     line = Part.makeLine(V(0, 0, 0), V(0, 0, THIN["length"]))
     obj = GenCone.make_cone(line, ellipse(THIN["a"], THIN["b"]), twist=THIN["twist"], doc=document,
@@ -352,17 +353,18 @@ def test_the_thin_ellipse_s_bound_holds_at_the_same_parameters(document):
     print("\nthin ellipse at 1e-5, worst face: same parameters %.3g, nearest point %.3g, bound %.3g%s"
           % (same, nearest, obj.AngleErrorBound,
              "" if built_thin is None else " (whole cone %.3g)" % built_thin["angle"]))
-    assert same <= obj.AngleErrorBound  # the bound holds for what it estimates
-    assert nearest > 2 * obj.AngleErrorBound  # and the nearest point is where it fails
+    assert same <= obj.AngleErrorBound  # the bound holds at the same parameters
+    assert nearest <= obj.AngleErrorBound  # and at the nearest exact point (it did not without kappa e)
 
 
 def test_a_twist_over_360_degrees_is_kept(document):
-    """``make_cone(twist=720)`` must twist by 720 deg. FAILS on 8d7b42a: the Twist property is
+    """``make_cone(twist=720)`` must twist by 720 deg. Failed on 8d7b42a: the Twist property is
     an App::PropertyAngle (GenCone/objects/cone.py), which FreeCAD clamps to [-360, 360], so
-    the object holds 360 deg and builds a 360 deg twist, silently (the spec validated by
-    make_cone said 720). TwistPoints [(0, 0), (1, 720)] keeps it."""
+    the object held 360 deg and built a 360 deg twist, silently (the spec validated by
+    make_cone said 720). make_cone now gives such a twist as TwistPoints [(0, 0), (1, 720)],
+    the same linear law, which keeps it."""
     obj = GenCone.make_cone(axis(), ellipse(8.0, 4.0), twist=720, doc=document, name="Twist720")
-    assert abs(obj.Twist.Value - 720.0) < 1e-9, obj.Twist
+    assert [(v.x, v.y) for v in obj.TwistPoints] == [(0.0, 0.0), (1.0, 720.0)], obj.TwistPoints
     face = next(f for f in obj.Shape.Faces if isinstance(f.Surface, Part.BSplineSurface))
     u0, u1, v0, v1 = face.ParameterRange
     points = np.array([tuple(face.Surface.value(u, v)) for u in np.linspace(u0, u1, 7) for v in np.linspace(v0, v1, 7)])

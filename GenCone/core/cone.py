@@ -857,23 +857,24 @@ def _spline_derivatives(fits, params, degree=DEGREE):
     return np.einsum("mrj,mjkd->rmkd", ders, poles[idx])
 
 
-def _largest_curvature(sp, sv, spp, spv, svv):
+def _largest_curvature(sp, sv, spp, spv, svv, size):
     """The larger principal curvature (absolute) of a surface from its derivatives (..., 3), by
-    the first and second fundamental forms; 0 where S_p x S_v vanishes (an apex)."""
+    the first and second fundamental forms; 0 where |S_p x S_v| <= 1e-9 ``size`` (an apex,
+    whose normal is its own business: the same threshold as the turns')."""
     n = cross(sp, sv)
     area = norm(n)
-    n = np.divide(n, area[..., None], out=np.zeros_like(n), where=area[..., None] > 0)
+    ok = area > 1e-9 * size
+    n = np.divide(n, area[..., None], out=np.zeros_like(n), where=ok[..., None])
     e, f, g = (np.sum(a * b, axis=-1) for a, b in ((sp, sp), (sp, sv), (sv, sv)))
     l, m, nn = (np.sum(a * n, axis=-1) for a in (spp, spv, svv))
     det = e * g - f * f
-    ok = det > 0
     safe = np.where(ok, det, 1.0)
     mean = (e * nn - 2 * f * m + g * l) / (2 * safe)
     gauss = (l * nn - m * m) / safe
     return np.where(ok, np.abs(mean) + np.sqrt(np.maximum(mean * mean - gauss, 0.0)), 0.0)
 
 
-def _normal_angles(fn, basis, periodic, shift=0.0):
+def _normal_angles(fn, basis, periodic, shift=None):
     """The estimate of :func:`adaptive_segments`' angle criterion for the pole tracks ``fn(p)``
     of a surface whose section basis is ``basis`` (:func:`_section_basis`): how far the normals
     of the interpolated surface can be off the exact cone's, per interval of p.
@@ -885,7 +886,7 @@ def _normal_angles(fn, basis, periodic, shift=0.0):
     exact tracks. At the midpoints the tracks err most: dS_v = sum_j (G~_j - G_j) B_j'. Per
     interval: the larger of its sites' turn plus its midpoint's, times the midpoint margin,
     taken at the section's sample points v. Off by e (the tracks' error at the midpoint, plus
-    ``shift``: the section's own, in mm), the surface's point has its nearest exact point slid
+    ``shift(p)``: the section's own, in mm where it is placed), the surface's point has its nearest exact point slid
     along the cone, whose normal turns kappa e more, kappa the cone's larger principal
     curvature at the interval's sites. Where the section has collapsed to a point
     (S_v = 0: an apex) the normal is the apex's business, not counted. All the segments ready
@@ -948,17 +949,29 @@ def _normal_angles(fn, basis, periodic, shift=0.0):
         sp_m, sv_m = surface(mid_values, dm)
         dsv = apply(derivs_basis, mid_approx - mid_values)
         at_mids = turn(norm(sp_m) * norm(dsv), norm(cross(sp_m, sv_m)), size[mid_seg][:, None])
-        # the surface off by e slides the nearest exact point, whose normal turns kappa e more
-        # (kappa the larger principal curvature at the sites; S_pp from the interpolant)
+        # the surface off by e slides the nearest exact point along the cone by e's tangential
+        # part, where the normal turns kappa e_t more (kappa the larger principal curvature at
+        # the interval's sites, S_pp from the interpolant; e_t at the midpoint through the
+        # section basis, plus the section's own error where it is placed, all tangential)
         kappa = _largest_curvature(sp, sv, apply(values_basis, spline2[at_site]), apply(derivs_basis, exact),
-                                   apply(second_basis, values)).max(axis=1)
-        off = norm(mid_approx - mid_values).max(axis=1) + shift
+                                   apply(second_basis, values), size[site_seg][:, None])
+        ds = apply(values_basis, mid_approx - mid_values)
+        n_m = cross(sp_m, sv_m)
+        n_m = np.divide(n_m, norm(n_m)[..., None], out=np.zeros_like(n_m), where=norm(n_m)[..., None] > 0)
+        off = norm(ds - np.sum(ds * n_m, axis=-1)[..., None] * n_m)
+        if shift is not None:  # the section's error where it is placed: the larger of an interval's ends
+            at = shift(np.concatenate([params for params, *_ in ready]))
+            ends = np.concatenate([np.maximum(a[:-1], a[1:]) for a in np.split(at, np.cumsum([len(p) for p, *_ in ready])[:-1])])
+            off = off + ends[:, None]
         out, s0, m0 = [], 0, 0
         for ns, nm in zip(n_sites, n_mids):
             a, mm, k = at_sites[s0:s0 + ns], at_mids[m0:m0 + nm], kappa[s0:s0 + ns]
             if periodic:
-                a, k = np.append(a, a[0]), np.append(k, k[0])
-            out.append(MIDPOINT_MARGIN * (np.maximum(a[:-1], a[1:]) + mm + np.maximum(k[:-1], k[1:]) * off[m0:m0 + nm]))
+                a, k = np.append(a, a[0]), np.vstack([k, k[:1]])
+            slide = (np.maximum(k[:-1], k[1:]) * off[m0:m0 + nm]).max(axis=1)
+            # an angle between two normals is at most pi (a fold, where S_p and S_v turn parallel
+            # and the curvature has no bound, is only that far off)
+            out.append(np.minimum(MIDPOINT_MARGIN * (np.maximum(a[:-1], a[1:]) + mm + slide), np.pi))
             s0 += ns
             m0 += nm
         return out
@@ -973,6 +986,15 @@ def largest_scale(spec):
         if law is not None:
             scales.append(law.evaluate(grid)[1])
     return float(max(np.abs(v).max() for v in scales))
+
+
+def _local_scale(spec, sampler, p):
+    """The section's largest scale at profile parameters p (all its profiles)."""
+    scale = np.abs(spec.profile.evaluate(p)[1])
+    for law in (sampler.profile2, sampler.profile3):
+        if law is not None:
+            scale = np.maximum(scale, np.abs(law.scale(p)))
+    return scale
 
 
 def build_cone(spec, prepared=None):
@@ -996,7 +1018,8 @@ def build_cone(spec, prepared=None):
     else:
         pieces = prepare_section(spec.section, tol / (2 * scale), SECTION_SHARE, angular * SECTION_ANGLE_SHARE
                                  / anisotropy)
-    section_error = max(pc.error for pc in pieces) * scale
+    unit_error = max(pc.error for pc in pieces)  # in the section's own units
+    section_error = unit_error * scale
     section_angle = max(pc.angle for pc in pieces) * anisotropy
     tol_u = tol - section_error
     sampler = ConeSampler(spec, pieces, morph, prepared)
@@ -1024,7 +1047,8 @@ def build_cone(spec, prepared=None):
     joints = JointSlopes(bounds, soft, tol_u, counts) if len(segments) > 1 else None
     turned = []
     angle = (max(angular - section_angle, 0.5 * angular),
-             _normal_angles(sampler.tracks, _section_basis(pieces, sampler.slices), periodic, section_error), turned)
+             _normal_angles(sampler.tracks, _section_basis(pieces, sampler.slices), periodic,
+                            lambda p: unit_error * _local_scale(spec, sampler, p)), turned)
     fits = adaptive_segments(sampler.tracks, segments, tol_u, DEGREE, periodic, counts, slopes=joints,
                              probes=joints.probes if joints else None, angle=angle)
     start_collapsed, end_collapsed, ring = _ends_of(spec, sampler, tol)
@@ -1175,11 +1199,11 @@ def join_cones(first, second, tolerance=None):
             su = np.einsum("uk,mkd->mud", values_basis, spline_du)
             n_exact = cross(np.einsum("uk,mkd->mud", values_basis, exact_dp), sv)
             n_spline = cross(su, sv)
+            size = float(norm(n_exact).max()) + 1e-300
             # the larger principal curvature, of the joined surface (in u) at the rows
             kappa = _largest_curvature(su, sv, np.einsum("uk,mkd->mud", values_basis, spline_duu),
                                        np.einsum("uk,mkd->mud", derivs_basis, spline_du),
-                                       np.einsum("uk,mkd->mud", second_basis, rows[c])).max(axis=1)
-            size = float(norm(n_exact).max()) + 1e-300
+                                       np.einsum("uk,mkd->mud", second_basis, rows[c]), size).max(axis=1)
             ok = (norm(n_exact) > 1e-9 * size) & (norm(n_spline) > 1e-9 * size)
             ang = np.where(ok, np.arctan2(norm(cross(n_exact, n_spline)), np.sum(n_exact * n_spline, axis=-1)), 0.0)
             at_rows = ang.max(axis=1)

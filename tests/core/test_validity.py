@@ -8,7 +8,7 @@ import pytest
 
 from GenCone.core.bspline import Nurbs, spline_interpolation
 from GenCone.core.cone import ConeSpec, Section
-from GenCone.core.errors import ValidityError
+from GenCone.core.errors import InputError, ValidityError
 from GenCone.core.laws import CurveProfile, LinearTwist, PointsProfile
 from GenCone.core.path import Path, nurbs_line
 from GenCone.core.validity import (RULES, TOLERANCES, aabb_pairs, check_spec, crossings_text, require_valid,
@@ -628,7 +628,11 @@ def test_a_profile_turning_back_with_a_section_beside_the_trajectory(centre, cro
     surface really crosses itself (and does not when centred)."""
     from GenCone.core.cone import build_cone
 
-    spec = ConeSpec(axis(), offset_circle(2.0, centre), PointsProfile(TURNING))
+    # AngularTolerance pi (the normals' criterion off: no angle is larger): where x turns back the meridian bends
+    # with a radius of 1.3 um (test_a_rim_sharper_than_the_angular_tolerance_can_follow_is_named),
+    # which the default 1e-4 rad cannot follow, and the crossing cone folds (its normals are
+    # undefined along the fold); this test is about the crossing
+    spec = ConeSpec(axis(), offset_circle(2.0, centre), PointsProfile(TURNING), angular_tolerance=np.pi)
     found = check_spec(spec)
     turned = [f for f in found if "twice" in f.message]
     assert bool(found) == bool(turned) == crosses
@@ -640,6 +644,20 @@ def test_a_profile_turning_back_with_a_section_beside_the_trajectory(centre, cro
         assert "passes x=" in f.message and "twice" in f.message and "centre the section" in f.message
         x0, x1 = PointsProfile(TURNING).evaluate(np.array([f.p]))[0][0], f.x
         assert x0 == pytest.approx(x1, abs=1e-9)  # the reported p is at the reported place
+
+
+def test_a_rim_sharper_than_the_angular_tolerance_can_follow_is_named():
+    """TURNING's x turns back at p ~ 0.36 with x'' ~ -11 while the radius shrinks at 1.2 mm a
+    unit of p: the exact cone's meridian bends there with a radius of ~1.3 um (curvature
+    |X' R'' - R' X''| / |(X', R')|^3 = 1.2 * 1120 / 1.2^3 ~ 780 / mm). A point of the surface
+    off by e along it sees an exact normal 780 e rad away, so normals within 1e-4 rad need the
+    points within ~1e-7 mm there: the build says AngularTolerance cannot be reached, where, and
+    what to do, rather than report a bound that does not hold."""
+    from GenCone.core.cone import build_cone
+
+    spec = ConeSpec(axis(), offset_circle(2.0, 0.0), PointsProfile(TURNING))
+    with pytest.raises(InputError, match=r"cannot reach AngularTolerance=.* near parameter 0\.3[5-7].*increase AngularTolerance"):
+        build_cone(spec)
 
 
 # --------------------------------------------------------------------------- end faces

@@ -799,9 +799,11 @@ class JointSlopes:
         for j, i in enumerate(self.at):
             jump = float(norm(left[j] - right[j]).max())
             if self.soft[i - 1]:
-                if jump > self.rtol * max(float(norm(right[j]).max()), 1e-300):
-                    continue
-            elif not jump <= self.hard_limit[j]:
+                joins = jump <= self.rtol * max(float(norm(right[j]).max()), 1e-300)
+            else:
+                joins = jump <= self.hard_limit[j]
+            if not joins:  # two faces: each takes the exact cone's derivative from its own side
+                slopes[i - 1][1], slopes[i][0] = left[j], right[j]
                 continue
             slopes[i - 1][1] = slopes[i][0] = 0.5 * (left[j] + right[j])
             self.links.append(i)

@@ -1,0 +1,261 @@
+"""Smooth where the exact cone is smooth, creased where it is creased (issue 17).
+
+Every seam between faces of a built cone is measured by OCC alone (tests/freecad/seams.py,
+>= 100 points a seam, the normal of both faces) and told from the exact cone's own creases,
+which each test describes from its INPUT geometry only (cap planes at the trajectory's ends,
+the tracks of a polygon's vertices at their distance from the trajectory, the mitre plane of a
+trajectory corner, the section plane at a profile vertex or where a Frenet frame's torsion
+jumps under a non-round section), never from GenCone's construction. A seam off those creases
+must be G1 to 1e-6 rad; each expected crease must be there, well above it.
+"""
+
+import importlib
+import math
+
+import FreeCAD
+import Part
+import pytest
+
+import seams
+from GenCone.core.frames import FRAME_MODES
+from GenCone.occ import build_shape, cone_spec
+
+V = FreeCAD.Vector
+SAMPLES = 100
+
+
+def _report(label, report):
+    print("\n[seams] %s: %s" % (label, report))
+
+
+# --- inputs --------------------------------------------------------------------------------
+
+def bspline_path():
+    """A 3D cubic B-spline through 8 points (6 interior knots, where its torsion jumps)."""
+    curve = Part.BSplineCurve()
+    curve.interpolate([V(12 * i, 6 * math.sin(0.9 * i), 4 * math.cos(0.7 * i)) for i in range(8)])
+    return curve.toShape()
+
+
+def line_arc_path():
+    """A line and a tangent arc of 60 degrees in the XY plane (C1: the curvature jumps at the
+    joint; a Fixed frame's section, kept normal to the line, still crosses the arc's end)."""
+    r = 30.0
+    line = Part.makeLine(V(0, 0, 0), V(40, 0, 0))
+    a = math.pi / 3
+    arc = Part.Arc(V(40, 0, 0), V(40 + r * math.sin(a / 2), r - r * math.cos(a / 2), 0),
+                   V(40 + r * math.sin(a), r - r * math.cos(a), 0)).toShape()
+    return Part.Wire([line, arc])
+
+
+def rectangle(a, b):
+    pts = [V(-a, -b, 0), V(a, -b, 0), V(a, b, 0), V(-a, b, 0)]
+    return Part.makePolygon(pts + pts[:1])
+
+
+def ellipse(a, b):
+    return Part.Ellipse(V(0, 0, 0), a, b).toShape()
+
+
+SECTIONS = {"circle": lambda: Part.makeCircle(2.0), "rectangle": lambda: rectangle(2.0, 1.0),
+            "ellipse": lambda: ellipse(2.5, 1.2)}
+
+
+def _edges(path):
+    return list(path.OrderedEdges) if path.ShapeType == "Wire" else [path]
+
+
+def _ends(path):
+    """((start point, start tangent), (end point, end tangent)) of a path, by OCC."""
+    edges = _edges(path)
+    first, last = edges[0], edges[-1]
+    return ((first.valueAt(first.FirstParameter), first.tangentAt(first.FirstParameter)),
+            (last.valueAt(last.LastParameter), last.tangentAt(last.LastParameter)))
+
+
+def cap_creases(path, perimeter=0.0, fixed=False):
+    """The creases where the planar caps meet the lateral faces: the section planes at the
+    path's ends (normal to the tangent there; a Fixed frame keeps the first one)."""
+    (p0, t0), (p1, t1) = _ends(path)
+    return [seams.plane_crease("start cap", p0, t0, length=perimeter),
+            seams.plane_crease("end cap", p1, t0 if fixed else t1, length=perimeter)]
+
+
+def knot_planes(path):
+    """The section planes at the interior knots of a one-edge B-spline path (OCC's knots)."""
+    edge = path
+    curve = edge.Curve
+    return [seams.plane_crease("knot %d" % i, curve.value(k), curve.tangent(k)[0])
+            for i, k in enumerate(curve.getKnots()[1:-1])]
+
+
+def corner_creases(path, section, shape, fixed):
+    """The tracks of a polygon section's vertices. In a turning frame they stay at their
+    distance from the trajectory; a Fixed frame translates the section, so they are the
+    trajectory moved to the start cap's vertices."""
+    radii = sorted({round(v.Point.Length, 12) for v in section.Vertexes})
+    if not fixed:
+        return [seams.tube_crease("vertex tracks", _edges(path), radii, length=len(radii) and 4 * path.Length)]
+    (p0, t0), _ = _ends(path)
+    starts = [v.Point for v in shape.Vertexes if abs((v.Point - p0).dot(t0)) < 1e-7]
+    moved = []
+    for p in starts:
+        edges = []
+        for e in _edges(path):
+            curve = e.Curve.copy()
+            curve.translate(p - p0)
+            edges.append(Part.Edge(curve, e.FirstParameter, e.LastParameter))
+        moved.append(edges)
+    return [seams.Crease("vertex tracks", lambda q: min(seams._nearest_on_edges(m, q)[0] for m in moved),
+                         length=len(starts) * path.Length)]
+
+
+def _lateral(shape):
+    return [f for f in shape.Faces if isinstance(f.Surface, Part.BSplineSurface)]
+
+
+# --- the classifier can fail ---------------------------------------------------------------
+
+def test_the_classifier_flags_a_box_s_edges_and_passes_a_cylinder_s_seam():
+    box = Part.makeBox(1, 2, 3)
+    with pytest.raises(AssertionError, match="not smooth"):
+        seams.check_seams(box, samples=10)
+    edges = [seams.line_crease("edge %d" % i, e.Vertexes[0].Point, e.Vertexes[1].Point, [0.0], length=e.Length)
+             for i, e in enumerate(box.Edges)]
+    report = seams.check_seams(box, edges, samples=10)
+    assert all(abs(c[2] - math.pi / 2) < 1e-12 for c in report.creases.values())
+    cylinder = Part.makeCylinder(2, 5)
+    caps = [seams.plane_crease("bottom", (0, 0, 0), (0, 0, 1)), seams.plane_crease("top", (0, 0, 5), (0, 0, 1))]
+    report = seams.check_seams(cylinder, caps, samples=10)
+    assert report.smooth_count == 1 and report.smooth_max < 1e-12
+    # an expected crease that is not there, and a crease where there is none, both fail
+    with pytest.raises(AssertionError, match="no seam along"):
+        seams.check_seams(cylinder, caps + [seams.plane_crease("middle", (0, 0, 2.5), (0, 0, 1))], samples=10)
+    with pytest.raises(AssertionError, match="nearly smooth"):
+        seams.check_seams(cylinder, caps + [seams.tube_crease("wall", [Part.makeLine(V(0, 0, -1), V(0, 0, 6))], [2.0])],
+                          samples=10)
+
+
+def test_a_face_cut_into_two_with_a_small_tilt_is_not_smooth():
+    """Two planar faces meeting at 1e-5 rad: not smooth to 1e-6, so the check fails."""
+    t = 1e-5
+    a = Part.makePolygon([V(0, 0, 0), V(1, 0, 0), V(1, 1, 0), V(0, 1, 0), V(0, 0, 0)])
+    b = Part.makePolygon([V(1, 0, 0), V(2, 0, t), V(2, 1, t), V(1, 1, 0), V(1, 0, 0)])
+    shell = Part.Shell([Part.Face(a), Part.Face(b)])
+    with pytest.raises(AssertionError, match="not smooth"):
+        seams.check_seams(shell, samples=SAMPLES)
+
+
+# --- the examples --------------------------------------------------------------------------
+
+def _xz(x, y):
+    """A point drawn at (x, y) in an XZ sketch (examples/_sketch.XZ)."""
+    return V(x, 0, y)
+
+
+def _example_creases(name):
+    """The exact creases of each example, from what its file draws."""
+    z = (0, 0, 1)
+    if name == "vase":
+        return [seams.plane_crease("bottom", (0, 0, 0), z, length=2 * math.pi * 45 * 0.55)]
+    if name == "oval_vase":
+        return [seams.plane_crease("bottom", (0, 0, 0), z)]
+    if name == "twisted_bar":
+        axis = [Part.makeLine(V(0, 0, 0), V(0, 0, 120))]
+        return [seams.tube_crease("corners", axis, [10 * math.sqrt(2)], length=4 * 120),
+                seams.plane_crease("bottom", (0, 0, 0), z, length=80), seams.plane_crease("top", (0, 0, 120), z, length=80)]
+    if name == "ring":
+        return []
+    if name == "pipe_junction":
+        return [seams.plane_crease("start", (0, 0, 0), z, length=2 * math.pi * 10),
+                seams.plane_crease("end", (90, 0, 160), (50, 0, 60), length=2 * math.pi * 14 * 0.6)]
+    raise KeyError(name)
+
+
+def _path_of(doc, label):
+    obj = doc.getObjectsByLabel(label)[0]
+    return obj.Shape
+
+
+def _creases_from_document(name, doc):
+    if name == "tapered_spring":
+        path = _path_of(doc, "SpringHelix")
+        return cap_creases(Part.Wire(path.Edges), 0.0)
+    if name == "handrail":
+        from handrail import PROFILE
+        path = Part.Wire(_path_of(doc, "StairHelix").Edges)
+        radii = sorted({round(math.hypot(x, y), 12) for x, y, _ in PROFILE})
+        return cap_creases(path) + [seams.tube_crease("vertex tracks", _edges(path), radii)]
+    if name == "horn":
+        path = Part.Wire(_path_of(doc, "HornPath").Edges)
+        (p0, t0), _ = _ends(path)
+        edge = _edges(path)[0]
+        half = edge.getParameterByLength(0.5 * edge.Length)
+        return [seams.plane_crease("start", p0, t0, length=2 * math.pi * 20),
+                seams.plane_crease("profile vertex", edge.valueAt(half), edge.tangentAt(half),
+                                   length=2 * math.pi * 20 * 0.6)]
+    if name == "picture_frame":
+        from picture_frame import MOULDING
+        corners = [V(0, 0, 0), V(160, 0, 0), V(160, 110, 0), V(0, 110, 0)]
+        radii = sorted({round(math.hypot(x, y), 12) for x, y, _ in MOULDING})
+        tracks = [seams.line_crease("", a, b, radii) for a, b in zip(corners, corners[1:] + corners[:1])]
+        flat = sorted({abs(y) for _, y, _ in MOULDING})  # the horizontal faces run on across a mitre
+        mitres = []
+        for i, c in enumerate(corners):
+            d_in = corners[i] - corners[i - 1]
+            d_out = corners[(i + 1) % 4] - corners[i]
+            d_in.normalize()
+            d_out.normalize()
+            mitres.append(seams.plane_crease("", c, d_in + d_out))
+
+        def mitre(p):
+            if min(abs(abs(p.z) - y) for y in flat) < 1e-7:
+                return math.inf
+            return min(m.distance(p) for m in mitres)
+        return [seams.any_crease("vertex tracks", tracks), seams.Crease("mitres", mitre)]
+    if name == "duct_transition":
+        # the path: 40 up Z, then a quarter arc of radius 60 to (60, 0, 100); the square's
+        # corners (25 sqrt 2 from the path) morph to the circle's points (22) with a norm
+        # linear in p = the fraction of the path (no profile)
+        r = 60.0
+        spine = [Part.makeLine(V(0, 0, 0), V(0, 0, 40)),
+                 Part.Arc(V(0, 0, 40), V(r - r * math.sqrt(0.5), 0, 40 + r * math.sqrt(0.5)), V(r, 0, 100)).toShape()]
+        corner = seams.tube_crease("corners", spine, [lambda f: 25 * math.sqrt(2) * (1 - f) + 22 * f])
+        # where the curvature jumps, a changing section makes the exact cone crease: the
+        # section's own motion across the cone is the same on both sides, the path's is not
+        joint = seams.plane_crease("line-arc joint under the morph", (0, 0, 40), (0, 0, 1), min_angle=1e-3)
+        return [corner, joint, seams.plane_crease("square cap", (0, 0, 0), (0, 0, 1), length=200),
+                seams.plane_crease("round cap", (60, 0, 100), (1, 0, 0), length=2 * math.pi * 22)]
+    return _example_creases(name)
+
+
+EXAMPLES = ["vase", "twisted_bar", "ring", "tapered_spring", "horn", "picture_frame", "handrail",
+            "duct_transition", "oval_vase", "pipe_junction"]
+
+
+@pytest.mark.parametrize("name", EXAMPLES)
+def test_example_is_smooth_off_its_exact_creases(doc, name):
+    cone = importlib.import_module(name).build(doc)
+    assert cone.Status == "OK"
+    report = seams.check_seams(cone.Shape, _creases_from_document(name, doc), SAMPLES)
+    _report(name, report)
+
+
+# --- every frame mode, on round and non-round sections, along knots and C1 joins -----------
+
+@pytest.mark.parametrize("frame", FRAME_MODES)
+@pytest.mark.parametrize("kind", sorted(SECTIONS))
+@pytest.mark.parametrize("along", ["bspline", "line_arc"])
+def test_frame_mode_seams(frame, kind, along):
+    path = bspline_path() if along == "bspline" else line_arc_path()
+    section = SECTIONS[kind]()
+    shape, _ = build_shape(cone_spec(path, section, frame=frame))
+    fixed = frame == "Fixed"
+    creases = cap_creases(path, fixed=fixed)
+    if kind == "rectangle":
+        creases += corner_creases(path, section, shape, fixed)
+    if frame == "Frenet" and kind != "circle" and along == "bspline":
+        # a non-round section turned by the Frenet frame creases where the torsion jumps
+        creases += [seams.Crease(c.name, c.distance, min_angle=1e-5) for c in knot_planes(path)]
+    report = seams.check_seams(shape, creases, SAMPLES)
+    _report("%s %s %s" % (frame, kind, along), report)

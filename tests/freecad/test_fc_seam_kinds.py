@@ -224,8 +224,9 @@ def _creases_from_document(name, doc):
         # where the curvature jumps, a changing section makes the exact cone crease: the
         # section's own motion across the cone is the same on both sides, the path's is not
         joint = seams.plane_crease("line-arc joint under the morph", (0, 0, 40), (0, 0, 1), min_angle=1e-3)
-        return [corner, joint, seams.plane_crease("square cap", (0, 0, 0), (0, 0, 1), length=200),
-                seams.plane_crease("round cap", (60, 0, 100), (1, 0, 0), length=2 * math.pi * 22)]
+        # (the caps first: the round cap's edge is at the corners' distance too)
+        return [seams.plane_crease("square cap", (0, 0, 0), (0, 0, 1), length=200),
+                seams.plane_crease("round cap", (60, 0, 100), (1, 0, 0), length=2 * math.pi * 22), corner, joint]
     return _example_creases(name)
 
 
@@ -259,3 +260,134 @@ def test_frame_mode_seams(frame, kind, along):
         creases += [seams.Crease(c.name, c.distance, min_angle=1e-5) for c in knot_planes(path)]
     report = seams.check_seams(shape, creases, SAMPLES)
     _report("%s %s %s" % (frame, kind, along), report)
+
+
+# --- face-size cuts: one surface cut into faces ---------------------------------------------
+
+def test_a_long_round_tube_cut_into_faces_is_smooth_across_the_cuts():
+    """A circle along a 6-turn helix: more knot spans than a face may hold (occ/build.py's face
+    size), so the one surface is cut into several faces."""
+    helix = Part.makeHelix(8, 48, 20)
+    shape, _ = build_shape(cone_spec(helix, Part.makeCircle(2.0), frame="RotationMinimizing"))
+    assert len(_lateral(shape)) >= 3
+    report = seams.check_seams(shape, cap_creases(Part.Wire(helix.Edges)), SAMPLES)
+    _report("round tube on a long helix", report)
+
+
+def test_a_long_rectangle_bar_cut_into_faces_is_smooth_across_the_cuts():
+    curve = Part.BSplineCurve()
+    curve.interpolate([V(10 * i, 8 * math.sin(0.6 * i), 5 * math.cos(0.45 * i)) for i in range(30)])
+    path = curve.toShape()
+    section = rectangle(2.0, 1.0)
+    shape, _ = build_shape(cone_spec(path, section, frame="RotationMinimizing"))
+    assert len(_lateral(shape)) > 4 * 2  # each side cut along the cone
+    creases = cap_creases(path) + corner_creases(path, section, shape, False)
+    report = seams.check_seams(shape, creases, SAMPLES)
+    _report("rectangle on a long B-spline", report)
+
+
+# --- the exact cone's own creases, with their angles in closed form -------------------------
+
+@pytest.mark.parametrize("frame", ["Frenet", "RotationMinimizing"])
+def test_a_trajectory_corner_is_a_crease_of_the_turning_angle(frame):
+    """A circle along two segments meeting at 50 degrees: the mitre plane is a crease whose
+    largest angle is the turning angle (where the section's plane holds the bend)."""
+    a, b, c = V(0, 0, 0), V(0, 0, 40), V(40 * math.sin(math.radians(50)), 0, 40 + 40 * math.cos(math.radians(50)))
+    path = Part.makePolygon([a, b, c])
+    shape, _ = build_shape(cone_spec(path, Part.makeCircle(3.0), frame=frame))
+    d_in, d_out = b - a, c - b
+    d_in.normalize()
+    d_out.normalize()
+    mitre = seams.plane_crease("mitre", b, d_in + d_out)
+    report = seams.check_seams(shape, cap_creases(path) + [mitre], SAMPLES)
+    _report("corner %s" % frame, report)
+    assert abs(report.creases["mitre"][3] - math.radians(50)) < 1e-3
+
+
+def test_a_section_s_corners_are_creases_of_their_exterior_angles():
+    """A triangle of angles 90, 60 and 30 degrees along a straight line (as the prism of
+    test_fc_seams): creases of 90, 120 and 150 degrees along its vertices' lines."""
+    h = math.sqrt(3)
+    pts = [V(0, 0, 0), V(1, 0, 0), V(0, h, 0)]
+    triangle = Part.makePolygon(pts + pts[:1])
+    path = Part.makeLine(V(0, 0, 0), V(0, 0, 30))
+    shape, _ = build_shape(cone_spec(path, triangle, frame="RotationMinimizing"))
+    creases = cap_creases(path) + [seams.line_crease("vertex at %.3g" % p.Length, (0, 0, 0), (0, 0, 1), [p.Length], length=30)
+                                   for p in pts[1:]]
+    creases.append(seams.line_crease("vertex at the origin", (0, 0, 0), (0, 0, 1), [0.0], length=30))
+    report = seams.check_seams(shape, creases, SAMPLES)
+    _report("triangle", report)
+    got = sorted(round(math.degrees(c[3]), 6) for name, c in report.creases.items() if name.startswith("vertex"))
+    assert got == [90.0, 120.0, 150.0]
+
+
+def test_a_profile_vertex_is_a_crease_of_the_two_slopes():
+    """A circle of radius 10 along 100 mm of Z scaled by a profile of two segments (1 -> 0.6 ->
+    0.8 with a vertex at x = 0.5): two frustums, whose normals turn by atan(0.08) + atan(0.04)."""
+    path = Part.makeLine(V(0, 0, 0), V(0, 0, 100))
+    profile = Part.Wire([Part.makeLine(V(0, 1, 0), V(0.5, 0.6, 0)), Part.makeLine(V(0.5, 0.6, 0), V(1, 0.8, 0))])
+    shape, _ = build_shape(cone_spec(path, Part.makeCircle(10.0), profile=profile))
+    vertex = seams.plane_crease("profile vertex", (0, 0, 50), (0, 0, 1), length=2 * math.pi * 6)
+    report = seams.check_seams(shape, cap_creases(path) + [vertex], SAMPLES)
+    _report("profile vertex", report)
+    assert abs(report.creases["profile vertex"][3] - (math.atan(0.08) + math.atan(0.04))) < 1e-6
+
+
+def test_a_c1_join_is_smooth_under_a_constant_section_and_creased_under_a_changing_one():
+    """Along a line and a tangent arc (radius 30) the exact cone is G1 at the joint only while
+    the section keeps its size: a frustum's radius growing by k per mm tilts its normal by
+    atan(k) on the line and atan(k / (1 - kappa x)) on the arc (x the offset towards the
+    arc's centre), so the joint is a crease of the largest difference, at x = +-r."""
+    path = line_arc_path()
+    flat, _ = build_shape(cone_spec(path, Part.makeCircle(3.0)))
+    _report("constant circle on line + arc", seams.check_seams(flat, cap_creases(path), SAMPLES))
+    # profile y from 1 to 1.5 over the whole length L: r = 3 (1 + 0.5 s / L), k = 1.5 / L
+    k = 1.5 / path.Length
+    shape, _ = build_shape(cone_spec(path, Part.makeCircle(3.0), profile=[(0, 1), (1, 1.5)]))
+    joint = seams.plane_crease("joint", (40, 0, 0), (1, 0, 0))
+    report = seams.check_seams(shape, cap_creases(path) + [joint], SAMPLES)
+    _report("growing circle on line + arc", report)
+    r = 3.0 * (1 + 0.5 * 40 / path.Length)
+    expected = max(abs(math.atan(k) - math.atan(k / (1 - x / 30.0))) for x in (r, -r))
+    # (the seam's samples leave out its ends, one of which may sit at x = r: 2 pi / 101 off it,
+    # the angle is 2e-3 lower)
+    assert abs(report.creases["joint"][3] - expected) < 5e-3 * expected
+
+
+# --- morphs and junctions ------------------------------------------------------------------
+
+def test_a_square_to_circle_morph_is_creased_only_at_the_square_s_corners():
+    path = Part.makeLine(V(0, 0, 0), V(0, 0, 80))
+    square = rectangle(5.0, 5.0)
+    shape, _ = build_shape(cone_spec(path, square, sections=[(1.0, Part.makeCircle(4.0))]))
+    corners = seams.tube_crease("corners", [path], [lambda f: 5 * math.sqrt(2) * (1 - f) + 4 * f])
+    creases = [seams.plane_crease("square cap", (0, 0, 0), (0, 0, 1), length=40),
+               seams.plane_crease("round cap", (0, 0, 80), (0, 0, 1), length=2 * math.pi * 4), corners]
+    report = seams.check_seams(shape, creases, SAMPLES)
+    _report("square to circle", report)
+
+
+def test_a_circle_to_ellipse_morph_along_a_3d_spline_is_smooth():
+    path = bspline_path()
+    shape, _ = build_shape(cone_spec(path, Part.makeCircle(2.0), frame="RotationMinimizing",
+                                     sections=[(1.0, ellipse(3.0, 1.5))]))
+    report = seams.check_seams(shape, cap_creases(path), SAMPLES)
+    _report("circle to ellipse", report)
+
+
+def test_a_junction_of_two_curved_cones_is_smooth(doc):
+    import GenCone
+    a = Part.BSplineCurve()
+    a.interpolate([V(0, 0, 0), V(6, 3, 20), V(4, 7, 40), V(0, 5, 60)])
+    b = Part.BSplineCurve()
+    b.interpolate([V(0, 8, 100), V(8, 10, 120), V(16, 6, 140)])
+    first = GenCone.make_cone(a.toShape(), Part.makeCircle(6.0), frame="RotationMinimizing", doc=doc)
+    second = GenCone.make_cone(b.toShape(), ellipse(8.0, 5.0), frame="RotationMinimizing", profile=[(0, 1), (1, 0.7)],
+                               doc=doc)
+    junction = GenCone.make_junction(first, second)
+    assert junction.Status == "OK"
+    (p0, t0), _ = _ends(a.toShape())
+    _, (p1, t1) = _ends(b.toShape())
+    creases = [seams.plane_crease("start", p0, t0), seams.plane_crease("end", p1, t1)]
+    report = seams.check_seams(junction.Shape, creases, SAMPLES)
+    _report("junction", report)

@@ -758,8 +758,17 @@ class JointSlopes:
 
     Each derivative is measured from both sides, by one-sided differences over 1e-4 of the
     shorter face (far below any sample spacing) from the tracks at ``probes``, which the
-    sampling's first evaluation of the cone takes along, and the two sides are given their
-    mean. A face joins its neighbour
+    sampling's first evaluation of the cone takes along. Where the faces join, the two sides
+    are given their mean; where they do not, each side is given its own: the faces' derivatives
+    across their common edge are then the exact cone's (to the differences' 1e-10 or so), so
+    where the exact cone is G1 (a C1 join of the trajectory, line and tangent arc: its
+    derivatives differ along the tangent only) the faces' normals agree to that, not to how
+    close two separate interpolants happen to end (2.5e-5 rad there before), and where it has
+    a crease (a non-round section where the Frenet torsion jumps, a corner) the crease is the
+    exact one. The cone's own ends are measured too: when the tracks at p = 1 are those at
+    p = 0 (a ring, sampled in several faces), the last face ends and the first starts with
+    their own derivatives, so the ring closes as smoothly as the exact cone does. A face joins
+    its neighbour
 
     * at a soft break (flagged in ``soft``: a round tube's tracks are C1 there) when the two
       sides agree to ``rtol`` of the derivative (else it is not C1 after all);
@@ -786,12 +795,17 @@ class JointSlopes:
         self.steps = np.array([1e-4 * min(bounds[i] - bounds[i - 1], bounds[i + 1] - bounds[i]) for i in self.at])
         k = np.arange(len(_ONE_SIDED))
         at = np.array(bounds)[self.at][:, None]
+        # the cone's two ends too (p = 1 from the left, p = 0 from the right): a ring closes there
+        self.end_step = 1e-4 * min(widths[0], widths[-1])
         self.probes = np.concatenate([at - self.steps[:, None] * k, at + self.steps[:, None] * k]).ravel()
+        self.probes = np.concatenate([self.probes, bounds[-1] - self.end_step * k, bounds[0] + self.end_step * k])
         self.links = []
 
     def __call__(self, tracks):
         n = len(self.at)
-        g = tracks.reshape((2 * n, len(_ONE_SIDED)) + tracks.shape[1:])
+        m = len(_ONE_SIDED)
+        g = tracks[:2 * n * m].reshape((2 * n, m) + tracks.shape[1:])
+        end, start = tracks[2 * n * m:2 * n * m + m], tracks[2 * n * m + m:]
         left = -np.einsum("k,jk...->j...", _ONE_SIDED, g[:n]) / self.steps[:, None, None]
         right = np.einsum("k,jk...->j...", _ONE_SIDED, g[n:]) / self.steps[:, None, None]
         slopes = [[None, None] for _ in range(self.segments)]
@@ -807,6 +821,10 @@ class JointSlopes:
                 continue
             slopes[i - 1][1] = slopes[i][0] = 0.5 * (left[j] + right[j])
             self.links.append(i)
+        size = max(float(norm(start[0]).max()), float(norm(end[0]).max()), 1e-300)
+        if float(norm(start[0] - end[0]).max()) <= 1e-9 * size:  # the cone closes on itself: a ring
+            slopes[-1][1] = -np.einsum("k,k...->...", _ONE_SIDED, end) / self.end_step
+            slopes[0][0] = np.einsum("k,k...->...", _ONE_SIDED, start) / self.end_step
         return [None if s[0] is None and s[1] is None else tuple(s) for s in slopes]
 
 

@@ -391,3 +391,19 @@ def test_a_junction_of_two_curved_cones_is_smooth(doc):
     creases = [seams.plane_crease("start", p0, t0), seams.plane_crease("end", p1, t1)]
     report = seams.check_seams(junction.Shape, creases, SAMPLES)
     _report("junction", report)
+
+
+@pytest.mark.parametrize("kind", ["circle", "ellipse"])
+def test_a_ring_round_a_stadium_closes_smoothly_at_its_c1_start(kind):
+    """A stadium (two lines, two half circles, tangent) starts at a line-arc joint: the ring
+    is sampled in several faces (one between two joints), and where the last meets the first
+    the exact cone is as G1 as at its other joints."""
+    r = 20
+    path = Part.Wire([Part.makeLine(V(0, 0, 0), V(60, 0, 0)),
+                      Part.Arc(V(60, 0, 0), V(60 + r, r, 0), V(60, 2 * r, 0)).toShape(),
+                      Part.makeLine(V(60, 2 * r, 0), V(0, 2 * r, 0)),
+                      Part.Arc(V(0, 2 * r, 0), V(-r, r, 0), V(0, 0, 0)).toShape()])
+    shape, geometry = build_shape(cone_spec(path, SECTIONS[kind](), frame="RotationMinimizing"))
+    assert geometry.ring and len(geometry.segments) > 1
+    report = seams.check_seams(shape, [], SAMPLES)
+    _report("stadium ring %s" % kind, report)

@@ -212,7 +212,12 @@ def _creases_from_document(name, doc):
             if min(abs(abs(p.z) - y) for y in flat) < 1e-7:
                 return math.inf
             return min(m.distance(p) for m in mitres)
-        return [seams.any_crease("vertex tracks", tracks), seams.Crease("mitres", mitre)]
+        # lengths: a vertex at x along the frame's normal runs 540 - 8 x round the mitred
+        # rectangle (or + 8 x, as the normal points in or out; the x sum to -3); in a mitre
+        # plane a section edge keeps its extent along the binormal and gains sqrt 2 along the
+        # normal (the vertical edges 5, 5, 4 and the 3 x 4 bevel)
+        return [seams.any_crease("vertex tracks", tracks, length=len(MOULDING) * 540 - 8 * 3),
+                seams.Crease("mitres", mitre, length=4 * (5 + 5 + 4 + math.sqrt(2 * 9 + 16)))]
     if name == "duct_transition":
         # the path: 40 up Z, then a quarter arc of radius 60 to (60, 0, 100); the square's
         # corners (25 sqrt 2 from the path) morph to the circle's points (22) with a norm

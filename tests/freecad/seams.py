@@ -175,7 +175,7 @@ def plane_crease(name, point, normal, **kw):
     return Crease(name, lambda p: abs((p - p0).dot(n)), **kw)
 
 
-def _nearest_on_edges(edges, point):
+def nearest_on_edges(edges, point):
     """(distance, arc length from the start of ``edges`` taken in order, total length) of the
     point of the chain of ``edges`` nearest ``point`` (OCC's projection on each edge's curve,
     clamped to the edge, and its ends)."""
@@ -204,7 +204,7 @@ def tube_crease(name, spine_edges, radii, **kw):
     edges = list(spine_edges)
 
     def distance(point):
-        d, s, total = _nearest_on_edges(edges, point)
+        d, s, total = nearest_on_edges(edges, point)
         return min(abs(d - (r(s / total) if callable(r) else r)) for r in radii)
     return Crease(name, distance, **kw)
 

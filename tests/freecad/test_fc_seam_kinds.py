@@ -89,25 +89,42 @@ def knot_planes(path):
             for i, k in enumerate(curve.getKnots()[1:-1])]
 
 
-def corner_creases(path, section, shape, fixed):
+def _start_frame(path):
+    """(N, B) of the first frame of a path, Frenet (README, Frames): the principal normal of
+    the first curve that bends (OCC's ``normal``; a straight start takes its neighbour's)."""
+    (p0, t0), _ = _ends(path)
+    for e in _edges(path):
+        curve, t = e.Curve, e.FirstParameter
+        try:
+            n = curve.normal(t)
+        except (Part.OCCError, RuntimeError):  # a line has no curvature
+            continue
+        n = n - t0 * n.dot(t0)
+        if n.Length > 1e-9:
+            n.normalize()
+            return n, t0.cross(n)
+    raise ValueError("a straight path has no Frenet frame")
+
+
+def corner_creases(path, section, fixed):
     """The tracks of a polygon section's vertices. In a turning frame they stay at their
-    distance from the trajectory; a Fixed frame translates the section, so they are the
-    trajectory moved to the start cap's vertices."""
+    distance from the trajectory; a Fixed frame translates its first frame (Frenet), so they
+    are the trajectory moved by the vertices' offsets in that frame."""
     radii = sorted({round(v.Point.Length, 12) for v in section.Vertexes})
     if not fixed:
         return [seams.tube_crease("vertex tracks", _edges(path), radii, length=len(radii) and 4 * path.Length)]
-    (p0, t0), _ = _ends(path)
-    starts = [v.Point for v in shape.Vertexes if abs((v.Point - p0).dot(t0)) < 1e-7]
+    n, b = _start_frame(path)
     moved = []
-    for p in starts:
+    for v in section.Vertexes:
+        offset = n * v.Point.x + b * v.Point.y
         edges = []
         for e in _edges(path):
             curve = e.Curve.copy()
-            curve.translate(p - p0)
+            curve.translate(offset)
             edges.append(Part.Edge(curve, e.FirstParameter, e.LastParameter))
         moved.append(edges)
-    return [seams.Crease("vertex tracks", lambda q: min(seams._nearest_on_edges(m, q)[0] for m in moved),
-                         length=len(starts) * path.Length)]
+    return [seams.Crease("vertex tracks", lambda q: min(seams.nearest_on_edges(m, q)[0] for m in moved),
+                         length=len(moved) * path.Length)]
 
 
 def _lateral(shape):
@@ -148,13 +165,8 @@ def test_a_face_cut_into_two_with_a_small_tilt_is_not_smooth():
 
 # --- the examples --------------------------------------------------------------------------
 
-def _xz(x, y):
-    """A point drawn at (x, y) in an XZ sketch (examples/_sketch.XZ)."""
-    return V(x, 0, y)
-
-
 def _example_creases(name):
-    """The exact creases of each example, from what its file draws."""
+    """The exact creases of the examples drawn with plain coordinates."""
     z = (0, 0, 1)
     if name == "vase":
         return [seams.plane_crease("bottom", (0, 0, 0), z, length=2 * math.pi * 45 * 0.55)]
@@ -178,9 +190,11 @@ def _path_of(doc, label):
 
 
 def _creases_from_document(name, doc):
+    """The exact creases of each example, from what its file draws (the helices and the horn's
+    arc read from the document: Part::Helix and the sketch make them)."""
     if name == "tapered_spring":
         path = _path_of(doc, "SpringHelix")
-        return cap_creases(Part.Wire(path.Edges), 0.0)
+        return cap_creases(Part.Wire(path.Edges), 2 * math.pi * 4 * 0.35)
     if name == "handrail":
         from handrail import PROFILE
         path = Part.Wire(_path_of(doc, "StairHelix").Edges)
@@ -213,7 +227,8 @@ def _creases_from_document(name, doc):
                 return math.inf
             return min(m.distance(p) for m in mitres)
         # lengths: a vertex at x along the frame's normal runs 540 - 8 x round the mitred
-        # rectangle (or + 8 x, as the normal points in or out; the x sum to -3); in a mitre
+        # rectangle (or + 8 x, as the normal points in or out; the x sum to -3: at least
+        # 7 x 540 - 24 in all); in a mitre
         # plane a section edge keeps its extent along the binormal and gains sqrt 2 along the
         # normal (the vertical edges 5, 5, 4 and the 3 x 4 bevel)
         return [seams.any_crease("vertex tracks", tracks, length=len(MOULDING) * 540 - 8 * 3),
@@ -259,7 +274,7 @@ def test_frame_mode_seams(frame, kind, along):
     fixed = frame == "Fixed"
     creases = cap_creases(path, fixed=fixed)
     if kind == "rectangle":
-        creases += corner_creases(path, section, shape, fixed)
+        creases += corner_creases(path, section, fixed)
     if frame == "Frenet" and kind != "circle" and along == "bspline":
         # a non-round section turned by the Frenet frame creases where the torsion jumps
         creases += [seams.Crease(c.name, c.distance, min_angle=1e-5) for c in knot_planes(path)]
@@ -286,7 +301,7 @@ def test_a_long_rectangle_bar_cut_into_faces_is_smooth_across_the_cuts():
     section = rectangle(2.0, 1.0)
     shape, _ = build_shape(cone_spec(path, section, frame="RotationMinimizing"))
     assert len(_lateral(shape)) > 4 * 2  # each side cut along the cone
-    creases = cap_creases(path) + corner_creases(path, section, shape, False)
+    creases = cap_creases(path) + corner_creases(path, section, False)
     report = seams.check_seams(shape, creases, SAMPLES)
     _report("rectangle on a long B-spline", report)
 

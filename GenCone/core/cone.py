@@ -908,7 +908,8 @@ def _normal_angles(fn, basis, periodic, shift=None):
     taken at the section's sample points v. Off by e (the tracks' error at the midpoint, plus
     ``shift(p)``: the section's own, in mm where it is placed), the surface's point has its nearest exact point slid
     along the cone, whose normal turns kappa e more, kappa the cone's larger principal
-    curvature at the interval's sites. Where the section has collapsed to a point
+    curvature at the interval's sites: that part is in the bound reported (``found``), the
+    sampling holds the rest (returned as the pair (held, reported)). Where the section has collapsed to a point
     (S_v = 0: an apex) the normal is the apex's business, not counted. All the segments ready
     in a round are estimated at once (one evaluation of the cone, one of the interpolants)."""
     values_basis, derivs_basis, second_basis = basis
@@ -969,16 +970,15 @@ def _normal_angles(fn, basis, periodic, shift=None):
         sp_m, sv_m = surface(mid_values, dm)
         dsv = apply(derivs_basis, mid_approx - mid_values)
         at_mids = turn(norm(sp_m) * norm(dsv), norm(cross(sp_m, sv_m)), size[mid_seg][:, None])
-        # the surface off by e slides the nearest exact point along the cone by e's tangential
-        # part, where the normal turns kappa e_t more (kappa the larger principal curvature at
-        # the interval's sites, S_pp from the interpolant; e_t at the midpoint through the
-        # section basis, plus the section's own error where it is placed, all tangential)
+        # the surface off by e slides the nearest exact point along the cone, where the normal
+        # turns kappa e more (kappa the larger principal curvature at the interval's sites, S_pp
+        # from the interpolant; e at the midpoint's section points through the section basis,
+        # plus the section's own error where it is placed). Reported, not held: near a rim or a
+        # fold kappa is so large that no sampling would reach it (a tube of 0.99 R on a bend,
+        # a profile turning back in a 1 um rim), and the points are within Tolerance there
         kappa = _largest_curvature(sp, sv, apply(values_basis, spline2[at_site]), apply(derivs_basis, exact),
                                    apply(second_basis, values), size[site_seg][:, None])
-        ds = apply(values_basis, mid_approx - mid_values)
-        n_m = cross(sp_m, sv_m)
-        n_m = np.divide(n_m, norm(n_m)[..., None], out=np.zeros_like(n_m), where=norm(n_m)[..., None] > 0)
-        off = norm(ds - np.sum(ds * n_m, axis=-1)[..., None] * n_m)
+        off = norm(apply(values_basis, mid_approx - mid_values))
         if shift is not None:  # the section's error where it is placed: the larger of an interval's ends
             at = shift(np.concatenate([params for params, *_ in ready]))
             ends = np.concatenate([np.maximum(a[:-1], a[1:]) for a in np.split(at, np.cumsum([len(p) for p, *_ in ready])[:-1])])
@@ -989,9 +989,10 @@ def _normal_angles(fn, basis, periodic, shift=None):
             if periodic:
                 a, k = np.append(a, a[0]), np.vstack([k, k[:1]])
             slide = (np.maximum(k[:-1], k[1:]) * off[m0:m0 + nm]).max(axis=1)
+            held = MIDPOINT_MARGIN * (np.maximum(a[:-1], a[1:]) + mm)
             # an angle between two normals is at most pi (a fold, where S_p and S_v turn parallel
             # and the curvature has no bound, is only that far off)
-            out.append(np.minimum(MIDPOINT_MARGIN * (np.maximum(a[:-1], a[1:]) + mm + slide), np.pi))
+            out.append((np.minimum(held, np.pi), np.minimum(held + MIDPOINT_MARGIN * slide, np.pi)))
             s0 += ns
             m0 += nm
         return out

@@ -45,7 +45,7 @@ def _too_hard_at(what, tol, angle, seg, err, mids, i, reason):
         return _too_hard(what, tol, err[i], mids[i], reason)
     return InputError(
         "%s cannot reach AngularTolerance=%g rad: %s (its normals still %.3g rad off near parameter %.6g); "
-        "increase AngularTolerance or smooth the input there" % (what, angle[0], reason, seg.angle[i], mids[i])
+        "increase AngularTolerance or smooth the input there" % (what, angle[0], reason, seg.held[i], mids[i])
     )
 
 
@@ -152,7 +152,9 @@ def adaptive_segments(fn, segments, tol, degree=5, periodic=False, counts=None, 
     ``angle``: (tolerance, estimate, found) to hold a second criterion, once a segment's
     positions hold: ``estimate([(params, knots, poles, values, mid_values, mid_approx), ...])``
     (the segments ready in a round, at once) returns per segment one error per interval (an
-    angle: how far the interpolant's normals can be off), intervals over the tolerance are split
+    angle: how far the interpolant's normals can be off), or a pair (held, reported) of such
+    arrays when the bound it reports has a part the sampling does not hold; intervals over the
+    tolerance are split
     as the h^degree law of a derivative's error asks, and ``found`` (a list) receives each
     segment's largest estimate when it is done.
 
@@ -197,9 +199,11 @@ def adaptive_segments(fn, segments, tol, degree=5, periodic=False, counts=None, 
                 found = angle[1]([(active[k].params, fits[k][0], fits[k][1], active[k].values, active[k].mid_values,
                                    approx[k]) for k in ready])
                 for k, est in zip(ready, found):
-                    active[k].angle = est
+                    # (held, reported): the part the sampling holds, and the bound it reports
+                    held, reported = est if isinstance(est, tuple) else (est, est)
+                    active[k].angle, active[k].held = reported, held
                     # in the position law's terms, so that the split counts below hold for both
-                    overs[k] = np.maximum(overs[k], (est / angle[0]) ** ((degree + 1) / degree))
+                    overs[k] = np.maximum(overs[k], (held / angle[0]) ** ((degree + 1) / degree))
         still, plans = [], []
         for seg, (knots, poles), m, value, err, over in zip(active, fits, mids, approx, errors, overs):
             exact = seg.mid_values

@@ -628,11 +628,7 @@ def test_a_profile_turning_back_with_a_section_beside_the_trajectory(centre, cro
     surface really crosses itself (and does not when centred)."""
     from GenCone.core.cone import build_cone
 
-    # AngularTolerance pi (the normals' criterion off: no angle is larger): where x turns back the meridian bends
-    # with a radius of 1.3 um (test_a_rim_sharper_than_the_angular_tolerance_can_follow_is_named),
-    # which the default 1e-4 rad cannot follow, and the crossing cone folds (its normals are
-    # undefined along the fold); this test is about the crossing
-    spec = ConeSpec(axis(), offset_circle(2.0, centre), PointsProfile(TURNING), angular_tolerance=np.pi)
+    spec = ConeSpec(axis(), offset_circle(2.0, centre), PointsProfile(TURNING))
     found = check_spec(spec)
     turned = [f for f in found if "twice" in f.message]
     assert bool(found) == bool(turned) == crosses
@@ -646,18 +642,23 @@ def test_a_profile_turning_back_with_a_section_beside_the_trajectory(centre, cro
         assert x0 == pytest.approx(x1, abs=1e-9)  # the reported p is at the reported place
 
 
-def test_a_rim_sharper_than_the_angular_tolerance_can_follow_is_named():
+def test_a_rim_sharper_than_the_angular_tolerance_can_follow_is_reported():
     """TURNING's x turns back at p ~ 0.36 with x'' ~ -11 while the radius shrinks at 1.2 mm a
     unit of p: the exact cone's meridian bends there with a radius of ~1.3 um (curvature
     |X' R'' - R' X''| / |(X', R')|^3 = 1.2 * 1120 / 1.2^3 ~ 780 / mm). A point of the surface
-    off by e along it sees an exact normal 780 e rad away, so normals within 1e-4 rad need the
-    points within ~1e-7 mm there: the build says AngularTolerance cannot be reached, where, and
-    what to do, rather than report a bound that does not hold."""
+    off by e along it sees an exact normal 780 e rad away: the sampling holds the normals at
+    the same parameters within AngularTolerance, and AngleErrorBound reports the rim's share
+    honestly (above AngularTolerance), rather than a bound that does not hold; a tighter
+    Tolerance brings it down (e falls, the rim stays: 3.0e-4 -> 2.2e-4 rad at 1e-3 -> 1e-5 mm)."""
+    from dataclasses import replace
+
     from GenCone.core.cone import build_cone
 
     spec = ConeSpec(axis(), offset_circle(2.0, 0.0), PointsProfile(TURNING))
-    with pytest.raises(InputError, match=r"cannot reach AngularTolerance=.* near parameter 0\.3[5-7].*increase AngularTolerance"):
-        build_cone(spec)
+    geometry = build_cone(spec)
+    assert geometry.angle_error_bound > spec.angular_tolerance
+    tighter = build_cone(replace(spec, tolerance=1e-5))
+    assert tighter.angle_error_bound < geometry.angle_error_bound
 
 
 # --------------------------------------------------------------------------- end faces

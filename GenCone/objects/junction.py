@@ -5,7 +5,7 @@ from ..core.errors import InputError
 from .cone import inputs_of
 from .properties import ensure_property, report_failure
 
-SCHEMA = 2  # 2: ErrorBound and AngleErrorBound
+SCHEMA = 1
 
 
 def _cone_inputs(obj, role):
@@ -33,12 +33,6 @@ class ConeJunction:
                         "OK, or why the last recompute failed (the shape is then the last good one)", "", read_only=True)
         ensure_property(obj, "App::PropertyInteger", "Samples", "Result",
                         "Rows of the concatenated point matrix", 0, read_only=True)
-        ensure_property(obj, "App::PropertyLength", "ErrorBound", "Result",
-                        "Bound on the distance between the surface and the two exact cones, on their parts (the "
-                        "bridge between them has no exact surface)", 0.0, read_only=True)
-        ensure_property(obj, "App::PropertyFloat", "AngleErrorBound", "Result",
-                        "Estimate of the largest angle between the surface's normals and the exact cones', on their "
-                        "parts, in radians", 0.0, read_only=True)
         ensure_property(obj, "App::PropertyInteger", "Schema", "Result",
                         "Version of GenCone's property set in this object", SCHEMA, hidden=True)
 
@@ -66,8 +60,6 @@ class ConeJunction:
         obj.Shape = shape
         obj.Status = "OK"
         obj.Samples = geometry.samples
-        obj.ErrorBound = geometry.error_bound
-        obj.AngleErrorBound = float(geometry.angle_error_bound)
 
     def dumps(self):
         return None

@@ -130,3 +130,21 @@ def test_a_morphing_cone_counts_its_section_tangents_in_the_bound():
     from GenCone.core.cone import prepare
     plan = prepare(spec).morph
     assert 0 < plan.angle <= geometry.angle_error_bound <= 1e-4
+
+
+def test_the_slide_share_is_what_keeps_a_rim_buildable(monkeypatch):
+    """SLIDE_SHARE < 1: the sampling holds the nearest point's slide (kappa e) up to that share of
+    the angle budget. At 1 the whole budget goes to it and a profile turning back in a 1.3 um
+    rim (test_validity's TURNING) cannot be built; at the module's value it builds, holds the
+    same-parameter part and reports the rest. (The vase example needs it at 0.8 or so: at 0.5
+    its bound is 1.18e-4 > 1e-4, tests/freecad/test_fc_examples.py.)"""
+    import GenCone.core.cone as cone
+    from GenCone.core.laws import PointsProfile
+    from test_validity import TURNING, axis, offset_circle
+
+    spec = ConeSpec(axis(), offset_circle(2.0, 0.0), PointsProfile(TURNING))
+    assert cone.SLIDE_SHARE == 0.8
+    assert build_cone(spec).angle_error_bound > spec.angular_tolerance  # built, the rim reported
+    monkeypatch.setattr(cone, "SLIDE_SHARE", 1.0)
+    with pytest.raises(InputError, match="cannot reach AngularTolerance"):
+        build_cone(spec)

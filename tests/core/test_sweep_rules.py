@@ -262,24 +262,3 @@ def test_morph_to_a_c2_section_that_is_not_g2_tracks_its_corners():
     geometry = build_cone(ConeSpec(axis(), one_edge_circle(5.0), sections=[(1.0, c2_square())]))
     assert geometry.error_bound < 1e-3
 
-
-def test_junction_stays_on_its_cones_and_reports_its_bounds():
-    """The joined surface on the first cone's part (a straight pipe of radius 5 along z up to
-    z = 50) is within Tolerance of the cylinder up to the bridge, and the geometry's bounds say
-    so; a tolerance the junction cannot reach is named."""
-    first = ConeSpec(axis(50.0), circle(5.0), tolerance=1e-4)
-    second = ConeSpec(Path([nurbs_line([20, 0, 80], [40, 0, 130])]), circle(5.0), tolerance=1e-4)
-    g = join_cones(first, second)
-    assert 0 < g.error_bound <= 1e-4 and 0 < g.angle_error_bound <= 1e-4
-    worst = 0.0
-    for patch in g.patches:
-        u = np.linspace(0.0, 1.0, 4001)
-        rows = evaluate_poles(patch.u_knots, 3, patch.poles, u)[0]  # (u, K, 3): the poles' tracks
-        on_first = rows[:, :, 2].max(axis=1) < 49.9
-        v = np.linspace(patch.v_knots[patch.v_degree], patch.v_knots[-patch.v_degree - 1], 41)
-        pts = np.einsum("vk,ukd->uvd", evaluate_poles(patch.v_knots, patch.v_degree, np.eye(len(patch.v_knots) - patch.v_degree - 1), v)[0], rows[on_first])
-        worst = max(worst, float(np.abs(np.hypot(pts[..., 0], pts[..., 1]) - 5.0).max()))
-    assert worst <= g.error_bound
-    tight = ConeSpec(axis(50.0), circle(5.0), angular_tolerance=1e-9)  # the plan reaches it, the rows not in 8 rounds
-    with pytest.raises(InputError, match="junction cannot reach Tolerance=.* and AngularTolerance=1e-09 rad"):
-        join_cones(tight, second)

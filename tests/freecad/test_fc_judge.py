@@ -199,6 +199,24 @@ def _shapes():
     yield "sphere", Part.makeSphere(5.0)
 
 
+def _distance_to_faces(shape, point):
+    """The distance from ``point`` to the nearest face, by projection on each face's surface
+    where the foot is inside the face's parameter range (BRepExtrema's distToShape of the whole
+    shape missed by 2e-4 mm 0.1 mm from an apex, where the faces' parameters degenerate), a
+    planar face (trimmed by its wire) by distToShape on the face; else distToShape."""
+    best = math.inf
+    for face in shape.Faces:
+        if isinstance(face.Surface, Part.Plane):  # trimmed by its wire: BRepExtrema on the face
+            best = min(best, face.distToShape(Part.Vertex(point))[0])
+            continue
+        u, v = face.Surface.parameter(point)
+        u0, u1, v0, v1 = face.ParameterRange
+        slack_u, slack_v = 1e-9 * max(1.0, u1 - u0), 1e-9 * max(1.0, v1 - v0)
+        if u0 - slack_u <= u <= u1 + slack_u and v0 - slack_v <= v <= v1 + slack_v:
+            best = min(best, face.Surface.value(u, v).distanceToPoint(point))
+    return best if best < math.inf else shape.distToShape(Part.Vertex(point))[0]
+
+
 @pytest.mark.parametrize("name,shape", list(_shapes()), ids=[n for n, _ in _shapes()])
 def test_the_triangulation_is_closed_and_within_its_deflection(name, shape):
     d = fuzz_judge.deflection(shape, 1e-3)
@@ -209,7 +227,7 @@ def test_the_triangulation_is_closed_and_within_its_deflection(name, shape):
     assert tri.deviation <= fuzz_judge.SETTINGS.refine_above * d
     # the vertices lie on the faces and the volume is the solid's, within what the chords explain
     sample = tri.points[:: max(1, len(tri.points) // 200)]
-    assert max(shape.distToShape(Part.Vertex(V(*p)))[0] for p in sample) <= 1e-6
+    assert max(_distance_to_faces(shape, V(*p)) for p in sample) <= 1e-6
     assert abs(fuzz_judge.signed_volume(tri) - shape.Volume) <= tri.deviation * shape.Area
 
 

@@ -243,7 +243,7 @@ class ExactCone:
             z = z - g / dg
         C = self.carrier.spine(z)[0]
         M = self.carrier.maps(z)[0]
-        uv = np.linalg.solve(np.einsum("mki,mkj->mij", M, M), np.einsum("mki,mk->mi", M, X - C))
+        uv = np.linalg.solve(np.einsum("mki,mkj->mij", M, M), np.einsum("mki,mk->mi", M, X - C)[..., None])[..., 0]
         return z, uv
 
     def foot(self, X, piece=None):
@@ -261,7 +261,7 @@ class ExactCone:
             S, Sz, St = self.evaluate(piece, z, t)
             r = X - S
             J = np.stack([Sz, St], axis=2)
-            step = np.linalg.solve(np.einsum("mki,mkj->mij", J, J), np.einsum("mki,mk->mi", J, r))
+            step = np.linalg.solve(np.einsum("mki,mkj->mij", J, J), np.einsum("mki,mk->mi", J, r)[..., None])[..., 0]
             z, t = z + step[:, 0], t + step[:, 1]
             if np.max(np.abs(step)) < 1e-13:
                 break

@@ -9,6 +9,11 @@ V = FreeCAD.Vector
 XZ = FreeCAD.Placement(V(0, 0, 0), FreeCAD.Rotation(V(1, 0, 0), 90))
 
 
+#: The examples in examples/ (each module's build(doc) makes its cone), in the README's order.
+EXAMPLES = ["vase", "twisted_bar", "ring", "tapered_spring", "horn", "picture_frame", "handrail",
+            "duct_transition", "oval_vase", "pipe_junction"]
+
+
 def sketch(doc, name, geometry, placement=None):
     sk = doc.addObject("Sketcher::SketchObject", name)
     if placement is not None:

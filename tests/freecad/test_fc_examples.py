@@ -5,9 +5,8 @@ import math
 
 import FreeCAD
 import pytest
+from helpers import EXAMPLES
 
-EXAMPLES = ["vase", "twisted_bar", "ring", "tapered_spring", "horn", "picture_frame", "handrail",
-            "duct_transition", "oval_vase", "pipe_junction"]
 
 
 @pytest.mark.parametrize("name", EXAMPLES)

@@ -14,7 +14,7 @@ import Part
 import fuzz_cases
 import fuzz_judge
 from GenCone.occ import build_shape, cone_spec
-from helpers import V, square_wire
+from helpers import EXAMPLES, V, square_wire
 
 R = 10.0  # radius of the arc trajectory of the tube cases
 
@@ -103,10 +103,6 @@ def test_a_cone_closing_to_a_point_is_valid(section):
     wire = circle(4.0) if section == "circle" else square_wire(3.0)
     v = verdict(*built(trajectory=arc(20.0, 2.0), section=wire, profile=[(0, 1.0), (1.0, 0.0)], twist=90))
     assert v.outcome == "valid", v
-
-
-EXAMPLES = ["vase", "twisted_bar", "ring", "tapered_spring", "horn", "picture_frame", "handrail",
-            "duct_transition", "oval_vase", "pipe_junction"]
 
 
 @pytest.mark.parametrize("name", EXAMPLES)

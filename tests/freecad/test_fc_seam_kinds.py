@@ -17,6 +17,7 @@ import Part
 import pytest
 
 import seams
+from helpers import EXAMPLES
 from GenCone.core.frames import FRAME_MODES
 from GenCone.occ import build_shape, cone_spec
 
@@ -250,8 +251,6 @@ def _creases_from_document(name, doc):
     return _example_creases(name)
 
 
-EXAMPLES = ["vase", "twisted_bar", "ring", "tapered_spring", "horn", "picture_frame", "handrail",
-            "duct_transition", "oval_vase", "pipe_junction"]
 
 
 @pytest.mark.parametrize("name", EXAMPLES)

@@ -313,8 +313,14 @@ def round_section(spec):
     Round: one section, a single circle centred on the trajectory (the section's origin) in
     the section plane, scaled alike in x and y (no second or third profile, no orientation
     law). Turning such a section about the tangent moves no point of the cone off its surface,
-    so the roll of its frame and the twist are free: :class:`SmoothingRoll` chooses them so
-    that the faces can join C1 (:func:`build_cone`).
+    so the roll of its frame and the twist are free: its twist is not used, and where the Frenet
+    frame breaks at knots or is not defined everywhere the tube is swept in the rotation-minimizing
+    frame instead (:attr:`Prepared.frames`). The Frenet frame turns about the
+    tangent at the torsion's rate, which jumps at every knot of a cubic (its pole tracks are only
+    C0 there: an edge per knot) and grows without bound where the curvature falls (tracks that
+    wiggle, so many more samples); the RMF does not turn at all, so the tracks are C1 across the
+    knots (the cone's S_pp jumps where the curvature's derivative does) and the surface is sampled
+    across them as one, cut into faces only where OCC's integration needs it.
     """
     if spec.sections or spec.profile2 is not None or spec.profile3 is not None or spec.orientation is not None:
         return None
@@ -328,66 +334,40 @@ def round_section(spec):
     return arc.radius
 
 
-class SmoothingRoll:
-    """The roll a round tube's section gets in a Frenet frame (see :func:`round_section`).
-
-    At a knot where the trajectory is C2 but not C3 (every knot of a cubic B-spline) the
-    torsion tau jumps, so the Frenet frame's turning rate about the tangent does, and the pole
-    tracks of any section are only C0 there: the surface needs an edge. For a round section
-    that edge is not a crease, only a kink of the parametrisation. Turning the section by
-    theta(s) changes the turning rate to tau + theta', so theta piecewise linear with
-    theta' jumping by -(tau+ - tau-) at those knots makes the tracks C1 (the frame's rate is
-    continuous; its derivative still jumps): the faces on either side are then sampled
-    separately and joined C1 into one face. theta = 0 up to the first such knot.
-    """
-
-    def __init__(self, path):
-        hard = {(i, float(t)) for i, knots in path.weak_knots(2) for t in knots}
-        soft_s, jumps = [], []
-        for i, knots in path.weak_knots(3):
-            knots = np.array([t for t in knots if (i, float(t)) not in hard])
-            if len(knots) == 0:
-                continue
-            fast = path.fast[i]
-            m = len(knots)  # right limits, then left ones, in one evaluation
-            tau = torsion(fast.evaluate(np.tile(knots, 2), 3, left=np.arange(2 * m) >= m))
-            jumps += list(tau[:m] - tau[m:])
-            soft_s += list(path.arc_length_of(i, knots))
-        #: arc lengths of the knots where the tracks are C1 (the faces can join C1 there)
-        self.soft = np.array(soft_s)
-        self.jumps = np.array(jumps)
-
-    def __call__(self, s):
-        if len(self.soft) == 0:
-            return np.zeros(len(s))
-        return -(np.maximum(s[:, None] - self.soft[None, :], 0.0) @ self.jumps)
-
-
 @dataclass(eq=False)
 class Prepared:
     """Derived data of one :class:`ConeSpec` that the validity check and the build both use,
-    each made once, when first asked for: the frame field, the smoothing roll of a round tube,
-    the profile's turning points, the section's largest scale and a morph's plan. Nothing is computed when it is made, so a spec that the
+    each made once, when first asked for: the frame field (the RMF for a round tube in a Frenet
+    frame), the profile's turning points, the section's largest scale and a morph's plan. Nothing is computed when it is made, so a spec that the
     input rules refuse raises nothing here. Made by :func:`prepare`; it holds for the spec as
     it is when first asked (a changed spec needs a new one)."""
 
     spec: ConeSpec
 
     @cached_property
-    def frames(self):
-        """The frame field of the spec's trajectory and frame mode."""
-        spec = self.spec
-        return make_frames(spec.trajectory, spec.frame_mode, spec.up_vector, spec.spread_closing_twist)
+    def round_tube(self):
+        """Whether the cone is a round tube in a Frenet frame (:func:`round_section`): swept in
+        the rotation-minimizing frame, its twist not used."""
+        return round_section(self.spec) is not None
 
     @cached_property
-    def roll(self):
-        """The :class:`SmoothingRoll` of a round tube (:func:`round_section`) in a Frenet frame
-        defined all along an open trajectory, when it has knots to smooth; else None."""
+    def frames(self):
+        """The frame field of the spec's trajectory and frame mode; for a round tube in a Frenet
+        frame (:func:`round_section`) whose Frenet frame breaks at knots of the trajectory or is
+        not defined all along it, the rotation-minimizing frame, with its closing twist spread
+        on a ring (any roll draws the same tube: this one closes smoothly)."""
         spec = self.spec
-        if not self.frames.pointwise or spec.trajectory.closed or round_section(spec) is None:
-            return None
-        roll = SmoothingRoll(spec.trajectory)
-        return roll if len(roll.soft) else None
+        path = spec.trajectory
+        if not self.round_tube:
+            return make_frames(path, spec.frame_mode, spec.up_vector, spec.spread_closing_twist)
+        # the Frenet frame breaks at the knots where the path is G2 but not G3 (a cubic's), or is
+        # not defined everywhere: the RMF draws the same tube without either (a helix keeps its
+        # Frenet frame, as cheap and as smooth); the knots are looked at first, as they cost less
+        if len(np.setdiff1d(path.breaks_below(3), path.breaks)) == 0:
+            frames = make_frames(path, "Frenet")
+            if frames.pointwise:
+                return frames
+        return make_frames(path, "RotationMinimizing", None, True)
 
     @cached_property
     def scale(self):
@@ -425,8 +405,8 @@ def prepare(spec):
 class ConeSampler:
     """Exact evaluation of the cone of the prepared section: placements and pole tracks.
 
-    A round tube in a Frenet frame (:func:`round_section`) is turned by its
-    :class:`SmoothingRoll` instead of the twist, which cannot change its shape.
+    A round tube in a Frenet frame (:func:`round_section`) is swept in the rotation-minimizing
+    frame and not twisted: neither changes its shape.
     ``prepared``: the spec's :class:`Prepared` (made here when not given).
     """
 
@@ -447,7 +427,7 @@ class ConeSampler:
         starts = np.cumsum([0] + sizes).tolist()
         self.slices = [np.arange(a, b) for a, b in zip(starts[:-1], starts[1:])]
         self.end_rows = {}  # p (0 or 1) -> (origin, map) of the last placement there
-        self.roll = prepared.roll if morph is None else None
+        self.round = prepared.round_tube and morph is None
 
     def placement(self, p, x=None):
         """Origins T (m, 3) and linear maps A = F . Omega . Pi (m, 3, 3) at parameters p.
@@ -465,7 +445,7 @@ class ConeSampler:
             x, y = spec.profile.evaluate(p)
         q = x if spec.twist_along == "Trajectory" else p
         s = clip(x, 0.0, 1.0) * self.path.length
-        theta = spec.twist.evaluate(q) if self.roll is None else self.roll(s)
+        theta = np.zeros(len(p)) if self.round else spec.twist.evaluate(q)
         located = self.path.locate_evaluate(s, 2)
         origin = located[2][0]
         frames = self.frames.at(s, located)
@@ -598,8 +578,8 @@ def _break_parameters(spec, length, frame_breaks=()):
 
 def _break_kinds(spec, length, frame_breaks=(), soft=()):
     """(breaks, flags): :func:`_break_parameters`, and for each break whether it comes only
-    from the arc lengths in ``soft`` (knots where a round tube's tracks stay C1, see
-    :class:`SmoothingRoll`)."""
+    from the arc lengths in ``soft`` (knots of the trajectory where the caller knows the
+    tracks stay C1, so that :class:`JointSlopes` joins the faces there on a looser test)."""
     soft = np.asarray(soft, dtype=float) / length
     breaks = [float(b) for b in spec.profile.breaks]
     breaks += [float(p) for p, _ in (spec.sections or [])]  # the morph's keys
@@ -685,22 +665,25 @@ def _initial_counts(spec, sampler, segments):
     travel = np.sum(np.abs(np.diff(x, axis=1)), axis=1)
     spans = sum(max(1, len(c.distinct_knots()[0]) - 1) for c in sampler.path.curves)
     # radians the frame turns under the section: a curve of few long spans (FreeCAD's helix:
-    # 2 turns in 2 spans of degree 12) wiggles more than its spans say
+    # 2 turns in 2 spans of degree 12) wiggles more than its spans say, and a curve of many
+    # short ones less (at most SPANS_CAP of them count)
     turned = sampler.path.turning(clip(x, 0.0, 1.0) * sampler.path.length)
     turning = np.sum(np.abs(np.diff(turned, axis=1)), axis=1)
     q = x if spec.twist_along == "Trajectory" else p
     turn = np.sum(np.abs(np.diff(spec.twist.evaluate(q.ravel()).reshape(p.shape), axis=1)), axis=1)
-    if sampler.roll is not None:  # a round tube: its twist is not used
+    if sampler.round:  # a round tube: its twist is not used
         turn = np.zeros(len(segments))
     # the interpolation error falls like h^(DEGREE + 1): below 1e-3 mm, start with as many more
     # samples as that law asks for, instead of finding it out in one more round
     finer = max(1.0, (1e-3 / float(spec.tolerance)) ** (1.0 / (DEGREE + 1)))
-    wiggle = np.ceil(np.maximum(2 * spans * travel, 2 * turning))
+    wiggle = np.ceil(np.maximum(2 * min(spans, SPANS_CAP) * travel, 2 * turning))
     counts = np.minimum(np.ceil((6 + wiggle + np.ceil(turn / (np.pi / 8))) * finer), 400)
     return [int(n) for n in counts]
 
 
 # one-sided first derivative from f(x + k h), k = 0..5 (exact for quintics)
+#: the share of the angle budget a join at a hard break may spend (see :class:`JointSlopes`)
+JOIN_ANGLE_SHARE = 0.1
 _ONE_SIDED = np.array([-137.0 / 60.0, 5.0, -5.0, 10.0 / 3.0, -5.0 / 4.0, 1.0 / 5.0])
 
 
@@ -729,15 +712,22 @@ class JointSlopes:
       mean moves nothing: a jump d of the derivative, split between the sides, costs the
       clamped interpolants about 0.05 (d / 2) h near their end (h the first sample spacing),
       and d h must stay below ``tol`` / 2, which bounds that by tol / 80 (the sampling then
-      checks the faces as always). FreeCAD's helix is two curves whose curvature vectors
-      differ by 1e-5 rad at their joint: its tube is then one face where the jump is below
-      the tolerance, as if the helix were one curve.
+      checks the faces as always), and when the mean turns the normals by less than
+      :data:`JOIN_ANGLE_SHARE` of ``angle`` (the angle budget): d / 2 over the slowest track's
+      speed bounds that turn where the section crosses the trajectory square (the tracks'
+      derivative is then along S_p). A crease the angle criterion must see is kept: forced to
+      the mean, both faces' end slopes would be off the exact cone's by d / 2, which no sampling
+      corrects (an eccentric circle in a Frenet frame on an interpolated path could not be
+      built: 1e-3 rad at every knot against 1e-4). FreeCAD's helix is two curves whose
+      curvature vectors differ by 1e-5 rad at their joint: its tube is then one face where the
+      jump is below the tolerance, as if the helix were one curve.
 
     Calling it with the tracks at ``probes`` returns per segment None or the (start, end)
     derivatives, and sets ``links``: the indices of the interior bounds where two faces join."""
 
-    def __init__(self, bounds, soft, tol=0.0, counts=None, rtol=1e-7):
+    def __init__(self, bounds, soft, tol=0.0, counts=None, rtol=1e-7, angle=np.inf):
         self.soft = list(soft)
+        self.angle = angle
         self.at = list(range(1, len(bounds) - 1))
         self.segments = len(bounds) - 1
         self.rtol = rtol
@@ -768,7 +758,8 @@ class JointSlopes:
             if self.soft[i - 1]:
                 joins = jump <= self.rtol * max(float(norm(right[j]).max()), 1e-300)
             else:
-                joins = jump <= self.hard_limit[j]
+                speed = float(np.min(norm(right[j]), initial=np.inf))
+                joins = jump <= self.hard_limit[j] and 0.5 * jump <= JOIN_ANGLE_SHARE * self.angle * speed
             if not joins:  # two faces: each takes the exact cone's derivative from its own side
                 slopes[i - 1][1], slopes[i][0] = left[j], right[j]
                 continue
@@ -779,6 +770,72 @@ class JointSlopes:
             slopes[-1][1] = -np.einsum("k,k...->...", _ONE_SIDED, end) / self.end_step
             slopes[0][0] = np.einsum("k,k...->...", _ONE_SIDED, start) / self.end_step
         return [None if s[0] is None and s[1] is None else tuple(s) for s in slopes]
+
+
+#: A quintic spline through samples h apart, near a point where the function's second
+#: derivative jumps by J (a kink: every knot of a cubic trajectory, for the tracks of a cone
+#: whose frame does not break there), errs by about KINK_POSITION J h^2 in position and
+#: KINK_SLOPE J h in first derivative (the largest over the kink's place between two samples;
+#: measured, and pinned by tests/core/test_kinks.py).
+KINK_POSITION, KINK_SLOPE = 0.028, 0.133
+#: A kink is sampled across, not made a faces' edge, when the spacing it asks for (from the
+#: laws above) is at least 1 / KINK_SPANS of the intervals beside it: a face costs at least 4
+#: samples, so a kink that asks for no more than ~4 across its interval is cheaper sampled
+#: across, and the faces can run over many knots (a path imported with a knot per mm).
+KINK_SPANS = 4
+#: The first sample count takes 2 samples per knot span of the trajectory for at most this many
+#: spans: a curve of a few long spans can wiggle in each, but one of hundreds (interpolated
+#: through dense points: an imported or measured path) wiggles as its turning says, which the
+#: count takes too. At 2 a span for all of them, a path with a knot per mm got 400 samples
+#: where 38 hold the tolerances (tests/core/test_kinks.py).
+SPANS_CAP = 16
+# one-sided second derivative from f(x + k h), k = 0..5 (exact for quintics)
+_ONE_SIDED_2 = np.array([15.0 / 4.0, -77.0 / 6.0, 107.0 / 6.0, -13.0, 61.0 / 12.0, -5.0 / 6.0])
+
+
+def _kink_candidates(spec, frames):
+    """Arc lengths of the knots where the trajectory is G2 but not G3 and the frame does not
+    break: the cone's pole tracks are C1 there, their second derivative jumps (a kink, see
+    :func:`_kinks_kept`). The Frenet frame of a section that is not a round tube breaks there
+    itself (an edge: :attr:`FrameField.breaks`), a Fixed frame's tracks are the trajectory's
+    own, C2 (no kink)."""
+    if spec.frame_mode == "Fixed":
+        return np.zeros(0)
+    path = spec.trajectory
+    kinks = np.setdiff1d(path.breaks_below(3), path.breaks_below(2))
+    return np.setdiff1d(kinks, frames.breaks)
+
+
+def _kinks_kept(sampler, inner, soft, tol, angle):
+    """The interior bounds and soft flags without the kinks that are sampled across.
+
+    A soft bound is a kink (:func:`_kink_candidates`): a face's edge there lets each side be
+    interpolated to h^6, the faces joined C1 (:class:`JointSlopes`, :func:`_join_c1`) but
+    OCC's integration then needs a face cut there; sampled across, the kink asks for a
+    spacing h with KINK_POSITION J h^2 <= ``tol`` and KINK_SLOPE J h <= ``angle`` / 2 |S_p|
+    (a slope error dS_p turns the normal by |dS_p| / |S_p| where the section crosses the
+    cone square; |S_p| the slowest track's speed). J and the speed are measured by one-sided
+    differences at each kink, over 2 % of the shorter interval beside it, from both sides."""
+    at = [i for i, flag in enumerate(soft) if flag]
+    if not at:
+        return inner, soft
+    bounds = np.array([0.0] + list(inner) + [1.0])
+    idx = np.array(at) + 1
+    width = np.minimum(bounds[idx] - bounds[idx - 1], bounds[idx + 1] - bounds[idx])
+    h = 0.02 * width
+    k = np.arange(len(_ONE_SIDED_2))
+    probes = np.concatenate([bounds[idx][:, None] - h[:, None] * k, bounds[idx][:, None] + h[:, None] * k])
+    g = sampler.tracks(probes.ravel()).reshape(probes.shape + (-1, 3))
+    n = len(idx)
+    left2 = np.einsum("k,jk...->j...", _ONE_SIDED_2, g[:n]) / h[:, None, None] ** 2
+    right2 = np.einsum("k,jk...->j...", _ONE_SIDED_2, g[n:]) / h[:, None, None] ** 2
+    speed = norm(np.einsum("k,jk...->j...", _ONE_SIDED, g[n:]) / h[:, None, None]).min(axis=1)
+    jump = norm(left2 - right2).max(axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        spacing = np.minimum(np.sqrt(tol / (KINK_POSITION * jump)), 0.5 * angle * speed / (KINK_SLOPE * jump))
+    across = set(np.array(at)[~(KINK_SPANS * spacing < width)].tolist())  # J = 0: nan or inf, across
+    kept = [i for i in range(len(inner)) if i not in across]
+    return [inner[i] for i in kept], [soft[i] for i in kept]
 
 
 def _join_c1(segments, fits, links, degree=DEGREE):
@@ -1066,7 +1123,10 @@ def build_cone(spec, prepared=None):
                     "at its %s one profile reaches 0 and the other does not (profile %.4g, profile 2 %.4g): the "
                     "section would flatten to a line there; make both reach 0 or neither" % (where, y1[k], y2[k])
                 )
-    inner, soft = _break_kinds(spec, length, sampler.frames.breaks, sampler.roll.soft if sampler.roll else ())
+    budget = max(angular - section_angle, 0.5 * angular)
+    kinks = _kink_candidates(spec, sampler.frames)
+    inner, soft = _break_kinds(spec, length, np.union1d(sampler.frames.breaks, kinks), kinks)
+    inner, soft = _kinks_kept(sampler, inner, soft, tol_u, budget)
     bounds = [0.0] + inner + [1.0]
     segments = list(zip(bounds[:-1], bounds[1:]))
     if spec.trajectory.closed:  # a ring is interpolated periodically: its ends are needed first
@@ -1076,9 +1136,8 @@ def build_cone(spec, prepared=None):
     else:  # only closed trajectories make periodic cones: the ends come with the first samples
         periodic = False
     counts = _initial_counts(spec, sampler, segments)
-    joints = JointSlopes(bounds, soft, tol_u, counts) if len(segments) > 1 else None
+    joints = JointSlopes(bounds, soft, tol_u, counts, angle=budget) if len(segments) > 1 else None
     turned = []
-    budget = max(angular - section_angle, 0.5 * angular)
     # the slide is held up to half the budget: within AngularTolerance where it can be (the
     # examples' slides are 5-30 % of it), the same-parameter part within the other half where not
     angle = (budget, _normal_angles(sampler.tracks, _section_basis(pieces, sampler.slices), periodic,

@@ -1,11 +1,12 @@
 """Round tubes in a Frenet frame are one C1 surface (GenCone.core.cone: round_section,
-SmoothingRoll, JointSlopes, _join_c1; GenCone.core.bspline: end slopes).
+Prepared.frames, _kink_candidates, JointSlopes, _join_c1; GenCone.core.bspline: end slopes).
 
 At every knot of a cubic B-spline the torsion jumps, so the Frenet frame turns about the
 tangent at a different rate on each side and the pole tracks of a section are only C0 there:
 the surface needs an edge. A circle centred on the trajectory looks the same however it is
-turned, so GenCone turns it by a roll that cancels the jumps; its tracks are then C1, the faces
-are sampled apart with a common end derivative and joined C1. Tested against definitions: the
+turned, so GenCone sweeps it in the rotation-minimizing frame, which does not turn; its tracks
+are then C1 (kinks: their second derivative jumps), and where the kinks are sharp the faces are
+sampled apart with a common end derivative and joined C1. Tested against definitions: the
 derivative an interpolant takes at its ends, the joined curve against its two pieces, the
 tracks' one-sided derivatives, and the tube's points against the circle of radius r about the
 tangent at their own arc length.
@@ -17,9 +18,9 @@ import numpy as np
 import pytest
 
 from GenCone.core.bspline import Nurbs, evaluate_poles, spline_interpolation, spline_interpolations
-from GenCone.core.cone import (ConeSampler, ConeSpec, Section, SmoothingRoll, _break_kinds, _join_c1,
-                               build_cone, prepare_section, round_section)
-from GenCone.core.laws import CurveProfile, PointsProfile
+from GenCone.core.cone import (ConeSampler, ConeSpec, Section, _break_kinds, _join_c1, _kink_candidates,
+                               build_cone, prepare, prepare_section, round_section)
+from GenCone.core.laws import CurveProfile, LinearTwist, PointsProfile
 from GenCone.core.path import Path, nurbs_line
 from test_cone_core import W, square
 from test_cone_core import circle_9 as circle
@@ -94,22 +95,34 @@ def test_round_section_is_a_centred_circle_in_a_frenet_frame():
     assert round_section(tube([circle(2.0)], profile2=PointsProfile([(0, 1), (1, 2)]))) is None
 
 
-def test_the_smoothing_roll_makes_a_round_tube_c1_where_frenet_is_not():
+def test_a_round_tube_is_swept_in_the_rmf_whose_tracks_are_c1_where_frenet_is_not():
     """At the spine's knots the square's tracks (plain Frenet) turn by a visible angle; the
-    circle's, turned by the roll, keep their direction to 1e-6."""
+    circle's, swept in the rotation-minimizing frame (its roll is free), keep their direction
+    to 1e-6, and those knots are the kinks the build looks at (C1 tracks, not edges)."""
     path = cubic_spine()
-    roll = SmoothingRoll(path)
     knots = np.unique(path.curves[0].knots)[1:-1]
-    assert len(roll.soft) == len(knots) and np.all(roll.jumps != 0)
-    np.testing.assert_allclose(roll.soft, path.arc_length_of(0, knots), atol=0)
     for section, smooth in (([circle(2.0)], True), (square(2.0), False)):
         spec = tube(section)
-        sampler = ConeSampler(spec, prepare_section(spec.section, 1e-6))
-        assert (sampler.roll is not None) == smooth
-        for s in roll.soft:
+        prepared = prepare(spec)
+        assert prepared.round_tube == smooth
+        assert prepared.frames.mode == ("RotationMinimizing" if smooth else "Frenet")  # the cubic breaks Frenet
+        sampler = ConeSampler(spec, prepare_section(spec.section, 1e-6), prepared=prepared)
+        kinks = _kink_candidates(spec, prepared.frames)
+        if smooth:
+            np.testing.assert_allclose(kinks, path.arc_length_of(0, knots), atol=1e-9)
+        else:
+            assert len(kinks) == 0  # the Frenet frame itself breaks there
+        for s in path.arc_length_of(0, knots):
             left, right = one_sided(sampler, s / path.length)
             jump = np.linalg.norm(left - right, axis=-1).max() / np.linalg.norm(left, axis=-1).max()
             assert (jump < 1e-6) if smooth else (jump > 1e-4), jump
+
+
+def test_a_round_tube_ignores_the_twist_that_cannot_change_it():
+    """Twisted or not, the round tube's poles are the same (its frame is the RMF, not turned)."""
+    plain = build_cone(tube([circle(2.0)], tol=1e-4))
+    twisted = build_cone(tube([circle(2.0)], tol=1e-4, twist=LinearTwist(90.0)))
+    np.testing.assert_array_equal(plain.patches[0].poles, twisted.patches[0].poles)
 
 
 @pytest.mark.parametrize("tol", [1e-3, 1e-6])
@@ -145,7 +158,8 @@ def test_breaks_of_the_profile_stay_edges_of_a_round_tube():
     corner = CurveProfile([nurbs_line([0.0, 1.0], [0.5, 1.5]), nurbs_line([0.5, 1.5], [1.0, 1.0])])
     spec = tube([circle(2.0)], profile=corner)
     sampler = ConeSampler(spec, prepare_section(spec.section, 1e-5))
-    breaks, soft = _break_kinds(spec, spec.trajectory.length, sampler.frames.breaks, sampler.roll.soft)
+    kinks = _kink_candidates(spec, sampler.frames)
+    breaks, soft = _break_kinds(spec, spec.trajectory.length, np.union1d(sampler.frames.breaks, kinks), kinks)
     hard = [b for b, flag in zip(breaks, soft) if not flag]
     assert hard == [pytest.approx(0.5)]
     assert sum(soft) == 6
@@ -159,15 +173,15 @@ def test_a_steady_profile_crosses_the_joints_where_the_general_search_finds_them
     """Without a profile x(p) = p, so the profile crosses a joint of the trajectory at p =
     joint / L, which _break_kinds takes directly; a profile through two points (the same
     straight x(p), evaluated as a cubic) goes through the search on the grid. Both give the
-    same breaks and kinds (soft knots of a round tube, hard ones of a square)."""
+    same breaks and kinds (kinks of a round tube, hard breaks of a square's Frenet frame)."""
     curves = [circle(2.0)] if section == "round" else square(2.0)
     found = []
     for profile in (None, PointsProfile([(0.0, 1.0), (1.0, 1.0)])):
         spec = tube(curves) if profile is None else tube(curves, profile=profile)
         assert spec.profile.identity_x == (profile is None)
         sampler = ConeSampler(spec, prepare_section(spec.section, 1e-5))
-        soft = sampler.roll.soft if sampler.roll else ()
-        found.append(_break_kinds(spec, spec.trajectory.length, sampler.frames.breaks, soft))
+        kinks = _kink_candidates(spec, sampler.frames)
+        found.append(_break_kinds(spec, spec.trajectory.length, np.union1d(sampler.frames.breaks, kinks), kinks))
     (direct, kinds), (searched, kinds2) = found
     assert len(direct) == 6
     np.testing.assert_allclose(direct, searched, rtol=0, atol=1e-12)
@@ -214,3 +228,13 @@ def test_the_turning_of_a_helix_is_its_angle():
     np.testing.assert_allclose(total, [2 * np.pi, 4 * np.pi], rtol=1e-3)
     line = Path([nurbs_line([0, 0, 0], [0, 0, 10])])
     assert line.turning(np.array([10.0]))[0] == 0.0
+
+
+def test_a_round_tube_keeps_a_frenet_frame_that_does_not_break():
+    """On a helix (one quintic through 161 points of it: its Frenet frame turns steadily, no
+    knot breaks it) the round tube keeps the Frenet frame, cheaper than the RMF's nodes."""
+    t = np.linspace(0.0, 4 * np.pi, 161)
+    knots, poles = spline_interpolation(t, np.c_[15 * np.cos(t), 15 * np.sin(t), 2.4 * t], 5)
+    spec = ConeSpec(Path([Nurbs(5, knots, poles)]), Section.from_curves([circle(2.0)]))
+    prepared = prepare(spec)
+    assert prepared.round_tube and prepared.frames.mode == "Frenet" and prepared.frames.pointwise

@@ -326,7 +326,7 @@ def test_every_violation_is_listed_and_downgraded_rules_only_warn():
 
 def test_the_check_and_the_build_share_one_prepared():
     """prepare(spec) makes the derived data once, when first asked for: the check and the build
-    given the same Prepared use the same frame field (and a round tube's roll); a spec the
+    given the same Prepared use the same frame field (a round tube's RMF); a spec the
     input rules refuse raises nothing when prepared, and a Prepared of another spec is refused."""
     from GenCone.core.cone import ConeSampler, build_cone, prepare, prepare_section
 
@@ -336,12 +336,12 @@ def test_the_check_and_the_build_share_one_prepared():
     prepared = prepare(spec)
     assert "frames" not in vars(prepared)  # nothing made yet
     assert check_spec(spec, prepared=prepared) == []
-    frames, roll = prepared.frames, prepared.roll
-    assert roll is not None  # a round tube in a Frenet frame along a cubic: its roll smooths the knots
+    frames = prepared.frames
+    assert prepared.round_tube and frames.mode == "RotationMinimizing"  # a round tube in a Frenet frame
     build_cone(spec, prepared)
-    assert prepared.frames is frames and prepared.roll is roll
+    assert prepared.frames is frames
     sampler = ConeSampler(spec, prepare_section(spec.section, 1e-3), prepared=prepared)
-    assert sampler.frames is frames and sampler.roll is roll
+    assert sampler.frames is frames and sampler.round
     with pytest.raises(ValueError, match="another ConeSpec"):
         ConeSampler(ConeSpec(spec.trajectory, circle(2.0)), sampler.pieces, prepared=prepared)
     bad = ConeSpec(axis(), circle(5.0), frame_mode="Sideways")

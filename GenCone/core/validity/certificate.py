@@ -151,12 +151,15 @@ def _curvature(d):
 
 def _span_curvature(path, s0, s1):
     """The largest curvature of ``path`` between arc lengths s0 and s1 at _SPAN_SAMPLES points
-    of every knot span of its curves (the intervals' middles are sampled besides)."""
+    of every knot span of its curves that reaches into [s0, s1] (the intervals' middles are
+    sampled besides). Only the spans' ends are located by arc length (its Gauss sums cost more
+    than the curvature: 10 000 spans, a path imported with a knot per mm)."""
     kappa = 0.0
     for i, fast in enumerate(path.fast):
-        t = (fast.a[:, None] + fast.h[:, None] * np.linspace(0.0, 1.0, _SPAN_SAMPLES + 1)[None, :]).ravel()
-        s = path.arc_length_of(i, t)
-        t = t[(s >= s0) & (s <= s1)]
+        ends = path.arc_length_of(i, np.concatenate([fast.a, fast.a + fast.h]))
+        inside = (ends[len(fast.a):] >= s0) & (ends[:len(fast.a)] <= s1)
+        a, h = fast.a[inside], fast.h[inside]
+        t = (a[:, None] + h[:, None] * np.linspace(0.0, 1.0, _SPAN_SAMPLES + 1)[None, :]).ravel()
         if len(t):
             kappa = max(kappa, _curvature(fast.evaluate(t, 2)))
     return kappa

@@ -360,12 +360,20 @@ class PolyCurve:
         js = j if ordered else j[order]
         cuts = np.searchsorted(js, np.arange(len(self.a) + 1))
         used = np.nonzero(cuts[1:] > cuts[:-1])[0]
-        if len(used) > max(self.degree, m // 16):
+        if len(used) > max(self.degree, m // 16) or (not ordered and len(used) > _BATCH_SPANS):
             acc = coef[j, rows - 1]
             for k in range(rows - 2, -1, -1):
                 acc = acc * tau[:, None] + coef[j, k]
             return acc
-        powers = _powers(tau if ordered else tau[order], rows).T
+        powers = _powers(tau if ordered else tau[order], rows)
+        counts = cuts[1:][used] - cuts[:-1][used]
+        if ordered and len(used) > _BATCH_SPANS and np.all(counts == counts[0]):
+            # many spans of as many points each, in order (an arc-length table over hundreds
+            # of knot spans): one stacked product over the spans instead of one per span
+            # (10 000 spans: 10 000 numpy calls)
+            stacked = powers.reshape(rows, len(used), counts[0]).transpose(1, 2, 0)
+            return np.matmul(stacked, coef[used]).reshape(m, -1)
+        powers = powers.T
         out = np.empty((m, coef.shape[-1]))
         # OpenBLAS threads a product of more than 2^18 multiply-adds, and its sleeping second
         # thread then takes milliseconds to wake when the other core is busy: keep below that
@@ -411,6 +419,10 @@ class PolyCurve:
 
     def __call__(self, t):
         return self.evaluate(t)[0]
+
+
+#: above this many spans holding points, :meth:`PolyCurve._sum` takes one stacked product
+_BATCH_SPANS = 32
 
 
 def _powers(tau, rows):

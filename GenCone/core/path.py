@@ -78,6 +78,13 @@ def _start_steps(degree):
     return steps
 
 
+#: Where :class:`ArcLength` evaluates the speed on an interval [a, a + h], as a + h x: the
+#: Gauss nodes of its halves, of itself, of [a, q1] and of [mid, q3], then q1, q3 and mid; and
+#: the widths of those five Gauss intervals in h
+_TABLE_POINTS = np.concatenate([0.5 * _GL_X, 0.5 + 0.5 * _GL_X, _GL_X, 0.25 * _GL_X, 0.5 + 0.25 * _GL_X,
+                                [0.25, 0.75, 0.5]])
+_TABLE_WIDTHS = np.array([0.5, 0.5, 1.0, 0.25, 0.25])
+
 #: 16 points a knot span for :meth:`Path.turning`
 _TURNING_STEPS = np.linspace(0.0, 1.0, 17)[:-1]
 
@@ -112,19 +119,19 @@ class ArcLength:
             n = len(a)
             h = b - a
             mid, q1, q3 = a + 0.5 * h, a + 0.25 * h, a + 0.75 * h
-            starts = np.concatenate([a, mid, a, a, mid])
-            widths = np.concatenate([0.5 * h, 0.5 * h, h, 0.25 * h, 0.25 * h])
-            nodes = (starts[:, None] + widths[:, None] * _GL_X[None, :]).ravel()
-            speed_all = _speed(curve, np.concatenate([nodes, q1, q3, mid]))  # the speed alone: 1/3 of the work
-            m = len(nodes)
-            integrals = widths * (speed_all[:m].reshape(5 * n, -1) @ _GL_W)
-            left, right, whole, s1_part, s3_part = integrals.reshape(5, n)
+            # the points of each interval together, intervals in order (a is sorted): their
+            # knot spans come in order, one stacked product over the spans (PolyCurve._sum)
+            speeds = _speed(curve, (a[:, None] + h[:, None] * _TABLE_POINTS[None, :]).ravel()).reshape(n, -1)
+            integrals = (speeds[:, :-3].reshape(n, 5, -1) @ _GL_W) * (h[:, None] * _TABLE_WIDTHS[None, :])
+            left, right, whole, s1_part, s3_part = integrals.T
+            speed_all = speeds.max(initial=0.0)
+            speed_at = speeds[:, -3:].T  # at q1, q3 and mid
             lengths = left + right
             ends = curve.evaluate(np.concatenate([a, b]), 2, left=np.arange(2 * n) >= n)  # b from the left
             speed = norm(ends[1])
             if level == 0:
                 total = float(np.sum(lengths))
-                vmax = max(float(speed_all.max(initial=0.0)), float(speed.max(initial=0.0)), 1e-300)
+                vmax = max(float(speed_all), float(speed.max(initial=0.0)), 1e-300)
             converged = np.abs(lengths - whole) <= rtol * np.maximum(lengths, total * 1e-3) + 1e-300
             ok = speed > 1e-9 * vmax
             safe = np.where(ok, speed, 1.0)
@@ -137,7 +144,7 @@ class ArcLength:
             j = np.concatenate([np.arange(n)] * 3)  # (np.tile: 5x the cost)
             coef = _quintic(piece)
             t_at = _hermite(coef, lengths, j, np.concatenate([s1_part, left + s3_part, left])).reshape(3, n)
-            err = np.abs(t_at - np.stack([q1, q3, mid])) * speed_all[m:m + 3 * n].reshape(3, n)
+            err = np.abs(t_at - np.stack([q1, q3, mid])) * speed_at
             err = err.max(axis=0)
             bad = ~converged | ((err > inverse_tol * max(total, 1e-300)) & ~newton)
             if level == depth:
@@ -149,7 +156,7 @@ class ArcLength:
                 done.append(piece)
                 break
             done.append(tuple(x[~bad] for x in piece))
-            a, b = np.concatenate([a[bad], mid[bad]]), np.concatenate([mid[bad], b[bad]])
+            a, b = np.stack([a[bad], mid[bad]], axis=1).ravel(), np.stack([mid[bad], b[bad]], axis=1).ravel()
         table = [np.concatenate(column) for column in zip(*done)]
         order = np.argsort(table[0])
         self._set_table(tuple(column[order] for column in table))

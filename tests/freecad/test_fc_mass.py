@@ -11,6 +11,7 @@ import FreeCAD
 import Part
 import pytest
 
+from GenCone.core import cone as cone_module
 from GenCone.occ import build_shape, cone_spec
 from GenCone.occ import build as occ_build
 
@@ -118,14 +119,19 @@ def test_elliptic_tube_along_an_arc_with_planar_caps():
     assert relative(lateral, ellipse.Length * L) < 1e-6
 
 
-def test_the_face_size_rule_is_what_keeps_the_volume():
+def test_the_face_size_rule_is_what_keeps_the_volume(monkeypatch):
     """The same rectangle ring with faces of 4x the spans the rule allows (POINTS_PER_SPAN 1
     instead of 4): OCC's volume moves off by far more than 1e-6, so the rule is what holds it.
     Sampled for the Tolerance alone (AngularTolerance out of the way): the normals' criterion
-    adds samples, whose smoother faces OCC integrates better even with 4x the spans."""
+    adds samples, whose smoother faces OCC integrates better even with 4x the spans. The
+    spline's knots are sampled across (KINK_SPANS infinite: no kink is an edge), so the surface
+    is one of many spans (494 knots; with the kinks kept, as by default at this Tolerance, it
+    has 337, in faces cut at the kinks, and OCC's volume holds to 2.4e-10 with either rule)."""
     spine = closed_spine()
     spec = cone_spec(spine, rectangle(2.0, 6.0), frame="RotationMinimizing", tolerance=1e-6, angular_tolerance=1.0)
+    monkeypatch.setattr(cone_module, "KINK_SPANS", math.inf)
     _, geometry = build_shape(spec, check=False, guard=False)
+    assert len(geometry.segments) == 1 and len(geometry.patches[0].u_knots) > 400
     exact = 12.0 * spine.Length
     good = occ_build.cone_shape(geometry).Volume
     saved = occ_build.POINTS_PER_SPAN

@@ -18,6 +18,7 @@ import pytest
 
 import seams
 from helpers import EXAMPLES
+from GenCone.core.cone import prepare
 from GenCone.core.frames import FRAME_MODES
 from GenCone.occ import build_shape, cone_spec
 
@@ -279,6 +280,30 @@ def test_frame_mode_seams(frame, kind, along):
         creases += [seams.Crease(c.name, c.distance, min_angle=1e-5) for c in knot_planes(path)]
     report = seams.check_seams(shape, creases, SAMPLES)
     _report("%s %s %s" % (frame, kind, along), report)
+
+
+def two_arcs_path():
+    """A quarter arc of radius 30 in XY, then a quarter arc of radius 20 rising from its end
+    in the plane of its end tangent and Z: a G1 joint where the curvature plane turns by 90
+    degrees (the Frenet frame turns there)."""
+    r1, r2 = 30.0, 20.0
+    s = math.sqrt(0.5)
+    a1 = Part.Arc(V(0, 0, 0), V(r1 * s, r1 - r1 * s, 0), V(r1, r1, 0)).toShape()
+    a2 = Part.Arc(V(r1, r1, 0), V(r1, r1 + r2 * s, r2 - r2 * s), V(r1, r1 + r2, r2)).toShape()
+    return Part.Wire([a1, a2])
+
+
+def test_a_round_tube_is_smooth_where_the_frenet_frame_turns_at_a_g1_joint():
+    """A circle in a Frenet frame along two arcs whose curvature planes differ: the exact tube
+    is G1 at the joint, and the Frenet frame turns there by 90 degrees; a round tube is swept
+    in the rotation-minimizing frame instead (the same tube, no turn), so its faces meet G1
+    (1.3e-11 rad measured; 2e-6 while the Frenet frame's turn was smoothed by a roll)."""
+    path = two_arcs_path()
+    spec = cone_spec(path, Part.makeCircle(2.0), frame="Frenet")
+    assert prepare(spec).frames.mode == "RotationMinimizing"
+    shape, _ = build_shape(spec)
+    report = seams.check_seams(shape, cap_creases(path), SAMPLES)
+    _report("round tube across a G1 joint of two arcs", report)
 
 
 # --- face-size cuts: one surface cut into faces ---------------------------------------------

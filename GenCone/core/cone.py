@@ -30,7 +30,7 @@ from typing import List, Optional, Tuple
 
 import numpy as np
 
-from .bspline import Nurbs, basis_derivatives, distinct_knots, evaluate_poles, find_span, spline_interpolation
+from .bspline import Nurbs, _product, basis_derivatives, distinct_knots, evaluate_poles, find_span, spline_interpolation
 from .errors import InputError, NonPlanarSectionError, OpenSectionError, ProfileError, ValidityError
 from .linalg import clip, cross, norm
 from .frames import FRAME_MODES, make_frames, unit_tangent
@@ -492,7 +492,7 @@ class ConeSampler:
         # one (3m, 3) x (3, K) product: einsum does not use BLAS here (150 placements of
         # bench_tube's helix: 0.14 -> 0.01 ms)
         m, k = len(maps), len(self.section_poles)
-        out = (maps.reshape(3 * m, 3) @ self.section_poles.T).reshape(m, 3, k).transpose(0, 2, 1)
+        out = _product(maps.reshape(3 * m, 3), self.section_poles.T).reshape(m, 3, k).transpose(0, 2, 1)
         return out + origin[:, None, :]
 
 
@@ -979,10 +979,12 @@ def _normal_angles(fn, basis, periodic, shift=None, slide_cap=None):
     values_basis, derivs_basis, second_basis = basis
 
     def apply(matrix, rows):
-        """``matrix`` (U, K) applied to every row of poles (m, K, 3): (m, U, 3), by one matrix
-        product (einsum does not use BLAS: 5 ms -> 0.1 ms on bench_tube's B-spline tube)."""
+        """``matrix`` (U, K) applied to every row of poles (m, K, 3): (m, U, 3), by matrix
+        products (einsum does not use BLAS: 5 ms -> 0.1 ms on bench_tube's B-spline tube) in
+        blocks that keep OpenBLAS on one thread (one product of that tube's 800 000
+        multiply-adds took 17 ms while the other core was busy: :func:`bspline._product`)."""
         m, k, d = rows.shape
-        flat = matrix @ rows.transpose(1, 0, 2).reshape(k, m * d)
+        flat = _product(matrix, rows.transpose(1, 0, 2).reshape(k, m * d))
         return flat.reshape(len(matrix), m, d).transpose(1, 0, 2)
 
     def surface(rows, row_derivs):

@@ -106,13 +106,22 @@ def _match(first, key):
     of ``first`` (thesis III.2.3.2.2)."""
     u = np.linspace(0.0, 1.0, _PROBES, endpoint=not first.closed)
     target = first.at(u)
+
+    def costs(starts, reverse):
+        """The cost of each start: the points of :meth:`KeySection.at` with that start, all
+        starts in one evaluation of the key (one per start made a morph's plan 0.2 s), each
+        summed as one start's would be."""
+        w = (starts[:, None] - u[None, :]) if reverse else (starts[:, None] + u[None, :])
+        if key.closed:
+            w = np.mod(w, 1.0)
+        points = key.path.point(np.clip(w, 0.0, 1.0).ravel() * key.path.length).reshape(w.shape + (-1,))
+        return [float(np.sum((at - target) ** 2)) for at in points]
+
     best = None
     shifts = np.linspace(0.0, 1.0, _PROBES, endpoint=False) if key.closed else np.zeros(1)
     for reverse in (False, True):
         starts = shifts + (1.0 if (reverse and not key.closed) else 0.0)
-        for shift in starts:
-            key.shift, key.reverse = float(shift), reverse
-            cost = float(np.sum((key.at(u) - target) ** 2))
+        for shift, cost in zip(starts, costs(starts, reverse)):
             if best is None or cost < best[0]:
                 best = (cost, float(shift), reverse)
     key.shift, key.reverse = best[1], best[2]
@@ -122,11 +131,8 @@ def _match(first, key):
         lo, hi = key.shift - step, key.shift + step
         for _ in range(40):
             m1, m2 = lo + (hi - lo) * 0.382, lo + (hi - lo) * 0.618
-            costs = []
-            for m in (m1, m2):
-                key.shift = m % 1.0
-                costs.append(float(np.sum((key.at(u) - target) ** 2)))
-            if costs[0] < costs[1]:
+            c1, c2 = costs(np.array([m1 % 1.0, m2 % 1.0]), key.reverse)
+            if c1 < c2:
                 hi = m2
             else:
                 lo = m1

@@ -52,9 +52,13 @@ def _too_hard_at(what, tol, angle, seg, err, mids, i, reason):
 def central_difference(fn, x, lo, hi, periodic=False, step=1e-6, at=None):
     """Derivatives of ``fn`` (values (m, ...)) at ``x`` in [lo, hi] by differences of a step
     ``step`` (hi - lo): central inside, second-order one-sided within a step of an end (unless
-    ``periodic``). Truncation (step w)^2 / 6 relative for a function turning w radians per unit,
-    rounding eps / step: both far below the 1e-4 rad the angles are judged against. ``at``: the
-    values at ``x`` when known (the one-sided differences use them)."""
+    ``periodic``), from the three points one, two and three steps inside and not from ``x``
+    itself: at an end that is a joint of the trajectory, p L lands on either curve by rounding,
+    and the other curve's point, nanometres off, over a step of 1e-6 of the interval gave an end
+    derivative 6e-5 off that no sampling could correct (FreeCAD's 64-turn helix). Truncation
+    (step w)^2 / 6 relative (11/6 one-sided) for a function turning w radians per unit, rounding
+    eps / step: both far below the 1e-4 rad the angles are judged against. ``at``: the values at
+    ``x`` when known (unused: kept for the callers)."""
     x = np.asarray(x, dtype=float)
     lo = np.broadcast_to(np.asarray(lo, dtype=float), x.shape)
     hi = np.broadcast_to(np.asarray(hi, dtype=float), x.shape)
@@ -65,9 +69,9 @@ def central_difference(fn, x, lo, hi, periodic=False, step=1e-6, at=None):
     side = back | ahead
     c, e, hc, he = x[~side], x[side], h[~side], h[side]
     direction = np.where(back[side], -1.0, 1.0)
-    # central: f(x + h) - f(x - h) over 2h; one-sided: -3 f(x) + 4 f(x +- h) - f(x +- 2h) over +-2h
-    points = np.concatenate([c + hc, c - hc, e + direction * he, e + 2 * direction * he]
-                            + ([] if at is not None else [e]))
+    # central: f(x + h) - f(x - h) over 2h; one-sided: -5 f(x +- h) + 8 f(x +- 2h) - 3 f(x +- 3h)
+    # over +-2h (exact for quadratics)
+    points = np.concatenate([c + hc, c - hc, e + direction * he, e + 2 * direction * he, e + 3 * direction * he])
     if periodic:  # every difference is central then (k = 0): wrap both neighbours into the period
         base, width = np.tile(lo, 2), np.tile(hi - lo, 2)
         points = base + np.mod(points - base, width)
@@ -77,8 +81,8 @@ def central_difference(fn, x, lo, hi, periodic=False, step=1e-6, at=None):
     shape = (-1,) + (1,) * (v.ndim - 1)
     out[~side] = (v[:m] - v[m:2 * m]) / (2.0 * hc.reshape(shape))
     if k:
-        f0 = at[side] if at is not None else v[2 * m + 2 * k:]
-        one = (-3.0 * f0 + 4.0 * v[2 * m:2 * m + k] - v[2 * m + k:2 * m + 2 * k]) / (2.0 * he.reshape(shape))
+        f1, f2, f3 = v[2 * m:2 * m + k], v[2 * m + k:2 * m + 2 * k], v[2 * m + 2 * k:]
+        one = (-5.0 * f1 + 8.0 * f2 - 3.0 * f3) / (2.0 * he.reshape(shape))
         out[side] = one * direction.reshape(shape)
     return out
 

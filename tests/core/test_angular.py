@@ -55,6 +55,21 @@ def test_differences_are_exact_to_rounding_inside_and_at_the_ends():
     assert np.abs(central_difference(f, x, 0.0, 2.0) - exact).max() < 1e-7
 
 
+def test_central_differences_at_an_end_do_not_read_the_end_itself():
+    """At a segment's end that is a joint of the trajectory, p L lands on either curve by
+    rounding: the value there may be the other curve's, nanometres off. The one-sided
+    difference at the end reads only points inside (FreeCAD's 64-turn helix had an end
+    derivative 6e-5 off from one such value, over a step of 1e-6 of the segment)."""
+    def f(x):
+        values = np.stack([np.sin(3 * x), x ** 2], axis=1)
+        values[x >= 1.0] += 3e-9  # the other curve's point at the end, 3 nm off
+        values[x <= 0.0] -= 3e-9
+        return values
+    x = np.array([0.0, 1.0])
+    exact = np.stack([3 * np.cos(3 * x), 2 * x], axis=1)
+    assert np.abs(central_difference(f, x, 0.0, 1.0) - exact).max() < 1e-7
+
+
 @pytest.mark.parametrize("bad", [0.0, -1.0, float("nan"), float("inf"), "x", None])
 def test_a_bad_angular_tolerance_names_the_property(bad):
     spec = ConeSpec(Path(arc(10.0, 2.0)), circle(1.0), angular_tolerance=bad)

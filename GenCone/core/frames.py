@@ -302,9 +302,26 @@ class FrameField:
     def _rmf_at(self, index, s, x, tangent):
         """RMF normals on curve ``index`` at arc lengths s with positions x and unit tangents."""
         ns = self.node_s[index]
-        k = clip(np.searchsorted(ns, s, side="right") - 1, 0, len(ns) - 1)
-        step = double_reflection(self.node_x[index][k], self.node_t[index][k], x, tangent)
-        q = quat.multiply(step, self.node_q[index][k])
+        last = len(ns) - 1
+        k = clip(np.searchsorted(ns, s, side="right") - 1, 0, last)
+        nx, nt, nq = self.node_x[index], self.node_t[index], self.node_q[index]
+        q = quat.multiply(double_reflection(nx[k], nt[k], x, tangent), nq[k])
+        if last > 0:
+            # carried from the nodes on both sides and blended by a quintic smoothstep, so the
+            # frame is C2 across the nodes: carried from one node alone, by a double reflection
+            # whose second derivative differs at the two ends of a step, its second derivative
+            # jumps at every node (by twice its size near the tight bend of FreeCAD's 64-turn
+            # helix), a kink of the pole tracks under which the normals' sampling could not
+            # converge. The two frames differ by the method's error (3e-9 rad on a helix).
+            k1 = np.minimum(k + 1, last)
+            q1 = quat.multiply(double_reflection(nx[k1], nt[k1], x, tangent), nq[k1])
+            q1 = np.where(np.sum(q * q1, axis=-1, keepdims=True) < 0.0, -q1, q1)
+            gap = ns[k1] - ns[k]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                u = np.where(gap > 0, clip((s - ns[k]) / np.where(gap > 0, gap, 1.0), 0.0, 1.0), 0.0)
+            w = (u * u * u * (10.0 - 15.0 * u + 6.0 * u * u))[:, None]
+            q = (1.0 - w) * q + w * q1
+            q = q / norm(q, keepdims=True)
         frames = quat.to_matrix(q)
         normal = frames[..., 0]
         normal = unit(normal - np.sum(normal * tangent, axis=-1, keepdims=True) * tangent)

@@ -81,3 +81,37 @@ def test_its_volume_is_pappus_as_freecad_reads_it(tube):
     edge, cone = tube
     exact = math.pi * RADIUS ** 2 * edge.Length
     assert abs(cone.Shape.Volume / exact - 1) < 1e-6
+
+
+def test_a_circle_along_freecad_s_64_turn_helix_builds_within_its_tolerances():
+    """FreeCAD's makeHelix beyond 32 turns is no helix: 392 poles of degree 14, C1 knots every
+    13.5 parameter units, then one span over the last 7.5 turns, which bends down to a radius
+    of 2.2 mm (the tube's 2 mm is 0.9 of it). Its round tube was refused ("cannot reach
+    AngularTolerance") where the rotation-minimizing frame, carried from one node only, had its
+    second derivative jump at a node, and where a segment's end landed on the next curve's
+    point; both are smooth now. The tube: one valid solid, at distance 2 from the spine within
+    Tolerance, normals radial within AngularTolerance, Pappus' volume to 1e-6."""
+    doc = FreeCAD.newDocument("Helix64")
+    try:
+        spine = doc.addObject("Part::Feature", "Spine")
+        spine.Shape = Part.makeHelix(12, 12 * 64, 20)
+        circle = doc.addObject("Part::Feature", "Circle")
+        circle.Shape = Part.Wire(Part.makeCircle(2.0))
+        cone = GenCone.make_cone(spine, circle, doc=doc)
+        edge = spine.Shape.Edges[0]
+        assert edge.Curve.Degree == 14 and edge.Curve.NbPoles == 392  # FreeCAD's own curve
+        assert cone.Status == "OK" and cone.Shape.isValid() and len(cone.Shape.Solids) == 1
+        assert abs(cone.Shape.Volume / (math.pi * 4.0 * edge.Length) - 1) < 1e-6
+        curve, lo, hi = edge.Curve, edge.FirstParameter, edge.LastParameter
+        worst = 0.0
+        for face in lateral_faces(cone.Shape):
+            u0, u1, v0, v1 = face.ParameterRange
+            for i in range(7):
+                for j in range(7):
+                    point = face.Surface.value(u0 + (u1 - u0) * i / 6, v0 + (v1 - v0) * j / 6)
+                    t = min(max(curve.parameter(point), lo), hi)
+                    worst = max(worst, abs((point - curve.value(t)).Length - 2.0))
+        assert worst <= cone.Tolerance
+        assert seams.tube_normal_error(cone.Shape, edge, grid=6) <= cone.AngularTolerance
+    finally:
+        FreeCAD.closeDocument(doc.Name)

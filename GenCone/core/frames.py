@@ -301,6 +301,12 @@ class FrameField:
 
     def _rmf_at(self, index, s, x, tangent):
         """RMF normals on curve ``index`` at arc lengths s with positions x and unit tangents."""
+        if self.straight[index]:
+            # a straight curve (poles on the chord to 1e-9 of its length): its tangent does not
+            # turn, so the frame is its first node's all along (a double reflection between two
+            # points of one line is the identity); only the numpy calls of one projection
+            first = quat.to_matrix(self.node_q[index][:1])[0][:, 0]
+            return unit(first[None, :] - (tangent @ first)[:, None] * tangent)
         ns = self.node_s[index]
         last = len(ns) - 1
         k = clip(np.searchsorted(ns, s, side="right") - 1, 0, last)

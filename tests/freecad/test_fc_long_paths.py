@@ -16,7 +16,7 @@ import pytest
 
 import GenCone
 import seams
-from helpers import lateral_faces
+from helpers import distance_to_curve, lateral_faces, surface_samples
 
 V = FreeCAD.Vector
 RADIUS = 1.5
@@ -28,6 +28,13 @@ def imported_path(n):
     curve = Part.BSplineCurve()
     curve.interpolate([V(i, 2.0 * math.sin(0.05 * i), 1.5 * (math.cos(0.031 * i) - 1.0)) for i in range(n)])
     return curve.toShape()
+
+
+def radial_error(shape, edge, radius, n):
+    """Largest | distance to the spine - radius | over an n x n grid of each lateral face
+    (OCC's evaluation and projection)."""
+    return max(abs(distance_to_curve(edge, point) - radius)
+               for face in lateral_faces(shape) for point in surface_samples(face, n))
 
 
 @pytest.fixture(scope="module")
@@ -64,16 +71,7 @@ def test_its_seams_are_smooth_and_only_the_caps_are_creases(tube):
 
 def test_the_tube_is_at_distance_r_from_the_spine_with_radial_normals(tube):
     edge, cone = tube
-    curve, lo, hi = edge.Curve, edge.FirstParameter, edge.LastParameter
-    worst = 0.0
-    for face in lateral_faces(cone.Shape):
-        u0, u1, v0, v1 = face.ParameterRange
-        for i in range(13):
-            for j in range(13):
-                point = face.Surface.value(u0 + (u1 - u0) * i / 12, v0 + (v1 - v0) * j / 12)
-                t = min(max(curve.parameter(point), lo), hi)
-                worst = max(worst, abs((point - curve.value(t)).Length - RADIUS))
-    assert worst <= cone.Tolerance
+    assert radial_error(cone.Shape, edge, RADIUS, 13) <= cone.Tolerance
     assert seams.tube_normal_error(cone.Shape, edge, grid=12) <= cone.AngularTolerance
 
 
@@ -102,16 +100,7 @@ def test_a_circle_along_freecad_s_64_turn_helix_builds_within_its_tolerances():
         assert edge.Curve.Degree == 14 and edge.Curve.NbPoles == 392  # FreeCAD's own curve
         assert cone.Status == "OK" and cone.Shape.isValid() and len(cone.Shape.Solids) == 1
         assert abs(cone.Shape.Volume / (math.pi * 4.0 * edge.Length) - 1) < 1e-6
-        curve, lo, hi = edge.Curve, edge.FirstParameter, edge.LastParameter
-        worst = 0.0
-        for face in lateral_faces(cone.Shape):
-            u0, u1, v0, v1 = face.ParameterRange
-            for i in range(7):
-                for j in range(7):
-                    point = face.Surface.value(u0 + (u1 - u0) * i / 6, v0 + (v1 - v0) * j / 6)
-                    t = min(max(curve.parameter(point), lo), hi)
-                    worst = max(worst, abs((point - curve.value(t)).Length - 2.0))
-        assert worst <= cone.Tolerance
+        assert radial_error(cone.Shape, edge, 2.0, 7) <= cone.Tolerance
         assert seams.tube_normal_error(cone.Shape, edge, grid=6) <= cone.AngularTolerance
     finally:
         FreeCAD.closeDocument(doc.Name)

@@ -1007,8 +1007,7 @@ def _normal_angles(fn, basis, periodic, shift=None, slide_cap=None):
             x = np.array([key[2] for key in keys])[todo]
             lo = np.array([key[0] for key in keys])[todo]
             hi = np.array([key[1] for key in keys])[todo]
-            at = np.concatenate([values for _, _, _, values, _, _ in ready])[todo]
-            for key, d in zip([k for k, t in zip(keys, todo) if t], central_difference(fn, x, lo, hi, periodic, at=at)):
+            for key, d in zip([k for k, t in zip(keys, todo) if t], central_difference(fn, x, lo, hi, periodic)):
                 known[key] = d
         exact = np.stack([known[key] for key in keys])
         spline, spline2 = _spline_derivatives([(kn, po) for _, kn, po, *_ in ready],

@@ -49,7 +49,7 @@ def _too_hard_at(what, tol, angle, seg, err, mids, i, reason):
     )
 
 
-def central_difference(fn, x, lo, hi, periodic=False, step=1e-6, at=None):
+def central_difference(fn, x, lo, hi, periodic=False, step=1e-6):
     """Derivatives of ``fn`` (values (m, ...)) at ``x`` in [lo, hi] by differences of a step
     ``step`` (hi - lo): central inside, second-order one-sided within a step of an end (unless
     ``periodic``), from the three points one, two and three steps inside and not from ``x``
@@ -57,8 +57,7 @@ def central_difference(fn, x, lo, hi, periodic=False, step=1e-6, at=None):
     and the other curve's point, nanometres off, over a step of 1e-6 of the interval gave an end
     derivative 6e-5 off that no sampling could correct (FreeCAD's 64-turn helix). Truncation
     (step w)^2 / 6 relative (11/6 one-sided) for a function turning w radians per unit, rounding
-    eps / step: both far below the 1e-4 rad the angles are judged against. ``at``: the values at
-    ``x`` when known (unused: kept for the callers)."""
+    eps / step: both far below the 1e-4 rad the angles are judged against."""
     x = np.asarray(x, dtype=float)
     lo = np.broadcast_to(np.asarray(lo, dtype=float), x.shape)
     hi = np.broadcast_to(np.asarray(hi, dtype=float), x.shape)

@@ -9,7 +9,7 @@ from .core.validity import INPUT_RULE, RULES, Finding, check_spec
 from .core.quaternion import to_angles_nbt
 from .objects.cone import GeneralizedCone, inputs_of
 from .occ import build_shape
-from .occ.inputs import cone_spec, law_input
+from .occ.inputs import cone_spec, law_input, orientation_law
 
 
 def _as_document_input(doc, value, name, created):
@@ -105,10 +105,11 @@ def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", sol
     obj.FrameMode = frame
     obj.UpVector = FreeCAD.Vector(*spec.up_vector)
     obj.SpreadClosingTwist = bool(spread_closing_twist)
-    if spec.orientation is not None:
-        angles = to_angles_nbt(spec.orientation.q)
+    keys = orientation_law(orientation)  # as given: the spec drops keys that only roll a circle
+    if keys is not None:
+        angles = to_angles_nbt(keys.q)
         obj.OrientationKeys = ["%.12g, %.12g, %.12g, %.12g" % tuple(v + 0.0 for v in (x,) + tuple(a))
-                               for x, a in zip(spec.orientation.x, angles)]
+                               for x, a in zip(keys.x, angles)]
     obj.Solid = bool(solid)
     obj.Tolerance = float(tolerance)
     obj.AngularTolerance = float(spec.angular_tolerance)

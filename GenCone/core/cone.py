@@ -121,6 +121,15 @@ class ConeSpec:
     #: how far (radians) the surface's normals may be off the exact cone's
     angular_tolerance: float = 1e-4
 
+    def __post_init__(self):
+        # orientation keys that only turn the section about the tangent leave a centred circle
+        # on itself: the cone is the same without them, and without them its faces are not cut at
+        # the keys (where the polynomial circle, turned two ways, would meet at an angle of its
+        # own error, 3-5e-6 rad)
+        law = self.orientation
+        if law is not None and getattr(law, "roll_only", False) and centred_circle(self) is not None:
+            self.orientation = None
+
 
 @dataclass
 class SectionPiece:
@@ -322,11 +331,21 @@ def round_section(spec):
     knots (the cone's S_pp jumps where the curvature's derivative does) and the surface is sampled
     across them as one, cut into faces only where OCC's integration needs it.
     """
-    if spec.sections or spec.profile2 is not None or spec.profile3 is not None or spec.orientation is not None:
+    if spec.orientation is not None or spec.frame_mode != "Frenet":
         return None
-    if spec.frame_mode != "Frenet" or len(spec.section.curves) != 1 or not spec.section.closed:
+    return centred_circle(spec)
+
+
+def centred_circle(spec):
+    """The radius of the section when it is one whole circle centred on the trajectory (the
+    section's origin) in the section plane, scaled alike in x and y (no second or third profile,
+    no key sections), else None: a section that any turn about the tangent leaves on itself."""
+    section = getattr(spec, "section", None)
+    if spec.sections or spec.profile2 is not None or spec.profile3 is not None or section is None:
         return None
-    arc = CircularArc.of(spec.section.curves[0])
+    if len(section.curves) != 1 or not section.closed:
+        return None
+    arc = CircularArc.of(section.curves[0])
     if arc is None or abs(arc.angle - 2 * np.pi) > 1e-9:
         return None
     if np.linalg.norm(arc.center) > 1e-9 * arc.radius or abs(abs(cross(arc.e1, arc.e2)[2]) - 1) > 1e-12:

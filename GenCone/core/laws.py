@@ -271,6 +271,12 @@ class OrientationLaw:
         self.q = quat.align_signs(np.array([q for _, q in parsed]))
         self.breaks = tuple(float(v) for v in xs[1:-1])
 
+    @property
+    def roll_only(self):
+        """Whether every key only turns the section about the tangent TG (its quaternion's
+        axis is z): slerp between such keys turns it only about TG too."""
+        return bool(np.all(np.abs(self.q[:, 1:3]) <= 1e-15))
+
     def check(self, samples=2001):
         """Raise :class:`ProfileError` where the interpolated orientation tilts the section by
         90 degrees or more out of its plane."""

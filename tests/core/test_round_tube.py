@@ -20,7 +20,7 @@ import pytest
 from GenCone.core.bspline import Nurbs, evaluate_poles, spline_interpolation, spline_interpolations
 from GenCone.core.cone import (ConeSampler, ConeSpec, Section, _break_kinds, _join_c1, _kink_candidates,
                                build_cone, prepare, prepare_section, round_section)
-from GenCone.core.laws import CurveProfile, LinearTwist, PointsProfile
+from GenCone.core.laws import CurveProfile, LinearTwist, OrientationLaw, PointsProfile
 from GenCone.core.path import Path, nurbs_line
 from test_cone_core import W, square
 from test_cone_core import circle_9 as circle
@@ -93,6 +93,24 @@ def test_round_section_is_a_centred_circle_in_a_frenet_frame():
     assert round_section(tube(square(2.0))) is None
     assert round_section(tube([circle(2.0)], frame_mode="RotationMinimizing")) is None
     assert round_section(tube([circle(2.0)], profile2=PointsProfile([(0, 1), (1, 2)]))) is None
+
+
+def test_orientation_keys_that_only_roll_a_centred_circle_are_dropped():
+    """A turn about the tangent leaves a centred circle on itself: such keys go (the cone is
+    then a round tube), in every frame mode; keys that tilt it, or a section that shows its roll
+    (off centre, a square, a second profile), keep them."""
+    rolled = OrientationLaw([(0, 0, 0, 0), (0.5, 0, 0, 90), (1, 0, 0, 30)])
+    assert rolled.roll_only
+    assert not OrientationLaw([(0, 0, 0, 0), (0.5, 1e-3, 0, 90)]).roll_only
+    assert not OrientationLaw([(0, 0, 0, 0), (0.5, 0, 1e-3, 0)]).roll_only
+    spec = tube([circle(2.0)], orientation=rolled)
+    assert spec.orientation is None and round_section(spec) == pytest.approx(2.0)
+    assert tube([circle(2.0)], orientation=rolled, frame_mode="Fixed").orientation is None
+    for kept in (tube([circle(2.0)], orientation=OrientationLaw([(0, 0, 0, 0), (1, 5, 0, 0)])),
+                 tube([circle(2.0, (0.5, 0.0))], orientation=rolled),
+                 tube(square(2.0), orientation=rolled),
+                 tube([circle(2.0)], orientation=rolled, profile2=PointsProfile([(0, 1), (1, 2)]))):
+        assert kept.orientation is not None
 
 
 def test_a_round_tube_is_swept_in_the_rmf_whose_tracks_are_c1_where_frenet_is_not():

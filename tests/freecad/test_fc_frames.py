@@ -174,6 +174,22 @@ def test_orientation_key_tilts_the_end_section(doc):
     assert cone.OrientationKeys == ["0, 0, 0, 0", "1, 30, 0, 0"]
 
 
+def test_keys_that_only_roll_a_circle_stay_in_the_document(doc):
+    """The spec drops orientation keys that only turn a centred circle about the tangent (the
+    tube is the same); the document keeps them, so a section changed later is still rolled."""
+    axis = Part.makeLine(V(0, 0, 0), V(0, 0, 100))
+    cone = GenCone.make_cone(axis, Part.makeCircle(3.0), orientation=[(0, 0, 0, 0), (1, 0, 0, 45)], doc=doc)
+    assert cone.OrientationKeys == ["0, 0, 0, 0", "1, 0, 0, 45"]
+    square = doc.addObject("Part::Feature", "Square")
+    square.Shape = rectangle(5, 5)
+    cone.Section = square
+    doc.recompute()
+    assert cone.Status == "OK"
+    far = [v for v in cone.Shape.Vertexes if v.Point.z > 99]
+    # the square turned by 45 degrees about the axis: its corners on the x and y axes
+    assert min(abs(v.Point.x) for v in far) < 1e-6 and min(abs(v.Point.y) for v in far) < 1e-6
+
+
 def test_old_objects_gain_the_new_frame_properties(doc):
     """A cone saved before the frames issue (schema 1: FrameMode Frenet/Fixed, no UpVector,
     SpreadClosingTwist, OrientationKeys) is migrated on restore and still recomputes."""

@@ -306,6 +306,26 @@ def test_a_round_tube_is_smooth_where_the_frenet_frame_turns_at_a_g1_joint():
     _report("round tube across a G1 joint of two arcs", report)
 
 
+@pytest.mark.parametrize("frame", FRAME_MODES)
+def test_a_circle_rolled_by_orientation_keys_is_smooth_at_the_keys(frame):
+    """Orientation keys that only turn a centred circle about the tangent leave the tube as it
+    is: no seam at the keys (there the polynomial circle, turned two ways, met at 3-5e-6 rad
+    when the keys were applied), and the same faces and volume as without them; keys that also
+    tilt the circle are kept (they move the tube)."""
+    path = bspline_path()
+    rolled = [(0, 0, 0, 0), (0.5, 0, 0, 90), (1, 0, 0, 30)]
+    spec = cone_spec(path, Part.makeCircle(2.0), frame=frame, orientation=rolled)
+    assert spec.orientation is None
+    shape, _ = build_shape(spec)
+    plain, _ = build_shape(cone_spec(path, Part.makeCircle(2.0), frame=frame))
+    assert len(shape.Faces) == len(plain.Faces)
+    assert abs(shape.Volume - plain.Volume) <= 1e-9 * plain.Volume
+    report = seams.check_seams(shape, cap_creases(path, fixed=frame == "Fixed"), SAMPLES)
+    _report("circle rolled by orientation keys, %s" % frame, report)
+    tilted = cone_spec(path, Part.makeCircle(2.0), frame=frame, orientation=[(0, 0, 0, 0), (0.5, 10, 0, 90)])
+    assert tilted.orientation is not None
+
+
 # --- face-size cuts: one surface cut into faces ---------------------------------------------
 
 def test_a_long_round_tube_cut_into_faces_is_smooth_across_the_cuts():

@@ -675,6 +675,17 @@ def _break_kinds(spec, length, frame_breaks=(), soft=()):
     return merged, flags
 
 
+#: the AngularTolerance (rad) the first counts below hold without more samples: the normals'
+#: error falls like h^DEGREE, so a tighter one starts with (ANGLE_FIRST / angle)^(1 / DEGREE)
+#: times as many (bench_tube's tubes: 1.4-1.6 x at 1e-4, 2.1-2.5 x at 1e-5)
+ANGLE_FIRST = 1e-3
+#: the first counts are this much above what the error laws ask: a round more of the sampling
+#: (another evaluation of the cone and of the normals' estimate, 3-5 ms on a tube) costs more
+#: than the few samples (bench_tube's tubes, 1e-5..1e-3 mm and rad: one round from 1.15 up,
+#: two below 1.1)
+FIRST_MARGIN = 1.2
+
+
 def _initial_counts(spec, sampler, segments):
     """A first sample count for each u segment (p0, p1), from what makes the tracks wiggle
     (all segments in one evaluation of the laws)."""
@@ -692,9 +703,11 @@ def _initial_counts(spec, sampler, segments):
     turn = np.sum(np.abs(np.diff(spec.twist.evaluate(q.ravel()).reshape(p.shape), axis=1)), axis=1)
     if sampler.round:  # a round tube: its twist is not used
         turn = np.zeros(len(segments))
-    # the interpolation error falls like h^(DEGREE + 1): below 1e-3 mm, start with as many more
-    # samples as that law asks for, instead of finding it out in one more round
-    finer = max(1.0, (1e-3 / float(spec.tolerance)) ** (1.0 / (DEGREE + 1)))
+    # the interpolation error falls like h^(DEGREE + 1) and the normals' like h^DEGREE: below
+    # 1e-3 mm or ANGLE_FIRST rad, start with as many more samples as those laws ask for, instead
+    # of finding it out in one more round
+    finer = max(1.0, (1e-3 / float(spec.tolerance)) ** (1.0 / (DEGREE + 1)),
+                (ANGLE_FIRST / float(spec.angular_tolerance)) ** (1.0 / DEGREE)) * FIRST_MARGIN
     wiggle = np.ceil(np.maximum(2 * min(spans, SPANS_CAP) * travel, 2 * turning))
     counts = np.minimum(np.ceil((6 + wiggle + np.ceil(turn / (np.pi / 8))) * finer), 400)
     return [int(n) for n in counts]

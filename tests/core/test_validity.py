@@ -648,8 +648,9 @@ def test_a_rim_sharper_than_the_angular_tolerance_can_follow_is_reported():
     |X' R'' - R' X''| / |(X', R')|^3 = 1.2 * 1120 / 1.2^3 ~ 780 / mm). A point of the surface
     off by e along it sees an exact normal 780 e rad away: the sampling holds the normals at
     the same parameters within AngularTolerance, and AngleErrorBound reports the rim's share
-    honestly (above AngularTolerance), rather than a bound that does not hold; a tighter
-    Tolerance brings it down (e falls, the rim stays: 3.0e-4 -> 2.2e-4 rad at 1e-3 -> 1e-5 mm)."""
+    honestly (above AngularTolerance), rather than a bound that does not hold; a much tighter
+    Tolerance brings it down (e falls, the rim stays: 1.8e-4 -> 5.8e-5 rad at 1e-3 -> 1e-6 mm;
+    between them the bound moves with where the samples fall about the rim, 1.8-2.1e-4)."""
     from dataclasses import replace
 
     from GenCone.core.cone import build_cone
@@ -657,8 +658,8 @@ def test_a_rim_sharper_than_the_angular_tolerance_can_follow_is_reported():
     spec = ConeSpec(axis(), offset_circle(2.0, 0.0), PointsProfile(TURNING))
     geometry = build_cone(spec)
     assert geometry.angle_error_bound > spec.angular_tolerance
-    tighter = build_cone(replace(spec, tolerance=1e-5))
-    assert tighter.angle_error_bound < geometry.angle_error_bound
+    tighter = build_cone(replace(spec, tolerance=1e-6))
+    assert tighter.angle_error_bound < 0.5 * geometry.angle_error_bound
 
 
 # --------------------------------------------------------------------------- end faces

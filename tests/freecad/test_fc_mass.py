@@ -130,6 +130,10 @@ def test_the_face_size_rule_is_what_keeps_the_volume(monkeypatch):
     spine = closed_spine()
     spec = cone_spec(spine, rectangle(2.0, 6.0), frame="RotationMinimizing", tolerance=1e-6, angular_tolerance=1.0)
     monkeypatch.setattr(cone_module, "KINK_SPANS", math.inf)
+    # the first counts without their margin over the error law (FIRST_MARGIN): samples as
+    # sparse as the Tolerance allows, the faces OCC finds hardest to integrate (with the
+    # margin, 4x the spans is 9.0e-7 off)
+    monkeypatch.setattr(cone_module, "FIRST_MARGIN", 1.0)
     _, geometry = build_shape(spec, check=False, guard=False)
     assert len(geometry.segments) == 1 and len(geometry.patches[0].u_knots) > 400
     exact = 12.0 * spine.Length

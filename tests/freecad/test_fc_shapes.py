@@ -166,16 +166,24 @@ def test_non_monotone_profile_gives_a_valid_hollow_solid(doc):
 
 
 def test_twist_of_90_degrees_turns_the_end_section_by_90_degrees():
-    """Each longitudinal edge of a twisted square bar ends where its start corner turned by 90 degrees."""
+    """Each longitudinal edge of a twisted square bar (the corners' tracks, in as many pieces as
+    the faces are cut along the bar) starts where its start corner turned by the twist at its
+    height, and ends where it turned by the twist at its end: 90 degrees at the far end."""
     shape, geometry = build(Part.makeLine(V(0, 0, 0), V(0, 0, 80)), square_wire(10.0), twist=90)
     check_solid(shape)
-    rotation = FreeCAD.Rotation(V(0, 0, 1), 90)
     longitudinal = [e for e in shape.Edges if abs(e.Vertexes[0].Z - e.Vertexes[-1].Z) > 1]
-    assert len(longitudinal) == 4
+    corners = [V(10, 10, 0), V(-10, 10, 0), V(-10, -10, 0), V(10, -10, 0)]
+    reached = set()
     for e in longitudinal:
-        a, b = sorted((e.Vertexes[0].Point, e.Vertexes[-1].Point), key=lambda p: p.z)
-        turned = rotation.multVec(V(a.x, a.y, 0)) + V(0, 0, 80)
-        assert (turned - b).Length < 1e-9
+        ends = sorted((e.Vertexes[0].Point, e.Vertexes[-1].Point), key=lambda p: p.z)
+        corner = []
+        for point in ends:  # the start corner this point is on, turned back by the twist at its height
+            back = FreeCAD.Rotation(V(0, 0, 1), -90 * point.z / 80).multVec(V(point.x, point.y, 0))
+            corner.append(min(range(4), key=lambda k: (corners[k] - back).Length))
+            assert (corners[corner[-1]] - back).Length < 1e-9
+        assert corner[0] == corner[1]
+        reached.update((corner[0], round(p.z, 9)) for p in ends)
+    assert {(k, 0.0) for k in range(4)} | {(k, 80.0) for k in range(4)} <= reached
     # a twisted prism keeps its cross-section area: V = A L (Cavalieri)
     area = sum(f.Area for f in lateral_faces(shape))
     assert abs(shape.Volume - 400.0 * 80.0) <= area * geometry.error_bound

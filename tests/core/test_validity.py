@@ -364,6 +364,33 @@ def test_aabb_pairs_matches_brute_force():
     assert got == set(zip(i[overlap].tolist(), j[overlap].tolist()))
 
 
+@pytest.mark.parametrize("layout", ["few", "along a line", "in a cube"])
+def test_each_broad_phase_matches_brute_force(layout):
+    """All pairs compared (few boxes), sort and sweep (boxes along a line: few overlap along
+    it) and the grid (boxes filling a cube: every axis overlaps in many pairs) find the same
+    pairs as comparing every pair, each once."""
+    from GenCone.core.validity import broadphase
+
+    rng = np.random.default_rng(len(layout))
+    n = {"few": 200, "along a line": 3000, "in a cube": 3000}[layout]
+    if layout == "in a cube":
+        lo = rng.uniform(0, 100, (n, 3))
+        hi = lo + rng.uniform(0, 12, (n, 3))
+    else:
+        lo = np.c_[np.linspace(0, 10 * n, n), rng.uniform(0, 5, (n, 2))]
+        hi = lo + rng.uniform(0, 25, (n, 3))
+    swept = broadphase._sweep_axis(lo, hi)
+    assert (n * (n - 1) // 2 <= broadphase._ALL_PAIRS) == (layout == "few")
+    if layout != "few":
+        assert (swept is not None) == (layout == "along a line")
+    a, b = aabb_pairs(lo, hi)
+    pairs = list(zip(a.tolist(), b.tolist()))
+    i, j = np.triu_indices(n, 1)
+    overlap = np.all((lo[i] <= hi[j]) & (lo[j] <= hi[i]), axis=1)
+    assert len(pairs) == len(set(pairs)) and set(pairs) == set(zip(i[overlap].tolist(), j[overlap].tolist()))
+    assert np.all(a * n + b == np.sort(a * n + b))
+
+
 @pytest.mark.parametrize("d", [2, 3])
 def test_aabb_pairs_with_a_crowd_of_tiny_boxes_matches_brute_force(d):
     """Tiny boxes crowded in one place (a cone closing to a point) get their own grid."""

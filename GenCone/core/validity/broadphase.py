@@ -1,5 +1,6 @@
-"""The broad phase of the validity check: which boxes overlap, from uniform grids, without
-comparing all n^2 pairs (segments of a curve, sections, bands, triangles)."""
+"""The broad phase of the validity check: which boxes overlap (segments of a curve, sections,
+bands, triangles), without comparing all n^2 pairs unless there are few: by sort and sweep along
+one axis where the boxes' extents overlap in few pairs, else from uniform grids."""
 
 import numpy as np
 
@@ -132,6 +133,9 @@ def _cross_pairs(slo, shi, llo, lhi):
 def _cross_pair_runs(slo, shi, llo, lhi):
     """:func:`_cross_pairs` in runs of at most ~_PAIR_RUN candidates: boxes crowding into a few
     cells (a cone closing to a point) give many more, which must not all be in memory at once."""
+    if len(slo) * len(llo) <= _ALL_PAIRS:
+        yield _all_pairs(slo, shi, (llo, lhi))
+        return
     cell = max(float(np.median(np.max(lhi - llo, axis=1))), 1e-300)
     while True:  # coarser cells until the boxes touch at most ~16 cells each on average (see _grid_pairs)
         touched = sum(int(np.prod(np.floor(h / cell).astype(np.int64) - np.floor(l / cell).astype(np.int64) + 1,
@@ -161,10 +165,78 @@ def _grid_pairs(lo, hi, cell=None):
     return _sorted_pairs(_grid_pair_runs(lo, hi, cell), len(lo))
 
 
+#: up to this many pairs, every pair is compared (one vectorised test) instead of gridding the
+#: boxes: a grid costs about as much per box as a pair test costs per pair, and a few hundred
+#: boxes that mostly overlap (a cone's bands near a rim: 2083 of 91 boxes' 4095 pairs) make
+#: it look at nearly every pair anyway
+_ALL_PAIRS = 1 << 15
+
+
+def _all_pairs(lo, hi, rows=None):
+    """Every overlapping pair (a, b), a < b, of boxes [lo, hi] by comparing all pairs; with
+    ``rows`` (boxes (llo, lhi) of a second set), every overlapping pair (i of the first, j of
+    the second)."""
+    if rows is None:
+        a, b = np.triu_indices(len(lo), 1)
+        ok = np.all((lo[a] <= hi[b]) & (lo[b] <= hi[a]), axis=1)
+        return a[ok], b[ok]
+    llo, lhi = rows
+    i = np.repeat(np.arange(len(lo)), len(llo))
+    j = np.tile(np.arange(len(llo)), len(lo))
+    ok = np.all((lo[i] <= lhi[j]) & (llo[j] <= hi[i]), axis=1)
+    return i[ok], j[ok]
+
+
+#: sort and sweep is used when the boxes overlap along its best axis in at most this many pairs
+#: a box: it costs about as much per candidate as the grid (0.1-0.2 us), and the grid's cells
+#: cost 16 entries a box before any candidate (a cone's bands near a rim, 667 boxes: 15 ms by
+#: the grid, 3 ms swept, 48 candidates a box; 3168 boxes at 113 a box: 44 ms by the grid, 58 swept)
+_SWEEP_PER_BOX = 64
+
+
+def _sweep_axis(lo, hi):
+    """(order, more) for sort and sweep along the axis where the boxes' extents overlap in the
+    fewest pairs, when those are at most _SWEEP_PER_BOX a box, else None: ``order`` sorts the
+    boxes by their low end there and ``more[k]`` counts the later boxes whose low end is within
+    box k's extent (the only ones it can overlap)."""
+    n = len(lo)
+    best = None
+    for axis in range(lo.shape[1]):
+        order = np.argsort(lo[:, axis], kind="stable")
+        ends = np.searchsorted(lo[order, axis], hi[order, axis], side="right")
+        more = np.maximum(ends - np.arange(n) - 1, 0)
+        total = int(more.sum())
+        if best is None or total < best[0]:
+            best = (total, order, more)
+    if best[0] > _SWEEP_PER_BOX * n:
+        return None
+    return best[1], best[2]
+
+
+def _sweep_pair_runs(lo, hi, order, more):
+    """The overlapping pairs by sort and sweep (:func:`_sweep_axis`), in runs of at most ~_PAIR_RUN
+    candidates; each pair once, as the later box in the order is the one found."""
+    slo, shi = lo[order], hi[order]
+    for e0, e1 in _runs(more):
+        m = more[e0:e1]
+        first = np.repeat(np.arange(e0, e1), m)
+        second = first + 1 + (np.arange(int(m.sum())) - np.repeat(np.cumsum(m) - m, m))
+        ok = np.all((slo[first] <= shi[second]) & (slo[second] <= shi[first]), axis=1)
+        a, b = order[first[ok]], order[second[ok]]
+        yield np.minimum(a, b), np.maximum(a, b)
+
+
 def _grid_pair_runs(lo, hi, cell=None):
     """:func:`_grid_pairs` in runs of at most ~_PAIR_RUN candidates (pairs of boxes in one cell)."""
     n, d = lo.shape
     if n < 2:
+        return
+    if n * (n - 1) // 2 <= _ALL_PAIRS:
+        yield _all_pairs(lo, hi)
+        return
+    swept = _sweep_axis(lo, hi)
+    if swept is not None:
+        yield from _sweep_pair_runs(lo, hi, *swept)
         return
     extent = np.max(hi - lo, axis=1)
     if cell is None:

@@ -202,3 +202,106 @@ def test_m_elev_against_an_explicit_bezier_conversion(n):
         d = bezier.derivative(b)
         d = bezier.elevate(d, 1) if factor is None else bezier.product(factor, d)
         np.testing.assert_allclose(np.linalg.solve(to_bezier, d), elevation_matrix(n, gamma) @ v, atol=1e-10)
+
+
+# ------------------------------------------------------------------ chapter XI: the tGB patch
+
+def cubic_triangle(net, u, v, w):
+    """A cubic triangular Bezier patch by its definition: sum 3!/(i! j! k!) u^i v^j w^k P_ijk."""
+    from math import factorial
+
+    return sum((factorial(3) / (factorial(i) * factorial(j) * factorial(k)) * u ** i * v ** j * w ** k)[:, None] * p
+               for (i, j, k), p in net.items())
+
+
+def random_cubic_net(seed):
+    rng = np.random.default_rng(seed)
+    corner = {(3, 0, 0): [10.0, 0, 0], (0, 3, 0): [0, 10.0, 0], (0, 0, 3): [0, 0, 0.0]}
+    net = {}
+    for i in range(4):
+        for j in range(4 - i):
+            k = 3 - i - j
+            base = (i * np.array(corner[(3, 0, 0)]) + j * np.array(corner[(0, 3, 0)])) / 3.0
+            net[(i, j, k)] = base + rng.normal(size=3) * [1, 1, 3]
+    return net
+
+
+def gregory_of(net, versions=None):
+    """The tGB whose edges are the cubic net's and whose interior pairs are the net's elevated
+    interior points (or ``versions``)."""
+    from GenCone.core.g1.gregory import GregoryTriangle
+
+    def q(i, j, k):  # the quartic elevation's interior point
+        return (i * net[(i - 1, j, k)] + j * net[(i, j - 1, k)] + k * net[(i, j, k - 1)]) / 4.0
+
+    corners = [net[(3, 0, 0)], net[(0, 3, 0)], net[(0, 0, 3)]]
+    edges = {"u": (net[(0, 1, 2)], net[(0, 2, 1)]), "v": (net[(2, 0, 1)], net[(1, 0, 2)]),
+             "w": (net[(1, 2, 0)], net[(2, 1, 0)])}
+    interior = versions or {"u": (q(1, 1, 2), q(1, 2, 1)), "v": (q(2, 1, 1), q(1, 1, 2)), "w": (q(1, 2, 1), q(2, 1, 1))}
+    return GregoryTriangle(corners, edges, interior)
+
+
+def barycentric_grid(n=12):
+    pts = [(i / n, j / n) for i in range(n + 1) for j in range(n + 1 - i)]
+    u, v = np.array(pts).T
+    return u, v, 1 - u - v
+
+
+def test_a_gregory_triangle_with_equal_versions_is_the_cubic_triangle():
+    """Its interior pairs equal, the tGB is the quartic elevation of a cubic triangle: the same
+    surface, evaluated by the cubic's own definition (partition of unity included)."""
+    net = random_cubic_net(1)
+    u, v, w = barycentric_grid()
+    np.testing.assert_allclose(gregory_of(net).evaluate(u, v, w), cubic_triangle(net, u, v, w), atol=1e-12)
+
+
+def gregory_with_split_versions(seed=2):
+    net = random_cubic_net(seed)
+    rng = np.random.default_rng(seed + 100)
+    base = gregory_of(net)
+    versions = {e: tuple(p + rng.normal(size=3) for p in base.interior[e]) for e in ("u", "v", "w")}
+    return net, gregory_of(net, versions)
+
+
+@pytest.mark.parametrize("edge", ["u", "v", "w"])
+def test_gregory_edges_are_their_cubics_and_radial_derivatives_use_their_own_versions(edge):
+    """Each edge is its cubic; the radial derivative (Bernstein coefficients 4 c_i (P^T_i - C_i))
+    matches finite differences of the patch's points from the edge toward the opposite corner,
+    with every interior pair split (the other edges' versions do not enter)."""
+    _, g = gregory_with_split_versions()
+    t = np.linspace(0.05, 0.95, 19)
+    bary, direction = g.point_on_edge(edge, t)
+    np.testing.assert_allclose(g.evaluate(*bary), bezier.evaluate(g.edge_cubic(edge), t), atol=1e-12)
+    h = 1e-5
+    f = [g.evaluate(*(bary + k * h * direction)) for k in range(3)]
+    fd = (-3 * f[0] + 4 * f[1] - f[2]) / (2 * h)
+    np.testing.assert_allclose(bezier.evaluate(g.radial_coefficients(edge), t), fd, atol=1e-5)
+    # another edge's versions moved: this edge's derivative stays
+    other = next(e for e in ("u", "v", "w") if e != edge)
+    moved = type(g)(g.corners, g.edges, {**g.interior, other: tuple(p + 5.0 for p in g.interior[other])})
+    f2 = [moved.evaluate(*(bary + k * h * direction)) for k in range(3)]
+    np.testing.assert_allclose((-3 * f2[0] + 4 * f2[1] - f2[2]) / (2 * h), fd, atol=1e-5)
+
+
+def test_a_bicubic_quad_joined_g1_to_a_gregory_triangle():
+    """A quad built on the tGB's edge u = 0 with the opposite cross derivative (alpha = beta = 1,
+    gamma = 0): the certificate is zero and the normals of the two (the tGB's by finite
+    differences) agree along the edge."""
+    _, g = gregory_with_split_versions(3)
+    curve, d = g.edge_cubic("u"), g.radial_coefficients("u")
+    quad = np.zeros((4, 4, 3))
+    quad[:, 0] = curve
+    quad[:, 1] = curve - d / 3.0  # its v derivative at v = 0 is -d: pointing away from the tGB
+    quad[:, 2] = quad[:, 1] - d / 3.0
+    quad[:, 3] = quad[:, 2] - d / 3.0 + [0, 0, 1.0]
+    _, q_v = bezier.boundary(quad, "v0")
+    assert g1_bound([1.0], [1.0], [0.0], d, q_v, curve) < 1e-15
+    t = np.linspace(0.05, 0.95, 19)
+    bary, direction = g.point_on_edge("u", t)
+    h = 1e-6
+    along = (g.evaluate(*(bary + h * np.array([[0], [1], [-1]]))) - g.evaluate(*(bary - h * np.array([[0], [1], [-1]])))) / (2 * h)
+    inward = (-3 * g.evaluate(*bary) + 4 * g.evaluate(*(bary + h * direction)) - g.evaluate(*(bary + 2 * h * direction))) / (2 * h)
+    n_tri = np.cross(along, inward)
+    n_quad = np.cross(bezier.patch_evaluate(quad, t, 0 * t, du=1), bezier.patch_evaluate(quad, t, 0 * t, dv=1))
+    angle = np.arctan2(np.linalg.norm(np.cross(n_tri, n_quad), axis=1), np.abs(np.sum(n_tri * n_quad, axis=1)))
+    assert angle.max() < 1e-6  # finite differences in the tGB

@@ -305,3 +305,72 @@ def test_a_bicubic_quad_joined_g1_to_a_gregory_triangle():
     n_quad = np.cross(bezier.patch_evaluate(quad, t, 0 * t, du=1), bezier.patch_evaluate(quad, t, 0 * t, dv=1))
     angle = np.arctan2(np.linalg.norm(np.cross(n_tri, n_quad), axis=1), np.abs(np.sum(n_tri * n_quad, axis=1)))
     assert angle.max() < 1e-6  # finite differences in the tGB
+
+
+# ------------------------------------------------------------------ chapter IX: N patches at a vertex
+
+def plane_directions(n, seed):
+    """n seam tangents in turn round a vertex, in a random plane of 3D, irregular angles, each
+    sector between two seams from 0.3 rad to pi - 0.3 (a patch's corner angle is below pi)."""
+    rng = np.random.default_rng(seed)
+
+    def sectors(a):
+        return np.diff(np.r_[a, a[0] + 2 * np.pi])
+
+    angles = np.sort(rng.uniform(0, 2 * np.pi, n))
+    while np.min(sectors(angles)) < 0.3 or np.max(sectors(angles)) > np.pi - 0.3:
+        angles = np.sort(rng.uniform(0, 2 * np.pi, n))
+    lengths = rng.uniform(0.5, 2.0, n)
+    q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    return (lengths[:, None] * np.c_[np.cos(angles), np.sin(angles)]) @ q[:, :2].T
+
+
+@pytest.mark.parametrize("n", [3, 4, 5, 6, 8])
+def test_vertex_values_from_one_tangent_plane_meet_the_four_constraints(n):
+    """From tangents in one plane: each seam's identity holds in 3D, M has rank N - 2, the four
+    minors vanish and prod alpha = prod beta."""
+    from GenCone.core.g1.vertex import vertex_matrix, vertex_minors, vertex_values
+
+    d = plane_directions(n, n)
+    alpha, beta, gamma = vertex_values(d)
+    for i in range(n):
+        np.testing.assert_allclose(alpha[i] * d[(i + 1) % n] + beta[i] * d[i - 1] + gamma[i] * d[i], 0, atol=1e-12)
+    m = vertex_matrix(alpha, beta, gamma)
+    np.testing.assert_allclose(m @ d, 0, atol=1e-12)
+    s = np.linalg.svd(m, compute_uv=False)
+    assert s[-2] < 1e-12 * s[0] and s[-3] > 1e-3 * s[0]  # rank exactly N - 2
+    np.testing.assert_allclose(vertex_minors(alpha, beta, gamma), 0, atol=1e-10 * s[0] ** (n - 1))
+    assert abs(np.prod(alpha) - np.prod(beta)) < 1e-12 * max(1.0, abs(np.prod(beta)))
+    assert np.all(beta > 0)  # neighbours on opposite sides of each seam: alpha beta > 0
+
+
+@pytest.mark.parametrize("n", [3, 4, 5, 6, 8])
+def test_values_that_no_tangent_plane_gives_fail_the_constraints(n):
+    """Perturbed values (one seam's beta moved 1 %) leave a minor and prod alpha - prod beta
+    well above rounding: the constraints are not blind."""
+    from GenCone.core.g1.vertex import vertex_minors, vertex_values
+
+    alpha, beta, gamma = vertex_values(plane_directions(n, n))
+    beta = beta.copy()
+    beta[1] *= 1.01
+    assert np.max(np.abs(vertex_minors(alpha, beta, gamma))) > 1e-6
+    assert abs(np.prod(alpha) - np.prod(beta)) > 1e-4 * abs(np.prod(beta))
+
+
+@pytest.mark.parametrize("n", [3, 4, 5, 6, 7, 8])
+def test_equal_cross_derivatives_at_a_vertex_only_for_four_patches(n):
+    """The thesis' special case: gamma_i = 0, alpha_i = beta_i = 1 (the cross derivatives equal
+    and opposite) needs M of rank N - 2, so N a multiple of 4 (M's eigenvalues are 2 cos(2 pi k / N));
+    beyond 4 its null vectors make D_(i+4) = D_i, two seams along one tangent: only N = 4."""
+    from GenCone.core.g1.vertex import vertex_matrix
+
+    m = vertex_matrix(np.ones(n), np.ones(n), np.zeros(n))
+    rank = np.linalg.matrix_rank(m, tol=1e-10)
+    assert (rank <= n - 2) == (n % 4 == 0)
+    if rank <= n - 2:
+        _, _, vt = np.linalg.svd(m)
+        d = vt[-2:].T  # the seams' tangents (N, 2): the null space
+        if n > 4:
+            assert np.allclose(d[4], d[0])
+        else:  # four seams, two straight lines through the vertex: D_3 = -D_1
+            assert np.allclose(d[2], -d[0]) and np.allclose(d[3], -d[1])

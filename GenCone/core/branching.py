@@ -1,0 +1,253 @@
+"""Y junctions of a branched cone (thesis VII.3.2.1), pure numpy.
+
+At a node three branch cones stop at their *limit sections* S_k (placed by :func:`limit_distances`).
+Each limit section is cut into two *half-sections* at its highest and lowest points across the
+plane P of the branches (VII.3.2.1.2: the thesis cuts S_0 by the plane perpendicular to P; at
+the extremes of height the section's tangent is parallel to P, which the hole fills below
+need). Neighbouring branches (in turn round the node) are joined by a *bridge*
+(:mod:`GenCone.core.g1.bridge`) from the half-section of one facing the other to the other's half
+facing back: the trunk to each branch and the crotch between the two branches (VII.3.2.1.3).
+The bridges' side curves close two triangular *holes*, one above P and one below
+(VII.3.2.1.4).
+
+What GenCone closes today: *planar junctions*, where everything the holes touch lies in one
+plane parallel to P, so that each hole is a planar face, G1 with the bridges by construction:
+the branches' trajectories lie in P near the node and the sections there have one height above
+and below it, with their tangent parallel to P at their highest and lowest points (one circle
+radius for all three, frames whose normal stays in P). :func:`planar_y_junction` checks this
+from the bridges' own control points and refuses anything else with a clear error; the general
+hole fill (the G1 toolkit of :mod:`GenCone.core.g1`) is the next step. The hole's corners are
+cusps there: both side curves leave a corner along the cone's own direction, which is what
+keeps the bridges and the plane G1 at it.
+"""
+
+from dataclasses import dataclass
+from typing import List, Tuple
+
+import numpy as np
+
+from .bspline import Nurbs
+from .errors import ValidityError
+from .g1 import bridge as bridge_module
+from .g1 import splines
+
+#: the limit sections' distance rule (VII.3.2.1.1): any two limit sections of a junction are at
+#: least LIMIT_A times the smaller of their circumscribed diameters apart (0.5: the smaller
+#: radius), measured conservatively between the spheres round them; GenCone takes the smallest
+#: distance from the node, the same on the three branches, that keeps it
+LIMIT_A = 0.5
+#: relative tolerance of the planar-junction test (control points off the hole's plane, over
+#: the junction's size): far below any Tolerance, far above rounding
+PLANAR_RTOL = 1e-9
+
+
+@dataclass
+class JunctionEnd:
+    """One branch at a junction: its limit section ``row`` (a closed B-spline, stored unwrapped
+    over one period) and ``cross``, its cone's derivative along the trajectory there (same
+    knots), pointing away from the node; ``center`` the trajectory's point and ``out`` its unit
+    tangent away from the node there."""
+
+    row: Nurbs
+    cross: Nurbs
+    center: np.ndarray
+    out: np.ndarray
+
+
+@dataclass
+class Junction:
+    """The junction's faces: ``bridges`` as (degree along the section, knots, poles (n, 4, 3))
+    with t from one limit section to the next, the ends they join (``pairs``), and the two
+    planar ``holes`` (above and below the plane), each three cubic Bezier curves (4, 3) in turn."""
+
+    bridges: List[Tuple[int, np.ndarray, np.ndarray]]
+    pairs: List[Tuple[int, int]]
+    holes: List[List[np.ndarray]]
+    normal: np.ndarray
+
+
+def _two_periods(row):
+    """A closed B-spline stored unwrapped over one period, written over two (so that any arc of
+    it is inside the domain)."""
+    p = row.degree
+    n = len(row.poles) - p
+    k = row.knots
+    period = k[n + p] - k[p]
+    knots = np.concatenate([k[:n], k[:n] + period, k[n:n + 2 * p + 1] + period])
+    poles = np.concatenate([row.poles[:n], row.poles[:n], row.poles[:p]])
+    return Nurbs(p, knots, poles), period
+
+
+def height_extremes(row, center, normal, samples=720):
+    """Parameters (highest, lowest) of the closed section ``row`` along ``normal`` from
+    ``center``: the sampled extremes refined by Newton on the height's derivative."""
+    a, b = row.domain
+    s = np.linspace(a, b, samples, endpoint=False)
+    h = (row(s) - center) @ normal
+    out = []
+    for k in (int(np.argmax(h)), int(np.argmin(h))):
+        x = s[k]
+        step = (b - a) / samples
+        for _ in range(30):
+            d = row.evaluate(np.array([x]), nd=2)
+            f1, f2 = float(d[1][0] @ normal), float(d[2][0] @ normal)
+            if f2 == 0:
+                break
+            dx = -f1 / f2
+            dx = max(-step, min(step, dx))
+            x += dx
+            if abs(dx) <= 1e-15 * max(1.0, abs(b - a)):
+                break
+        out.append(a + (x - a) % (b - a))
+    return out[0], out[1]
+
+
+def _unit_domain(curve, reverse):
+    c = curve.reversed() if reverse else curve
+    a, b = c.domain
+    return Nurbs(c.degree, (c.knots - a) / (b - a), c.poles.copy())
+
+
+def half_sections(end, normal):
+    """The two half-sections of a limit section, each with its cross derivative, as clamped
+    B-splines on [0, 1] from the highest point to the lowest: (left, right), left being on the
+    side of normal x out (counter-clockwise round the node seen from ``normal``)."""
+    top, bottom = height_extremes(end.row, end.center, normal)  # both in the first period
+    row2, period = _two_periods(end.row)
+    cross2, _ = _two_periods(end.cross)
+    halves = []
+    # forward from the top to the bottom, and from the bottom to the top (then turned round)
+    for lo, hi, reverse in ((top, bottom if bottom > top else bottom + period, False),
+                            (bottom, top if top > bottom else top + period, True)):
+        halves.append(tuple(_unit_domain(splines.piece(c, lo, hi), reverse) for c in (row2, cross2)))
+    left = np.cross(normal, end.out)
+    middle = [float((h[0](np.array([0.5]))[0] - end.center) @ left) for h in halves]
+    if middle[0] > 0 > middle[1]:
+        return halves[0], halves[1]
+    if middle[1] > 0 > middle[0]:
+        return halves[1], halves[0]
+    raise ValidityError("a limit section does not lie on both sides of its branch across the plane of the "
+                        "junction: GenCone closes junctions of sections round their branch")
+
+
+def _reversed_field(curve):
+    return Nurbs(curve.degree, curve.knots, -curve.poles)
+
+
+def planar_y_junction(ends, normal, node=None, tangent=False, where="the junction"):
+    """The :class:`Junction` of three :class:`JunctionEnd` s whose trajectories lie in the plane
+    of ``normal`` (see the module); raises :class:`ValidityError` naming ``where`` and the
+    ``node`` (its point) when its holes are not planar or their boundaries cross (``tangent``:
+    the node is of the thesis' kind, its branches leaving tangent, which the error says)."""
+    normal = np.asarray(normal, float) / np.linalg.norm(normal)
+    node = np.mean([e.center for e in ends], axis=0) if node is None else np.asarray(node, float)
+    first = ends[0].out - (ends[0].out @ normal) * normal
+    first /= np.linalg.norm(first)
+    side = np.cross(normal, first)
+    angle = [float(np.arctan2(e.out @ side, e.out @ first)) % (2 * np.pi) for e in ends]
+    order = sorted(range(len(ends)), key=lambda k: angle[k])
+    halves = [half_sections(e, normal) for e in ends]
+    bridges, pairs = [], []
+    for i, k in enumerate(order):
+        j = order[(i + 1) % len(order)]
+        (a, a_cross), (b, b_cross) = halves[k][0], halves[j][1]
+        # from S_k (its cone's derivative turned toward the node) to S_j (away from it)
+        bridges.append(bridge_module.bridge(a, _reversed_field(a_cross), b, b_cross))
+        pairs.append((k, j))
+    holes = [[poles[0] for _, _, poles in bridges], [poles[-1] for _, _, poles in bridges]]
+    size = max(float(np.max(np.ptp(np.concatenate([p.reshape(-1, 3) for _, _, p in bridges]), axis=0))), 1e-300)
+    for hole, rows in ((0, slice(0, 2)), (1, slice(-2, None))):
+        level = float(holes[hole][0][0] @ normal)
+        worst = 0.0
+        for degree, knots, poles in bridges:
+            edge = poles[rows]  # the side curve's row and the next: their difference is R_s there
+            worst = max(worst, float(np.max(np.abs(edge[0] @ normal - level))),
+                        float(np.max(np.abs((edge[1] - edge[0]) @ normal))))
+        if worst > PLANAR_RTOL * size:
+            raise ValidityError(
+                "%s at %s cannot be closed yet: its %s hole is not planar (its boundary leaves the plane by %.3g mm); "
+                "GenCone closes junctions whose branches lie in one plane near the node with one section size "
+                "there (the general hole fill is to come)" % (
+                    where, "(%.6g, %.6g, %.6g)" % tuple(node), ("upper", "lower")[hole], worst))
+        crossing = _hole_crossing(holes[hole], normal)
+        if crossing is not None:
+            raise ValidityError(
+                "%s at %s cannot be closed: the boundary of its %s hole runs into itself near (%.6g, %.6g, %.6g) "
+                "(the bridges between its branches cross)%s" % (
+                    where, "(%.6g, %.6g, %.6g)" % tuple(node), ("upper", "lower")[hole], *crossing,
+                    "; junctions whose branches leave the node tangent to each other (the thesis' own kind) are not "
+                    "closed yet: draw the branches leaving at an angle" if tangent else ""))
+    return Junction(bridges, pairs, holes, normal)
+
+
+def _hole_crossing(curves, normal, samples=96):
+    """A point where the hole's boundary (cubic Bezier curves, closed in turn, in a plane of
+    ``normal``) crosses itself, or None: the polylines of the curves (``samples`` segments each:
+    their chords stay on the convex side near a cusp, so two curves leaving a corner together
+    meet only there) tested segment against segment, but for neighbours at their common ends."""
+    from .g1 import bezier
+
+    e1 = np.cross(normal, [1.0, 0, 0])
+    if np.linalg.norm(e1) < 0.5:
+        e1 = np.cross(normal, [0, 1.0, 0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(normal, e1)
+    t = np.linspace(0, 1, samples + 1)
+    points = [bezier.evaluate(c, t) for c in curves]
+    segments = np.concatenate([np.stack([p[:-1] @ np.c_[e1, e2], p[1:] @ np.c_[e1, e2]], axis=1) for p in points])
+    owner = np.repeat(np.arange(len(curves)), samples)
+    index = np.tile(np.arange(samples), len(curves))
+    a, b = np.triu_indices(len(segments), 1)
+    # segments that touch by construction: consecutive ones of a curve, and a curve's last with the next's first
+    n = len(curves)
+    same = (owner[a] == owner[b]) & (np.abs(index[a] - index[b]) <= 1)
+    joined = ((owner[b] == (owner[a] + 1) % n) & (index[a] == samples - 1) & (index[b] == 0)) | \
+             ((owner[a] == (owner[b] + 1) % n) & (index[b] == samples - 1) & (index[a] == 0))
+    keep = ~(same | joined)
+    a, b = a[keep], b[keep]
+    p, r = segments[a, 0], segments[a, 1] - segments[a, 0]
+    q, s = segments[b, 0], segments[b, 1] - segments[b, 0]
+    cross = r[:, 0] * s[:, 1] - r[:, 1] * s[:, 0]
+    qp = q - p
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = (qp[:, 0] * s[:, 1] - qp[:, 1] * s[:, 0]) / cross
+        v = (qp[:, 0] * r[:, 1] - qp[:, 1] * r[:, 0]) / cross
+    hit = (cross != 0) & (u >= 0) & (u <= 1) & (v >= 0) & (v <= 1)
+    if not hit.any():
+        return None
+    k = int(np.argmax(hit))
+    x = p[k] + u[k] * r[k]
+    level = float(curves[0][0] @ normal)
+    return tuple(x[0] * e1 + x[1] * e2 + level * normal)
+
+
+def limit_distances(points_at, radii, length, a=LIMIT_A):
+    """The limit sections' distance d from a node, the same on its branches: the smallest d (to
+    1e-6 of the shortest branch) at which the spheres round any two limit sections (radius
+    ``radii[k]``, the section's circumscribed radius) are at least ``a`` times the smaller
+    diameter apart. ``points_at(d)`` gives the branches' trajectory points at arc length d from
+    the node (k, 3); ``length`` is the room on the shortest branch. None when no d below it
+    works."""
+    radii = np.asarray(radii, float)
+
+    def clear(d):
+        p = points_at(d)
+        for i in range(len(p)):
+            for j in range(i + 1, len(p)):
+                if np.linalg.norm(p[i] - p[j]) - radii[i] - radii[j] < a * 2 * min(radii[i], radii[j]):
+                    return False
+        return True
+
+    lo, d = 0.0, max(float(radii.max()), 1e-9 * length)
+    while not clear(min(d, length)):
+        if d >= length:
+            return None
+        lo, d = d, 2 * d
+    hi = min(d, length)
+    while hi - lo > 1e-6 * length:
+        mid = 0.5 * (lo + hi)
+        if clear(mid):
+            hi = mid
+        else:
+            lo = mid
+    return hi

@@ -1,0 +1,201 @@
+"""A branched cone's shape (thesis VII): the tree of its trajectory (GenCone.core.tree), one cone
+per branch between its limit sections (GenCone.core.cone), the junctions' faces
+(GenCone.core.branching), sewn into one solid.
+
+Today's junctions are the planar ones of :mod:`GenCone.core.branching` (the branches in one
+plane near each node, one circle-like section for all); any other tree gets a clear error.
+"""
+
+import numpy as np
+
+import FreeCAD
+import Part
+
+from ..core.bspline import Nurbs
+from ..core.branching import JunctionEnd, limit_distances, planar_y_junction
+from ..core.cone import Section, build_cone, prepare
+from ..core.errors import InputError, TrajectoryError, ValidityError
+from ..core.g1.bridge import patch_end
+from ..core.path import ArcLength, unit_tangent
+from ..core.tree import branch_tree
+from ..core.validity import require_valid
+from .build import _sewn_shell, cone_shape, knots_and_mults
+from .convert import edge_to_nurbs, planar_local_curves, shape_of
+from .inputs import cone_spec
+
+V = FreeCAD.Vector
+
+
+def _edges_of(branches):
+    edges, names = [], []
+    for k, obj in enumerate(branches):
+        shape = shape_of(obj)
+        if shape is None or shape.isNull() or not shape.Edges:
+            raise InputError("branch %d is empty: give edges, wires or sketches" % (k + 1))
+        label = getattr(obj, "Label", None) or "branch %d" % (k + 1)
+        for i, e in enumerate(shape.Edges):
+            edges.append(e)
+            names.append(label if len(shape.Edges) == 1 else "%s edge %d" % (label, i + 1))
+    return edges, names
+
+
+def _part_curve(nurbs):
+    knots, mults = knots_and_mults(nurbs.knots)
+    curve = Part.BSplineCurve()
+    weights = None if nurbs.weights is None else [float(w) for w in nurbs.weights]
+    curve.buildFromPolesMultsKnots([V(*map(float, p)) for p in nurbs.poles], mults, knots, False, nurbs.degree,
+                                   weights)
+    return curve
+
+
+def _trimmed(curve, lo, hi):
+    """The piece of a clamped Nurbs between parameters lo < hi (rational ones too)."""
+    a, b = curve.domain
+    c = curve
+    if hi < b - 1e-14 * max(1.0, abs(b)):
+        c = c.split(hi)[0]
+    if lo > a + 1e-14 * max(1.0, abs(a)):
+        c = c.split(lo)[1]
+    return c
+
+
+class _Branch:
+    """A branch's oriented pieces, their arc lengths, and what trims it."""
+
+    def __init__(self, tree_branch, pieces):
+        self.curves = [pieces[p].reversed() if r else pieces[p] for p, r in zip(tree_branch.pieces, tree_branch.reversed)]
+        self.tables = [ArcLength(c) for c in self.curves]
+        self.offsets = np.concatenate([[0.0], np.cumsum([t.length for t in self.tables])])
+        self.length = float(self.offsets[-1])
+
+    def _at(self, s):
+        k = int(np.clip(np.searchsorted(self.offsets, s, side="right") - 1, 0, len(self.curves) - 1))
+        return k, float(self.tables[k].parameter_at(np.array([s - self.offsets[k]]))[0])
+
+    def point_tangent(self, s):
+        k, t = self._at(s)
+        d = self.curves[k].evaluate(np.array([t]), nd=2)
+        return d[0][0], unit_tangent(d)[0]
+
+    def wire(self, s0, s1):
+        edges = []
+        for k, c in enumerate(self.curves):
+            a, b = self.offsets[k], self.offsets[k + 1]
+            if b <= s0 + 1e-12 or a >= s1 - 1e-12:
+                continue
+            lo = c.domain[0] if s0 <= a else self._at(s0)[1]
+            hi = c.domain[1] if s1 >= b else self._at(s1)[1]
+            edges.append(Part.Edge(_part_curve(_trimmed(c, lo, hi))))
+        return Part.Wire(edges)
+
+
+def _plane_normal(pieces, size):
+    points = np.concatenate([p.poles for p in pieces])
+    centred = points - points.mean(axis=0)
+    _, sv, vt = np.linalg.svd(centred, full_matrices=False)
+    normal = vt[-1]
+    off = float(np.max(np.abs(centred @ normal)))
+    return normal, off
+
+
+def _bridge_face(degree, knots, poles):
+    k, m = knots_and_mults(knots)
+    surface = Part.BSplineSurface()
+    surface.buildFromPolesMultsKnots(np.asarray(poles).tolist(), m, [4, 4], k, [0.0, 1.0], False, False, degree, 3)
+    return surface.toShape()
+
+
+def _hole_face(curves):
+    edges = []
+    for c in curves:
+        curve = Part.BezierCurve()
+        curve.setPoles([V(*map(float, p)) for p in c])
+        edges.append(Part.Edge(curve))
+    return Part.Face(Part.Wire(Part.__sortEdges__(edges)))
+
+
+def branched_shape(branches, section, tolerance=1e-3):
+    """(solid, report) of the branched cone along ``branches`` (shapes or objects: edges, wires,
+    sketches; their ends meeting at the nodes) with ``section`` (a closed planar wire) swept
+    along every branch. ``report`` holds the tree, each junction's limit distance and its
+    faces. Raises TrajectoryError / ValidityError with the node named."""
+    edges, names = _edges_of(branches)
+    pieces = [edge_to_nurbs(e) for e in edges]
+    tree = branch_tree(pieces, names)
+    if not tree.junctions:
+        raise TrajectoryError("the trajectory does not branch: sweep it with a GeneralizedCone (GenCone.make_cone)")
+    size = max(float(np.max(np.ptp(np.concatenate([p.poles for p in pieces]), axis=0))), 1e-300)
+    normal, off = _plane_normal(pieces, size)
+    if off > 1e-9 * size:
+        raise ValidityError("the branches do not lie in one plane (%.3g mm off): GenCone closes planar junctions "
+                            "only for now" % off)
+    if section is None:
+        raise InputError("no section given: pick a closed sketch or wire to sweep along every branch")
+    # the circumscribed radius about the section's own origin, the point the trajectory carries
+    local = Section.from_curves(planar_local_curves(section, "section", allow_3d=True))
+    radius = max(float(np.max(np.linalg.norm(c(np.linspace(*c.domain, 257))[:, :2], axis=1))) for c in local.curves)
+    runs = [_Branch(b, pieces) for b in tree.branches]
+    limits = {}
+    for node in tree.junctions:
+        room = min(runs[e.branch].length for e in node.ends)
+
+        def points_at(d, node=node):
+            return np.array([runs[e.branch].point_tangent(d if e.at == 0 else runs[e.branch].length - d)[0]
+                             for e in node.ends])
+
+        d = limit_distances(points_at, [radius] * len(node.ends), room)
+        if d is None:
+            raise ValidityError(
+                "the section is too large for the junction at (%.6g, %.6g, %.6g): its limit sections would run into "
+                "each other on branches this short; use a smaller section or longer branches" % tuple(node.point))
+        limits[node.index] = d
+    faces, cones, ends_of = [], [], {n.index: [] for n in tree.junctions}
+    for b, run in zip(tree.branches, runs):
+        s0 = limits.get(b.nodes[0], 0.0)
+        s1 = run.length - limits.get(b.nodes[1], 0.0)
+        if s1 - s0 <= 1e-6 * run.length:
+            raise ValidityError(
+                "branch %d (%s) is too short for the limit sections of its junctions (%.4g mm of %.4g mm left)" % (
+                    b.index + 1, names[b.pieces[0]], s1 - s0, run.length))
+        # every section placed the same way about the plane (its binormal the plane's normal), so
+        # that the sections' B-splines reach the same height above and below it at their extremes
+        spec = cone_spec(run.wire(s0, s1), section, frame="UpVector", up=tuple(float(x) for x in normal),
+                         tolerance=tolerance, solid=True)
+        prepared = prepare(spec)
+        try:  # each branch's cone passes the validity check as a single cone does
+            require_valid(spec, (), prepared)
+        except ValidityError as err:
+            raise ValidityError("branch %d (%s): %s" % (b.index + 1, names[b.pieces[0]], err), err.findings)
+        geometry = build_cone(spec, prepared)
+        for at, s in ((0, s0), (1, s1)):
+            if b.nodes[at] not in limits:
+                continue
+            if at == 0:
+                geometry.start_cap = "none"
+            else:
+                geometry.end_cap = "none"
+            patches = [p for p in geometry.patches if p.u_range == geometry.segments[-at]]
+            if len(patches) != 1 or not patches[0].v_periodic:
+                raise ValidityError("a junction takes a section of one closed smooth edge (a circle, an ellipse) for now")
+            row, cross = patch_end(patches[0], at)
+            center, tangent = run.point_tangent(s)
+            if at == 1:
+                cross = Nurbs(cross.degree, cross.knots, -cross.poles)
+                tangent = -tangent
+            ends_of[b.nodes[at]].append(JunctionEnd(row, cross, center, tangent))
+        cones.append(geometry)
+        faces += cone_shape(geometry, solid=False).Faces
+    junctions = {}
+    for node in tree.junctions:
+        junction = planar_y_junction(ends_of[node.index], normal, node.point, node.kind == "tangent")
+        junctions[node.index] = junction
+        faces += [_bridge_face(*b) for b in junction.bridges]
+        faces += [_hole_face(h) for h in junction.holes]
+    shell, count = _sewn_shell(faces)
+    if shell is None:
+        raise ValidityError("GenCone defect: the branched cone's %d faces did not sew into one shell (%d pieces)"
+                            % (len(faces), count))
+    solid = Part.Solid(shell)
+    if solid.Volume < 0:
+        solid.reverse()
+    return solid, {"tree": tree, "limits": limits, "junctions": junctions, "cones": cones, "faces": len(faces)}

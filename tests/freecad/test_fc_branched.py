@@ -1,0 +1,227 @@
+"""Branched cones (thesis VII; GenCone.occ.branched, GenCone.make_branched_cone), judged by OCC
+and FreeCAD's mesh kernel: one valid closed solid, every seam off the caps G1 (OCC's normals,
+100 points a seam), shared edges without gaps, OCC's boolean check clean, the volume against the
+mesh's, STEP and FCStd round trips; every bad tree refused with the node named."""
+
+import math
+import os
+
+import pytest
+
+import FreeCAD
+import Mesh  # noqa: F401  (MeshPart needs it loaded)
+import MeshPart
+import Part
+
+import GenCone
+from GenCone.core.errors import GenConeError, TrajectoryError, ValidityError
+from GenCone.occ.branched import branched_shape
+from GenCone.occ.guard import occ_problems
+
+import seams
+
+V = FreeCAD.Vector
+O = V(0, 0, 0)
+
+
+def d(angle):
+    a = math.radians(angle)
+    return V(math.cos(a), math.sin(a), 0)
+
+
+def star(angles, length=40.0):
+    """A trunk arriving at the origin along +x from angle 180, and branches leaving it."""
+    return [Part.makeLine(d(angles[0]) * length, O)] + [Part.makeLine(O, d(a) * length) for a in angles[1:]]
+
+
+def binary_tree(radius_scale=1.0):
+    pieces, tips = [Part.makeLine(V(0, -40, 0), O)], [(O, 90.0, 40.0)]
+    for _ in range(2):
+        new = []
+        for p, heading, length in tips:
+            for turn in (-35, 35):
+                q = p + d(heading + turn) * (0.7 * length)
+                pieces.append(Part.makeLine(p, q))
+                new.append((q, heading + turn, 0.7 * length))
+        tips = new
+    return pieces
+
+
+TREES = {
+    "symmetric Y": (lambda: star([180, 60, -60]), 3.0),
+    "asymmetric Y": (lambda: [Part.makeLine(d(180) * 40, O), Part.makeLine(O, d(30) * 50),
+                              Part.makeLine(O, d(-100) * 30)], 3.0),
+    "sharp branch (25 degrees)": (lambda: star([180, 12.5, -12.5], 60.0), 3.0),
+    "curved branch": (lambda: [Part.makeLine(d(180) * 40, O), Part.ArcOfCircle(O, V(20, 8, 0), V(40, 0, 0)).toShape(),
+                               Part.makeLine(O, d(-70) * 40)], 3.0),
+    "binary tree of 7": (binary_tree, 2.0),
+}
+
+
+def leaf_caps(branches, shape):
+    """The seams on the leaves' caps: edges whose points lie at the section radius from a leaf."""
+    ends = [v.Point for b in branches for v in b.Vertexes]
+    leaves = [p for p in ends if sum((p - q).Length < 1e-6 for q in ends) == 1]
+    return leaves
+
+
+def gap_of(shape, found):
+    gap = 0.0
+    for seam in found:
+        edge = shape.Edges[seam.edge]
+        for k in range(1, 101, 9):
+            point = edge.valueAt(edge.FirstParameter + k * (edge.LastParameter - edge.FirstParameter) / 101)
+            for i in set(seam.faces):
+                surface = shape.Faces[i].Surface
+                gap = max(gap, (surface.value(*surface.parameter(point)) - point).Length)
+    return gap
+
+
+@pytest.mark.parametrize("name", list(TREES))
+def test_a_branched_cone_is_one_valid_g1_solid(name):
+    make, radius = TREES[name]
+    branches = make()
+    solid, report = branched_shape(branches, Part.makeCircle(radius), tolerance=1e-4)
+    assert solid.ShapeType == "Solid" and solid.isValid() and solid.isClosed()
+    assert not occ_problems(solid)
+    found = seams.seam_angles(solid, samples=100)
+    leaves = leaf_caps(branches, solid)
+    creases, smooth = [], []
+    for s in found:
+        edge = solid.Edges[s.edge]
+        # (the sections are B-splines within the Tolerance, 1e-4 mm, of the circle)
+        on_cap = any(abs((edge.valueAt(edge.FirstParameter) - leaf).Length - radius) < 1e-4
+                     and abs((edge.valueAt(0.5 * (edge.FirstParameter + edge.LastParameter)) - leaf).Length - radius) < 1e-4
+                     for leaf in leaves)
+        (creases if on_cap else smooth).append(s)
+    worst = max(s.angle for s in smooth)
+    gap = gap_of(solid, found)
+    mesh = MeshPart.meshFromShape(Shape=solid, LinearDeflection=0.005)
+    coarse = MeshPart.meshFromShape(Shape=solid, LinearDeflection=0.02)
+    print("%s: %d junctions, %d faces, %d seams: smooth max %.3g rad, %d cap creases (%.3g..%.3g rad); max gap %.3g mm; "
+          "valid, OCC check clean; volume %.6f (mesh %.6f)" % (
+              name, len(report["junctions"]), len(solid.Faces), len(found), worst, len(creases),
+              min(s.angle for s in creases), max(s.angle for s in creases), gap, solid.Volume, mesh.Volume))
+    assert worst < 1e-9  # the issue asks < 1e-6 rad
+    assert all(abs(s.angle - math.pi / 2) < 1e-6 for s in creases)
+    # a crease on every leaf's cap, and nowhere else
+    assert {min(range(len(leaves)), key=lambda k: (solid.Edges[s.edge].valueAt(solid.Edges[s.edge].FirstParameter)
+                                                    - leaves[k]).Length) for s in creases} == set(range(len(leaves)))
+    assert gap < 1e-7
+    assert not mesh.hasSelfIntersections()
+    # the mesh's volume comes closer as it gets finer, and is close: the solid's volume is the solid's
+    assert abs(mesh.Volume - solid.Volume) < abs(coarse.Volume - solid.Volume)
+    assert abs(mesh.Volume - solid.Volume) < 2e-3 * solid.Volume
+    # more than the tubes it is made of, less than their full lengths' (the junction trims their overlap)
+    tubes = sum(math.pi * radius ** 2 * (b.Length - sum(report["limits"][n] for n in tb.nodes if n in report["limits"]))
+                for b, tb in zip(branches, report["tree"].branches) if len(tb.pieces) == 1 and tb.pieces[0] < len(branches))
+    assert solid.Volume > tubes
+
+
+def test_a_branched_cone_fuses_fillets_and_round_trips_through_step(tmp_path):
+    branches = star([180, 60, -60])
+    solid, _ = branched_shape(branches, Part.makeCircle(3.0), tolerance=1e-4)
+    fused = solid.fuse(Part.makeBox(10, 10, 10, V(-30, -5, -5)))
+    assert fused.isValid() and fused.Volume > solid.Volume
+    cut = solid.cut(Part.makeCylinder(1.0, 20, V(0, 0, -10)))  # a hole through the junction
+    assert cut.isValid() and solid.Volume - cut.Volume > 0.9 * math.pi * 1.0 * 6.0  # at least 6 mm of the r = 1 hole
+    caps = [e for e in solid.Edges if abs((e.valueAt(e.FirstParameter) - d(180) * 40).Length - 3.0) < 1e-4]
+    assert caps
+    filleted = solid.makeFillet(0.5, caps)
+    assert filleted.isValid() and filleted.Volume < solid.Volume
+    path = os.path.join(str(tmp_path), "y.step")
+    solid.exportStep(path)
+    back = Part.read(path)
+    assert back.isValid() and abs(back.Volume - solid.Volume) < 1e-6 * solid.Volume
+
+
+@pytest.mark.parametrize("name, branches, radius, error, message", [
+    ("not planar", lambda: [Part.makeLine(V(-40, 0, 0), O), Part.makeLine(O, V(30, 20, 0)), Part.makeLine(O, V(30, -10, 25))],
+     3.0, ValidityError, "do not lie in one plane"),
+    ("section too large", lambda: star([180, 60, -60], 10.0), 6.0, ValidityError, "too large for the junction at \\(0, 0, 0\\)"),
+    ("tangent branches", lambda: [Part.makeLine(V(-40, 0, 0), O),
+                                  Part.ArcOfCircle(Part.Circle(V(0, 30, 0), V(0, 0, 1), 30), -math.pi / 2, -math.pi / 6).toShape(),
+                                  Part.ArcOfCircle(Part.Circle(V(0, -30, 0), V(0, 0, 1), 30), math.pi / 6, math.pi / 2).toShape()],
+     3.0, ValidityError, "leave the node tangent"),
+    ("four ends", lambda: star([180, 90, 0, -90]), 2.0, TrajectoryError, "4 branch ends meet at the node at \\(0, 0, 0\\)"),
+    ("branches 10 degrees apart", lambda: star([180, 5, -5]), 2.0, TrajectoryError, "only 10.0 degrees apart"),
+    ("no branching", lambda: [Part.makeLine(V(-40, 0, 0), O), Part.makeLine(O, V(40, 10, 0))], 2.0, TrajectoryError,
+     "does not branch"),
+    ("a loop", lambda: [Part.makeLine(O, V(40, 0, 0)), Part.makeLine(V(40, 0, 0), V(20, 30, 0)),
+                        Part.makeLine(V(20, 30, 0), O), Part.makeLine(O, V(-30, 0, 0))], 2.0, TrajectoryError, "loop"),
+])
+def test_bad_trees_are_refused_with_the_node_named(name, branches, radius, error, message):
+    with pytest.raises(error, match=message):
+        branched_shape(branches(), Part.makeCircle(radius), tolerance=1e-4)
+
+
+@pytest.fixture
+def doc():
+    document = FreeCAD.newDocument("BranchedTest")
+    yield document
+    if document.Name in FreeCAD.listDocuments():
+        FreeCAD.closeDocument(document.Name)
+
+
+def test_the_document_object_recomputes_keeps_its_last_good_shape_and_reopens(tmp_path):
+    doc = FreeCAD.newDocument("BranchedReopen")
+    tree = doc.addObject("Part::Feature", "Tree")
+    tree.Shape = Part.Compound(star([180, 60, -60]))
+    circle = doc.addObject("Part::Circle", "Circle")
+    circle.Radius = 3.0
+    doc.recompute()
+    obj = GenCone.make_branched_cone([tree], circle, tolerance=1e-4)
+    assert obj.Status == "OK" and obj.Junctions == 1 and len(obj.LimitDistances) == 1
+    volume = obj.Shape.Volume
+    circle.Radius = 4.0
+    doc.recompute()
+    assert obj.Status == "OK" and obj.Shape.Volume > 1.5 * volume
+    good = obj.Shape.Volume
+    circle.Radius = 40.0  # far too large: the last good shape stays, the status says why
+    doc.recompute()
+    assert "too large" in obj.Status and abs(obj.Shape.Volume - good) < 1e-9
+    circle.Radius = 3.0
+    doc.recompute()
+    path = os.path.join(str(tmp_path), "branched.FCStd")
+    doc.saveAs(path)
+    FreeCAD.closeDocument(doc.Name)
+    reopened = FreeCAD.openDocument(path)
+    try:
+        again = reopened.getObject("BranchedCone")
+        assert abs(again.Shape.Volume - volume) < 1e-9 * volume  # the shape as saved
+        again.touch()
+        reopened.recompute()
+        assert again.Status == "OK" and abs(again.Shape.Volume - volume) < 1e-9 * volume
+    finally:
+        FreeCAD.closeDocument(reopened.Name)
+
+
+def test_make_branched_cone_leaves_nothing_on_bad_input(doc):
+    before = len(doc.Objects)
+    with pytest.raises(GenConeError, match="4 branch ends"):
+        GenCone.make_branched_cone(star([180, 90, 0, -90]), Part.makeCircle(2.0), doc=doc)
+    with pytest.raises(GenConeError, match="one section for every branch"):
+        GenCone.make_branched_cone(star([180, 60, -60]), [Part.makeCircle(2.0), Part.makeCircle(3.0)], doc=doc)
+    with pytest.raises(GenConeError, match="profiles"):
+        GenCone.make_branched_cone(star([180, 60, -60]), Part.makeCircle(2.0), profiles=[(0, 1), (1, 0.5)], doc=doc)
+    assert len(doc.Objects) == before
+
+
+@pytest.mark.parametrize("name", ["y_fitting", "small_tree"])
+def test_the_branched_examples(name):
+    """The README's branched examples (examples/): built from one sketch each, valid, OCC's check
+    clean, smooth off their caps."""
+    import importlib
+
+    document = FreeCAD.newDocument(name)
+    try:
+        obj = importlib.import_module(name).build(document)
+        assert obj.Status == "OK" and obj.Shape.isValid() and not occ_problems(obj.Shape)
+        found = seams.seam_angles(obj.Shape, samples=100)
+        smooth = [s.angle for s in found if s.angle < 1.0]
+        creases = [s.angle for s in found if s.angle >= 1.0]
+        print("%s: %d junctions, %d faces, smooth seams max %.3g rad, %d creases, volume %.6g" % (
+            name, obj.Junctions, len(obj.Shape.Faces), max(smooth), len(creases), obj.Shape.Volume))
+        assert max(smooth) < 1e-9 and all(abs(a - math.pi / 2) < 1e-6 for a in creases)
+    finally:
+        FreeCAD.closeDocument(document.Name)

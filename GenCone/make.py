@@ -169,6 +169,63 @@ def make_junction(first, second, tolerance=None, doc=None, name="ConeJunction"):
     return obj
 
 
+def make_branched_cone(branches, sections, profiles=None, doc=None, tolerance=0.001, name="BranchedCone"):
+    """Create a BranchedCone feature: ``sections`` swept along every branch of the tree that
+    ``branches`` make (document objects, (object, ["Edge1", ...]) pairs or Part shapes: edges,
+    wires, sketches, whose ends meet at the nodes within 1e-6 mm), its Y junctions closed by
+    patches joined G1 to the branches (thesis VII). Returns the new object.
+
+    sections: one closed planar section for every branch (a list of one per branch is accepted
+        when they are all the same object). profiles: None (per-branch profiles are to come).
+    Today's junctions are planar: the branches lie in one plane near each node and the section
+    is one closed smooth edge (a circle, an ellipse); anything else is refused with an error
+    naming the node. Bad input raises a :class:`GenCone.GenConeError` and leaves nothing in the
+    document."""
+    from .objects.branched import BranchedCone
+    from .occ.branched import branched_shape
+
+    if isinstance(sections, (list, tuple)) and not (isinstance(sections, tuple) and len(sections) == 2
+                                                     and hasattr(sections[0], "Document")):
+        distinct = {id(x) for x in sections}
+        if len(distinct) != 1:
+            raise InputError("a branched cone takes one section for every branch for now (%d different given)"
+                             % len(distinct))
+        sections = sections[0]
+    if profiles is not None:
+        raise InputError("profiles along the branches of a branched cone are not supported yet: leave profiles None")
+    if isinstance(branches, Part.Shape) or hasattr(branches, "Document"):
+        branches = [branches]
+    branches = list(branches)
+    branched_shape(branches, sections, tolerance)  # bad input fails here, before the document changes
+    doc = doc or FreeCAD.ActiveDocument or FreeCAD.newDocument()
+    created = []
+    links = []
+    for k, b in enumerate(branches):
+        b = _as_document_input(doc, b, "Branch", created)
+        links.append(b if isinstance(b, tuple) else (b, []))
+    section = _as_document_input(doc, sections, "Section", created)
+    obj = doc.addObject("Part::FeaturePython", name)
+    BranchedCone(obj)
+    obj.Branches = [(o, list(subs) if subs else [""]) for o, subs in links] if any(subs for _, subs in links) else \
+        [o for o, _ in links]
+    obj.Section = section
+    obj.Tolerance = float(tolerance)
+    if FreeCAD.GuiUp:
+        from .viewproviders.view_cone import ViewProviderBranchedCone
+
+        ViewProviderBranchedCone(obj.ViewObject)
+    doc.recompute()
+    if obj.Status != "OK":
+        message = obj.Status
+        for o in [obj] + created:
+            doc.removeObject(o.Name)
+        raise GenConeError(message)
+    if FreeCAD.GuiUp:
+        for child in obj.ViewObject.Proxy.claimChildren():
+            child.ViewObject.Visibility = False
+    return obj
+
+
 #: The rule name of what OCC's own checks find on a built shape (:func:`check` with ``occ``).
 OCC_RULE = "occ-check"
 

@@ -41,3 +41,13 @@ def polygon(points):
 
 def circle(r, center=(0, 0, 0)):
     return [Part.Circle(V(*center), V(0, 0, 1), r)]
+
+
+def tree_sketch(doc, name, geometry, placement=XY):
+    """A sketch of a tree's edges as drawn (no constraints: three edges meeting at a node would
+    make :func:`sketch`'s chain of coincidences redundant)."""
+    sk = doc.addObject("Sketcher::SketchObject", name)
+    sk.Placement = placement
+    for g in geometry:
+        sk.addGeometry(g, False)
+    return sk

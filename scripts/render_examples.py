@@ -23,7 +23,7 @@ def render():
         try:
             doc = App.openDocument(path)
             Gui.activateWorkbench("GenConeWorkbench")
-            kinds = ("GeneralizedCone", "ConeJunction")
+            kinds = ("GeneralizedCone", "ConeJunction", "BranchedCone")
             results = [o for o in doc.Objects if getattr(getattr(o, "Proxy", None), "Type", "") in kinds]
             joined = {c.Name for o in results for c in (getattr(o, "First", None), getattr(o, "Second", None)) if c}
             for obj in doc.Objects:

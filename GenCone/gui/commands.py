@@ -89,9 +89,59 @@ class CommandConeJunction:
             report("Cone junction", str(err))
 
 
+def branched_inputs(selection):
+    """(branches, section) Python expressions from a Gui.Selection.getSelectionEx() list: the
+    section is the last selected object, the branches every one before it (with their selected
+    edges, if any)."""
+    if len(selection) < 2:
+        raise ValueError("select the branches (edges, wires or a sketch of the tree), then the section last "
+                         "(%d object(s) selected)" % len(selection))
+    doc = "App.getDocument(%r)" % selection[0].Object.Document.Name
+
+    def ref(sel):
+        return "%s.getObject(%r)" % (doc, sel.Object.Name)
+
+    branches = []
+    for sel in selection[:-1]:
+        edges = [s for s in sel.SubElementNames if s.startswith("Edge")]
+        branches.append("(%s, %r)" % (ref(sel), edges) if edges else ref(sel))
+    return "[%s]" % ", ".join(branches), ref(selection[-1])
+
+
+class CommandBranchedCone:
+    def GetResources(self):
+        return {
+            "Pixmap": resources.icon("GenCone_Branched"),
+            "MenuText": "Branched cone",
+            "ToolTip": "Sweep a section along every branch of a tree of trajectories, the Y junctions closed by\n"
+                       "patches joined G1 to the branches. Select the branches (edges, wires or one sketch of the\n"
+                       "tree), then the section (a closed sketch or circle) last.",
+        }
+
+    def IsActive(self):
+        return FreeCAD.ActiveDocument is not None
+
+    def Activated(self):
+        doc = FreeCAD.ActiveDocument
+        try:
+            branches, section = branched_inputs(FreeCADGui.Selection.getSelectionEx())
+        except ValueError as err:
+            report("Branched cone", str(err))
+            return
+        doc.openTransaction("Branched cone")
+        try:
+            FreeCADGui.addModule("GenCone")
+            FreeCADGui.doCommand("tree = GenCone.make_branched_cone(%s, %s)" % (branches, section))
+            doc.commitTransaction()
+        except Exception as err:
+            doc.abortTransaction()
+            report("Branched cone", str(err))
+
+
 def gencone_objects(selection):
-    """The GeneralizedCone and ConeJunction objects among selected objects."""
-    return [o for o in selection if getattr(getattr(o, "Proxy", None), "Type", None) in ("GeneralizedCone", "ConeJunction")]
+    """The GeneralizedCone, ConeJunction and BranchedCone objects among selected objects."""
+    return [o for o in selection if getattr(getattr(o, "Proxy", None), "Type", None)
+            in ("GeneralizedCone", "ConeJunction", "BranchedCone")]
 
 
 class CommandCheckWithOCC:
@@ -139,6 +189,7 @@ def report(title, message):
 
 FreeCADGui.addCommand("GenCone_GeneralizedCone", CommandGeneralizedCone())
 FreeCADGui.addCommand("GenCone_ConeJunction", CommandConeJunction())
+FreeCADGui.addCommand("GenCone_BranchedCone", CommandBranchedCone())
 FreeCADGui.addCommand("GenCone_CheckWithOCC", CommandCheckWithOCC())
 
-COMMANDS = ["GenCone_GeneralizedCone", "GenCone_ConeJunction", "GenCone_CheckWithOCC"]
+COMMANDS = ["GenCone_GeneralizedCone", "GenCone_ConeJunction", "GenCone_BranchedCone", "GenCone_CheckWithOCC"]

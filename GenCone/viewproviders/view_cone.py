@@ -84,3 +84,29 @@ class ViewProviderConeJunction(ViewProviderGeneralizedCone):
 
     def doubleClicked(self, vobj):
         return False
+
+
+class ViewProviderBranchedCone(ViewProviderGeneralizedCone):
+    """The branched cone shows its branches and its section as its children."""
+
+    def getIcon(self):
+        return resources.icon("GenCone_Branched")
+
+    def claimChildren(self):
+        obj = getattr(self, "Object", None)
+        if obj is None:
+            return []
+        children = []
+        for base, _ in getattr(obj, "Branches", []):
+            if base not in children:
+                children.append(base)
+        section = getattr(obj, "Section", None)
+        if section is not None and section not in children:
+            children.append(section)
+        return children
+
+    def setEdit(self, vobj, mode=0):
+        return None
+
+    def doubleClicked(self, vobj):
+        return False

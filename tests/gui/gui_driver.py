@@ -172,6 +172,31 @@ def run():
     doc.undo()  # the second cone
     doc.recompute()
 
+    # the branched cone command: a tree of three lines, then a circle, selected in that order
+    tree = doc.addObject("Part::Feature", "Tree")
+    tree.Shape = Part.Compound([Part.makeLine(App.Vector(-30, 0, 0), App.Vector(0, 0, 0)),
+                                Part.makeLine(App.Vector(0, 0, 0), App.Vector(15, 26, 0)),
+                                Part.makeLine(App.Vector(0, 0, 0), App.Vector(15, -26, 0))])
+    ring = doc.addObject("Part::Circle", "TreeSection")
+    ring.Radius = 2.0
+    doc.recompute()
+    Gui.Selection.clearSelection()
+    Gui.Selection.addSelection(doc.Name, tree.Name)
+    Gui.Selection.addSelection(doc.Name, ring.Name)
+    Gui.runCommand("GenCone_BranchedCone")
+    branched = [o for o in doc.Objects if getattr(getattr(o, "Proxy", None), "Type", "") == "BranchedCone"]
+    step("branched_after_command", len(branched))
+    step("branched_valid", bool(branched) and branched[0].Shape.isValid() and branched[0].Shape.ShapeType == "Solid"
+         and branched[0].Status == "OK")
+    step("branched_children", [c.Name for c in branched[0].ViewObject.Proxy.claimChildren()] if branched else [])
+    step("branched_icon", bool(branched) and os.path.exists(branched[0].ViewObject.Proxy.getIcon()))
+    doc.undo()  # the branched cone
+    step("branched_after_undo", len([o for o in doc.Objects
+                                     if getattr(getattr(o, "Proxy", None), "Type", "") == "BranchedCone"]))
+    doc.removeObject(tree.Name)
+    doc.removeObject(ring.Name)
+    doc.recompute()
+
     view = Gui.ActiveDocument.ActiveView
     view.viewIsometric()
     view.fitAll()

@@ -95,3 +95,11 @@ def test_junction_command_joins_two_selected_cones(gui_run):
 def test_check_with_occ_command_reports_on_the_selected_cone(gui_run):
     assert gui_run["check_enabled_on_a_sketch"] is False and gui_run["check_enabled_on_a_cone"] is True
     assert len(gui_run["check_message"]) == 1 and "OCC's checks and GenCone's validity check pass" in gui_run["check_message"][0]
+
+
+def test_branched_cone_command_builds_from_the_selected_tree_and_section(gui_run):
+    assert gui_run["branched_after_command"] == 1
+    assert gui_run["branched_valid"] is True
+    assert gui_run["branched_children"] == ["Tree", "TreeSection"]
+    assert gui_run["branched_icon"] is True
+    assert gui_run["branched_after_undo"] == 0

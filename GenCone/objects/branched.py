@@ -1,0 +1,72 @@
+"""The BranchedCone document object: one section swept along every branch of a tree of
+trajectories, the junctions closed G1 (thesis VII; GenCone.occ.branched). Like GeneralizedCone,
+the proxy is thin and keeps no state: everything is found again from the properties."""
+
+from ..core.errors import InputError
+from .properties import ensure_property, report_failure
+
+SCHEMA = 1
+
+
+def branch_inputs(obj):
+    """The branches as (object, [sub-element names]) links, whole objects as (object, [])."""
+    links = []
+    for base, subs in obj.Branches:
+        links.append((base, [s for s in (subs if isinstance(subs, (list, tuple)) else [subs]) if s]))
+    if not links:
+        raise InputError("no branch given: link the edges, wires or sketches of the tree in Branches")
+    return links
+
+
+class BranchedCone:
+    Type = "BranchedCone"
+
+    def __init__(self, obj):
+        obj.Proxy = self
+        self.set_properties(obj)
+
+    def set_properties(self, obj):
+        ensure_property(obj, "App::PropertyLinkSubList", "Branches", "BranchedCone",
+                        "The tree's trajectories: edges, wires or sketches whose ends meet at the nodes")
+        ensure_property(obj, "App::PropertyLink", "Section", "BranchedCone",
+                        "The closed planar section swept along every branch (one closed smooth edge, e.g. a circle)")
+        ensure_property(obj, "App::PropertyLength", "Tolerance", "BranchedCone",
+                        "Largest distance between each branch's surface and its exact cone (mm)", 0.001)
+        ensure_property(obj, "App::PropertyString", "Status", "Result",
+                        "OK, or why the last recompute failed (the shape is then the last good one)", "", read_only=True)
+        ensure_property(obj, "App::PropertyInteger", "Junctions", "Result", "Y junctions closed", 0, read_only=True)
+        ensure_property(obj, "App::PropertyFloatList", "LimitDistances", "Result",
+                        "Each junction's limit sections: their distance from the node along the branches (mm)",
+                        read_only=True)
+        ensure_property(obj, "App::PropertyInteger", "Schema", "Result",
+                        "Version of GenCone's property set in this object", SCHEMA, hidden=True)
+
+    def onDocumentRestored(self, obj):
+        self.set_properties(obj)
+        obj.Schema = SCHEMA
+
+    def execute(self, obj):
+        from ..occ.branched import branched_shape
+        from ..occ.guard import occ_guard
+
+        try:
+            shape, report = branched_shape(branch_inputs(obj), obj.Section, tolerance=float(obj.Tolerance.Value) or 1e-3)
+            # each branch passed the validity check; the junctions' patches have no check of their own
+            # yet, so OCC's full check judges the whole solid (as for a ConeJunction's bridge)
+            occ_guard(shape, "the branched solid: a junction's patches run into a branch or into each other; "
+                             "give the branches more room at the junction or a smaller section")
+        except Exception as err:
+            raise report_failure(obj, err)
+        obj.Shape = shape
+        obj.Status = "OK"
+        obj.Junctions = len(report["junctions"])
+        obj.LimitDistances = [float(report["limits"][k]) for k in sorted(report["limits"])]
+
+    def dumps(self):
+        return None
+
+    def loads(self, state):
+        return None
+
+    __getstate__ = dumps
+    __setstate__ = loads

@@ -134,11 +134,12 @@ def _reversed_field(curve):
     return Nurbs(curve.degree, curve.knots, -curve.poles)
 
 
-def planar_y_junction(ends, normal, node=None, tangent=False, where="the junction"):
+def planar_y_junction(ends, normal, node=None, tangent=False, where="the junction", require_planar=True):
     """The :class:`Junction` of three :class:`JunctionEnd` s whose trajectories lie in the plane
     of ``normal`` (see the module); raises :class:`ValidityError` naming ``where`` and the
     ``node`` (its point) when its holes are not planar or their boundaries cross (``tangent``:
-    the node is of the thesis' kind, its branches leaving tangent, which the error says)."""
+    the node is of the thesis' kind, its branches leaving tangent, which the error says).
+    ``require_planar`` False skips the planar test (benchmarks fill such holes by other means)."""
     normal = np.asarray(normal, float) / np.linalg.norm(normal)
     node = np.mean([e.center for e in ends], axis=0) if node is None else np.asarray(node, float)
     first = ends[0].out - (ends[0].out @ normal) * normal
@@ -163,7 +164,7 @@ def planar_y_junction(ends, normal, node=None, tangent=False, where="the junctio
             edge = poles[rows]  # the side curve's row and the next: their difference is R_s there
             worst = max(worst, float(np.max(np.abs(edge[0] @ normal - level))),
                         float(np.max(np.abs((edge[1] - edge[0]) @ normal))))
-        if worst > PLANAR_RTOL * size:
+        if require_planar and worst > PLANAR_RTOL * size:
             raise ValidityError(
                 "%s at %s cannot be closed yet: its %s hole is not planar (its boundary leaves the plane by %.3g mm); "
                 "GenCone closes junctions whose branches lie in one plane near the node with one section size "
@@ -251,3 +252,43 @@ def limit_distances(points_at, radii, length, a=LIMIT_A):
         else:
             lo = mid
     return hi
+
+
+def branches_apart(polylines, radii, names=None):
+    """The first pair of branches whose tubes run into each other, or None: two tubes round
+    trajectories (``polylines`` (n_k, 3), each with its section's circumscribed radius and the
+    polyline's largest chord sag, ``radii[k] = (radius, sag)``) are apart where their
+    trajectories stay farther than the sum of the radii and sags, and do meet where they come
+    closer than the radii's sum (two balls round points of them overlap). Returns
+    (i, j, distance, point) for the closest offending pair of segments. Adjacent branches give
+    only the parts of their polylines beyond their junction's limit sections."""
+    from .validity.broadphase import aabb_pairs
+    from .validity.primitives import segment_distance
+
+    segments, owner = [], []
+    for k, line in enumerate(polylines):
+        line = np.asarray(line, float)
+        if len(line) < 2:
+            continue
+        segments.append(np.stack([line[:-1], line[1:]], axis=1))
+        owner.append(np.full(len(line) - 1, k))
+    if len(segments) < 2:
+        return None
+    seg = np.concatenate(segments)
+    owner = np.concatenate(owner)
+    reach = np.array([radii[k][0] + radii[k][1] for k in owner])
+    lo = np.minimum(seg[:, 0], seg[:, 1]) - reach[:, None]
+    hi = np.maximum(seg[:, 0], seg[:, 1]) + reach[:, None]
+    a, b = aabb_pairs(lo, hi)
+    keep = owner[a] != owner[b]
+    a, b = a[keep], b[keep]
+    if not len(a):
+        return None
+    dist, s, _ = segment_distance(seg[a, 0], seg[a, 1], seg[b, 0], seg[b, 1])
+    clear = np.array([radii[i][0] + radii[j][0] + radii[i][1] + radii[j][1] for i, j in zip(owner[a], owner[b])])
+    bad = dist < clear
+    if not bad.any():
+        return None
+    k = int(np.argmin(np.where(bad, dist - clear, np.inf)))
+    point = seg[a[k], 0] + s[k] * (seg[a[k], 1] - seg[a[k], 0])
+    return int(owner[a[k]]), int(owner[b[k]]), float(dist[k]), point

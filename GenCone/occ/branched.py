@@ -6,13 +6,15 @@ Today's junctions are the planar ones of :mod:`GenCone.core.branching` (the bran
 plane near each node, one circle-like section for all); any other tree gets a clear error.
 """
 
+import math
+
 import numpy as np
 
 import FreeCAD
 import Part
 
 from ..core.bspline import Nurbs
-from ..core.branching import JunctionEnd, limit_distances, planar_y_junction
+from ..core.branching import JunctionEnd, branches_apart, limit_distances, planar_y_junction
 from ..core.cone import Section, build_cone, prepare
 from ..core.errors import InputError, TrajectoryError, ValidityError
 from ..core.g1.bridge import patch_end
@@ -77,6 +79,17 @@ class _Branch:
         d = self.curves[k].evaluate(np.array([t]), nd=2)
         return d[0][0], unit_tangent(d)[0]
 
+    def points(self, s):
+        """Trajectory points at the arc lengths ``s`` (an array), one evaluation per piece."""
+        s = np.asarray(s, float)
+        k = np.clip(np.searchsorted(self.offsets, s, side="right") - 1, 0, len(self.curves) - 1)
+        out = np.empty((len(s), 3))
+        for i in np.unique(k):
+            m = k == i
+            t = self.tables[i].parameter_at(s[m] - self.offsets[i])
+            out[m] = self.curves[i](t)
+        return out
+
     def wire(self, s0, s1):
         edges = []
         for k, c in enumerate(self.curves):
@@ -114,6 +127,32 @@ def _hole_face(curves):
     return Part.Face(Part.Wire(Part.__sortEdges__(edges)))
 
 
+def _require_apart(tree, runs, limits, radius, names):
+    """Branches whose tubes run into each other away from their junctions (beyond the limit
+    sections) are refused, naming both and the place."""
+    lines, radii = [], []
+    for b, run in zip(tree.branches, runs):
+        s0 = limits.get(b.nodes[0], 0.0)
+        s1 = run.length - limits.get(b.nodes[1], 0.0)
+        count = max(16, min(4000, int(math.ceil((s1 - s0) / max(radius, 1e-9) * 8))))
+        s = np.linspace(s0, s1, count + 1)
+        points = run.points(s)
+        # the chord sag of the polyline, from the distance of the mid-points to their chords
+        # (twice it: the largest sag of a span is near its middle for small steps)
+        mids = run.points(0.5 * (s[:-1] + s[1:]))
+        sag = 2.0 * float(np.max(np.linalg.norm(mids - 0.5 * (points[:-1] + points[1:]), axis=1)))
+        lines.append(points)
+        radii.append((radius, sag))
+    found = branches_apart(lines, radii)
+    if found is not None:
+        i, j, dist, point = found
+        raise ValidityError(
+            "branches %d (%s) and %d (%s) run into each other near (%.6g, %.6g, %.6g): their trajectories come "
+            "%.4g mm apart, less than the sections' %.4g mm; move them apart or use a smaller section" % (
+                i + 1, names[tree.branches[i].pieces[0]], j + 1, names[tree.branches[j].pieces[0]], *point, dist,
+                2 * radius))
+
+
 def branched_shape(branches, section, tolerance=1e-3):
     """(solid, report) of the branched cone along ``branches`` (shapes or objects: edges, wires,
     sketches; their ends meeting at the nodes) with ``section`` (a closed planar wire) swept
@@ -149,6 +188,7 @@ def branched_shape(branches, section, tolerance=1e-3):
                 "the section is too large for the junction at (%.6g, %.6g, %.6g): its limit sections would run into "
                 "each other on branches this short; use a smaller section or longer branches" % tuple(node.point))
         limits[node.index] = d
+    _require_apart(tree, runs, limits, radius, names)
     faces, cones, ends_of = [], [], {n.index: [] for n in tree.junctions}
     for b, run in zip(tree.branches, runs):
         s0 = limits.get(b.nodes[0], 0.0)

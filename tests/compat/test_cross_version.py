@@ -65,9 +65,13 @@ def test_file_saved_under_020_reopens_and_recomputes_under_10():
             GenCone.make_cone(Part.makeLine(V(0, 0, 0), V(0, 0, 100)), Part.makeCircle(10.0),
                               profile=[(0, 1), (0.5, 0.6), (1, 0.9)], twist=30, doc=doc, name="Profiled"),
             GenCone.make_cone(Part.makeCircle(40.0), Part.makeCircle(6.0), doc=doc, name="Ring"),
+            GenCone.make_branched_cone([Part.makeLine(V(-40, 0, 0), V(0, 0, 0)), Part.makeLine(V(0, 0, 0), V(20, 34, 0)),
+                                        Part.makeLine(V(0, 0, 0), V(20, -34, 0))], Part.makeCircle(3.0), doc=doc,
+                                       name="Branched"),
         ]
         doc.saveAs(path)
         here = {c.Name: (c.Shape.Volume, c.Shape.Area, c.Tolerance.Value) for c in cones}
+        kinds = {c.Name: c.Proxy.Type for c in cones}
     finally:
         FreeCAD.closeDocument(doc.Name)
     script = REOPEN % dict(rel=os.path.relpath(path, ROOT), names=sorted(here))
@@ -79,7 +83,7 @@ def test_file_saved_under_020_reopens_and_recomputes_under_10():
     assert there["version"][:2] == ["1", "0"]
     for name, (volume, area, tol) in here.items():
         got = there[name]
-        assert got["opened"]["proxy"] == "GeneralizedCone" and got["opened"]["valid"]
+        assert got["opened"]["proxy"] == kinds[name] and got["opened"]["valid"]
         assert got["opened"]["volume"] == pytest.approx(volume, rel=1e-9)
         assert got["rebuilt"]["status"] == "OK" and got["rebuilt"]["valid"]
         assert abs(got["rebuilt"]["volume"] - volume) <= 2 * tol * area

@@ -2,7 +2,7 @@
 """Benchmark: branched cones (GenCone.make_branched_cone's shape, GenCone.occ.branched).
 
 1. Time per junction against the number of branches: planar binary trees of depth 1..D
-   (3, 7, 15, ... branches, straight branches 35 degrees off their parent, a circle r = 1.2),
+   (3, 7, 15, 31, 63 branches, straight, see binary_tree; a circle r = 1),
    the whole build (tree, per-branch check and cone, junctions, sewing, the solid) and the
    junctions' share, with each solid's validity and largest seam angle off the caps (OCC's
    normals, tests/freecad/seams.py, on the smaller trees).
@@ -52,12 +52,15 @@ def direction(angle):
     return V(math.cos(a), math.sin(a), 0)
 
 
-def binary_tree(depth, length=40.0, turn=35.0, shrink=0.75):
+def binary_tree(depth, length=40.0, turn=40.0, shrink=0.8, decay=0.75):
+    """A planar binary tree: each fork turns +-turn * decay^level off its parent (80 to 19 degrees
+    apart over five levels), each level 0.8 times as long: the largest that stays clear of itself
+    at depth 5 (63 branches); deeper, its twigs cross (refused)."""
     pieces, tips = [Part.makeLine(V(0, -length, 0), V(0, 0, 0))], [(V(0, 0, 0), 90.0, length)]
-    for _ in range(depth):
+    for level in range(depth):
         new = []
         for p, heading, size in tips:
-            for t in (-turn, turn):
+            for t in (-turn * decay ** level, turn * decay ** level):
                 q = p + direction(heading + t) * (shrink * size)
                 pieces.append(Part.makeLine(p, q))
                 new.append((q, heading + t, shrink * size))
@@ -74,9 +77,8 @@ def scale_rows(depth):
     for k in range(1, depth + 1):
         branches = binary_tree(k)
         start = time.perf_counter()
-        solid, report = branched_shape(branches, Part.makeCircle(1.2), tolerance=1e-3)
+        solid, report = branched_shape(branches, Part.makeCircle(1.0), tolerance=1e-3)
         total = time.perf_counter() - start
-        # the junctions' own share: build them again from the same ends
         row = {"branches": len(branches), "junctions": len(report["junctions"]), "total_s": total,
                "per_junction_s": total / len(report["junctions"]), "faces": len(solid.Faces),
                "valid": solid.isValid(), "volume": solid.Volume}
@@ -166,7 +168,7 @@ def main():
     parser.add_argument("--depth", type=int, default=5)
     parser.add_argument("--json")
     args = parser.parse_args()
-    print("1. Binary planar trees: the whole build against the number of branches")
+    print("1. Binary planar trees: the whole build (tree, checks, cones, junctions, sewing, solid) against their size")
     rows = scale_rows(args.depth)
     print()
     print("2. A Y junction's upper hole: OCC's Surface::Filling (G1 on the bridges) against GenCone")

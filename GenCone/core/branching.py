@@ -18,7 +18,9 @@ radius for all three, frames whose normal stays in P). :func:`planar_y_junction`
 from the bridges' own control points and refuses anything else with a clear error; the general
 hole fill (the G1 toolkit of :mod:`GenCone.core.g1`) is the next step. The hole's corners are
 cusps there: both side curves leave a corner along the cone's own direction, which is what
-keeps the bridges and the plane G1 at it.
+keeps the bridges and the plane G1 at it. Both kinds of node of :mod:`GenCone.core.tree` close
+this way: sharp ones, and the thesis' own, whose two branches leave along the trunk (there the
+bridges' Hermite lengths are shortened until the holes' boundaries stay simple).
 """
 
 from dataclasses import dataclass
@@ -36,6 +38,10 @@ from .g1 import splines
 #: radius), measured conservatively between the spheres round them; GenCone takes the smallest
 #: distance from the node, the same on the three branches, that keeps it
 LIMIT_A = 0.5
+#: the bridges' Hermite lengths are shortened by this factor, at most BRIDGE_STEPS times, until
+#: the holes' boundaries do not cross (see :func:`planar_y_junction`)
+BRIDGE_SHORTEN = 0.8
+BRIDGE_STEPS = 5
 #: relative tolerance of the planar-junction test (control points off the hole's plane, over
 #: the junction's size): far below any Tolerance, far above rounding
 PLANAR_RTOL = 1e-9
@@ -148,14 +154,19 @@ def planar_y_junction(ends, normal, node=None, tangent=False, where="the junctio
     angle = [float(np.arctan2(e.out @ side, e.out @ first)) % (2 * np.pi) for e in ends]
     order = sorted(range(len(ends)), key=lambda k: angle[k])
     halves = [half_sections(e, normal) for e in ends]
-    bridges, pairs = [], []
-    for i, k in enumerate(order):
-        j = order[(i + 1) % len(order)]
-        (a, a_cross), (b, b_cross) = halves[k][0], halves[j][1]
-        # from S_k (its cone's derivative turned toward the node) to S_j (away from it)
-        bridges.append(bridge_module.bridge(a, _reversed_field(a_cross), b, b_cross))
-        pairs.append((k, j))
-    holes = [[poles[0] for _, _, poles in bridges], [poles[-1] for _, _, poles in bridges]]
+    pairs = [(k, order[(i + 1) % len(order)]) for i, k in enumerate(order)]
+
+    def build(factor):
+        out = []
+        for k, j in pairs:
+            (a, a_cross), (b, b_cross) = halves[k][0], halves[j][1]
+            a_cross = _reversed_field(a_cross)  # S_k's cone's derivative turned toward the node
+            out.append(bridge_module.bridge(a, a_cross, b, b_cross,
+                                            la=factor * bridge_module.default_scale(a, b, a_cross),
+                                            lb=factor * bridge_module.default_scale(a, b, b_cross)))
+        return out, [[poles[0] for _, _, poles in out], [poles[-1] for _, _, poles in out]]
+
+    bridges, holes = build(1.0)
     size = max(float(np.max(np.ptp(np.concatenate([p.reshape(-1, 3) for _, _, p in bridges]), axis=0))), 1e-300)
     for hole, rows in ((0, slice(0, 2)), (1, slice(-2, None))):
         level = float(holes[hole][0][0] @ normal)
@@ -170,14 +181,25 @@ def planar_y_junction(ends, normal, node=None, tangent=False, where="the junctio
                 "GenCone closes junctions whose branches lie in one plane near the node with one section size "
                 "there (the general hole fill is to come)" % (
                     where, "(%.6g, %.6g, %.6g)" % tuple(node), ("upper", "lower")[hole], worst))
-        crossing = _hole_crossing(holes[hole], normal)
-        if crossing is not None:
-            raise ValidityError(
-                "%s at %s cannot be closed: the boundary of its %s hole runs into itself near (%.6g, %.6g, %.6g) "
-                "(the bridges between its branches cross)%s" % (
-                    where, "(%.6g, %.6g, %.6g)" % tuple(node), ("upper", "lower")[hole], *crossing,
-                    "; junctions whose branches leave the node tangent to each other (the thesis' own kind) are not "
-                    "closed yet: draw the branches leaving at an angle" if tangent else ""))
+    # The bridges' Hermite lengths: the chord between the half-sections (the natural length, kept
+    # wherever the holes' boundaries stay simple: every sharp junction of the tests), shortened
+    # by BRIDGE_SHORTEN steps where a bridge's side curve would overshoot across its neighbour's (two
+    # branches leaving tangent: their trunk bridges' ends arrive along the branches, and at full
+    # length the side curves cross the trunk's axis). Any length keeps the bridges G1.
+    for step in range(BRIDGE_STEPS + 1):
+        crossing = [_hole_crossing(h, normal) for h in holes]
+        if all(c is None for c in crossing):
+            break
+        if step < BRIDGE_STEPS:
+            bridges, holes = build(BRIDGE_SHORTEN ** (step + 1))
+    else:
+        hole = next(i for i, c in enumerate(crossing) if c is not None)
+        raise ValidityError(
+            "%s at %s cannot be closed: the boundary of its %s hole runs into itself near (%.6g, %.6g, %.6g) "
+            "(the bridges between its branches cross)%s" % (
+                where, "(%.6g, %.6g, %.6g)" % tuple(node), ("upper", "lower")[hole], *crossing[hole],
+                "; its branches leave the node tangent to each other (the thesis' own junction) and curve apart "
+                "too little within the limit sections: give them more curvature or room" if tangent else ""))
     return Junction(bridges, pairs, holes, normal)
 
 

@@ -55,6 +55,11 @@ TREES = {
     "curved branch": (lambda: [Part.makeLine(d(180) * 40, O), Part.ArcOfCircle(O, V(20, 8, 0), V(40, 0, 0)).toShape(),
                                Part.makeLine(O, d(-70) * 40)], 3.0),
     "binary tree of 7": (binary_tree, 2.0),
+    # the thesis' own junction: two arcs leave the trunk's end along it and curve apart
+    "tangent Y (the thesis' junction)": (lambda: [
+        Part.makeLine(V(-40, 0, 0), O),
+        Part.ArcOfCircle(Part.Circle(V(0, 30, 0), V(0, 0, 1), 30), -math.pi / 2, -math.pi / 6).toShape(),
+        Part.ArcOfCircle(Part.Circle(V(0, -30, 0), V(0, 0, 1), 30), math.pi / 6, math.pi / 2).toShape()], 3.0),
 }
 
 
@@ -139,10 +144,6 @@ def test_a_branched_cone_fuses_fillets_and_round_trips_through_step(tmp_path):
     ("not planar", lambda: [Part.makeLine(V(-40, 0, 0), O), Part.makeLine(O, V(30, 20, 0)), Part.makeLine(O, V(30, -10, 25))],
      3.0, ValidityError, "do not lie in one plane"),
     ("section too large", lambda: star([180, 60, -60], 10.0), 6.0, ValidityError, "too large for the junction at \\(0, 0, 0\\)"),
-    ("tangent branches", lambda: [Part.makeLine(V(-40, 0, 0), O),
-                                  Part.ArcOfCircle(Part.Circle(V(0, 30, 0), V(0, 0, 1), 30), -math.pi / 2, -math.pi / 6).toShape(),
-                                  Part.ArcOfCircle(Part.Circle(V(0, -30, 0), V(0, 0, 1), 30), math.pi / 6, math.pi / 2).toShape()],
-     3.0, ValidityError, "leave the node tangent"),
     ("four ends", lambda: star([180, 90, 0, -90]), 2.0, TrajectoryError, "4 branch ends meet at the node at \\(0, 0, 0\\)"),
     ("branches 10 degrees apart", lambda: star([180, 5, -5]), 2.0, TrajectoryError, "only 10.0 degrees apart"),
     ("no branching", lambda: [Part.makeLine(V(-40, 0, 0), O), Part.makeLine(O, V(40, 10, 0))], 2.0, TrajectoryError,
@@ -228,3 +229,18 @@ def test_the_branched_examples(name):
         assert max(smooth) < 1e-9 and all(abs(a - math.pi / 2) < 1e-6 for a in creases)
     finally:
         FreeCAD.closeDocument(document.Name)
+
+
+def test_the_tangent_junction_is_closed_by_shortening_its_bridges(monkeypatch):
+    """Without shortening (BRIDGE_STEPS = 0) the thesis' junction is refused: at full chord length
+    the trunk's two bridges cross each other, which the hole's boundary test finds; with it,
+    the same tree is the valid solid above."""
+    from GenCone.core import branching
+
+    make, radius = TREES["tangent Y (the thesis' junction)"]
+    monkeypatch.setattr(branching, "BRIDGE_STEPS", 0)
+    with pytest.raises(ValidityError, match="runs into itself.*leave the node tangent"):
+        branched_shape(make(), Part.makeCircle(radius), tolerance=1e-4)
+    monkeypatch.setattr(branching, "BRIDGE_STEPS", 1)  # 0.8: still crossing
+    with pytest.raises(ValidityError, match="runs into itself"):
+        branched_shape(make(), Part.makeCircle(radius), tolerance=1e-4)

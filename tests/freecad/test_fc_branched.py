@@ -5,6 +5,7 @@ mesh's, STEP and FCStd round trips; every bad tree refused with the node named."
 
 import math
 import os
+import sys
 
 import pytest
 
@@ -244,3 +245,23 @@ def test_the_tangent_junction_is_closed_by_shortening_its_bridges(monkeypatch):
     monkeypatch.setattr(branching, "BRIDGE_STEPS", 1)  # 0.8: still crossing
     with pytest.raises(ValidityError, match="runs into itself"):
         branched_shape(make(), Part.makeCircle(radius), tolerance=1e-4)
+
+
+def test_random_planar_trees_are_built_sound_or_refused_clearly():
+    """Twelve cases of benchmarks/fuzz_branching.py (random forks, angles, arcs, radii): each
+    is refused with a GenConeError or built and found sound by a judge that is not GenCone's
+    (OCC's checks, FreeCAD's mesh kernel, OCC's normals); most are built."""
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
+                                     "benchmarks"))
+    import fuzz_branching
+
+    built = 0
+    for seed in range(12):
+        branches, radius = fuzz_branching.random_tree(seed)
+        try:
+            solid, _ = branched_shape(branches, Part.makeCircle(radius), tolerance=1e-3)
+        except GenConeError:
+            continue
+        assert fuzz_branching.judge(solid) is None, seed
+        built += 1
+    assert built >= 9

@@ -1,0 +1,121 @@
+#!/usr/bin/python3
+"""Fuzz branched cones: random planar trees (1 to 4 forks at random angles, straight or arc
+branches of random lengths, a circle of random radius), each built (GenCone.occ.branched) and,
+when GenCone builds it, judged by code that is not GenCone's: BRepCheck, OCC's boolean check,
+FreeCAD's mesh kernel (self-intersections of a 0.02 mm triangulation, its volume within 1 % of
+the solid's) and OCC's normals across every seam off the caps (G1 below 1e-9 rad).
+
+Prints the counts: ok (built and judged sound), refused (a GenConeError, its message printed),
+bad (built but the judge disagrees: must be 0) and crashes (any other exception: must be 0).
+
+Run: /usr/bin/python3 benchmarks/fuzz_branching.py [--count 300] [--start 0]
+"""
+
+import argparse
+import math
+import os
+import random
+import sys
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+for lib in ("/usr/lib/freecad-python3/lib", "/usr/lib/freecad/lib"):
+    if os.path.isdir(lib) and lib not in sys.path:
+        sys.path.append(lib)
+
+import FreeCAD  # noqa: E402
+import Mesh  # noqa: E402,F401
+import MeshPart  # noqa: E402
+import Part  # noqa: E402
+
+sys.path.insert(0, ROOT)  # after FreeCAD: a GenCone under FreeCAD's Mod folder must not stand in for this one
+sys.path.insert(0, os.path.join(ROOT, "tests", "freecad"))
+
+from GenCone.core.errors import GenConeError  # noqa: E402
+from GenCone.occ.branched import branched_shape  # noqa: E402
+
+import seams  # noqa: E402
+
+V = FreeCAD.Vector
+
+
+def direction(angle):
+    a = math.radians(angle)
+    return V(math.cos(a), math.sin(a), 0)
+
+
+def random_tree(seed):
+    """(branches, radius) of case ``seed``."""
+    rng = random.Random(seed)
+    radius = rng.uniform(0.5, 4.0)
+    pieces = [Part.makeLine(V(0, -rng.uniform(15, 50), 0), V(0, 0, 0))]
+    tips = [(V(0, 0, 0), 90.0)]
+    for _ in range(rng.randint(1, 4)):
+        p, heading = tips.pop(rng.randrange(len(tips)))
+        left, right = rng.uniform(15, 80), rng.uniform(15, 80)
+        for t in (heading - left, heading + right):
+            length = rng.uniform(10, 50)
+            q = p + direction(t) * length
+            if rng.random() < 0.3:  # an arc through a point off the chord
+                mid = p + direction(t) * (length / 2) + direction(t + 90) * rng.uniform(-0.3, 0.3) * length
+                edge = Part.Arc(p, mid, q).toShape()
+                tangent = edge.tangentAt(edge.LastParameter)
+                pieces.append(edge)
+                tips.append((q, math.degrees(math.atan2(tangent.y, tangent.x))))
+            else:
+                pieces.append(Part.makeLine(p, q))
+                tips.append((q, t))
+    return pieces, radius
+
+
+def judge(solid):
+    """None when the solid is sound, else what is wrong (no GenCone code)."""
+    from GenCone.occ.guard import occ_problems  # OCC's own checks, as Part's Check geometry runs them
+
+    if not solid.isValid():
+        return "BRepCheck fails"
+    problems = occ_problems(solid)
+    if problems:
+        return "OCC's check: %s" % "; ".join(problems)[:200]
+    mesh = MeshPart.meshFromShape(Shape=solid, LinearDeflection=0.02)
+    if mesh.hasSelfIntersections():
+        return "the mesh intersects itself"
+    if abs(mesh.Volume - solid.Volume) > 0.01 * abs(solid.Volume):
+        return "volume %.6g, the mesh's %.6g" % (solid.Volume, mesh.Volume)
+    smooth = [s.angle for s in seams.seam_angles(solid, samples=30) if s.angle < 1.0]
+    if max(smooth) >= 1e-9:
+        return "a seam off the caps at %.3g rad" % max(smooth)
+    return None
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--count", type=int, default=300)
+    parser.add_argument("--start", type=int, default=0)
+    args = parser.parse_args()
+    counts = {"ok": 0, "refused": 0, "bad": 0, "crashes": 0}
+    start = time.perf_counter()
+    for seed in range(args.start, args.start + args.count):
+        branches, radius = random_tree(seed)
+        try:
+            solid, _ = branched_shape(branches, Part.makeCircle(radius), tolerance=1e-3)
+        except GenConeError as err:
+            counts["refused"] += 1
+            print("%5d refused: %s" % (seed, str(err)[:150]))
+            continue
+        except Exception as err:  # noqa: BLE001 (a crash is what the fuzz is for)
+            counts["crashes"] += 1
+            print("%5d CRASH %s: %s" % (seed, type(err).__name__, err))
+            continue
+        verdict = judge(solid)
+        if verdict is None:
+            counts["ok"] += 1
+        else:
+            counts["bad"] += 1
+            print("%5d BAD: %s" % (seed, verdict))
+    print("cases %d..%d: %s in %.0f s" % (args.start, args.start + args.count - 1, counts, time.perf_counter() - start))
+    return 0 if counts["bad"] == counts["crashes"] == 0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -2,8 +2,8 @@
 """Fuzz branched cones: random planar trees (1 to 4 forks at random angles, straight or arc
 branches of random lengths, a circle of random radius), each built (GenCone.occ.branched) and,
 when GenCone builds it, judged by code that is not GenCone's: BRepCheck, OCC's boolean check,
-FreeCAD's mesh kernel (self-intersections of a 0.02 mm triangulation, its volume within 1 % of
-the solid's) and OCC's normals across every seam off the caps (G1 below 1e-9 rad).
+FreeCAD's mesh kernel (self-intersections of a triangulation at 1 % of the radius, its volume
+within 2.5 % of the solid's: a chord's deficit is 1.3 %) and OCC's normals across every seam off the caps (G1 below 1e-9 rad).
 
 Prints the counts: ok (built and judged sound), refused (a GenConeError, its message printed),
 bad (built but the judge disagrees: must be 0) and crashes (any other exception: must be 0).
@@ -68,8 +68,9 @@ def random_tree(seed):
     return pieces, radius
 
 
-def judge(solid):
-    """None when the solid is sound, else what is wrong (no GenCone code)."""
+def judge(solid, radius):
+    """None when the solid is sound, else what is wrong (no GenCone code). The mesh's deflection
+    is 1 % of the section's radius."""
     from GenCone.occ.guard import occ_problems  # OCC's own checks, as Part's Check geometry runs them
 
     if not solid.isValid():
@@ -77,10 +78,12 @@ def judge(solid):
     problems = occ_problems(solid)
     if problems:
         return "OCC's check: %s" % "; ".join(problems)[:200]
-    mesh = MeshPart.meshFromShape(Shape=solid, LinearDeflection=0.02)
+    mesh = MeshPart.meshFromShape(Shape=solid, LinearDeflection=0.01 * radius)
     if mesh.hasSelfIntersections():
         return "the mesh intersects itself"
-    if abs(mesh.Volume - solid.Volume) > 0.01 * abs(solid.Volume):
+    # chords 1 % of the radius deep hold (4/3) 1 % less than their circle: 2.5 % is a chord's
+    # deficit, a face missing from the mesh is far more
+    if abs(mesh.Volume - solid.Volume) > 0.025 * abs(solid.Volume):
         return "volume %.6g, the mesh's %.6g" % (solid.Volume, mesh.Volume)
     smooth = [s.angle for s in seams.seam_angles(solid, samples=30) if s.angle < 1.0]
     if max(smooth) >= 1e-9:
@@ -107,7 +110,7 @@ def main():
             counts["crashes"] += 1
             print("%5d CRASH %s: %s" % (seed, type(err).__name__, err))
             continue
-        verdict = judge(solid)
+        verdict = judge(solid, radius)
         if verdict is None:
             counts["ok"] += 1
         else:

@@ -128,16 +128,64 @@ def _in_domain(knots, mults, lo, hi):
     return [lo] + [k for k, _ in inner] + [hi], [1] + [m for _, m in inner] + [1]
 
 
-def face_ranges(surface):
+#: Longest a closed (section-periodic) face of a curved cone may be, in girths (its length along
+#: the cone over its perimeter, both from its control net). OCC's mesher (BRepMesh: FreeCAD's 3D
+#: view, STL export, the Mesh workbench) leaves the middle of a longer one untriangulated: a
+#: circle r 0.5 along a 30 mm arc as one face (9.8 girths) lost 20-38 % of its area at
+#: deflections 0.1-0.005 mm, 6.5 girths 3 %, 4.9 girths and less 0.8 % (the deflection's own
+#: deficit); a straight tube meshes at any length (tests/freecad/test_fc_mesh.py).
+MESH_GIRTHS = 4.0
+#: at most this many faces along one patch for the mesher's sake (a 10 m path of a 1.5 mm tube
+#: needs 270)
+MESH_PIECES_MAX = 1000
+
+
+def mesh_pieces(patch):
+    """How many faces along the cone a patch must be cut into for OCC's mesher (MESH_GIRTHS):
+    1 unless the patch is closed around the section and its cone is curved."""
+    if not patch.v_periodic:
+        return 1
+    ring = patch.poles[:, :patch.poles.shape[1] - patch.v_degree]  # (nu, n, 3): each row once round
+    centres = ring.mean(axis=1)
+    length = float(np.sum(np.linalg.norm(np.diff(centres, axis=0), axis=1)))
+    chord = centres[-1] - centres[0]
+    span = float(np.linalg.norm(chord))
+    if length <= 0.0 or span <= 0.0:
+        return 1
+    bent = float(np.max(np.linalg.norm(cross(centres - centres[0], chord[None, :] / span), axis=1)))
+    if bent <= 1e-9 * length:  # straight: OCC meshes it whatever its length
+        return 1
+    rows = ring[[0, len(ring) // 2, -1]]
+    # the largest of its girths (a cone closing to a point has none at its apex)
+    girth = float(np.max(np.sum(np.linalg.norm(np.concatenate([rows[:, 1:], rows[:, :1]], axis=1) - rows, axis=2),
+                                axis=1)))
+    if girth <= 1e-9 * length:
+        return 1
+    return max(1, min(MESH_PIECES_MAX, int(math.ceil(length / (MESH_GIRTHS * girth)))))
+
+
+def face_ranges(surface, along=1):
     """Parameter ranges (u0, u1, v0, v1) of the faces ``surface`` is cut into (the face-size and
-    join rules of this module). May insert knots along v into ``surface`` first."""
+    join rules of this module; ``along``: at least this many faces along the cone, for OCC's
+    mesher, see :func:`mesh_pieces`). May insert knots along v into ``surface`` first."""
     u0, u1, v0, v1 = surface.bounds()
     uknots, umults = _in_domain(surface.getUKnots(), surface.getUMultiplicities(), u0, u1)
     ucuts = _cuts(uknots, umults, GAUSS_POINTS_MAX // POINTS_PER_SPAN, at_joins=False)
     across = max(sum(1 for k in uknots if a < k <= b) for a, b in zip(ucuts[:-1], ucuts[1:]))
     _raise_gauss_points(surface, across)
     vknots, vmults = _in_domain(surface.getVKnots(), surface.getVMultiplicities(), v0, v1)
-    vcuts = _cuts(vknots, vmults, gauss_points(surface) // POINTS_PER_SPAN, at_joins=True)
+    spans = len(vknots) - 1
+    if spans < along:  # knots inserted (nothing moves) so that the faces can be cut there
+        for k in range(1, along):
+            v = v0 + (v1 - v0) * k / along
+            if min(abs(v - x) for x in vknots) > 1e-9 * (v1 - v0):
+                surface.insertVKnot(v, 1, 0.0)
+        vknots, vmults = _in_domain(surface.getVKnots(), surface.getVMultiplicities(), v0, v1)
+        spans = len(vknots) - 1
+    limit = gauss_points(surface) // POINTS_PER_SPAN
+    if along > 1:
+        limit = min(limit, max(1, -(-spans // along)))
+    vcuts = _cuts(vknots, vmults, limit, at_joins=True)
     return [(a, b, c, d) for c, d in zip(vcuts[:-1], vcuts[1:]) for a, b in zip(ucuts[:-1], ucuts[1:])]
 
 
@@ -154,8 +202,8 @@ def refine_apex(surface, end):
     surface.insertVKnot(v, 1, 0.0)
 
 
-def _faces(surface):
-    return [surface.toShape(*r) for r in face_ranges(surface)]
+def _faces(surface, along=1):
+    return [surface.toShape(*r) for r in face_ranges(surface, along)]
 
 
 def _cap(surfaces, v_value):
@@ -218,7 +266,7 @@ def _cone_iso_edges(face):
     return iso[0][1], iso[-1][1]
 
 
-def shared_pieces(surface):
+def shared_pieces(surface, along=1):
     """A u-periodic surface as the faces of :func:`face_ranges` (cut along v only) that share
     their cut edges: each face is cut from the same surface, so the edge of one at a cut is
     also the other's (its v = const line in the parameter plane lies on both); ``replaceShape``
@@ -229,7 +277,7 @@ def shared_pieces(surface):
     1.0), and ``pieces`` the faces before the edges were shared, whose first is unchanged in it (none
     of its sub-shapes is replaced) and whose last holds its end edge as it does there (only its
     start edge is replaced)."""
-    ranges = face_ranges(surface)
+    ranges = face_ranges(surface, along)
     u0, u1 = surface.bounds()[:2]
     if any(r[0] != u0 or r[1] != u1 for r in ranges):
         return None
@@ -276,7 +324,7 @@ def _single_tube_shape(geometry, solid):
     every edge only gathers them into a shell). None when the faces do not close or
     the surface must be cut across."""
     patch = geometry.patches[0]
-    pieces = shared_pieces(patch_surface(patch))
+    pieces = shared_pieces(patch_surface(patch), mesh_pieces(patch))
     if pieces is None:
         return None
     faces, cut, first, last = pieces
@@ -306,7 +354,7 @@ def cone_shape(geometry, solid=True):
             refine_apex(surface, 0)
         if geometry.end_cap == "point" and patch.u_range == geometry.segments[-1]:
             refine_apex(surface, 1)
-    faces = [f for s in surfaces for f in _faces(s)]
+    faces = [f for s, p in zip(surfaces, geometry.patches) for f in _faces(s, mesh_pieces(p))]
     faces += [f for s in (patch_surface(p) for p in geometry.cap_patches) for f in _faces(s)]
     for cap, segment, end in ((geometry.start_cap, geometry.segments[0], 0),
                               (geometry.end_cap, geometry.segments[-1], 1)):

@@ -262,6 +262,6 @@ def test_random_planar_trees_are_built_sound_or_refused_clearly():
             solid, _ = branched_shape(branches, Part.makeCircle(radius), tolerance=1e-3)
         except GenConeError:
             continue
-        assert fuzz_branching.judge(solid) is None, seed
+        assert fuzz_branching.judge(solid, radius) is None, seed
         built += 1
     assert built >= 9

@@ -133,7 +133,8 @@ def _in_domain(knots, mults, lo, hi):
 #: view, STL export, the Mesh workbench) leaves the middle of a longer one untriangulated: a
 #: circle r 0.5 along a 30 mm arc as one face (9.8 girths) lost 20-38 % of its area at
 #: deflections 0.1-0.005 mm, 6.5 girths 3 %, 4.9 girths and less 0.8 % (the deflection's own
-#: deficit); a straight tube meshes at any length (tests/freecad/test_fc_mesh.py).
+#: deficit); a straight tube meshes at any length (tests/freecad/test_fc_mesh.py). That is OCC
+#: 7.6's mesher (FreeCAD 0.20, 0.21); 7.8's (FreeCAD 1.0) meshes the long face whole too.
 MESH_GIRTHS = 4.0
 #: at most this many faces along one patch for the mesher's sake (a 10 m path of a 1.5 mm tube
 #: needs 270)

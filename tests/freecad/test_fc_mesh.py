@@ -62,10 +62,17 @@ def test_a_straight_tube_stays_one_face_however_long():
     assert worst_face_deficit(shape) < 0.02
 
 
+OCC_76 = tuple(int(x) for x in Part.OCC_VERSION.split(".")[:2]) < (7, 7)
+
+
 def test_the_rule_is_what_keeps_the_faces_whole(monkeypatch):
-    """With the faces allowed 2.5 times longer (10 girths) the 30 mm arc's face is one again and
-    OCC's mesh loses a fifth of it or more: the rule, not luck, makes the meshes whole."""
+    """With the faces allowed 2.5 times longer (10 girths) the 30 mm arc's face is one again,
+    and the mesher of OCC 7.6 (FreeCAD 0.20, 0.21) loses a fifth of it or more: the rule, not
+    luck, makes its meshes whole. OCC 7.8 (FreeCAD 1.0) meshes the long face whole."""
     monkeypatch.setattr(build_module, "MESH_GIRTHS", 10.0)
     _, shape = tube(30, 3, 0.5)
     assert len([f for f in shape.Faces if isinstance(f.Surface, Part.BSplineSurface)]) == 1
-    assert worst_face_deficit(shape) > 0.15
+    if OCC_76:
+        assert worst_face_deficit(shape) > 0.15
+    else:
+        assert worst_face_deficit(shape) < 0.02

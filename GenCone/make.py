@@ -29,6 +29,19 @@ def _as_document_input(doc, value, name, created):
     raise InputError("the %s must be a document object with a shape or a Part shape, got %r" % (name.lower(), value))
 
 
+def _recompute_or_remove(doc, obj, created=(), what="the object"):
+    """Recompute ``doc``; when ``obj`` failed, remove it and the ``created`` input objects (the
+    document is as it was) and raise the very error its recompute raised (the proxy's
+    ``last_error``, with its findings), else a GenConeError with its Status."""
+    doc.recompute()
+    if obj.Status == "OK":
+        return
+    error = getattr(obj.Proxy, "last_error", None) or GenConeError(obj.Status or "%s could not be built" % what)
+    for o in [obj] + list(created):
+        doc.removeObject(o.Name)
+    raise error
+
+
 def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", solid=True, tolerance=0.001,
               doc=None, twist_along="Trajectory", name="GeneralizedCone", up=None, spread_closing_twist=True,
               orientation=None, profile2=None, profile3=None, sections=None, warn=(), angular_tolerance=1e-4):
@@ -124,13 +137,7 @@ def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", sol
         from .viewproviders.view_cone import ViewProviderGeneralizedCone
 
         ViewProviderGeneralizedCone(obj.ViewObject)
-    doc.recompute()
-    if obj.Status != "OK":
-        # the very error the recompute raised (with its findings), which the proxy keeps
-        error = obj.Proxy.last_error or GenConeError(obj.Status or "the cone could not be built")
-        for o in [obj] + created:
-            doc.removeObject(o.Name)
-        raise error
+    _recompute_or_remove(doc, obj, created, "the cone")
     if FreeCAD.GuiUp:
         for child in obj.ViewObject.Proxy.claimChildren():
             child.ViewObject.Visibility = False
@@ -158,11 +165,7 @@ def make_junction(first, second, tolerance=None, doc=None, name="ConeJunction"):
         from .viewproviders.view_cone import ViewProviderConeJunction
 
         ViewProviderConeJunction(obj.ViewObject)
-    doc.recompute()
-    if obj.Status != "OK":
-        message = obj.Status
-        doc.removeObject(obj.Name)
-        raise GenConeError(message)
+    _recompute_or_remove(doc, obj, (), "the junction")
     if FreeCAD.GuiUp:
         for cone in (first, second):
             cone.ViewObject.Visibility = False
@@ -182,7 +185,6 @@ def make_branched_cone(branches, sections, profiles=None, doc=None, tolerance=0.
     naming the node. Bad input raises a :class:`GenCone.GenConeError` and leaves nothing in the
     document."""
     from .objects.branched import BranchedCone
-    from .occ.branched import branched_shape
 
     if isinstance(sections, (list, tuple)) and not (isinstance(sections, tuple) and len(sections) == 2
                                                      and hasattr(sections[0], "Document")):
@@ -196,7 +198,6 @@ def make_branched_cone(branches, sections, profiles=None, doc=None, tolerance=0.
     if isinstance(branches, Part.Shape) or hasattr(branches, "Document"):
         branches = [branches]
     branches = list(branches)
-    branched_shape(branches, sections, tolerance)  # bad input fails here, before the document changes
     doc = doc or FreeCAD.ActiveDocument or FreeCAD.newDocument()
     created = []
     links = []
@@ -214,12 +215,8 @@ def make_branched_cone(branches, sections, profiles=None, doc=None, tolerance=0.
         from .viewproviders.view_cone import ViewProviderBranchedCone
 
         ViewProviderBranchedCone(obj.ViewObject)
-    doc.recompute()
-    if obj.Status != "OK":
-        message = obj.Status
-        for o in [obj] + created:
-            doc.removeObject(o.Name)
-        raise GenConeError(message)
+    # the recompute is the one build; a failure removes what was added and raises its error
+    _recompute_or_remove(doc, obj, created, "the branched cone")
     if FreeCAD.GuiUp:
         for child in obj.ViewObject.Proxy.claimChildren():
             child.ViewObject.Visibility = False

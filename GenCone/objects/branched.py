@@ -20,6 +20,8 @@ def branch_inputs(obj):
 
 class BranchedCone:
     Type = "BranchedCone"
+    #: the error of the last failed recompute (make_branched_cone raises it), None after a good one
+    last_error = None
 
     def __init__(self, obj):
         obj.Proxy = self
@@ -56,7 +58,9 @@ class BranchedCone:
             occ_guard(shape, "the branched solid: a junction's patches run into a branch or into each other; "
                              "give the branches more room at the junction or a smaller section")
         except Exception as err:
-            raise report_failure(obj, err)
+            err = self.last_error = report_failure(obj, err)
+            raise err
+        self.last_error = None
         obj.Shape = shape
         obj.Status = "OK"
         obj.Junctions = len(report["junctions"])

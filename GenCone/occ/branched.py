@@ -18,6 +18,7 @@ from ..core.branching import JunctionEnd, branches_apart, limit_distances, plana
 from ..core.cone import Section, build_cone, prepare
 from ..core.errors import InputError, TrajectoryError, ValidityError
 from ..core.g1.bridge import patch_end
+from ..core.g1.splines import piece
 from ..core.path import ArcLength, unit_tangent
 from ..core.tree import branch_tree
 from ..core.validity import require_valid
@@ -48,17 +49,6 @@ def _part_curve(nurbs):
     curve.buildFromPolesMultsKnots([V(*map(float, p)) for p in nurbs.poles], mults, knots, False, nurbs.degree,
                                    weights)
     return curve
-
-
-def _trimmed(curve, lo, hi):
-    """The piece of a clamped Nurbs between parameters lo < hi (rational ones too)."""
-    a, b = curve.domain
-    c = curve
-    if hi < b - 1e-14 * max(1.0, abs(b)):
-        c = c.split(hi)[0]
-    if lo > a + 1e-14 * max(1.0, abs(a)):
-        c = c.split(lo)[1]
-    return c
 
 
 class _Branch:
@@ -98,7 +88,7 @@ class _Branch:
                 continue
             lo = c.domain[0] if s0 <= a else self._at(s0)[1]
             hi = c.domain[1] if s1 >= b else self._at(s1)[1]
-            edges.append(Part.Edge(_part_curve(_trimmed(c, lo, hi))))
+            edges.append(Part.Edge(_part_curve(c if (lo, hi) == c.domain else piece(c, lo, hi))))
         return Part.Wire(edges)
 
 

@@ -129,3 +129,17 @@ def test_a_bridge_needs_positive_scales_and_one_domain():
     other = Nurbs(3, [0, 0, 0, 0, 2, 2, 2, 2], a.poles[:4])
     with pytest.raises(ValueError, match="domain"):
         bridge.bridge(a, a, other, other)
+
+
+def test_a_piece_of_a_rational_arc_is_the_same_arc():
+    """A trajectory's arc trimmed at its limit sections: the weights go with the poles."""
+    import math
+
+    half = math.pi / 4
+    arc = Nurbs(2, [0, 0, 0, 1, 1, 1], np.array([[1.0, 0, 0], [1.0, 1.0, 0], [0, 1.0, 0]]),
+                np.array([1.0, math.cos(half), 1.0]))
+    q = splines.piece(arc, 0.2, 0.7)
+    t = np.linspace(0.2, 0.7, 31)
+    assert q.rational and q.domain == (0.2, 0.7)
+    np.testing.assert_allclose(q(t), arc(t), atol=1e-14)
+    np.testing.assert_allclose(np.linalg.norm(q(t), axis=1), 1.0, atol=1e-14)

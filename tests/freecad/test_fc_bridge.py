@@ -13,6 +13,7 @@ import Part
 from GenCone.core.cone import build_cone
 from GenCone.core.g1 import bridge, splines
 from GenCone.occ import cone_shape, cone_spec
+from GenCone.occ.branched import _bridge_face as bridge_face
 
 import seams
 
@@ -24,19 +25,6 @@ def tube(start, direction, length=30.0, radius=3.0):
     spec = cone_spec(Part.makeLine(V(*start), V(*start) + d * length), Part.makeCircle(radius), tolerance=1e-6,
                      solid=False)
     return build_cone(spec)
-
-
-def bridge_face(deg, knots, poles):
-    k, m = [], []
-    for x in knots:
-        if k and abs(x - k[-1]) <= 1e-14 * max(1.0, abs(x)):
-            m[-1] += 1
-        else:
-            k.append(float(x))
-            m.append(1)
-    surface = Part.BSplineSurface()
-    surface.buildFromPolesMultsKnots(np.asarray(poles).tolist(), m, [4, 4], k, [0.0, 1.0], False, False, deg, 3)
-    return surface.toShape()
 
 
 def elbow(tilt=None, wrong=False):

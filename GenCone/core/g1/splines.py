@@ -91,10 +91,9 @@ def common_space(curves):
 
 
 def piece(curve, lo, hi):
-    """The clamped B-spline of ``curve`` over [lo, hi] inside its domain (a closed section,
-    stored unwrapped, cut into halves): knots inserted to full multiplicity at both ends."""
-    if curve.rational:
-        raise ValueError("the junction algebra takes polynomial B-splines")
+    """The clamped B-spline (rational ones too) of ``curve`` over [lo, hi] inside its domain (a
+    closed section, stored unwrapped, cut into halves; a trajectory trimmed at its limit
+    sections): knots inserted to full multiplicity at both ends."""
     p = curve.degree
     c = curve
     for u in (lo, hi):
@@ -109,4 +108,5 @@ def piece(curve, lo, hi):
     m = int(np.sum(np.abs(knots - lo) <= tol_lo))  # lo's multiplicity (p, or p + 1 at a clamped start)
     start = k + m - 1 - p  # the pole at lo
     new_knots = np.concatenate([[lo] * (p + 1), inner, [hi] * (p + 1)])
-    return Nurbs(p, new_knots, c.poles[start:start + count].copy())
+    weights = None if c.weights is None else c.weights[start:start + count].copy()
+    return Nurbs(p, new_knots, c.poles[start:start + count].copy(), weights)

@@ -8,37 +8,22 @@ itself would settle on from a sparse start (an even first sampling needs more th
 one: it is as dense everywhere as the worst place asks).
 """
 
-import math
+import os
+import sys
 
-import FreeCAD
 import Part
 import pytest
 
 import GenCone.core.cone as cone
 from GenCone.occ import cone_spec
 
-V = FreeCAD.Vector
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "benchmarks"))
+import bench_tube  # noqa: E402
+
 SETTINGS = [(1e-3, 1e-4), (1e-4, 1e-4), (1e-3, 1e-5), (1e-4, 1e-5), (1e-5, 1e-5), (1e-3, 3e-5), (1e-3, 3e-4)]
 
 
-def bspline_spine():
-    """bench_tube's B-spline: through 8 points of a helix-like curve of varying radius."""
-    pts = []
-    for i in range(8):
-        t = i / 7.0 * 2.0 * math.pi * 1.25
-        rad = 20.0 + 5.0 * math.sin(0.8 * t)
-        pts.append(V(rad * math.cos(t), rad * math.sin(t), 4.0 * t))
-    curve = Part.BSplineCurve()
-    curve.interpolate(pts)
-    return curve.toShape()
-
-
-def helix_spine():
-    """bench_tube's helix: FreeCAD's, pitch 15 mm, height 30 mm, radius 15 mm."""
-    return Part.makeHelix(15.0, 30.0, 15.0).Edges[0]
-
-
-SPINES = {"bspline": bspline_spine, "helix": helix_spine}
+SPINES = {name: make for name, _, make in bench_tube.SPINES}  # bench_tube's own spines, as it builds them
 
 
 def sampled(monkeypatch, spine, tol, ang, margin=None):

@@ -45,7 +45,7 @@ def build(name, out):
         "valid": shape.isValid(),
         "volume": shape.Volume,
         "faces": len(shape.Faces),
-        "samples": cone.Samples,
+        "samples": getattr(cone, "Samples", None),  # (a BranchedCone has none of its own)
         "error_bound_mm": cone.ErrorBound.Value if hasattr(cone, "ErrorBound") else float("nan"),
         "seconds": round(seconds, 3),
         "fcstd": fcstd,
@@ -63,8 +63,9 @@ def main():
         info = build(name, out)
         results.append(info)
         bound = info["error_bound_mm"]  # NaN for objects without an ErrorBound (a junction)
-        print("%-16s %-5s valid=%s volume=%.1f mm3 faces=%d samples=%d error<=%s  %.2fs"
-              % (name, info["shape"], info["valid"], info["volume"], info["faces"], info["samples"],
+        print("%-16s %-5s valid=%s volume=%.1f mm3 faces=%d samples=%s error<=%s  %.2fs"
+              % (name, info["shape"], info["valid"], info["volume"], info["faces"],
+                 "-" if info["samples"] is None else info["samples"],
                  "%.2g mm" % bound if bound == bound else "(no bound)", info["seconds"]))
     with open(os.path.join(out, "examples.json"), "w") as f:
         json.dump(results, f, indent=1)

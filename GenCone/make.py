@@ -178,26 +178,35 @@ def make_branched_cone(branches, sections, profiles=None, doc=None, tolerance=0.
     wires, sketches, whose ends meet at the nodes within 1e-6 mm), its Y junctions closed by
     patches joined G1 to the branches (thesis VII). Returns the new object.
 
-    sections: one closed planar section for every branch (a list of one per branch is accepted
-        when they are all the same object). profiles: None (per-branch profiles are to come).
-    Today's junctions are planar: the branches lie in one plane near each node and the section
-    is one closed smooth edge (a circle, an ellipse); anything else is refused with an error
-    naming the node. Bad input raises a :class:`GenCone.GenConeError` and leaves nothing in the
-    document."""
+    sections: one closed planar section for every branch, or a list of one per entry of
+        ``branches`` (a branch made of several entries takes one section). profiles: None
+        (per-branch profiles are to come). Each section is one closed smooth edge (a circle, an
+        ellipse). A tree in one plane with one section closes its junctions with planar holes;
+        any other tree (branches in 3D, sections of different sizes) with the general junction,
+        whose holes are filled by quads joined exactly G1 (GenCone.core.g1.fill). Bad input
+        raises a :class:`GenCone.GenConeError` naming the node and leaves nothing in the
+        document."""
     from .objects.branched import BranchedCone
 
+    per_branch = None
     if isinstance(sections, (list, tuple)) and not (isinstance(sections, tuple) and len(sections) == 2
                                                      and hasattr(sections[0], "Document")):
-        distinct = {id(x) for x in sections}
-        if len(distinct) != 1:
-            raise InputError("a branched cone takes one section for every branch for now (%d different given)"
-                             % len(distinct))
-        sections = sections[0]
+        sections = list(sections)
+        if not sections:
+            raise InputError("no section given: pick a closed sketch or wire to sweep along the branches")
+        if len({id(x) for x in sections}) == 1:
+            sections = sections[0]
+        else:
+            per_branch = sections
+            sections = sections[0]
     if profiles is not None:
         raise InputError("profiles along the branches of a branched cone are not supported yet: leave profiles None")
     if isinstance(branches, Part.Shape) or hasattr(branches, "Document"):
         branches = [branches]
     branches = list(branches)
+    if per_branch is not None and len(per_branch) != len(branches):
+        raise InputError("give one section for all branches or one per branch: %d branches, %d sections"
+                         % (len(branches), len(per_branch)))
     doc = doc or FreeCAD.ActiveDocument or FreeCAD.newDocument()
     created = []
     links = []
@@ -205,8 +214,12 @@ def make_branched_cone(branches, sections, profiles=None, doc=None, tolerance=0.
         b = _as_document_input(doc, b, "Branch", created)
         links.append(b if isinstance(b, tuple) else (b, []))
     section = _as_document_input(doc, sections, "Section", created)
+    if per_branch is not None:
+        per_branch = [section] + [_as_document_input(doc, x, "Section", created) for x in per_branch[1:]]
     obj = doc.addObject("Part::FeaturePython", name)
     BranchedCone(obj)
+    if per_branch is not None:
+        obj.Sections = per_branch
     obj.Branches = [(o, list(subs) if subs else [""]) for o, subs in links] if any(subs for _, subs in links) else \
         [o for o, _ in links]
     obj.Section = section

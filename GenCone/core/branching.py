@@ -47,17 +47,29 @@ BRIDGE_STEPS = 5
 PLANAR_RTOL = 1e-9
 
 
+#: the angles by which the general junction's bridges leave a hole's corner turned from their
+#: cone's direction toward their own side (see :func:`y_junction`), tried in turn until the
+#: junction's patches are clear of each other and of the cones: the hole's corners are 2 TILT
+#: wide (60 deg first, an equilateral triangle's), the bridges' corners there 90 deg - TILT. A
+#: long bridge between branches at a sharp angle bulges out with a large tilt; a small one
+#: makes thin corners.
+TILTS = (np.pi / 6, np.pi / 12, np.pi / 24)
+TILT = TILTS[0]
+
+
 @dataclass
 class JunctionEnd:
     """One branch at a junction: its limit section ``row`` (a closed B-spline, stored unwrapped
     over one period) and ``cross``, its cone's derivative along the trajectory there (same
     knots), pointing away from the node; ``center`` the trajectory's point and ``out`` its unit
-    tangent away from the node there."""
+    tangent away from the node there; ``cross2`` the cone's second derivative along the
+    trajectory there (the general junction's corners need it)."""
 
     row: Nurbs
     cross: Nurbs
     center: np.ndarray
     out: np.ndarray
+    cross2: Nurbs = None
 
 
 @dataclass
@@ -70,6 +82,8 @@ class Junction:
     pairs: List[Tuple[int, int]]
     holes: List[List[np.ndarray]]
     normal: np.ndarray
+    fills: list = None  # the general junction's hole fills (GenCone.core.g1.fill.HoleFill), None: planar holes
+    tilt: float = 0.0  # the general junction's tilt at the holes' corners (rad)
 
 
 def _two_periods(row):
@@ -314,3 +328,162 @@ def branches_apart(polylines, radii, names=None):
     k = int(np.argmin(np.where(bad, dist - clear, np.inf)))
     point = seg[a[k], 0] + s[k] * (seg[a[k], 1] - seg[a[k], 0])
     return int(owner[a[k]]), int(owner[b[k]]), float(dist[k]), point
+
+
+def junction_normal(ends):
+    """The normal of the plane of a junction's tangents (VII.3.2.1.2): the plane through the node
+    closest to the branches' directions (their smallest singular direction), turned so that the
+    branches run counter-clockwise round it in the order given when they can."""
+    outs = np.array([e.out for e in ends], float)
+    normal = np.linalg.svd(outs)[2][-1]
+    turn = sum(np.cross(outs[k], outs[(k + 1) % len(outs)]) for k in range(len(outs)))
+    if turn @ normal < 0:
+        normal = -normal
+    return normal / np.linalg.norm(normal)
+
+
+def _tilt(x, s, angle=None):
+    """m such that x + m s points at ``angle`` (TILT) from x, turned toward s (in their plane)."""
+    angle = TILT if angle is None else angle
+    xl = float(np.linalg.norm(x))
+    xh = x / xl
+    s_par = float(s @ xh)
+    s_perp = float(np.linalg.norm(s - s_par * xh))
+    t = np.tan(angle)
+    denominator = s_perp - s_par * t
+    if denominator <= 1e-9 * float(np.linalg.norm(s)):
+        raise ValidityError("a limit section runs along its own cone at a hole's corner: the junction has no corner there")
+    return xl * t / denominator
+
+
+def _acceleration(end, v, w):
+    """The second derivative of the curve on the end's cone that passes its limit section at the
+    section's parameter v with velocity w (a tangent vector there): alpha^2 c_uu + 2 alpha beta
+    c_uv + beta^2 c_vv for w = alpha c_u + beta c_v, u along the cone, v along the section."""
+    x = np.array([v])
+    row = end.row.evaluate(x, nd=2)
+    cross = end.cross.evaluate(x, nd=1)
+    c_u, c_v = cross[0][0], row[1][0]
+    (alpha, beta), *_ = np.linalg.lstsq(np.stack([c_u, c_v], axis=1), w, rcond=None)
+    return alpha ** 2 * end.cross2(x)[0] + 2 * alpha * beta * cross[1][0] + beta ** 2 * row[2][0]
+
+
+def _side(degree, knots, poles, end):
+    """A bridge's side curve at s = ``end`` and its derivative in s there pointing into the
+    bridge, both Bezier in t."""
+    if end == 0:
+        return poles[0], degree / (knots[degree + 1] - knots[1]) * (poles[1] - poles[0])
+    return poles[-1], -degree / (knots[-2] - knots[-degree - 2]) * (poles[-1] - poles[-2])
+
+
+def _patch(degree, knots, poles):
+    """A junction patch (s along its first axis, Bezier in t) as a cone-like SurfacePatch."""
+    from .cone import SurfacePatch
+
+    m = np.asarray(poles).shape[1]
+    return SurfacePatch(int(degree), np.asarray(knots, float), False, m - 1,
+                        np.r_[[0.0] * m, [1.0] * m], False, np.asarray(poles, float), (0.0, 1.0), -1)
+
+
+def junction_patches(junction):
+    """Every face of a junction as a :class:`GenCone.core.cone.SurfacePatch` (bridges, then the
+    fills' quads; a planar junction's holes are planar faces, not patches)."""
+    out = [_patch(*b) for b in junction.bridges]
+    m = None
+    for f in junction.fills or []:
+        for q in f.quads:
+            m = q.shape[0]
+            out.append(_patch(m - 1, np.r_[[0.0] * m, [1.0] * m], q))
+    return out
+
+
+def junction_crossings(junction, neighbours=()):
+    """The crossing facets of a fine grid on the junction's patches and ``neighbours`` ((patch,
+    end) pairs: the cones' faces ending at the node, and which end): 0 when nothing runs
+    through anything (:mod:`GenCone.core.validity.junction`)."""
+    from .validity.junction import grid_crossings, patch_grids
+
+    return grid_crossings(patch_grids(junction_patches(junction), neighbours))
+
+
+def y_junction(ends, node=None, where="the junction", neighbours=None):
+    """:func:`y_junction_at` at the first of TILTS whose patches are clear of each other and of
+    ``neighbours`` (the cones' patches ending at the node; None: the first tilt, unchecked);
+    raises :class:`ValidityError` naming the node when none is."""
+    if neighbours is None:
+        return y_junction_at(ends, node, where)
+    node = np.mean([e.center for e in ends], axis=0) if node is None else np.asarray(node, float)
+    last = None
+    for tilt in TILTS:
+        try:
+            junction = y_junction_at(ends, node, where, tilt)
+        except ValidityError as err:
+            last = err
+            continue
+        count = junction_crossings(junction, neighbours)
+        if not count:
+            junction.tilt = tilt
+            return junction
+        last = None
+    if last is not None:
+        raise last
+    raise ValidityError(
+        "%s at (%.6g, %.6g, %.6g) cannot be closed: its patches run into each other or into a branch (%d crossing "
+        "facets); give the branches more room at the node (a wider angle between them, smaller sections)" % (
+            (where,) + tuple(node) + (count,)))
+
+
+def y_junction_at(ends, node=None, where="the junction", tilt=None):
+    """The general Y junction of three :class:`JunctionEnd` s (any directions, any sections round
+    their branches, each end with ``cross2``): half-sections at the highest and lowest points
+    across the plane of the tangents (:func:`junction_normal`), quintic bridges between
+    neighbours and each triangular hole filled by :func:`GenCone.core.g1.fill.fill_hole`.
+
+    At a hole's corner (a half-section's end) the two bridges that meet there are turned by
+    ``tilt`` (TILT) from their cone's direction toward their own side, so that the hole has a real corner
+    (the planar junction's are cusps), and their second derivative across the section there is
+    the cone's own along the same direction: both bridges then have the cone's curvature at the
+    corner, which the fill's twist there needs (BRANCHING-NOTES trap 1). Every join is G1 by
+    construction; the fill's seams are certified by their identities' coefficients."""
+    from .g1 import fill as fill_module
+
+    node = np.mean([e.center for e in ends], axis=0) if node is None else np.asarray(node, float)
+    label = "%s at (%.6g, %.6g, %.6g)" % ((where,) + tuple(node))
+    for e in ends:
+        if e.cross2 is None:
+            raise ValueError("the general junction needs each cone's second derivative at its limit section")
+    normal = junction_normal(ends)
+    first = ends[0].out - (ends[0].out @ normal) * normal
+    first /= np.linalg.norm(first)
+    side = np.cross(normal, first)
+    angle = [float(np.arctan2(e.out @ side, e.out @ first)) % (2 * np.pi) for e in ends]
+    order = sorted(range(len(ends)), key=lambda k: angle[k])
+    halves = [half_sections(e, normal) for e in ends]
+    extremes = [height_extremes(e.row, e.center, normal) for e in ends]
+    pairs = [(k, order[(i + 1) % len(order)]) for i, k in enumerate(order)]
+    bridges = []
+    one = np.array([0.0, 1.0])
+    for k, j in pairs:
+        (a, a_cross), (b, b_cross) = halves[k][0], halves[j][1]
+        a_cross = _reversed_field(a_cross)
+        la = bridge_module.default_scale(a, b, a_cross)
+        lb = bridge_module.default_scale(a, b, b_cross)
+        da, db = splines.derivative(a)(one), splines.derivative(b)(one)
+        ax, bx = a_cross(one), b_cross(one)
+        ma = [_tilt(ax[0], da[0], tilt), -_tilt(ax[1], -da[1], tilt)]
+        mb = [-_tilt(-bx[0], db[0], tilt), _tilt(-bx[1], -db[1], tilt)]
+        # the corners' second derivatives: the cones' own along the bridges' side curves
+        wa = [_acceleration(ends[k], extremes[k][c], la * (ax[c] + ma[c] * da[c])) for c in (0, 1)]
+        wb = [_acceleration(ends[j], extremes[j][c], lb * (bx[c] + mb[c] * db[c])) for c in (0, 1)]
+        bridges.append(bridge_module.bridge(a, a_cross, b, b_cross, la=la, lb=lb, ma=ma, mb=mb,
+                                            second=(wa, wb)))
+    holes, fills = [], []
+    for name, end in (("upper", 0), ("lower", 1)):
+        sides = [_side(*b, end) for b in bridges]
+        curves, crosses = [c for c, _ in sides], [d for _, d in sides]
+        try:
+            fills.append(fill_module.fill_hole(curves, crosses))
+        except fill_module.FillError as err:
+            raise ValidityError("%s cannot be closed: its %s hole: %s" % (label, name, err))
+        holes.append(curves)
+    return Junction(bridges, pairs, holes, normal, fills, TILT if tilt is None else tilt)

@@ -1,5 +1,5 @@
-"""The BranchedCone document object: one section swept along every branch of a tree of
-trajectories, the junctions closed G1 (thesis VII; GenCone.occ.branched). Like GeneralizedCone,
+"""The BranchedCone document object: a section swept along every branch of a tree of
+trajectories (one for all, or one per branch), the junctions closed G1 (thesis VII; GenCone.occ.branched). Like GeneralizedCone,
 the proxy is thin and keeps no state: everything is found again from the properties."""
 
 from ..core.errors import InputError
@@ -32,6 +32,8 @@ class BranchedCone:
                         "The tree's trajectories: edges, wires or sketches whose ends meet at the nodes")
         ensure_property(obj, "App::PropertyLink", "Section", "BranchedCone",
                         "The closed planar section swept along every branch (one closed smooth edge, e.g. a circle)")
+        ensure_property(obj, "App::PropertyLinkList", "Sections", "BranchedCone",
+                        "One section per entry of Branches, in their order (empty: Section along every branch)")
         ensure_property(obj, "App::PropertyLength", "Tolerance", "BranchedCone",
                         "Largest distance between each branch's surface and its exact cone (mm)", 0.001)
         ensure_property(obj, "App::PropertyString", "Status", "Result",
@@ -49,14 +51,14 @@ class BranchedCone:
 
     def execute(self, obj):
         from ..occ.branched import branched_shape
-        from ..occ.guard import occ_guard
+        from ..occ.guard import brep_guard
 
         try:
-            shape, report = branched_shape(branch_inputs(obj), obj.Section, tolerance=float(obj.Tolerance.Value) or 1e-3)
-            # each branch passed the validity check; the junctions' patches have no check of their own
-            # yet, so OCC's full check judges the whole solid (as for a ConeJunction's bridge)
-            occ_guard(shape, "the branched solid: a junction's patches run into a branch or into each other; "
-                             "give the branches more room at the junction or a smaller section")
+            sections = list(obj.Sections) if obj.Sections else obj.Section
+            shape, report = branched_shape(branch_inputs(obj), sections, tolerance=float(obj.Tolerance.Value) or 1e-3)
+            # every branch, the branches' clearance and every junction's patches were checked
+            # before the solid was sewn: the recompute pays only for BRepCheck, as a cone's does
+            brep_guard(shape)
         except Exception as err:
             err = self.last_error = report_failure(obj, err)
             raise err

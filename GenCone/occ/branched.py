@@ -2,8 +2,11 @@
 per branch between its limit sections (GenCone.core.cone), the junctions' faces
 (GenCone.core.branching), sewn into one solid.
 
-Today's junctions are the planar ones of :mod:`GenCone.core.branching` (the branches in one
-plane near each node, one circle-like section for all); any other tree gets a clear error.
+A tree in one plane with one section closes its junctions with planar holes; any other (branches
+in 3D, one section per branch) with the general junction, whose holes are filled by quads joined
+exactly G1. Every branch passes the single cone's validity check, branches must stay apart away
+from the nodes, and every junction's patches must be clear of each other and of the cones
+(:func:`GenCone.core.branching.junction_crossings`): the solid needs no boolean check of OCC's.
 """
 
 import math
@@ -14,7 +17,8 @@ import FreeCAD
 import Part
 
 from ..core.bspline import Nurbs
-from ..core.branching import JunctionEnd, branches_apart, limit_distances, planar_y_junction
+from ..core.branching import (JunctionEnd, branches_apart, junction_crossings, limit_distances, planar_y_junction,
+                              y_junction)
 from ..core.cone import Section, build_cone, prepare
 from ..core.errors import InputError, TrajectoryError, ValidityError
 from ..core.g1.bridge import patch_end
@@ -30,7 +34,7 @@ V = FreeCAD.Vector
 
 
 def _edges_of(branches):
-    edges, names = [], []
+    edges, names, owners = [], [], []
     for k, obj in enumerate(branches):
         shape = shape_of(obj)
         if shape is None or shape.isNull() or not shape.Edges:
@@ -39,7 +43,8 @@ def _edges_of(branches):
         for i, e in enumerate(shape.Edges):
             edges.append(e)
             names.append(label if len(shape.Edges) == 1 else "%s edge %d" % (label, i + 1))
-    return edges, names
+            owners.append(k)
+    return edges, names, owners
 
 
 def _part_curve(nurbs):
@@ -103,8 +108,19 @@ def _plane_normal(pieces, size):
 
 def _bridge_face(degree, knots, poles):
     k, m = knots_and_mults(knots)
+    order = np.asarray(poles).shape[1]
     surface = Part.BSplineSurface()
-    surface.buildFromPolesMultsKnots(np.asarray(poles).tolist(), m, [4, 4], k, [0.0, 1.0], False, False, degree, 3)
+    surface.buildFromPolesMultsKnots(np.asarray(poles).tolist(), m, [order, order], k, [0.0, 1.0], False, False,
+                                     degree, order - 1)
+    return surface.toShape()
+
+
+def _quad_face(poles):
+    """A hole fill's quad, a Bezier patch, as a B-spline face (one span each way)."""
+    m = np.asarray(poles).shape[0]
+    surface = Part.BSplineSurface()
+    surface.buildFromPolesMultsKnots(np.asarray(poles).tolist(), [m, m], [m, m], [0.0, 1.0], [0.0, 1.0], False, False,
+                                     m - 1, m - 1)
     return surface.toShape()
 
 
@@ -117,11 +133,12 @@ def _hole_face(curves):
     return Part.Face(Part.Wire(Part.__sortEdges__(edges)))
 
 
-def _require_apart(tree, runs, limits, radius, names):
+def _require_apart(tree, runs, limits, radii, names):
     """Branches whose tubes run into each other away from their junctions (beyond the limit
-    sections) are refused, naming both and the place."""
-    lines, radii = [], []
-    for b, run in zip(tree.branches, runs):
+    sections) are refused, naming both and the place (``radii``: each branch's section's
+    circumscribed radius)."""
+    lines, reach = [], []
+    for b, run, radius in zip(tree.branches, runs, radii):
         s0 = limits.get(b.nodes[0], 0.0)
         s1 = run.length - limits.get(b.nodes[1], 0.0)
         count = max(16, min(4000, int(math.ceil((s1 - s0) / max(radius, 1e-9) * 8))))
@@ -132,37 +149,66 @@ def _require_apart(tree, runs, limits, radius, names):
         mids = run.points(0.5 * (s[:-1] + s[1:]))
         sag = 2.0 * float(np.max(np.linalg.norm(mids - 0.5 * (points[:-1] + points[1:]), axis=1)))
         lines.append(points)
-        radii.append((radius, sag))
-    found = branches_apart(lines, radii)
+        reach.append((radius, sag))
+    found = branches_apart(lines, reach)
     if found is not None:
         i, j, dist, point = found
         raise ValidityError(
             "branches %d (%s) and %d (%s) run into each other near (%.6g, %.6g, %.6g): their trajectories come "
             "%.4g mm apart, less than the sections' %.4g mm; move them apart or use a smaller section" % (
                 i + 1, names[tree.branches[i].pieces[0]], j + 1, names[tree.branches[j].pieces[0]], *point, dist,
-                2 * radius))
+                radii[i] + radii[j]))
+
+
+def _radius(section, label):
+    """The section's circumscribed radius about its own origin, the point the trajectory carries."""
+    local = Section.from_curves(planar_local_curves(section, label, allow_3d=True))
+    return max(float(np.max(np.linalg.norm(c(np.linspace(*c.domain, 257))[:, :2], axis=1))) for c in local.curves)
+
+
+def _branch_sections(tree, sections, owners, names, count):
+    """The section of every tree branch from ``sections`` (one for all, or one per input)."""
+    if isinstance(sections, (list, tuple)):
+        if len(sections) != count:
+            raise InputError("give one section for all branches or one per branch: %d branches, %d sections"
+                             % (count, len(sections)))
+        given = list(sections)
+    else:
+        given = [sections] * count
+    for k, sec in enumerate(given):
+        if sec is None:
+            raise InputError("no section given for branch %d: pick a closed sketch or wire to sweep along it" % (k + 1))
+    out = []
+    for b in tree.branches:
+        inputs = sorted({owners[p] for p in b.pieces})
+        if len({id(given[i]) for i in inputs}) > 1:
+            raise InputError("branch %d (%s) runs through inputs %s with different sections: give them one section"
+                             % (b.index + 1, names[b.pieces[0]], ", ".join(str(i + 1) for i in inputs)))
+        out.append(given[inputs[0]])
+    return out
 
 
 def branched_shape(branches, section, tolerance=1e-3):
     """(solid, report) of the branched cone along ``branches`` (shapes or objects: edges, wires,
-    sketches; their ends meeting at the nodes) with ``section`` (a closed planar wire) swept
-    along every branch. ``report`` holds the tree, each junction's limit distance and its
-    faces. Raises TrajectoryError / ValidityError with the node named."""
-    edges, names = _edges_of(branches)
+    sketches; their ends meeting at the nodes) with ``section`` (a closed planar wire, or a list
+    of one per input of ``branches``) swept along every branch. ``report`` holds the tree, each
+    junction's limit distance and its faces. Raises TrajectoryError / ValidityError with the
+    node named.
+
+    A tree in one plane with one section for all closes its junctions with planar holes
+    (:func:`GenCone.core.branching.planar_y_junction`, every section placed the same way about
+    the plane); any other tree with the general junction (:func:`GenCone.core.branching.y_junction`,
+    rotation-minimizing frames)."""
+    edges, names, owners = _edges_of(branches)
     pieces = [edge_to_nurbs(e) for e in edges]
     tree = branch_tree(pieces, names)
     if not tree.junctions:
         raise TrajectoryError("the trajectory does not branch: sweep it with a GeneralizedCone (GenCone.make_cone)")
     size = max(float(np.max(np.ptp(np.concatenate([p.poles for p in pieces]), axis=0))), 1e-300)
     normal, off = _plane_normal(pieces, size)
-    if off > 1e-9 * size:
-        raise ValidityError("the branches do not lie in one plane (%.3g mm off): GenCone closes planar junctions "
-                            "only for now" % off)
-    if section is None:
-        raise InputError("no section given: pick a closed sketch or wire to sweep along every branch")
-    # the circumscribed radius about the section's own origin, the point the trajectory carries
-    local = Section.from_curves(planar_local_curves(section, "section", allow_3d=True))
-    radius = max(float(np.max(np.linalg.norm(c(np.linspace(*c.domain, 257))[:, :2], axis=1))) for c in local.curves)
+    per_branch = _branch_sections(tree, section, owners, names, len(branches))
+    planar = off <= 1e-9 * size and len({id(x) for x in per_branch}) == 1
+    radii = [_radius(sec, "section of branch %d" % (b.index + 1)) for sec, b in zip(per_branch, tree.branches)]
     runs = [_Branch(b, pieces) for b in tree.branches]
     limits = {}
     for node in tree.junctions:
@@ -172,14 +218,15 @@ def branched_shape(branches, section, tolerance=1e-3):
             return np.array([runs[e.branch].point_tangent(d if e.at == 0 else runs[e.branch].length - d)[0]
                              for e in node.ends])
 
-        d = limit_distances(points_at, [radius] * len(node.ends), room)
+        d = limit_distances(points_at, [radii[e.branch] for e in node.ends], room)
         if d is None:
             raise ValidityError(
                 "the section is too large for the junction at (%.6g, %.6g, %.6g): its limit sections would run into "
                 "each other on branches this short; use a smaller section or longer branches" % tuple(node.point))
         limits[node.index] = d
-    _require_apart(tree, runs, limits, radius, names)
+    _require_apart(tree, runs, limits, radii, names)
     faces, cones, ends_of = [], [], {n.index: [] for n in tree.junctions}
+    end_patches = {n.index: [] for n in tree.junctions}
     for b, run in zip(tree.branches, runs):
         s0 = limits.get(b.nodes[0], 0.0)
         s1 = run.length - limits.get(b.nodes[1], 0.0)
@@ -189,8 +236,12 @@ def branched_shape(branches, section, tolerance=1e-3):
                     b.index + 1, names[b.pieces[0]], s1 - s0, run.length))
         # every section placed the same way about the plane (its binormal the plane's normal), so
         # that the sections' B-splines reach the same height above and below it at their extremes
-        spec = cone_spec(run.wire(s0, s1), section, frame="UpVector", up=tuple(float(x) for x in normal),
-                         tolerance=tolerance, solid=True)
+        if planar:
+            spec = cone_spec(run.wire(s0, s1), per_branch[b.index], frame="UpVector",
+                             up=tuple(float(x) for x in normal), tolerance=tolerance, solid=True)
+        else:
+            spec = cone_spec(run.wire(s0, s1), per_branch[b.index], frame="RotationMinimizing",
+                             tolerance=tolerance, solid=True)
         prepared = prepare(spec)
         try:  # each branch's cone passes the validity check as a single cone does
             require_valid(spec, (), prepared)
@@ -207,20 +258,33 @@ def branched_shape(branches, section, tolerance=1e-3):
             patches = [p for p in geometry.patches if p.u_range == geometry.segments[-at]]
             if len(patches) != 1 or not patches[0].v_periodic:
                 raise ValidityError("a junction takes a section of one closed smooth edge (a circle, an ellipse) for now")
-            row, cross = patch_end(patches[0], at)
+            end_patches[b.nodes[at]].append((patches[0], at))
+            row, cross, cross2 = patch_end(patches[0], at, second=True)
             center, tangent = run.point_tangent(s)
             if at == 1:
                 cross = Nurbs(cross.degree, cross.knots, -cross.poles)
                 tangent = -tangent
-            ends_of[b.nodes[at]].append(JunctionEnd(row, cross, center, tangent))
+            ends_of[b.nodes[at]].append(JunctionEnd(row, cross, center, tangent, cross2))
         cones.append(geometry)
         faces += cone_shape(geometry, solid=False).Faces
     junctions = {}
     for node in tree.junctions:
-        junction = planar_y_junction(ends_of[node.index], normal, node.point, node.kind == "tangent")
+        if planar:
+            junction = planar_y_junction(ends_of[node.index], normal, node.point, node.kind == "tangent")
+            count = junction_crossings(junction, end_patches[node.index])
+            if count:
+                raise ValidityError(
+                    "the junction at (%.6g, %.6g, %.6g) cannot be closed: its patches run into each other or into a "
+                    "branch (%d crossing facets); give the branches more room at the node (a wider angle between "
+                    "them, smaller sections)" % (tuple(node.point) + (count,)))
+        else:
+            junction = y_junction(ends_of[node.index], node.point, neighbours=end_patches[node.index])
         junctions[node.index] = junction
         faces += [_bridge_face(*b) for b in junction.bridges]
-        faces += [_hole_face(h) for h in junction.holes]
+        if junction.fills is None:
+            faces += [_hole_face(h) for h in junction.holes]
+        else:
+            faces += [_quad_face(q) for f in junction.fills for q in f.quads]
     shell, count = _sewn_shell(faces)
     if shell is None:
         raise ValidityError("GenCone defect: the branched cone's %d faces did not sew into one shell (%d pieces)"

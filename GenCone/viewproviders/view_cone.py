@@ -100,9 +100,9 @@ class ViewProviderBranchedCone(ViewProviderGeneralizedCone):
         for base, _ in getattr(obj, "Branches", []):
             if base not in children:
                 children.append(base)
-        section = getattr(obj, "Section", None)
-        if section is not None and section not in children:
-            children.append(section)
+        for section in [getattr(obj, "Section", None)] + list(getattr(obj, "Sections", None) or []):
+            if section is not None and section not in children:
+                children.append(section)
         return children
 
     def setEdit(self, vobj, mode=0):

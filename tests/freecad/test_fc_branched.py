@@ -61,7 +61,25 @@ TREES = {
         Part.makeLine(V(-40, 0, 0), O),
         Part.ArcOfCircle(Part.Circle(V(0, 30, 0), V(0, 0, 1), 30), -math.pi / 2, -math.pi / 6).toShape(),
         Part.ArcOfCircle(Part.Circle(V(0, -30, 0), V(0, 0, 1), 30), math.pi / 6, math.pi / 2).toShape()], 3.0),
+    # the general junction (GenCone.core.branching.y_junction): holes filled by exactly G1 quads
+    "planar Y, three radii": (lambda: star([180, 60, -60]), [3.0, 2.5, 2.0]),
+    "non-coplanar Y, three radii": (lambda: [Part.makeLine(V(-50, 0, 0), O),
+                                             Part.Arc(O, V(15, 20, 10), V(20, 40, 30)).toShape(),
+                                             Part.makeLine(O, V(25, -30, -15))], [5.0, 3.5, 2.5]),
+    "T in 3D, two radii": (lambda: [Part.makeLine(V(-40, 0, 0), O), Part.makeLine(O, V(40, 0, 0)),
+                                    Part.makeLine(O, V(0, 0, 40))], [3.0, 3.0, 2.0]),
+    # 25 degrees between the branches: the first tilt's bridges run into each other, the second's do not
+    "sharp non-coplanar branch": (lambda: [
+        Part.makeLine(V(-40, 0, 0), O),
+        Part.makeLine(O, V(60 * math.cos(0.218), 60 * math.sin(0.218), 3)),
+        Part.makeLine(O, V(60 * math.cos(0.218), -60 * math.sin(0.218), -3))], [3.0, 2.5, 2.5]),
 }
+
+
+def sections_of(radius):
+    if isinstance(radius, list):
+        return [Part.makeCircle(r) for r in radius]
+    return Part.makeCircle(radius)
 
 
 def leaf_caps(branches, shape):
@@ -87,7 +105,8 @@ def gap_of(shape, found):
 def test_a_branched_cone_is_one_valid_g1_solid(name):
     make, radius = TREES[name]
     branches = make()
-    solid, report = branched_shape(branches, Part.makeCircle(radius), tolerance=1e-4)
+    solid, report = branched_shape(branches, sections_of(radius), tolerance=1e-4)
+    radii = radius if isinstance(radius, list) else [radius] * len(branches)
     assert solid.ShapeType == "Solid" and solid.isValid() and solid.isClosed()
     assert not occ_problems(solid)
     found = seams.seam_angles(solid, samples=100)
@@ -96,18 +115,22 @@ def test_a_branched_cone_is_one_valid_g1_solid(name):
     for s in found:
         edge = solid.Edges[s.edge]
         # (the sections are B-splines within the Tolerance, 1e-4 mm, of the circle)
-        on_cap = any(abs((edge.valueAt(edge.FirstParameter) - leaf).Length - radius) < 1e-4
-                     and abs((edge.valueAt(0.5 * (edge.FirstParameter + edge.LastParameter)) - leaf).Length - radius) < 1e-4
-                     for leaf in leaves)
+        on_cap = any(abs((edge.valueAt(edge.FirstParameter) - leaf).Length - r) < 1e-4
+                     and abs((edge.valueAt(0.5 * (edge.FirstParameter + edge.LastParameter)) - leaf).Length - r) < 1e-4
+                     for leaf in leaves for r in set(radii))
         (creases if on_cap else smooth).append(s)
     worst = max(s.angle for s in smooth)
     gap = gap_of(solid, found)
     mesh = MeshPart.meshFromShape(Shape=solid, LinearDeflection=0.005)
     coarse = MeshPart.meshFromShape(Shape=solid, LinearDeflection=0.02)
+    fills = [f for j in report["junctions"].values() for f in (j.fills or [])]
     print("%s: %d junctions, %d faces, %d seams: smooth max %.3g rad, %d cap creases (%.3g..%.3g rad); max gap %.3g mm; "
-          "valid, OCC check clean; volume %.6f (mesh %.6f)" % (
+          "valid, OCC check clean; volume %.6f (mesh %.6f)%s" % (
               name, len(report["junctions"]), len(solid.Faces), len(found), worst, len(creases),
-              min(s.angle for s in creases), max(s.angle for s in creases), gap, solid.Volume, mesh.Volume))
+              min(s.angle for s in creases), max(s.angle for s in creases), gap, solid.Volume, mesh.Volume,
+              "; %d hole fills, certificate %.2g, tilts %s deg" % (
+                  len(fills), max(max(f.seams) for f in fills),
+                  sorted({round(math.degrees(j.tilt), 3) for j in report["junctions"].values()})) if fills else ""))
     assert worst < 1e-9  # the issue asks < 1e-6 rad
     assert all(abs(s.angle - math.pi / 2) < 1e-6 for s in creases)
     # a crease on every leaf's cap, and nowhere else
@@ -119,7 +142,8 @@ def test_a_branched_cone_is_one_valid_g1_solid(name):
     assert abs(mesh.Volume - solid.Volume) < abs(coarse.Volume - solid.Volume)
     assert abs(mesh.Volume - solid.Volume) < 2e-3 * solid.Volume
     # more than the tubes it is made of, less than their full lengths' (the junction trims their overlap)
-    tubes = sum(math.pi * radius ** 2 * (b.Length - sum(report["limits"][n] for n in tb.nodes if n in report["limits"]))
+    tubes = sum(math.pi * radii[tb.pieces[0]] ** 2 * (b.Length - sum(report["limits"][n] for n in tb.nodes
+                                                                    if n in report["limits"]))
                 for b, tb in zip(branches, report["tree"].branches) if len(tb.pieces) == 1 and tb.pieces[0] < len(branches))
     assert solid.Volume > tubes
 
@@ -142,8 +166,6 @@ def test_a_branched_cone_fuses_fillets_and_round_trips_through_step(tmp_path):
 
 
 @pytest.mark.parametrize("name, branches, radius, error, message", [
-    ("not planar", lambda: [Part.makeLine(V(-40, 0, 0), O), Part.makeLine(O, V(30, 20, 0)), Part.makeLine(O, V(30, -10, 25))],
-     3.0, ValidityError, "do not lie in one plane"),
     ("section too large", lambda: star([180, 60, -60], 10.0), 6.0, ValidityError, "too large for the junction at \\(0, 0, 0\\)"),
     ("four ends", lambda: star([180, 90, 0, -90]), 2.0, TrajectoryError, "4 branch ends meet at the node at \\(0, 0, 0\\)"),
     ("branches 10 degrees apart", lambda: star([180, 5, -5]), 2.0, TrajectoryError, "only 10.0 degrees apart"),
@@ -158,6 +180,43 @@ def test_a_branched_cone_fuses_fillets_and_round_trips_through_step(tmp_path):
 def test_bad_trees_are_refused_with_the_node_named(name, branches, radius, error, message):
     with pytest.raises(error, match=message):
         branched_shape(branches(), Part.makeCircle(radius), tolerance=1e-4)
+
+
+def test_a_junction_whose_patches_run_into_each_other_is_refused_naming_the_node(monkeypatch):
+    """The junction check (GenCone.core.branching.junction_crossings) at work: at 25 degrees
+    between the branches the first tilt's trunk bridges run into each other (OCC's boolean check
+    agrees); with only that tilt to try, the junction is refused, its node named."""
+    import GenCone.core.branching as branching
+
+    branches = TREES["sharp non-coplanar branch"][0]
+    sections = sections_of(TREES["sharp non-coplanar branch"][1])
+    solid, report = branched_shape(branches(), sections, tolerance=1e-4)
+    assert [j.tilt for j in report["junctions"].values()] == [branching.TILTS[1]]
+    monkeypatch.setattr(branching, "TILTS", branching.TILTS[:1])
+    with pytest.raises(ValidityError, match="the junction at \\(0, 0, 0\\) cannot be closed: its patches run into "
+                                            "each other or into a branch \\(\\d+ crossing facets\\)"):
+        branched_shape(branches(), sections, tolerance=1e-4)
+    # what the check saw, OCC's boolean check sees: the junction built anyway crosses itself
+    monkeypatch.setattr(branching, "junction_crossings", lambda *a, **k: 0)
+    solid, _ = branched_shape(branches(), sections, tolerance=1e-4)
+    assert any("SelfIntersect" in p for p in occ_problems(solid))
+
+
+def test_the_junction_check_leaves_out_one_band_along_the_seams(monkeypatch):
+    """BAND = 1: without it the grids of two patches that meet G1 along a seam, whose vertices
+    are not shared, cross by their chord error alone: the sharp junction at its second tilt,
+    sound by OCC's boolean check, would be refused."""
+    import GenCone.core.branching as branching
+    import GenCone.core.validity.junction as check
+
+    branches = TREES["sharp non-coplanar branch"][0]
+    sections = sections_of(TREES["sharp non-coplanar branch"][1])
+    monkeypatch.setattr(branching, "TILTS", branching.TILTS[1:2])
+    solid, _ = branched_shape(branches(), sections, tolerance=1e-4)
+    assert not occ_problems(solid)
+    monkeypatch.setattr(check, "BAND", 0)
+    with pytest.raises(ValidityError, match="crossing facets"):
+        branched_shape(branches(), sections, tolerance=1e-4)
 
 
 @pytest.fixture
@@ -205,7 +264,7 @@ def test_make_branched_cone_leaves_nothing_on_bad_input(doc):
     before = len(doc.Objects)
     with pytest.raises(GenConeError, match="4 branch ends"):
         GenCone.make_branched_cone(star([180, 90, 0, -90]), Part.makeCircle(2.0), doc=doc)
-    with pytest.raises(GenConeError, match="one section for every branch"):
+    with pytest.raises(GenConeError, match="one section for all branches or one per branch: 3 branches, 2 sections"):
         GenCone.make_branched_cone(star([180, 60, -60]), [Part.makeCircle(2.0), Part.makeCircle(3.0)], doc=doc)
     with pytest.raises(GenConeError, match="profiles"):
         GenCone.make_branched_cone(star([180, 60, -60]), Part.makeCircle(2.0), profiles=[(0, 1), (1, 0.5)], doc=doc)

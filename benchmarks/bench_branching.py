@@ -10,7 +10,10 @@
    GeomPlate) with G1 conditions on the bridges around a hole, its time and its largest seam
    angle against them, (a) on a planar hole of a symmetric Y (which GenCone closes by a plane,
    exactly G1) and (b) on the non-planar hole of a Y whose third branch has a larger section
-   (GenCone's bridges there, built without the planar test; GenCone refuses that junction today).
+   (the general junction's bridges; GenCone fills it with three quads, exactly G1), beside
+   GenCone's own fill of the same hole, its time and seam angle by the same normals.
+3. Binary trees in 3D with one section per branch (random_3d_tree): the general junction's
+   time per junction, certificates and tilts.
 
 Run: /usr/bin/python3 benchmarks/bench_branching.py [--depth 5] [--json out.json]
 """
@@ -40,7 +43,7 @@ from GenCone.core.cone import build_cone  # noqa: E402
 from GenCone.core.g1.bridge import patch_end  # noqa: E402
 from GenCone.core.bspline import Nurbs  # noqa: E402
 from GenCone.occ import cone_spec  # noqa: E402
-from GenCone.occ.branched import _bridge_face, _hole_face, branched_shape  # noqa: E402
+from GenCone.occ.branched import _bridge_face, _hole_face, _quad_face, branched_shape  # noqa: E402
 
 import seams  # noqa: E402
 
@@ -91,6 +94,54 @@ def scale_rows(depth):
     return rows
 
 
+def random_3d_tree(depth, seed=1, length=40.0):
+    """A binary tree in 3D: each fork turns 35-50 degrees off its parent about a random axis, each
+    level 0.8 times as long, and every branch gets its own section (radius 1 at the trunk, 0.85
+    times its parent's at each level, one twig of a pair thinner): the general junction's case."""
+    rng = np.random.default_rng(seed)
+    pieces, radii = [Part.makeLine(V(0, 0, -length), V(0, 0, 0))], [1.0]
+    tips = [(np.zeros(3), np.array([0.0, 0.0, 1.0]), length, 1.0)]
+    for level in range(depth):
+        new = []
+        for p, heading, size, r in tips:
+            side = np.cross(heading, rng.normal(size=3))
+            side /= np.linalg.norm(side)
+            for k, sign in enumerate((-1, 1)):
+                turn = math.radians(rng.uniform(35, 50))
+                h = math.cos(turn) * heading + sign * math.sin(turn) * side
+                q = p + h * (0.8 * size)
+                pieces.append(Part.makeLine(V(*p), V(*q)))
+                rk = r * 0.85 * (1.0 if k == 0 else 0.8)
+                radii.append(rk)
+                new.append((q, h, 0.8 * size, rk))
+        tips = new
+    return pieces, radii
+
+
+def scale_rows_3d(depth):
+    rows = []
+    for k in range(1, depth + 1):
+        branches, radii = random_3d_tree(k)
+        start = time.perf_counter()
+        solid, report = branched_shape(branches, [Part.makeCircle(r) for r in radii], tolerance=1e-3)
+        total = time.perf_counter() - start
+        fills = [f for j in report["junctions"].values() for f in j.fills]
+        row = {"branches": len(branches), "junctions": len(report["junctions"]), "total_s": total,
+               "per_junction_s": total / len(report["junctions"]), "faces": len(solid.Faces),
+               "valid": solid.isValid(), "volume": solid.Volume,
+               "certificate_max": max(max(f.seams) for f in fills),
+               "tilts_deg": sorted({round(math.degrees(j.tilt), 2) for j in report["junctions"].values()})}
+        if k <= 2:
+            row["seam_max_rad"] = smooth_max(solid)
+        rows.append(row)
+        print("%4d branches %4d junctions: %.3f s total, %.1f ms a junction (all stages), %d faces, valid %s, "
+              "fills certified to %.2g, tilts %s deg%s" % (
+                  row["branches"], row["junctions"], total, 1e3 * row["per_junction_s"], row["faces"], row["valid"],
+                  row["certificate_max"], row["tilts_deg"],
+                  ", seams off the caps <= %.2g rad" % row["seam_max_rad"] if "seam_max_rad" in row else ""))
+    return rows
+
+
 def y_ends(radii, length=40.0, angles=(180, 60, -60)):
     """The JunctionEnds of a planar Y at the origin (one cone per branch, circle radii[k]), at the
     limit distance for the largest section."""
@@ -103,17 +154,38 @@ def y_ends(radii, length=40.0, angles=(180, 60, -60)):
         spec = cone_spec(Part.makeLine(a, b), Part.makeCircle(r), frame="UpVector", up=(0, 0, 1), tolerance=1e-4,
                          solid=False)
         geometry = build_cone(spec)
-        row, cross = patch_end(geometry.patches[0], 0)
-        ends.append((branching.JunctionEnd(row, cross, np.array([a.x, a.y, a.z]), np.array([u.x, u.y, u.z])), geometry))
+        row, cross, cross2 = patch_end(geometry.patches[0], 0, second=True)
+        ends.append((branching.JunctionEnd(row, cross, np.array([a.x, a.y, a.z]), np.array([u.x, u.y, u.z]), cross2),
+                     geometry))
     return ends, normal
 
 
+def _edge_angles(edges_faces, other):
+    """The largest angle between ``other``'s normals (a face) and each face's along its edge."""
+    worst = 0.0
+    for edge, face in edges_faces:
+        for k in range(1, 101):
+            p = edge.valueAt(edge.FirstParameter + k * (edge.LastParameter - edge.FirstParameter) / 101)
+            f = other(p)
+            n1 = f.normalAt(*f.Surface.parameter(p))
+            n2 = face.normalAt(*face.Surface.parameter(p))
+            # (atan2 of the cross and dot products: getAngle's arccos cannot tell below 1.5e-8 rad)
+            a = math.atan2(n1.cross(n2).Length, abs(n1.dot(n2)))
+            worst = max(worst, a)
+    return worst
+
+
 def occ_fill(radii):
-    """Surface::Filling with G1 on the bridges round the upper hole of a Y of these radii."""
+    """Surface::Filling with G1 on the bridges round the upper hole of a Y of these radii, and
+    GenCone's own fill of the same hole: planar (equal sections: a plane) or the general
+    junction's three quads (its bridges: both fills get the same)."""
     ends, normal = y_ends(radii)
-    junction = branching.planar_y_junction([e for e, _ in ends], normal, require_planar=False)
+    planar = max(radii) == min(radii)
+    if planar:
+        junction = branching.planar_y_junction([e for e, _ in ends], normal)
+    else:
+        junction = branching.y_junction([e for e, _ in ends])
     bridges = [_bridge_face(*b) for b in junction.bridges]
-    hole = _hole_face(junction.holes[0]) if max(radii) == min(radii) else None
     doc = FreeCAD.newDocument("Fill")
     try:
         shell = doc.addObject("Part::Feature", "Bridges")
@@ -137,22 +209,32 @@ def occ_fill(radii):
         doc.recompute()
         seconds = time.perf_counter() - start
         filled = fill.Shape
-        worst = 0.0
-        for (e, f) in boundary:
-            edge, face = shell.Shape.getElement(e), shell.Shape.getElement(f)
-            for k in range(1, 101):
-                p = edge.valueAt(edge.FirstParameter + k * (edge.LastParameter - edge.FirstParameter) / 101)
-                n1 = filled.Faces[0].normalAt(*filled.Faces[0].Surface.parameter(p))
-                n2 = face.normalAt(*face.Surface.parameter(p))
-                a = n1.getAngle(n2)
-                worst = max(worst, min(a, math.pi - a))
-        gencone = None
-        if hole is not None:
-            start = time.perf_counter()
-            _hole_face(junction.holes[0])
-            gencone = time.perf_counter() - start
+        pairs = [(shell.Shape.getElement(e), shell.Shape.getElement(f)) for e, f in boundary]
+        worst = _edge_angles(pairs, lambda p: filled.Faces[0])
+        # GenCone's fill of the same hole, timed as built, judged by the same normals
+        start = time.perf_counter()
+        if planar:
+            faces = [_hole_face(junction.holes[0])]
+        else:
+            from GenCone.core.g1.fill import fill_hole
+
+            hole = fill_hole(*zip(*[branching._side(*b, 0) for b in junction.bridges]))
+            faces = [_quad_face(q) for q in hole.quads]
+        gencone = time.perf_counter() - start
+
+        def nearest(p):
+            return min(faces, key=lambda f: f.distToShape(Part.Vertex(p))[0])
+
+        ours = _edge_angles(pairs, nearest)
+        inner = 0.0
+        if not planar:  # the seams between GenCone's quads (the spokes)
+            from GenCone.occ.build import _sewn_shell
+
+            sewn, _ = _sewn_shell(faces)
+            inner = max([s.angle for s in seams.seam_angles(sewn, samples=100)] or [0.0])
         return {"radii": list(radii), "boundary_edges": len(boundary), "occ_time_s": seconds, "occ_seam_max_rad": worst,
-                "occ_valid": filled.isValid(), "gencone_plane_s": gencone}
+                "occ_valid": filled.isValid(), "gencone_s": gencone, "gencone_seam_max_rad": max(ours, inner),
+                "gencone_faces": len(faces)}
     finally:
         FreeCAD.closeDocument(doc.Name)
 
@@ -171,19 +253,23 @@ def main():
     print("1. Binary planar trees: the whole build (tree, checks, cones, junctions, sewing, solid) against their size")
     rows = scale_rows(args.depth)
     print()
-    print("2. A Y junction's upper hole: OCC's Surface::Filling (G1 on the bridges) against GenCone")
+    print()
+    print("2. Binary trees in 3D, one section per branch (the general junction)")
+    rows3d = scale_rows_3d(min(args.depth, 4))
+    print()
+    print("3. A Y junction's upper hole: OCC's Surface::Filling (G1 on the bridges) against GenCone's fill of it")
     fills = []
     for radii, label in (((3.0, 3.0, 3.0), "planar hole (equal sections)"),
                          ((3.0, 3.0, 4.0), "non-planar hole (third section r 4)")):
         row = occ_fill(radii)
         fills.append(row)
-        gencone = ("a planar face, exactly G1 (normals equal: 0 rad), %.2f ms" % (1e3 * row["gencone_plane_s"])
-                   if row["gencone_plane_s"] is not None else "refused today (the G1 hole fill is to come)")
-        print("  %-38s Surface::Filling: %.1f ms, seam angle %.3g rad, valid %s; GenCone: %s" % (
-            label, 1e3 * row["occ_time_s"], row["occ_seam_max_rad"], row["occ_valid"], gencone))
+        print("  %-38s Surface::Filling: %.1f ms, seam angle %.3g rad, valid %s; GenCone (%s): %.2f ms, seam angle %.3g rad" % (
+            label, 1e3 * row["occ_time_s"], row["occ_seam_max_rad"], row["occ_valid"],
+            "a plane" if row["gencone_faces"] == 1 else "%d quads" % row["gencone_faces"],
+            1e3 * row["gencone_s"], row["gencone_seam_max_rad"]))
     if args.json:
         with open(args.json, "w") as f:
-            json.dump({"trees": rows, "fills": fills}, f, indent=1)
+            json.dump({"trees": rows, "trees_3d": rows3d, "fills": fills}, f, indent=1)
         print("JSON written to %s" % args.json)
 
 

@@ -42,6 +42,9 @@ LIMIT_A = 0.5
 #: the holes' boundaries do not cross (see :func:`planar_y_junction`)
 BRIDGE_SHORTEN = 0.8
 BRIDGE_STEPS = 5
+#: the general junction cuts a limit section at a knot of it rather than within this share of a
+#: knot span from one (see :func:`snapped_extremes`)
+SNAP = 0.25
 #: relative tolerance of the planar-junction test (control points off the hole's plane, over
 #: the junction's size): far below any Tolerance, far above rounding
 PLANAR_RTOL = 1e-9
@@ -128,11 +131,35 @@ def _unit_domain(curve, reverse):
     return Nurbs(c.degree, (c.knots - a) / (b - a), c.poles.copy())
 
 
-def half_sections(end, normal):
+def snapped_extremes(row, center, normal, share=None):
+    """:func:`height_extremes`, each moved onto the row's nearest knot when it lies within
+    ``share`` of the knot span from it. A cut next to a knot leaves a tiny span, whose
+    collocation (the junction algebra of :mod:`GenCone.core.g1.splines`) is ill-conditioned:
+    the bridges' G1 with their cones, exact to 1e-14 rad elsewhere, lost 1e-10 rad there, and
+    the hole fill's corner compatibility 6e-9. The general junction's corners need no
+    particular point of the section (the planar one's do: it does not snap)."""
+    share = SNAP if share is None else share
+    a, b = row.domain
+    knots = np.unique(row.knots[(row.knots >= a) & (row.knots <= b)])
+    out = []
+    for x in height_extremes(row, center, normal):
+        k = int(np.argmin(np.abs(knots - x)))
+        spans = np.diff(knots)
+        span = spans[min(k, len(spans) - 1)] if x >= knots[k] else spans[max(k - 1, 0)]
+        if abs(knots[k] - x) < share * span:
+            x = float(knots[k])
+            if x >= b:
+                x = a
+        out.append(x)
+    return tuple(out)
+
+
+def half_sections(end, normal, extremes=None):
     """The two half-sections of a limit section, each with its cross derivative, as clamped
     B-splines on [0, 1] from the highest point to the lowest: (left, right), left being on the
-    side of normal x out (counter-clockwise round the node seen from ``normal``)."""
-    top, bottom = height_extremes(end.row, end.center, normal)  # both in the first period
+    side of normal x out (counter-clockwise round the node seen from ``normal``). ``extremes``:
+    the (top, bottom) parameters to cut at instead of the exact extremes of height."""
+    top, bottom = height_extremes(end.row, end.center, normal) if extremes is None else extremes
     row2, period = _two_periods(end.row)
     cross2, _ = _two_periods(end.cross)
     halves = []
@@ -458,8 +485,8 @@ def y_junction_at(ends, node=None, where="the junction", tilt=None):
     side = np.cross(normal, first)
     angle = [float(np.arctan2(e.out @ side, e.out @ first)) % (2 * np.pi) for e in ends]
     order = sorted(range(len(ends)), key=lambda k: angle[k])
-    halves = [half_sections(e, normal) for e in ends]
-    extremes = [height_extremes(e.row, e.center, normal) for e in ends]
+    extremes = [snapped_extremes(e.row, e.center, normal) for e in ends]
+    halves = [half_sections(e, normal, x) for e, x in zip(ends, extremes)]
     pairs = [(k, order[(i + 1) % len(order)]) for i, k in enumerate(order)]
     bridges = []
     one = np.array([0.0, 1.0])

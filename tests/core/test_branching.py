@@ -87,3 +87,68 @@ def test_half_sections_run_from_the_highest_point_to_the_lowest_on_each_side(sta
         t = np.linspace(a, b, 4001)
         dense = row(t)
         assert max(np.min(np.linalg.norm(dense - q, axis=1)) for q in inner) < 1e-2
+
+
+def tube_end(direction, radius, distance, length=20.0, start=0.3):
+    """A straight tube's end at a node (the origin): its section ``distance`` from the node
+    along ``direction``, the cone's derivative along it (u over [0, 1] for ``length``) and its
+    second derivative, zero."""
+    out = np.asarray(direction, float) / np.linalg.norm(direction)
+    e1 = np.cross(out, [0.3, 0.5, 0.8])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(out, e1)
+    center = distance * out
+    row = circle_row(radius, center, e1, e2, start)
+    cross = Nurbs(row.degree, row.knots, np.tile(length * out, (len(row.poles), 1)))
+    flat = Nurbs(row.degree, row.knots, np.zeros_like(row.poles))
+    return branching.JunctionEnd(row, cross, center, out, flat)
+
+
+Y3D = [((-1, 0, 0), 3.0), ((0.6, 0.7, 0.3), 2.5), ((0.5, -0.8, -0.4), 2.0)]
+
+
+def test_the_general_junction_closes_a_non_coplanar_y_exactly_g1():
+    """Three straight tubes of three radii in 3D: both holes filled, their seams certified (the
+    identities' Bernstein coefficients), every corner's curvatures agreeing (the bridges take
+    the cones' own second derivative there), the bridges' rows the cones' sections."""
+    ends = [tube_end(d, r, 8.0) for d, r in Y3D]
+    junction = branching.y_junction(ends)
+    assert len(junction.bridges) == 3 and len(junction.fills) == 2
+    for f in junction.fills:
+        assert f.residual < 1e-12 and max(f.seams) < 1e-11 and max(f.corner_mismatch) < 1e-10
+    for (k, j), (deg, knots, poles) in zip(junction.pairs, junction.bridges):
+        assert poles.shape[1] == 6  # quintic across
+        for end, row in ((k, poles[:, 0]), (j, poles[:, -1])):
+            centre, radius = ends[end].center, Y3D[end][1]
+            # the row's points lie on the end's section (the circle's B-spline: within its own
+            # deviation from the circle), in the section's plane
+            pts = Nurbs(deg, knots, row)(np.linspace(0, 1, 33))
+            assert np.all(np.abs((pts - centre) @ ends[end].out) < 1e-9)
+
+
+def test_without_the_cones_curvature_at_the_corners_the_holes_have_no_fill(monkeypatch):
+    """BRANCHING-NOTES trap 1 in a real junction: bridges that keep their cubic's second
+    derivative at the holes' corners disagree there with each other on the curvature across the
+    section, and no fill of one patch at a corner exists: the junction is refused, not faked."""
+    ends = [tube_end(d, r, 8.0) for d, r in Y3D]
+    real = branching.bridge_module.bridge
+
+    def cubic_corners(*args, second=None, **kw):
+        return real(*args, second=((None, None), (None, None)), **kw)
+
+    monkeypatch.setattr(branching.bridge_module, "bridge", cubic_corners)
+    with pytest.raises(branching.ValidityError, match="curvatures differ"):
+        branching.y_junction(ends)
+
+
+def test_the_plane_of_a_junction_is_the_plane_of_its_tangents():
+    ends = [tube_end(d, r, 8.0) for d, r in Y3D]
+    normal = branching.junction_normal(ends)
+    outs = np.array([e.out for e in ends])
+    # the smallest singular direction: no other unit vector is closer to all three
+    rng = np.random.default_rng(3)
+    other = rng.normal(size=(500, 3))
+    other /= np.linalg.norm(other, axis=1, keepdims=True)
+    assert np.sum((outs @ normal) ** 2) <= np.min(np.sum((outs @ other.T) ** 2, axis=0)) + 1e-12
+    planar = [tube_end(d, 2.0, 8.0) for d in star([180, 60, -60])]
+    assert abs(abs(branching.junction_normal(planar) @ [0, 0, 1.0]) - 1) < 1e-12

@@ -122,6 +122,41 @@ def test_a_bridge_joins_its_neighbours_g1_by_construction(tilt):
     assert angles(n_bridge1, n_b).max() < 1e-12
 
 
+def test_a_quintic_bridge_takes_the_corner_second_derivatives_and_keeps_its_joins():
+    """``second``: the patch becomes quintic in t; at its four corners R_tt is what was asked,
+    along both boundaries R and R_t stay the cubic's (so the G1 joins are the same), and with
+    no corner asked it is the cubic itself, elevated."""
+    a = curve(16)
+    b = Nurbs(3, a.knots, a.poles + np.array([15.0, 3.0, 2.0]))
+    _, ax = neighbour(a, "before", 17)
+    _, bx = neighbour(b, "after", 18)
+    tilt = [0.3, -0.2]
+    cubic = bridge.bridge(a, ax, b, bx, ma=tilt, mb=tilt)
+    same = bridge.bridge(a, ax, b, bx, ma=tilt, mb=tilt, second=((None, None), (None, None)))
+    assert same[2].shape[1] == 6
+    s = np.linspace(0, 1, 41)
+
+    def rows(patch, si):
+        return evaluate_poles(patch[1], patch[0], patch[2], np.array([si]))[0][0]
+
+    for si in s:
+        np.testing.assert_allclose(bezier.evaluate(rows(same, si), T), bezier.evaluate(rows(cubic, si), T), atol=1e-11)
+    rng = np.random.default_rng(19)
+    want = rng.normal(size=(4, 3)) * 10
+    quintic = bridge.bridge(a, ax, b, bx, ma=tilt, mb=tilt, second=((want[0], want[1]), (want[2], want[3])))
+    for si, (ka, kb) in ((0.0, (0, 2)), (1.0, (1, 3))):
+        r = rows(quintic, si)
+        d2 = bezier.derivative(bezier.derivative(r))
+        np.testing.assert_allclose(bezier.evaluate(d2, [0.0])[0], want[ka], atol=1e-10)
+        np.testing.assert_allclose(bezier.evaluate(d2, [1.0])[0], want[kb], atol=1e-10)
+    for si in s:
+        r5, r3 = rows(quintic, si), rows(cubic, si)
+        for t in (0.0, 1.0):
+            np.testing.assert_allclose(bezier.evaluate(r5, [t]), bezier.evaluate(r3, [t]), atol=1e-11)
+            np.testing.assert_allclose(bezier.evaluate(bezier.derivative(r5), [t]),
+                                       bezier.evaluate(bezier.derivative(r3), [t]), atol=1e-10)
+
+
 def test_a_bridge_needs_positive_scales_and_one_domain():
     a = curve(10)
     with pytest.raises(ValueError, match="positive"):

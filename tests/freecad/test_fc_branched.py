@@ -324,3 +324,29 @@ def test_random_planar_trees_are_built_sound_or_refused_clearly():
         assert fuzz_branching.judge(solid, radius) is None, seed
         built += 1
     assert built >= 9
+
+
+def test_a_3d_tree_with_a_section_per_branch_is_certified_at_every_junction(monkeypatch):
+    """bench_branching's 3D binary tree of 31 branches (15 general junctions, sections from
+    r = 1 down to 0.3): every hole fill certified to 1e-10 (the identities' coefficients) with its
+    corners' curvatures agreeing to 1e-10. SNAP (the cuts moved onto a knot near them) is what
+    keeps them there: cut exactly at the extremes, a cut that falls next to a knot leaves a tiny
+    span whose collocation costs precision, and one junction's corners disagree by 6e-9."""
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
+                                    "benchmarks"))
+    import bench_branching
+    import GenCone.core.branching as branching
+
+    branches, radii = bench_branching.random_3d_tree(4)
+
+    def worst():
+        solid, report = branched_shape(branches, [Part.makeCircle(r) for r in radii], tolerance=1e-3)
+        assert solid.isValid() and len(report["junctions"]) == 15
+        fills = [f for j in report["junctions"].values() for f in j.fills]
+        return max(max(f.seams) for f in fills), max(max(f.corner_mismatch) for f in fills)
+
+    certificate, mismatch = worst()
+    print("3D tree of 31 branches: fills certified to %.2g, corners agree to %.2g" % (certificate, mismatch))
+    assert certificate < 1e-10 and mismatch < 1e-10
+    monkeypatch.setattr(branching, "SNAP", 0.0)
+    assert worst()[1] > 1e-9

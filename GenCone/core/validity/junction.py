@@ -1,6 +1,7 @@
 """The check of a junction's patches (thesis VII.3's bridges and hole fills): nothing runs through
 anything. A fine grid of triangles on every patch of the junction and on the cones that end at
-it, crossing pairs counted (:func:`GenCone.core.validity.primitives.crossing_pairs`).
+it (as far from the node as the junction's patches reach), crossing pairs counted
+(:func:`GenCone.core.validity.primitives.crossing_pairs`).
 
 Every patch of a junction is joined G1 along all its sides (to a cone, a bridge or a fill's
 quad), with the neighbour on the other side by construction, so two patches cannot cross next to
@@ -45,15 +46,21 @@ def patch_grids(junction_patches, cones=(), cells=None, band=None):
         grids.append(grid)
         size = max(size, float(np.max(np.linalg.norm(np.diff(grid, axis=0), axis=2))),
                    float(np.max(np.linalg.norm(np.diff(grid, axis=1), axis=2))))
+    reach = float(np.max(np.ptp(np.concatenate([g.reshape(-1, 3) for g in grids]), axis=0))) if grids else 0.0
     for p, end in cones:
         (u0, u1), (v0, v1) = _domain(p.u_knots, p.u_degree), _domain(p.v_knots, p.v_degree)
-        coarse = _grid(p, np.linspace(u0, u1, 65), np.linspace(v0, v1, 9))
-        length = float(np.max(np.linalg.norm(np.diff(coarse, axis=0), axis=2).sum(axis=0)))
+        coarse = _grid(p, np.linspace(u0, u1, 129) if end == 0 else np.linspace(u1, u0, 129), np.linspace(v0, v1, 9))
+        # the cone as far from its end as the junction's patches reach (no patch goes farther;
+        # beyond, branches running into each other are the tubes' test, branches_apart)
+        along = np.concatenate([[0.0], np.cumsum(np.max(np.linalg.norm(np.diff(coarse, axis=0), axis=2), axis=1))])
+        stop = int(min(np.searchsorted(along, reach) + 1, len(along) - 1))
+        length = float(along[stop])
+        far = stop / (len(along) - 1)
         around = float(np.max(np.linalg.norm(np.diff(coarse, axis=1), axis=2).sum(axis=1)))
         step = max(size, 1e-12 * max(length, around))
         nu = int(np.clip(np.ceil(length / step), 2, 4 * cells))
         nv = int(np.clip(np.ceil(around / step), 8, 4 * cells))
-        t = (band + np.arange(nu + 1) * (nu - band) / nu) / nu  # from one band off the node to the far end
+        t = far * (band + np.arange(nu + 1) * (nu - band) / nu) / nu  # from one band off the node
         us = u0 + t * (u1 - u0) if end == 0 else u1 - t * (u1 - u0)
         grids.append(_grid(p, us, np.linspace(v0, v1, nv + 1)))
     return grids

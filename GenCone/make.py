@@ -172,6 +172,35 @@ def make_junction(first, second, tolerance=None, doc=None, name="ConeJunction"):
     return obj
 
 
+def _set_branch_profiles(doc, obj, profiles, count, created):
+    """The BranchedCone's Profile* properties from make_branched_cone's ``profiles``."""
+    from .occ.inputs import is_point_list, law_input
+
+    if isinstance(profiles, (list, tuple)) and not is_point_list(profiles):
+        given = list(profiles)
+    else:
+        given = [profiles] * count
+    scales, counts, points, curves, owners = [], [], [], [], []
+    for k, law in enumerate(given):
+        kind, value = law_input(law)
+        scales.append(float(value) if kind == "number" else 1.0)
+        if kind == "points":
+            counts.append(len(value))
+            points += [FreeCAD.Vector(float(x), float(y), 0) for x, y in value]
+        else:
+            counts.append(0)
+        if kind not in ("none", "number", "points"):
+            curves.append(_as_document_input(doc, law, "Profile", created))
+            owners.append(k + 1)
+    obj.ProfileScales = scales
+    if points:
+        obj.ProfilePointCounts = counts
+        obj.ProfilePoints = points
+    if curves:
+        obj.ProfileCurves = [c[0] if isinstance(c, tuple) else c for c in curves]
+        obj.ProfileCurveBranches = owners
+
+
 def make_branched_cone(branches, sections, profiles=None, doc=None, tolerance=0.001, name="BranchedCone"):
     """Create a BranchedCone feature: ``sections`` swept along every branch of the tree that
     ``branches`` make (document objects, (object, ["Edge1", ...]) pairs or Part shapes: edges,
@@ -179,8 +208,10 @@ def make_branched_cone(branches, sections, profiles=None, doc=None, tolerance=0.
     patches joined G1 to the branches (thesis VII). Returns the new object.
 
     sections: one closed planar section for every branch, or a list of one per entry of
-        ``branches`` (a branch made of several entries takes one section). profiles: None
-        (per-branch profiles are to come). Each section is one closed smooth edge (a circle, an
+        ``branches`` (a branch made of several entries takes one section). profiles: None, one
+        profile for all branches or a list of one per entry of ``branches``, each as for
+        make_cone (a number, (x, y) points or a curve), with x from 0 to 1 along the branch as
+        its first edge is drawn and rising (no back and forth on a branch). Each section is one closed smooth edge (a circle, an
         ellipse). A tree in one plane with one section closes its junctions with planar holes;
         any other tree (branches in 3D, sections of different sizes) with the general junction,
         whose holes are filled by quads joined exactly G1 (GenCone.core.g1.fill). Bad input
@@ -199,11 +230,14 @@ def make_branched_cone(branches, sections, profiles=None, doc=None, tolerance=0.
         else:
             per_branch = sections
             sections = sections[0]
-    if profiles is not None:
-        raise InputError("profiles along the branches of a branched cone are not supported yet: leave profiles None")
     if isinstance(branches, Part.Shape) or hasattr(branches, "Document"):
         branches = [branches]
     branches = list(branches)
+    from .occ.inputs import is_point_list
+
+    if isinstance(profiles, (list, tuple)) and not is_point_list(profiles) and len(profiles) != len(branches):
+        raise InputError("give one profile for all branches or one per branch: %d branches, %d profiles"
+                         % (len(branches), len(profiles)))
     if per_branch is not None and len(per_branch) != len(branches):
         raise InputError("give one section for all branches or one per branch: %d branches, %d sections"
                          % (len(branches), len(per_branch)))
@@ -220,6 +254,8 @@ def make_branched_cone(branches, sections, profiles=None, doc=None, tolerance=0.
     BranchedCone(obj)
     if per_branch is not None:
         obj.Sections = per_branch
+    if profiles is not None:
+        _set_branch_profiles(doc, obj, profiles, len(branches), created)
     obj.Branches = [(o, list(subs) if subs else [""]) for o, subs in links] if any(subs for _, subs in links) else \
         [o for o, _ in links]
     obj.Section = section

@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """Fuzz branched cones: random planar trees (1 to 4 forks at random angles, straight or arc
-branches of random lengths, a circle of random radius), each built (GenCone.occ.branched) and,
+branches of random lengths, a circle of random radius) or, with --kind 3d, random 3D trees with
+a circle of its own on every branch (the general junction), each built (GenCone.occ.branched) and,
 when GenCone builds it, judged by code that is not GenCone's: BRepCheck, OCC's boolean check,
 FreeCAD's mesh kernel (self-intersections of a triangulation at 1 % of the radius, its volume
 within 2.5 % of the solid's: a chord's deficit is 1.3 %) and OCC's normals across every seam off the caps (G1 below 1e-9 rad).
@@ -8,7 +9,7 @@ within 2.5 % of the solid's: a chord's deficit is 1.3 %) and OCC's normals acros
 Prints the counts: ok (built and judged sound), refused (a GenConeError, its message printed),
 bad (built but the judge disagrees: must be 0) and crashes (any other exception: must be 0).
 
-Run: /usr/bin/python3 benchmarks/fuzz_branching.py [--count 300] [--start 0]
+Run: /usr/bin/python3 benchmarks/fuzz_branching.py [--count 300] [--start 0] [--kind planar|3d]
 """
 
 import argparse
@@ -68,6 +69,44 @@ def random_tree(seed):
     return pieces, radius
 
 
+def random_tree_3d(seed):
+    """(branches, radii) of 3D case ``seed``: 1 to 4 forks turning 20-80 degrees off their parent
+    about random axes, straight or arc branches, and a radius per branch (0.5 to 4 at the trunk,
+    each child 0.6 to 1 times its parent's): the general junction's case."""
+    rng = random.Random(10000 + seed)
+    radii = [rng.uniform(0.5, 4.0)]
+    pieces = [Part.makeLine(V(0, 0, -rng.uniform(15, 50)), V(0, 0, 0))]
+    tips = [(V(0, 0, 0), V(0, 0, 1), radii[0])]
+    for _ in range(rng.randint(1, 4)):
+        p, heading, r = tips.pop(rng.randrange(len(tips)))
+        axis = heading.cross(V(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)))
+        if axis.Length < 1e-6:
+            axis = heading.cross(V(1, 0, 0)) if abs(heading.x) < 0.9 else heading.cross(V(0, 1, 0))
+        axis.normalize()
+        side = axis.cross(heading)
+        for sign in (-1, 1):
+            turn = math.radians(rng.uniform(20, 80))
+            h = heading * math.cos(turn) + side * (sign * math.sin(turn))
+            length = rng.uniform(10, 50)
+            q = p + h * length
+            rk = r * rng.uniform(0.6, 1.0)
+            if rng.random() < 0.3:  # an arc through a point off the chord, in a random plane
+                off = h.cross(V(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)))
+                if off.Length > 1e-6:
+                    off.normalize()
+                    edge = Part.Arc(p, p + h * (length / 2) + off * (rng.uniform(-0.3, 0.3) * length), q).toShape()
+                    pieces.append(edge)
+                    radii.append(rk)
+                    tangent = edge.tangentAt(edge.LastParameter)
+                    tangent.normalize()
+                    tips.append((q, tangent, rk))
+                    continue
+            pieces.append(Part.makeLine(p, q))
+            radii.append(rk)
+            tips.append((q, h, rk))
+    return pieces, radii
+
+
 def judge(solid, radius):
     """None when the solid is sound, else what is wrong (no GenCone code). The mesh's deflection
     is 1 % of the section's radius."""
@@ -95,13 +134,20 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--count", type=int, default=300)
     parser.add_argument("--start", type=int, default=0)
+    parser.add_argument("--kind", choices=("planar", "3d"), default="planar",
+                        help="planar trees with one section, or 3D trees with one section per branch")
     args = parser.parse_args()
     counts = {"ok": 0, "refused": 0, "bad": 0, "crashes": 0}
     start = time.perf_counter()
     for seed in range(args.start, args.start + args.count):
-        branches, radius = random_tree(seed)
+        if args.kind == "planar":
+            branches, radius = random_tree(seed)
+            sections = Part.makeCircle(radius)
+        else:
+            branches, radii = random_tree_3d(seed)
+            sections, radius = [Part.makeCircle(r) for r in radii], min(radii)
         try:
-            solid, _ = branched_shape(branches, Part.makeCircle(radius), tolerance=1e-3)
+            solid, _ = branched_shape(branches, sections, tolerance=1e-3)
         except GenConeError as err:
             counts["refused"] += 1
             print("%5d refused: %s" % (seed, str(err)[:150]))

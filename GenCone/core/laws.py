@@ -151,6 +151,75 @@ class CurveProfile(ProfileLaw):
         return xy[:, 0], xy[:, 1]
 
 
+def _forward_inverse(law, x, samples=2049, iterations=60):
+    """p with law's x(p) = x, for a profile whose x increases with p (sampled bracket, then
+    bisection to rounding)."""
+    p = np.linspace(0.0, 1.0, samples)
+    xs = law.evaluate(p)[0]
+    k = int(np.clip(np.searchsorted(xs, x), 1, samples - 1))
+    lo, hi = p[k - 1], p[k]
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        if law.evaluate(np.array([mid]))[0][0] < x:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+class PartProfile(ProfileLaw):
+    """The part of a profile over a stretch x in [a, b] of its trajectory, as the profile of the
+    cone along that stretch alone: P'(p') = ((x(p) - a) / (b - a), y(p)), p = pa + p' (pb - pa),
+    x(pa) = a, x(pb) = b. ``reverse`` first turns the profile round (x -> 1 - x, p -> 1 - p), for
+    a trajectory run backwards. The profile must go forward: x rises from 0 at p = 0 to 1 at
+    p = 1 (a branch of a branched cone is cut into such stretches at its limit sections)."""
+
+    def __init__(self, law, a, b, reverse=False, name="profile"):
+        self.law, self.reverse = law, bool(reverse)
+        p = np.linspace(0.0, 1.0, _CHECK_SAMPLES)
+        x = self._whole(p)[0]
+        if abs(x[0]) > 1e-9 or abs(x[-1] - 1.0) > 1e-9 or np.any(np.diff(x) < -1e-12):
+            raise ProfileError("the %s must go forward along its branch, x rising from 0 to 1 (from x=%.4g to x=%.4g%s)"
+                               % (name, x[0], x[-1], ", turning back" if np.any(np.diff(x) < -1e-12) else ""))
+        self.a, self.b = float(a), float(b)
+        if law.identity_x:
+            self.pa, self.pb = self.a, self.b
+            self.identity_x = True
+        else:
+            self.pa, self.pb = (_forward_inverse(_Whole(self), v) for v in (self.a, self.b))
+        self.is_constant = law.is_constant
+        breaks = [1.0 - t for t in law.breaks] if self.reverse else list(law.breaks)
+        self.breaks = tuple(sorted((t - self.pa) / (self.pb - self.pa) for t in breaks if self.pa < t < self.pb))
+
+    def _whole(self, p):
+        p = np.atleast_1d(np.asarray(p, dtype=float))
+        if not self.reverse:
+            return self.law.evaluate(p)
+        x, y = self.law.evaluate(1.0 - p)
+        return 1.0 - x, y
+
+    def evaluate(self, p):
+        p = np.atleast_1d(np.asarray(p, dtype=float))
+        x, y = self._whole(self.pa + p * (self.pb - self.pa))
+        if self.identity_x:
+            return p.copy(), y
+        return (x - self.a) / (self.b - self.a), y
+
+    def largest(self, lo=0.0, hi=1.0, samples=_CHECK_SAMPLES):
+        """The largest scale y of the whole profile over x in [lo, hi] (sampled)."""
+        x, y = self._whole(np.linspace(0.0, 1.0, samples))
+        keep = (x >= lo - 1e-12) & (x <= hi + 1e-12)
+        return float(np.max(y[keep])) if keep.any() else float(np.max(y))
+
+
+class _Whole:
+    def __init__(self, part):
+        self.part = part
+
+    def evaluate(self, p):
+        return self.part._whole(p)
+
+
 class TwistLaw:
     """Base class: ``evaluate(q)`` gives the rotation (radians) of the section in its plane,
     q being p or P_x(p) depending on the cone's TwistAlong."""

@@ -18,6 +18,35 @@ def branch_inputs(obj):
     return links
 
 
+def branch_profiles(obj):
+    """The profiles in make_branched_cone's terms, one per entry of Branches (a curve, points or
+    a scale), from the Profile* properties; None when they set none."""
+    count = len(obj.Branches)
+    scales = list(getattr(obj, "ProfileScales", []) or [])
+    counts = list(getattr(obj, "ProfilePointCounts", []) or [])
+    curves = list(getattr(obj, "ProfileCurves", []) or [])
+    owners = list(getattr(obj, "ProfileCurveBranches", []) or [])
+    if not (scales or counts or curves):
+        return None
+    for name, values in (("ProfileScales", scales), ("ProfilePointCounts", counts)):
+        if values and len(values) != count:
+            raise InputError("%s has %d entries for %d entries of Branches: give one per branch" % (name, len(values), count))
+    if len(owners) != len(curves) or any(not 1 <= k <= count for k in owners):
+        raise InputError("ProfileCurveBranches must name the entry of Branches (1 to %d) of each of ProfileCurves"
+                         % count)
+    points = [(v.x, v.y) for v in obj.ProfilePoints]
+    if sum(counts) != len(points):
+        raise InputError("ProfilePointCounts adds up to %d but ProfilePoints has %d points" % (sum(counts), len(points)))
+    out, start = [], 0
+    for k in range(count):
+        n = counts[k] if counts else 0
+        out.append(points[start:start + n] if n else (scales[k] if scales else 1.0))
+        start += n
+    for curve, k in zip(curves, owners):
+        out[k - 1] = curve
+    return out
+
+
 class BranchedCone:
     Type = "BranchedCone"
     #: the error of the last failed recompute (make_branched_cone raises it), None after a good one
@@ -34,6 +63,18 @@ class BranchedCone:
                         "The closed planar section swept along every branch (one closed smooth edge, e.g. a circle)")
         ensure_property(obj, "App::PropertyLinkList", "Sections", "BranchedCone",
                         "One section per entry of Branches, in their order (empty: Section along every branch)")
+        ensure_property(obj, "App::PropertyFloatList", "ProfileScales", "Profiles",
+                        "A constant scale of the section per entry of Branches (empty: 1 for all); overridden by "
+                        "ProfilePoints and ProfileCurves")
+        ensure_property(obj, "App::PropertyVectorList", "ProfilePoints", "Profiles",
+                        "The (x, y) points of the profiles, one branch after the other (ProfilePointCounts says "
+                        "how many each entry of Branches takes); x from 0 to 1 along the branch as drawn")
+        ensure_property(obj, "App::PropertyIntegerList", "ProfilePointCounts", "Profiles",
+                        "How many of ProfilePoints each entry of Branches takes (0: none)")
+        ensure_property(obj, "App::PropertyLinkList", "ProfileCurves", "Profiles",
+                        "Profile curves drawn in XY (x from 0 to 1 along the branch, y the scale)")
+        ensure_property(obj, "App::PropertyIntegerList", "ProfileCurveBranches", "Profiles",
+                        "The entry of Branches (1, 2, ...) each of ProfileCurves belongs to")
         ensure_property(obj, "App::PropertyLength", "Tolerance", "BranchedCone",
                         "Largest distance between each branch's surface and its exact cone (mm)", 0.001)
         ensure_property(obj, "App::PropertyString", "Status", "Result",
@@ -55,7 +96,8 @@ class BranchedCone:
 
         try:
             sections = list(obj.Sections) if obj.Sections else obj.Section
-            shape, report = branched_shape(branch_inputs(obj), sections, tolerance=float(obj.Tolerance.Value) or 1e-3)
+            shape, report = branched_shape(branch_inputs(obj), sections, tolerance=float(obj.Tolerance.Value) or 1e-3,
+                                           profiles=branch_profiles(obj))
             # every branch, the branches' clearance and every junction's patches were checked
             # before the solid was sewn: the recompute pays only for BRepCheck, as a cone's does
             brep_guard(shape)

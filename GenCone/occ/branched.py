@@ -9,6 +9,7 @@ from the nodes, and every junction's patches must be clear of each other and of 
 (:func:`GenCone.core.branching.junction_crossings`): the solid needs no boolean check of OCC's.
 """
 
+import dataclasses
 import math
 
 import numpy as np
@@ -22,6 +23,7 @@ from ..core.branching import (JunctionEnd, branches_apart, junction_crossings, l
 from ..core.cone import Section, build_cone, prepare
 from ..core.errors import InputError, TrajectoryError, ValidityError
 from ..core.g1.bridge import patch_end
+from ..core.laws import PartProfile
 from ..core.g1.splines import piece
 from ..core.path import ArcLength, unit_tangent
 from ..core.tree import branch_tree
@@ -188,7 +190,36 @@ def _branch_sections(tree, sections, owners, names, count):
     return out
 
 
-def branched_shape(branches, section, tolerance=1e-3):
+def _branch_profiles(tree, profiles, owners, count):
+    """(law, reversed) of every tree branch from ``profiles`` (None, one for all, or one per
+    input), or None for all when there are none: the law over the whole branch, p along its
+    first input as drawn (``reversed`` when the tree runs that input backwards)."""
+    from .inputs import is_point_list, profile_law
+
+    if profiles is None:
+        return None
+    if isinstance(profiles, (list, tuple)) and not is_point_list(profiles) and not (
+            isinstance(profiles, tuple) and len(profiles) == 2 and hasattr(profiles[0], "Document")):
+        if len(profiles) != count:
+            raise InputError("give one profile for all branches or one per branch: %d branches, %d profiles"
+                             % (count, len(profiles)))
+        given = list(profiles)
+    else:
+        given = [profiles] * count
+    laws = {}
+    out = []
+    for b in tree.branches:
+        first = owners[b.pieces[0]]
+        if first not in laws:
+            try:
+                laws[first] = profile_law(given[first])
+            except InputError as err:
+                raise type(err)("the profile of branch %d: %s" % (first + 1, err))
+        out.append((laws[first], bool(b.reversed[0])))
+    return out
+
+
+def branched_shape(branches, section, tolerance=1e-3, profiles=None):
     """(solid, report) of the branched cone along ``branches`` (shapes or objects: edges, wires,
     sketches; their ends meeting at the nodes) with ``section`` (a closed planar wire, or a list
     of one per input of ``branches``) swept along every branch. ``report`` holds the tree, each
@@ -207,9 +238,18 @@ def branched_shape(branches, section, tolerance=1e-3):
     size = max(float(np.max(np.ptp(np.concatenate([p.poles for p in pieces]), axis=0))), 1e-300)
     normal, off = _plane_normal(pieces, size)
     per_branch = _branch_sections(tree, section, owners, names, len(branches))
-    planar = off <= 1e-9 * size and len({id(x) for x in per_branch}) == 1
+    laws = _branch_profiles(tree, profiles, owners, len(branches))
+    planar = off <= 1e-9 * size and len({id(x) for x in per_branch}) == 1 and laws is None
     radii = [_radius(sec, "section of branch %d" % (b.index + 1)) for sec, b in zip(per_branch, tree.branches)]
     runs = [_Branch(b, pieces) for b in tree.branches]
+    # a profile scales its branch's section: the limit distances take its largest scale on the
+    # half of the branch at each node, the tubes' test its largest anywhere
+    end_radii = [[r, r] for r in radii]
+    if laws is not None:
+        for k, (law, rev) in enumerate(laws):
+            whole = PartProfile(law, 0.0, 1.0, rev, name="profile of branch %d" % (k + 1))
+            end_radii[k] = [radii[k] * whole.largest(0.0, 0.5), radii[k] * whole.largest(0.5, 1.0)]
+            radii[k] *= whole.largest()
     limits = {}
     for node in tree.junctions:
         room = min(runs[e.branch].length for e in node.ends)
@@ -218,7 +258,7 @@ def branched_shape(branches, section, tolerance=1e-3):
             return np.array([runs[e.branch].point_tangent(d if e.at == 0 else runs[e.branch].length - d)[0]
                              for e in node.ends])
 
-        d = limit_distances(points_at, [radii[e.branch] for e in node.ends], room)
+        d = limit_distances(points_at, [end_radii[e.branch][e.at] for e in node.ends], room)
         if d is None:
             raise ValidityError(
                 "the section is too large for the junction at (%.6g, %.6g, %.6g): its limit sections would run into "
@@ -242,6 +282,10 @@ def branched_shape(branches, section, tolerance=1e-3):
         else:
             spec = cone_spec(run.wire(s0, s1), per_branch[b.index], frame="RotationMinimizing",
                              tolerance=tolerance, solid=True)
+            if laws is not None:  # the branch's profile over the stretch between its limit sections
+                law, rev = laws[b.index]
+                spec = dataclasses.replace(spec, profile=PartProfile(law, s0 / run.length, s1 / run.length, rev,
+                                                                     name="profile of branch %d" % (b.index + 1)))
         prepared = prepare(spec)
         try:  # each branch's cone passes the validity check as a single cone does
             require_valid(spec, (), prepared)

@@ -262,3 +262,35 @@ def test_points_twist_needs_increasing_x(points):
 def test_points_twist_rejects_bad_points(points, message):
     with pytest.raises(ProfileError, match=message):
         PointsTwist(points)
+
+
+def test_a_part_of_a_profile_is_the_profile_over_that_stretch():
+    """PartProfile (a branch's cone between its limit sections): at every p' its point, put back
+    on the whole branch (x = a + x' (b - a)), is the whole profile's point at that x; it runs the
+    whole stretch (x' from 0 to 1); reversed, it is the profile of the branch drawn backwards."""
+    from GenCone.core.laws import PartProfile, PointsProfile
+
+    whole = PointsProfile([(0, 1.0), (0.3, 0.8), (0.7, 0.9), (1, 0.4)])
+    a, b = 0.15, 0.8
+    part = PartProfile(whole, a, b)
+    p = np.linspace(0, 1, 201)
+    x, y = part.evaluate(p)
+    assert abs(x[0]) < 1e-12 and abs(x[-1] - 1) < 1e-12 and np.all(np.diff(x) > 0)
+    q = np.linspace(0, 1, 20001)
+    wx, wy = whole.evaluate(q)
+    np.testing.assert_allclose(y, np.interp(a + x * (b - a), wx, wy), atol=1e-6)
+    back = PartProfile(whole, 1 - b, 1 - a, reverse=True)
+    xb, yb = back.evaluate(p)
+    np.testing.assert_allclose(yb[::-1], y, atol=1e-9)
+    np.testing.assert_allclose(1 - xb[::-1], x, atol=1e-9)
+    assert abs(PartProfile(whole, 0, 1).largest(0.5, 1.0) - float(np.max(wy[wx >= 0.5]))) < 1e-3
+
+
+def test_a_branch_profile_must_go_forward():
+    from GenCone.core.errors import ProfileError
+    from GenCone.core.laws import PartProfile, PointsProfile
+
+    with pytest.raises(ProfileError, match="must go forward along its branch.*turning back"):
+        PartProfile(PointsProfile([(0, 1), (0.7, 1), (0.5, 0.8), (1, 0.5)]), 0.1, 0.9)
+    with pytest.raises(ProfileError, match="x rising from 0 to 1 \\(from x=0.2"):
+        PartProfile(PointsProfile([(0.2, 1), (1, 0.5)]), 0.1, 0.9)

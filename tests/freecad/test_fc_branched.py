@@ -260,14 +260,68 @@ def test_the_document_object_recomputes_keeps_its_last_good_shape_and_reopens(tm
         FreeCAD.closeDocument(reopened.Name)
 
 
+def test_sections_and_profiles_per_branch_in_a_document(tmp_path):
+    """A non-coplanar Y of three Part::Line branches, three circles and three profiles (points, a
+    scale, a curve): the trunk's stretch far from the node is the frustum its linear profile
+    makes (closed form, cut out by OCC); changing a branch's circle recomputes it; the file
+    reopens with its shape."""
+    doc = FreeCAD.newDocument("BranchedProfiles")
+    try:
+        lines = []
+        for name, (a, b) in (("Trunk", (V(-50, 0, 0), O)), ("Up", (O, V(30, 25, 12))), ("Down", (O, V(25, -30, -15)))):
+            line = doc.addObject("Part::Line", name)
+            line.X1, line.Y1, line.Z1, line.X2, line.Y2, line.Z2 = a.x, a.y, a.z, b.x, b.y, b.z
+            lines.append(line)
+        circles = []
+        for name, r in (("C0", 4.0), ("C1", 3.0), ("C2", 2.5)):
+            c = doc.addObject("Part::Circle", name)
+            c.Radius = r
+            circles.append(c)
+        curve = doc.addObject("Part::Feature", "DownProfile")
+        spline = Part.BSplineCurve()
+        spline.interpolate([V(0, 1, 0), V(0.5, 0.88, 0), V(1, 0.7, 0)])
+        curve.Shape = spline.toShape()
+        doc.recompute()
+        obj = GenCone.make_branched_cone(lines, circles, profiles=[[(0, 1.0), (1, 0.6)], 0.9, curve], tolerance=1e-4)
+        assert obj.Status == "OK" and list(obj.ProfilePointCounts) == [2, 0, 0] and list(obj.ProfileCurveBranches) == [3]
+        solid = obj.Shape
+        assert solid.isValid() and not occ_problems(solid)
+        piece = solid.common(Part.makeBox(20, 20, 20, V(-50, -10, -10)))  # x from -50 to -30: the trunk's t 0..0.4
+        big, small = 4.0, 4.0 * (1 - 0.4 * 0.4)
+        frustum = math.pi * 20 / 3 * (big ** 2 + big * small + small ** 2)
+        assert abs(piece.Volume - frustum) < 1e-4 * frustum, (piece.Volume, frustum)
+        found = seams.seam_angles(solid, samples=100)
+        assert max(s.angle for s in found if s.angle < 1.0) < 1e-9
+        volume = solid.Volume
+        circles[1].Radius = 3.5
+        doc.recompute()
+        assert obj.Status == "OK" and obj.Shape.Volume > volume + 100
+        volume = obj.Shape.Volume
+        path = os.path.join(str(tmp_path), "profiles.FCStd")
+        doc.saveAs(path)
+    finally:
+        FreeCAD.closeDocument(doc.Name)
+    reopened = FreeCAD.openDocument(path)
+    try:
+        again = reopened.getObject("BranchedCone")
+        again.touch()
+        reopened.recompute()
+        assert again.Status == "OK" and abs(again.Shape.Volume - volume) < 1e-9 * volume
+    finally:
+        FreeCAD.closeDocument(reopened.Name)
+
+
 def test_make_branched_cone_leaves_nothing_on_bad_input(doc):
     before = len(doc.Objects)
     with pytest.raises(GenConeError, match="4 branch ends"):
         GenCone.make_branched_cone(star([180, 90, 0, -90]), Part.makeCircle(2.0), doc=doc)
     with pytest.raises(GenConeError, match="one section for all branches or one per branch: 3 branches, 2 sections"):
         GenCone.make_branched_cone(star([180, 60, -60]), [Part.makeCircle(2.0), Part.makeCircle(3.0)], doc=doc)
-    with pytest.raises(GenConeError, match="profiles"):
-        GenCone.make_branched_cone(star([180, 60, -60]), Part.makeCircle(2.0), profiles=[(0, 1), (1, 0.5)], doc=doc)
+    with pytest.raises(GenConeError, match="one profile for all branches or one per branch: 3 branches, 2 profiles"):
+        GenCone.make_branched_cone(star([180, 60, -60]), Part.makeCircle(2.0), profiles=[1.0, 0.5], doc=doc)
+    with pytest.raises(GenConeError, match="the profile of branch 2 must go forward along its branch"):
+        GenCone.make_branched_cone(star([180, 60, -60]), Part.makeCircle(2.0),
+                                   profiles=[None, [(0, 1), (0.7, 1), (0.5, 0.8), (1, 0.5)], None], doc=doc)
     assert len(doc.Objects) == before
 
 

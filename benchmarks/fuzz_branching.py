@@ -3,7 +3,8 @@
 branches of random lengths, a circle of random radius) or, with --kind 3d, random 3D trees with
 a circle of its own on every branch (the general junction), each built (GenCone.occ.branched) and,
 when GenCone builds it, judged by code that is not GenCone's: BRepCheck, OCC's boolean check,
-FreeCAD's mesh kernel (self-intersections of a triangulation at 1 % of the radius, its volume
+FreeCAD's mesh kernel (self-intersections of a triangulation at 1 % of the radius, confirmed on
+one of triangles at most r/4 long, its volume
 within 2.5 % of the solid's: a chord's deficit is 1.3 %) and OCC's normals across every seam off the caps (G1 below 1e-9 rad).
 
 Prints the counts: ok (built and judged sound), refused (a GenConeError, its message printed),
@@ -119,7 +120,21 @@ def judge(solid, radius):
         return "OCC's check: %s" % "; ".join(problems)[:200]
     mesh = MeshPart.meshFromShape(Shape=solid, LinearDeflection=0.01 * radius)
     if mesh.hasSelfIntersections():
-        return "the mesh intersects itself"
+        # BRepMesh's triangles on long thin faces (sections of r 0.2 over 40 mm) are slivers that
+        # cross each other where the faces do not (one face alone: 1, 12, then 1 crossing at
+        # deflections 1, 0.3, 0.1 % of r): a crossing of the surface crosses in a mesh of
+        # well-shaped triangles too
+        # (the faces the crossing triangles lie on, meshed again alone: the whole solid at r/4
+        # would be millions of triangles)
+        faces = set()
+        for pair in mesh.getSelfIntersections()[:12]:
+            for point in pair[2:]:
+                faces |= {i for i, f in enumerate(solid.Faces) if f.distToShape(Part.Vertex(point))[0] < 0.05 * radius}
+        fine = MeshPart.meshFromShape(Shape=Part.Compound([solid.Faces[i] for i in sorted(faces)]),
+                                      MaxLength=0.25 * radius)
+        if fine.hasSelfIntersections():
+            return "the mesh intersects itself (%d pairs; %d in a mesh of triangles at most r/4 long)" % (
+                len(mesh.getSelfIntersections()), len(fine.getSelfIntersections()))
     # chords 1 % of the radius deep hold (4/3) 1 % less than their circle: 2.5 % is a chord's
     # deficit, a face missing from the mesh is far more
     if abs(mesh.Volume - solid.Volume) > 0.025 * abs(solid.Volume):

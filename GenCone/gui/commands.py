@@ -2,6 +2,7 @@
 ``Gui.doCommand`` so macro recording writes the same ``GenCone.make_cone`` call a user would."""
 
 import FreeCAD
+import Part
 import FreeCADGui
 
 from .. import resources
@@ -89,10 +90,25 @@ class CommandConeJunction:
             report("Cone junction", str(err))
 
 
+def _closed_section(sel):
+    """True when a selected object (no edges picked in it) is one closed wire: a section."""
+    if any(n.startswith("Edge") for n in sel.SubElementNames):
+        return False
+    shape = getattr(sel.Object, "Shape", None)
+    if shape is None or shape.isNull() or not shape.Edges:
+        return False
+    try:
+        wire = Part.Wire(Part.__sortEdges__(shape.Edges))  # (a circle's shape is one edge, no wire)
+    except Exception:  # noqa: BLE001 - edges that make no single wire: not a section
+        return False
+    return wire.isClosed() and len(wire.Edges) == len(shape.Edges)
+
+
 def branched_inputs(selection):
-    """(branches, section) Python expressions from a Gui.Selection.getSelectionEx() list: the
-    section is the last selected object, the branches every one before it (with their selected
-    edges, if any)."""
+    """(branches, sections) Python expressions from a Gui.Selection.getSelectionEx() list: the
+    sections are the closed wires selected after the branches (one for all, or one per branch in
+    the branches' order), the branches every object before them (with their selected edges, if
+    any)."""
     if len(selection) < 2:
         raise ValueError("select the branches (edges, wires or a sketch of the tree), then the section last "
                          "(%d object(s) selected)" % len(selection))
@@ -101,11 +117,20 @@ def branched_inputs(selection):
     def ref(sel):
         return "%s.getObject(%r)" % (doc, sel.Object.Name)
 
-    branches = []
-    for sel in selection[:-1]:
+    count = 1
+    while count < len(selection) - 1 and _closed_section(selection[-count - 1]):
+        count += 1
+    branches = selection[:-count]
+    sections = selection[-count:]
+    if count > 1 and count != len(branches):
+        raise ValueError("select one section for all branches or one per branch, after the branches: %d branches, "
+                         "%d sections" % (len(branches), count))
+    items = []
+    for sel in branches:
         edges = [s for s in sel.SubElementNames if s.startswith("Edge")]
-        branches.append("(%s, %r)" % (ref(sel), edges) if edges else ref(sel))
-    return "[%s]" % ", ".join(branches), ref(selection[-1])
+        items.append("(%s, %r)" % (ref(sel), edges) if edges else ref(sel))
+    section = ref(sections[0]) if count == 1 else "[%s]" % ", ".join(ref(s) for s in sections)
+    return "[%s]" % ", ".join(items), section
 
 
 class CommandBranchedCone:
@@ -115,7 +140,8 @@ class CommandBranchedCone:
             "MenuText": "Branched cone",
             "ToolTip": "Sweep a section along every branch of a tree of trajectories, the Y junctions closed by\n"
                        "patches joined G1 to the branches. Select the branches (edges, wires or one sketch of the\n"
-                       "tree), then the section (a closed sketch or circle) last.",
+                       "tree), then the section (a closed sketch or circle) last, or one section per branch in\n"
+                       "the branches' order.",
         }
 
     def IsActive(self):

@@ -380,6 +380,26 @@ def test_random_planar_trees_are_built_sound_or_refused_clearly():
     assert built >= 9
 
 
+def test_random_3d_trees_with_a_section_per_branch_are_built_sound_or_refused_clearly():
+    """Eight cases of benchmarks/fuzz_branching.py --kind 3d (forks about random axes, arcs in
+    random planes, a radius per branch): refused with a GenConeError or built and found sound by
+    the judge that is not GenCone's; most are built."""
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
+                                     "benchmarks"))
+    import fuzz_branching
+
+    built = 0
+    for seed in range(8):
+        branches, radii = fuzz_branching.random_tree_3d(seed)
+        try:
+            solid, _ = branched_shape(branches, [Part.makeCircle(r) for r in radii], tolerance=1e-3)
+        except GenConeError:
+            continue
+        assert fuzz_branching.judge(solid, min(radii)) is None, seed
+        built += 1
+    assert built >= 6
+
+
 def test_a_3d_tree_with_a_section_per_branch_is_certified_at_every_junction(monkeypatch):
     """bench_branching's 3D binary tree of 31 branches (15 general junctions, sections from
     r = 1 down to 0.3): every hole fill certified to 1e-10 (the identities' coefficients) with its

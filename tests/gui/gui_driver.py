@@ -196,6 +196,28 @@ def run():
     doc.removeObject(tree.Name)
     doc.removeObject(ring.Name)
     doc.recompute()
+    # three branches in 3D, then a circle for each, in the branches' order
+    lines, rings = [], []
+    for k, (a, b) in enumerate(((App.Vector(-30, 0, 0), App.Vector(0, 0, 0)), (App.Vector(0, 0, 0), App.Vector(18, 20, 9)),
+                                (App.Vector(0, 0, 0), App.Vector(15, -22, -10)))):
+        line = doc.addObject("Part::Feature", "Branch%d" % k)
+        line.Shape = Part.makeLine(a, b)
+        lines.append(line)
+        ring = doc.addObject("Part::Circle", "Ring%d" % k)
+        ring.Radius = (3.0, 2.0, 1.5)[k]
+        rings.append(ring)
+    doc.recompute()
+    Gui.Selection.clearSelection()
+    for obj in lines + rings:
+        Gui.Selection.addSelection(doc.Name, obj.Name)
+    Gui.runCommand("GenCone_BranchedCone")
+    branched = [o for o in doc.Objects if getattr(getattr(o, "Proxy", None), "Type", "") == "BranchedCone"]
+    step("branched_3d", [len(branched), bool(branched) and branched[0].Status == "OK" and branched[0].Shape.isValid(),
+                         [o.Name for o in branched[0].Sections] if branched else []])
+    doc.undo()
+    for obj in lines + rings:
+        doc.removeObject(obj.Name)
+    doc.recompute()
 
     view = Gui.ActiveDocument.ActiveView
     view.viewIsometric()

@@ -103,3 +103,8 @@ def test_branched_cone_command_builds_from_the_selected_tree_and_section(gui_run
     assert gui_run["branched_children"] == ["Tree", "TreeSection"]
     assert gui_run["branched_icon"] is True
     assert gui_run["branched_after_undo"] == 0
+
+
+def test_branched_cone_command_takes_a_section_per_branch(gui_run):
+    """Three branches in 3D, then three circles: one section per branch, in the branches' order."""
+    assert gui_run["branched_3d"] == [1, True, ["Ring0", "Ring1", "Ring2"]]

@@ -201,7 +201,8 @@ def _set_branch_profiles(doc, obj, profiles, count, created):
         obj.ProfileCurveBranches = owners
 
 
-def make_branched_cone(branches, sections, profiles=None, doc=None, tolerance=0.001, name="BranchedCone"):
+def make_branched_cone(branches, sections, profiles=None, doc=None, tolerance=0.001, name="BranchedCone",
+                       limit_distance=None):
     """Create a BranchedCone feature: ``sections`` swept along every branch of the tree that
     ``branches`` make (document objects, (object, ["Edge1", ...]) pairs or Part shapes: edges,
     wires, sketches, whose ends meet at the nodes within 1e-6 mm), its Y junctions closed by
@@ -211,7 +212,8 @@ def make_branched_cone(branches, sections, profiles=None, doc=None, tolerance=0.
         ``branches`` (a branch made of several entries takes one section). profiles: None, one
         profile for all branches or a list of one per entry of ``branches``, each as for
         make_cone (a number, (x, y) points or a curve), with x from 0 to 1 along the branch as
-        its first edge is drawn and rising (no back and forth on a branch). Each section is one closed smooth edge (a circle, an
+        its first edge is drawn and rising (no back and forth on a branch). limit_distance: the
+        limit sections' distance from every node (mm; None: automatic), checked. Each section is one closed smooth edge (a circle, an
         ellipse). A tree in one plane with one section closes its junctions with planar holes;
         any other tree (branches in 3D, sections of different sizes) with the general junction,
         whose holes are filled by quads joined exactly G1 (GenCone.core.g1.fill). Bad input
@@ -256,6 +258,8 @@ def make_branched_cone(branches, sections, profiles=None, doc=None, tolerance=0.
         obj.Sections = per_branch
     if profiles is not None:
         _set_branch_profiles(doc, obj, profiles, len(branches), created)
+    if limit_distance:
+        obj.LimitDistance = float(limit_distance)
     obj.Branches = [(o, list(subs) if subs else [""]) for o, subs in links] if any(subs for _, subs in links) else \
         [o for o, _ in links]
     obj.Section = section

@@ -285,6 +285,20 @@ def _hole_crossing(curves, normal, samples=96):
     return tuple(x[0] * e1 + x[1] * e2 + level * normal)
 
 
+def sections_apart(points_at, radii, d, a=0.0):
+    """The smallest clearance between the spheres round any two limit sections at distance d
+    from the node, less ``a`` times the smaller diameter (negative: closer than the rule asks;
+    with a = 0, negative where the spheres overlap): the check of a user-set distance."""
+    radii = np.asarray(radii, float)
+    p = points_at(d)
+    worst = np.inf
+    for i in range(len(p)):
+        for j in range(i + 1, len(p)):
+            gap = np.linalg.norm(p[i] - p[j]) - radii[i] - radii[j] - a * 2 * min(radii[i], radii[j])
+            worst = min(worst, gap)
+    return float(worst)
+
+
 def limit_distances(points_at, radii, length, a=LIMIT_A):
     """The limit sections' distance d from a node, the same on its branches: the smallest d (to
     1e-6 of the shortest branch) at which the spheres round any two limit sections (radius

@@ -75,6 +75,9 @@ class BranchedCone:
                         "Profile curves drawn in XY (x from 0 to 1 along the branch, y the scale)")
         ensure_property(obj, "App::PropertyIntegerList", "ProfileCurveBranches", "Profiles",
                         "The entry of Branches (1, 2, ...) each of ProfileCurves belongs to")
+        ensure_property(obj, "App::PropertyLength", "LimitDistance", "BranchedCone",
+                        "Distance of every junction's limit sections from its node (mm); 0: automatic, the "
+                        "smallest at which any two are the smaller section's radius apart", 0.0)
         ensure_property(obj, "App::PropertyLength", "Tolerance", "BranchedCone",
                         "Largest distance between each branch's surface and its exact cone (mm)", 0.001)
         ensure_property(obj, "App::PropertyString", "Status", "Result",
@@ -97,7 +100,8 @@ class BranchedCone:
         try:
             sections = list(obj.Sections) if obj.Sections else obj.Section
             shape, report = branched_shape(branch_inputs(obj), sections, tolerance=float(obj.Tolerance.Value) or 1e-3,
-                                           profiles=branch_profiles(obj))
+                                           profiles=branch_profiles(obj),
+                                           limit_distance=float(getattr(obj, "LimitDistance", 0.0) or 0.0) or None)
             # every branch, the branches' clearance and every junction's patches were checked
             # before the solid was sewn: the recompute pays only for BRepCheck, as a cone's does
             brep_guard(shape)

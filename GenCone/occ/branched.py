@@ -19,7 +19,7 @@ import Part
 
 from ..core.bspline import Nurbs
 from ..core.branching import (JunctionEnd, branches_apart, junction_crossings, limit_distances, planar_y_junction,
-                              y_junction)
+                              sections_apart, y_junction)
 from ..core.cone import Section, build_cone, prepare
 from ..core.errors import InputError, TrajectoryError, ValidityError
 from ..core.g1.bridge import patch_end
@@ -219,12 +219,14 @@ def _branch_profiles(tree, profiles, owners, count):
     return out
 
 
-def branched_shape(branches, section, tolerance=1e-3, profiles=None):
+def branched_shape(branches, section, tolerance=1e-3, profiles=None, limit_distance=None):
     """(solid, report) of the branched cone along ``branches`` (shapes or objects: edges, wires,
     sketches; their ends meeting at the nodes) with ``section`` (a closed planar wire, or a list
     of one per input of ``branches``) swept along every branch. ``report`` holds the tree, each
     junction's limit distance and its faces. Raises TrajectoryError / ValidityError with the
-    node named.
+    node named. ``limit_distance`` (mm, None or 0: automatic, the A min(D) rule) places every
+    junction's limit sections at that distance from the node instead, checked: their
+    circumscribed spheres must not meet.
 
     A tree in one plane with one section for all closes its junctions with planar holes
     (:func:`GenCone.core.branching.planar_y_junction`, every section placed the same way about
@@ -258,7 +260,21 @@ def branched_shape(branches, section, tolerance=1e-3, profiles=None):
             return np.array([runs[e.branch].point_tangent(d if e.at == 0 else runs[e.branch].length - d)[0]
                              for e in node.ends])
 
-        d = limit_distances(points_at, [end_radii[e.branch][e.at] for e in node.ends], room)
+        node_radii = [end_radii[e.branch][e.at] for e in node.ends]
+        d = limit_distances(points_at, node_radii, room)
+        if limit_distance:  # the user's distance: the limit sections must not meet (VII.3.2.1.1's first way)
+            user = float(limit_distance)
+            if user >= room:
+                raise ValidityError(
+                    "the limit distance %.4g mm is too long for the junction at (%.6g, %.6g, %.6g): its shortest "
+                    "branch is %.4g mm long" % ((user,) + tuple(node.point) + (room,)))
+            gap = sections_apart(points_at, node_radii, user)
+            if gap <= 0:
+                raise ValidityError(
+                    "the limit distance %.4g mm puts the limit sections of the junction at (%.6g, %.6g, %.6g) into "
+                    "each other (their circumscribed spheres overlap by %.4g mm); give at least the automatic %s" % (
+                        (user,) + tuple(node.point) + (-gap, "%.4g mm" % d if d is not None else "distance")))
+            d = user
         if d is None:
             raise ValidityError(
                 "the section is too large for the junction at (%.6g, %.6g, %.6g): its limit sections would run into "

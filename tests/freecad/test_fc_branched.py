@@ -311,6 +311,31 @@ def test_sections_and_profiles_per_branch_in_a_document(tmp_path):
         FreeCAD.closeDocument(reopened.Name)
 
 
+def test_user_set_limit_distances_are_used_and_checked(doc):
+    """LimitDistance (VII.3.2.1.1's first way): the limit sections at the user's distance from
+    the node, farther than the automatic rule's; a distance at which two limit sections' spheres
+    overlap (closed form for the symmetric Y: d = 2 r / (2 sin 60 deg) = 1.1547 r) is refused,
+    naming the node, and the feature keeps its last good shape."""
+    auto, _ = branched_shape(star([180, 60, -60]), Part.makeCircle(3.0), tolerance=1e-4)
+    obj = GenCone.make_branched_cone(star([180, 60, -60]), Part.makeCircle(3.0), doc=doc, tolerance=1e-4,
+                                     limit_distance=12.0)
+    assert obj.Status == "OK" and list(obj.LimitDistances) == [12.0]
+    assert obj.Shape.isValid() and not occ_problems(obj.Shape)
+    assert abs(obj.Shape.Volume - auto.Volume) > 1.0  # another junction
+    good = obj.Shape.Volume
+    touching = 2 * 3.0 / (2 * math.sin(math.radians(60)))
+    obj.LimitDistance = 0.99 * touching
+    doc.recompute()
+    assert "puts the limit sections of the junction at (0, 0, 0) into each other" in obj.Status
+    assert abs(obj.Shape.Volume - good) < 1e-9
+    obj.LimitDistance = 1.01 * touching  # the spheres apart: accepted (closer than the automatic rule)
+    doc.recompute()
+    assert obj.Status == "OK" or "cannot be closed" in obj.Status
+    obj.LimitDistance = 100.0
+    doc.recompute()
+    assert "too long for the junction" in obj.Status
+
+
 def test_make_branched_cone_leaves_nothing_on_bad_input(doc):
     before = len(doc.Objects)
     with pytest.raises(GenConeError, match="4 branch ends"):

@@ -10,17 +10,23 @@ facing back: the trunk to each branch and the crotch between the two branches (V
 The bridges' side curves close two triangular *holes*, one above P and one below
 (VII.3.2.1.4).
 
-What GenCone closes today: *planar junctions*, where everything the holes touch lies in one
-plane parallel to P, so that each hole is a planar face, G1 with the bridges by construction:
-the branches' trajectories lie in P near the node and the sections there have one height above
-and below it, with their tangent parallel to P at their highest and lowest points (one circle
-radius for all three, frames whose normal stays in P). :func:`planar_y_junction` checks this
-from the bridges' own control points and refuses anything else with a clear error; the general
-hole fill (the G1 toolkit of :mod:`GenCone.core.g1`) is the next step. The hole's corners are
-cusps there: both side curves leave a corner along the cone's own direction, which is what
-keeps the bridges and the plane G1 at it. Both kinds of node of :mod:`GenCone.core.tree` close
-this way: sharp ones, and the thesis' own, whose two branches leave along the trunk (there the
-bridges' Hermite lengths are shortened until the holes' boundaries stay simple).
+Two constructions close the holes:
+
+* *planar junctions* (:func:`planar_y_junction`), where everything the holes touch lies in one
+  plane parallel to P, so that each hole is a planar face, G1 with the bridges by construction:
+  the branches' trajectories lie in P near the node and the sections there have one height
+  above and below it, with their tangent parallel to P at their highest and lowest points (one
+  circle radius for all three, frames whose normal stays in P), checked from the bridges' own
+  control points. The hole's corners are cusps there: both side curves leave a corner along the
+  cone's own direction, which is what keeps the bridges and the plane G1 at it. Both kinds of
+  node of :mod:`GenCone.core.tree` close this way: sharp ones, and the thesis' own, whose two
+  branches leave along the trunk (there the bridges' Hermite lengths are shortened until the
+  holes' boundaries stay simple);
+* the *general junction* (:func:`y_junction`) for any directions and sections: quintic bridges
+  that leave the holes' corners tilted, with the cones' curvature there, and each hole filled by
+  three quads joined exactly G1 (:func:`GenCone.core.g1.fill.fill_hole`); its patches are
+  checked against each other and the cones (:func:`junction_crossings`), the tilt reduced until
+  they are clear.
 """
 
 from dataclasses import dataclass

@@ -202,7 +202,7 @@ def _set_branch_profiles(doc, obj, profiles, count, created):
 
 
 def make_branched_cone(branches, sections, profiles=None, doc=None, tolerance=0.001, name="BranchedCone",
-                       limit_distance=None):
+                       limit_distance=None, twists=None):
     """Create a BranchedCone feature: ``sections`` swept along every branch of the tree that
     ``branches`` make (document objects, (object, ["Edge1", ...]) pairs or Part shapes: edges,
     wires, sketches, whose ends meet at the nodes within 1e-6 mm), its Y junctions closed by
@@ -213,7 +213,9 @@ def make_branched_cone(branches, sections, profiles=None, doc=None, tolerance=0.
         profile for all branches or a list of one per entry of ``branches``, each as for
         make_cone (a number, (x, y) points or a curve), with x from 0 to 1 along the branch as
         its first edge is drawn and rising (no back and forth on a branch). limit_distance: the
-        limit sections' distance from every node (mm; None: automatic), checked. Each section is one closed smooth edge (a circle, an
+        limit sections' distance from every node (mm; None: automatic), checked. twists: None,
+        one for all or one per entry of ``branches``: a total angle in degrees or (x, degrees)
+        points, x along the branch as drawn (a round section's twist changes nothing). Each section is one closed smooth edge (a circle, an
         ellipse). A tree in one plane with one section closes its junctions with planar holes;
         any other tree (branches in 3D, sections of different sizes) with the general junction,
         whose holes are filled by quads joined exactly G1 (GenCone.core.g1.fill). Bad input
@@ -237,6 +239,9 @@ def make_branched_cone(branches, sections, profiles=None, doc=None, tolerance=0.
     branches = list(branches)
     from .occ.inputs import is_point_list
 
+    if isinstance(twists, (list, tuple)) and not is_point_list(twists) and len(twists) != len(branches):
+        raise InputError("give one twist for all branches or one per branch: %d branches, %d twists"
+                         % (len(branches), len(twists)))
     if isinstance(profiles, (list, tuple)) and not is_point_list(profiles) and len(profiles) != len(branches):
         raise InputError("give one profile for all branches or one per branch: %d branches, %d profiles"
                          % (len(branches), len(profiles)))
@@ -260,6 +265,22 @@ def make_branched_cone(branches, sections, profiles=None, doc=None, tolerance=0.
         _set_branch_profiles(doc, obj, profiles, len(branches), created)
     if limit_distance:
         obj.LimitDistance = float(limit_distance)
+    if twists is not None:
+        given = list(twists) if isinstance(twists, (list, tuple)) and not is_point_list(twists) else \
+            [twists] * len(branches)
+        angles, counts, points = [], [], []
+        for law in given:
+            if law is None or isinstance(law, (int, float)):
+                angles.append(float(law or 0.0))
+                counts.append(0)
+            else:
+                angles.append(0.0)
+                counts.append(len(law))
+                points += [FreeCAD.Vector(float(x), float(a), 0) for x, a in law]
+        obj.TwistAngles = angles
+        if points:
+            obj.TwistPointCounts = counts
+            obj.TwistPoints = points
     obj.Branches = [(o, list(subs) if subs else [""]) for o, subs in links] if any(subs for _, subs in links) else \
         [o for o, _ in links]
     obj.Section = section

@@ -276,6 +276,21 @@ class PointsTwist(TwistLaw):
         return evaluate_poles(self.knots, self.degree, self.poles, q)[0]
 
 
+class PartTwist(TwistLaw):
+    """The part of a twist over a stretch x in [a, b] of its trajectory (along the trajectory,
+    TwistAlong "Trajectory"), as the twist of the cone along that stretch alone: O'(x') =
+    O(a + x' (b - a)). ``reverse``: the trajectory runs the other way, O read from the other end
+    and turned the other way round (about the reversed tangent): O'(x) = -O(1 - x)."""
+
+    def __init__(self, law, a, b, reverse=False):
+        self.law, self.a, self.b, self.reverse = law, float(a), float(b), bool(reverse)
+        self.total_range = law.total_range
+
+    def evaluate(self, q):
+        x = self.a + np.atleast_1d(np.asarray(q, dtype=float)) * (self.b - self.a)
+        return -self.law.evaluate(1.0 - x) if self.reverse else self.law.evaluate(x)
+
+
 class OrientationLaw:
     """User orientation of the section in its frame (thesis III.2.2.1 and VI.5): keyframes
     (x, q) with q a unit quaternion in the frame's own axes (N, B, TG), interpolated by slerp

@@ -47,6 +47,28 @@ def branch_profiles(obj):
     return out
 
 
+def branch_twists(obj):
+    """The twists in make_branched_cone's terms, one per entry of Branches (points or a total
+    angle), from the Twist* properties; None when they set none."""
+    count = len(obj.Branches)
+    angles = list(getattr(obj, "TwistAngles", []) or [])
+    counts = list(getattr(obj, "TwistPointCounts", []) or [])
+    if not (angles or counts):
+        return None
+    for name, values in (("TwistAngles", angles), ("TwistPointCounts", counts)):
+        if values and len(values) != count:
+            raise InputError("%s has %d entries for %d entries of Branches: give one per branch" % (name, len(values), count))
+    points = [(v.x, v.y) for v in obj.TwistPoints]
+    if sum(counts) != len(points):
+        raise InputError("TwistPointCounts adds up to %d but TwistPoints has %d points" % (sum(counts), len(points)))
+    out, start = [], 0
+    for k in range(count):
+        n = counts[k] if counts else 0
+        out.append(points[start:start + n] if n else (angles[k] if angles else 0.0))
+        start += n
+    return out
+
+
 class BranchedCone:
     Type = "BranchedCone"
     #: the error of the last failed recompute (make_branched_cone raises it), None after a good one
@@ -75,6 +97,14 @@ class BranchedCone:
                         "Profile curves drawn in XY (x from 0 to 1 along the branch, y the scale)")
         ensure_property(obj, "App::PropertyIntegerList", "ProfileCurveBranches", "Profiles",
                         "The entry of Branches (1, 2, ...) each of ProfileCurves belongs to")
+        ensure_property(obj, "App::PropertyFloatList", "TwistAngles", "Twists",
+                        "The total twist (degrees) of the section along each entry of Branches (empty: none); "
+                        "overridden by TwistPoints")
+        ensure_property(obj, "App::PropertyVectorList", "TwistPoints", "Twists",
+                        "The (x, degrees) points of the twists, one branch after the other (TwistPointCounts says "
+                        "how many each entry of Branches takes); x from 0 to 1 along the branch as drawn")
+        ensure_property(obj, "App::PropertyIntegerList", "TwistPointCounts", "Twists",
+                        "How many of TwistPoints each entry of Branches takes (0: none)")
         ensure_property(obj, "App::PropertyLength", "LimitDistance", "BranchedCone",
                         "Distance of every junction's limit sections from its node (mm); 0: automatic, the "
                         "smallest at which any two are the smaller section's radius apart", 0.0)
@@ -100,7 +130,7 @@ class BranchedCone:
         try:
             sections = list(obj.Sections) if obj.Sections else obj.Section
             shape, report = branched_shape(branch_inputs(obj), sections, tolerance=float(obj.Tolerance.Value) or 1e-3,
-                                           profiles=branch_profiles(obj),
+                                           profiles=branch_profiles(obj), twists=branch_twists(obj),
                                            limit_distance=float(getattr(obj, "LimitDistance", 0.0) or 0.0) or None)
             # every branch, the branches' clearance and every junction's patches were checked
             # before the solid was sewn: the recompute pays only for BRepCheck, as a cone's does

@@ -23,7 +23,7 @@ from ..core.branching import (JunctionEnd, branches_apart, junction_crossings, l
 from ..core.cone import Section, build_cone, prepare
 from ..core.errors import InputError, TrajectoryError, ValidityError
 from ..core.g1.bridge import patch_end
-from ..core.laws import PartProfile
+from ..core.laws import PartProfile, PartTwist
 from ..core.g1.splines import piece
 from ..core.path import ArcLength, unit_tangent
 from ..core.tree import branch_tree
@@ -170,7 +170,8 @@ def _radius(section, label):
 
 def _branch_sections(tree, sections, owners, names, count):
     """The section of every tree branch from ``sections`` (one for all, or one per input)."""
-    if isinstance(sections, (list, tuple)):
+    linked = isinstance(sections, tuple) and len(sections) == 2 and hasattr(sections[0], "Document")
+    if isinstance(sections, (list, tuple)) and not linked:  # (an (object, sub-names) pair is one section)
         if len(sections) != count:
             raise InputError("give one section for all branches or one per branch: %d branches, %d sections"
                              % (count, len(sections)))
@@ -219,14 +220,42 @@ def _branch_profiles(tree, profiles, owners, count):
     return out
 
 
-def branched_shape(branches, section, tolerance=1e-3, profiles=None, limit_distance=None):
+def _branch_twists(tree, twists, owners, count):
+    """(law, reversed) of every tree branch from ``twists`` (None, one for all, or one per input:
+    a total angle in degrees or (x, degrees) points, x along the branch as drawn), or None."""
+    from .inputs import is_point_list, twist_law
+
+    if twists is None:
+        return None
+    if isinstance(twists, (list, tuple)) and not is_point_list(twists):
+        if len(twists) != count:
+            raise InputError("give one twist for all branches or one per branch: %d branches, %d twists"
+                             % (count, len(twists)))
+        given = list(twists)
+    else:
+        given = [twists] * count
+    laws = {}
+    out = []
+    for b in tree.branches:
+        first = owners[b.pieces[0]]
+        if first not in laws:
+            try:
+                laws[first] = twist_law(given[first])
+            except InputError as err:
+                raise type(err)("the twist of branch %d: %s" % (first + 1, err))
+        out.append((laws[first], bool(b.reversed[0])))
+    return out
+
+
+def branched_shape(branches, section, tolerance=1e-3, profiles=None, limit_distance=None, twists=None):
     """(solid, report) of the branched cone along ``branches`` (shapes or objects: edges, wires,
     sketches; their ends meeting at the nodes) with ``section`` (a closed planar wire, or a list
     of one per input of ``branches``) swept along every branch. ``report`` holds the tree, each
     junction's limit distance and its faces. Raises TrajectoryError / ValidityError with the
     node named. ``limit_distance`` (mm, None or 0: automatic, the A min(D) rule) places every
     junction's limit sections at that distance from the node instead, checked: their
-    circumscribed spheres must not meet.
+    circumscribed spheres must not meet. ``profiles`` and ``twists``: None, one for all or one
+    per input, as make_cone takes them, x along the branch as its first input is drawn.
 
     A tree in one plane with one section for all closes its junctions with planar holes
     (:func:`GenCone.core.branching.planar_y_junction`, every section placed the same way about
@@ -241,7 +270,8 @@ def branched_shape(branches, section, tolerance=1e-3, profiles=None, limit_dista
     normal, off = _plane_normal(pieces, size)
     per_branch = _branch_sections(tree, section, owners, names, len(branches))
     laws = _branch_profiles(tree, profiles, owners, len(branches))
-    planar = off <= 1e-9 * size and len({id(x) for x in per_branch}) == 1 and laws is None
+    turns = _branch_twists(tree, twists, owners, len(branches))
+    planar = off <= 1e-9 * size and len({id(x) for x in per_branch}) == 1 and laws is None and turns is None
     radii = [_radius(sec, "section of branch %d" % (b.index + 1)) for sec, b in zip(per_branch, tree.branches)]
     runs = [_Branch(b, pieces) for b in tree.branches]
     # a profile scales its branch's section: the limit distances take its largest scale on the
@@ -302,6 +332,10 @@ def branched_shape(branches, section, tolerance=1e-3, profiles=None, limit_dista
                 law, rev = laws[b.index]
                 spec = dataclasses.replace(spec, profile=PartProfile(law, s0 / run.length, s1 / run.length, rev,
                                                                      name="profile of branch %d" % (b.index + 1)))
+            if turns is not None:  # and its twist, along the trajectory
+                law, rev = turns[b.index]
+                spec = dataclasses.replace(spec, twist=PartTwist(law, s0 / run.length, s1 / run.length, rev),
+                                           twist_along="Trajectory")
         prepared = prepare(spec)
         try:  # each branch's cone passes the validity check as a single cone does
             require_valid(spec, (), prepared)

@@ -294,3 +294,14 @@ def test_a_branch_profile_must_go_forward():
         PartProfile(PointsProfile([(0, 1), (0.7, 1), (0.5, 0.8), (1, 0.5)]), 0.1, 0.9)
     with pytest.raises(ProfileError, match="x rising from 0 to 1 \\(from x=0.2"):
         PartProfile(PointsProfile([(0.2, 1), (1, 0.5)]), 0.1, 0.9)
+
+
+def test_a_part_of_a_twist_is_the_twist_over_that_stretch():
+    from GenCone.core.laws import LinearTwist, PartTwist, PointsTwist
+
+    law = PointsTwist([(0, 0), (0.5, 40), (1, 90)])
+    part = PartTwist(law, 0.2, 0.7)
+    q = np.linspace(0, 1, 11)
+    np.testing.assert_allclose(part.evaluate(q), law.evaluate(0.2 + 0.5 * q), atol=1e-15)
+    back = PartTwist(LinearTwist(90), 0.3, 1.0, reverse=True)  # the branch run from its far end
+    np.testing.assert_allclose(back.evaluate(q), -np.radians(90) * (1 - (0.3 + 0.7 * q)), atol=1e-15)

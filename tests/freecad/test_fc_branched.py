@@ -311,6 +311,42 @@ def test_sections_and_profiles_per_branch_in_a_document(tmp_path):
         FreeCAD.closeDocument(reopened.Name)
 
 
+def leaf_axis(solid, leaf, along):
+    """The unit major axis (up to sign) of the elliptic cap at ``leaf``: the farthest point of the
+    cap's edge from the leaf, in the plane across ``along``."""
+    best = None
+    for e in solid.Edges:
+        points = [e.valueAt(e.FirstParameter + k * (e.LastParameter - e.FirstParameter) / 720) for k in range(720)]
+        if max(abs((p - leaf).dot(along)) for p in points) > 1e-6 or min((p - leaf).Length for p in points) > 10:
+            continue
+        far = max(points, key=lambda p: (p - leaf).Length)
+        best = (far - leaf).normalize()
+    return best
+
+
+def test_twists_per_branch_turn_an_elliptic_section(doc):
+    """An ellipse swept along a non-coplanar Y with a twist of 45 degrees on the branch drawn
+    from the node to its leaf: its leaf cap's major axis is turned by 45 degrees from the
+    untwisted cone's there; the trunk, drawn from its leaf to the node, twisted too, keeps its
+    leaf cap where it was (the twist is 0 at the start as drawn); the solid stays exactly G1."""
+    trunk_leaf, up_leaf = V(-50, 0, 0), V(30, 25, 12)
+    branches = [Part.makeLine(trunk_leaf, O), Part.makeLine(O, up_leaf), Part.makeLine(O, V(25, -30, -15))]
+    ellipse = Part.Ellipse(O, 3.0, 2.0).toShape()
+    plain, _ = branched_shape(branches, ellipse, tolerance=1e-4, twists=[0, 0, 0])
+    solid, _ = branched_shape(branches, ellipse, tolerance=1e-4, twists=[45, 45, 0])
+    assert solid.isValid() and not occ_problems(solid)
+    assert max(s.angle for s in seams.seam_angles(solid, samples=100) if s.angle < 1.0) < 1e-9
+    up = (up_leaf - O).normalize()
+    a, b = leaf_axis(plain, up_leaf, up), leaf_axis(solid, up_leaf, up)
+    turn = math.degrees(math.atan2(abs(a.cross(b).dot(up)), a.dot(b)))
+    assert abs(min(turn, 180 - turn) - 45) < 1e-3, turn
+    along = (O - trunk_leaf).normalize()
+    a, b = leaf_axis(plain, trunk_leaf, along), leaf_axis(solid, trunk_leaf, along)
+    assert abs(a.dot(b)) > 1 - 1e-9
+    obj = GenCone.make_branched_cone(branches, ellipse, doc=doc, tolerance=1e-4, twists=[45, [(0, 0), (1, 30)], 0])
+    assert obj.Status == "OK" and list(obj.TwistPointCounts) == [0, 2, 0] and list(obj.TwistAngles) == [45, 0, 0]
+
+
 def test_user_set_limit_distances_are_used_and_checked(doc):
     """LimitDistance (VII.3.2.1.1's first way): the limit sections at the user's distance from
     the node, farther than the automatic rule's; a distance at which two limit sections' spheres

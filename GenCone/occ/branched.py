@@ -220,6 +220,29 @@ def _branch_profiles(tree, profiles, owners, count):
     return out
 
 
+#: the general junction's branches take the UpVector frame (up: the normal of their junction's
+#: plane of tangents) where they stay at least this far from that direction (degrees)
+UP_MIN_ANGLE = 30.0
+
+
+def _junction_up(tree, branch, run, s0, s1, samples=257):
+    """The up vector of a branch of a tree off one plane: the normal of the plane of the tangents
+    at its first junction (its start node, or its end node when it starts at a leaf), or None
+    when the branch between s0 and s1 comes within UP_MIN_ANGLE of that direction."""
+    node = tree.nodes[branch.nodes[0]]
+    if node.kind == "leaf":
+        node = tree.nodes[branch.nodes[1]]
+    directions = np.array([e.direction for e in node.ends], float)
+    up = np.linalg.svd(directions)[2][-1]
+    s = np.linspace(s0, s1, samples)
+    points = run.points(s)
+    chords = np.diff(points, axis=0)
+    chords /= np.maximum(np.linalg.norm(chords, axis=1, keepdims=True), 1e-300)
+    if np.max(np.abs(chords @ up)) > np.cos(np.radians(UP_MIN_ANGLE)):
+        return None
+    return tuple(float(x) for x in up)
+
+
 def _branch_twists(tree, twists, owners, count):
     """(law, reversed) of every tree branch from ``twists`` (None, one for all, or one per input:
     a total angle in degrees or (x, degrees) points, x along the branch as drawn), or None."""
@@ -326,8 +349,12 @@ def branched_shape(branches, section, tolerance=1e-3, profiles=None, limit_dista
             spec = cone_spec(run.wire(s0, s1), per_branch[b.index], frame="UpVector",
                              up=tuple(float(x) for x in normal), tolerance=tolerance, solid=True)
         else:
-            spec = cone_spec(run.wire(s0, s1), per_branch[b.index], frame="RotationMinimizing",
-                             tolerance=tolerance, solid=True)
+            # the frame set from the junction (VII.2.2): the binormal kept closest to the normal of
+            # the plane of the tangents at the branch's first junction, where the branch never runs
+            # within UP_MIN_ANGLE of it; else rotation-minimizing
+            up = _junction_up(tree, b, run, s0, s1)
+            spec = cone_spec(run.wire(s0, s1), per_branch[b.index], frame="UpVector" if up is not None else
+                             "RotationMinimizing", up=up, tolerance=tolerance, solid=True)
             if laws is not None:  # the branch's profile over the stretch between its limit sections
                 law, rev = laws[b.index]
                 spec = dataclasses.replace(spec, profile=PartProfile(law, s0 / run.length, s1 / run.length, rev,

@@ -68,6 +68,12 @@ def test_file_saved_under_020_reopens_and_recomputes_under_10():
             GenCone.make_branched_cone([Part.makeLine(V(-40, 0, 0), V(0, 0, 0)), Part.makeLine(V(0, 0, 0), V(20, 34, 0)),
                                         Part.makeLine(V(0, 0, 0), V(20, -34, 0))], Part.makeCircle(3.0), doc=doc,
                                        name="Branched"),
+            # the general junction, a section, a profile and a twist per branch
+            GenCone.make_branched_cone([Part.makeLine(V(-40, 0, 0), V(0, 0, 0)), Part.makeLine(V(0, 0, 0), V(25, 20, 10)),
+                                        Part.makeLine(V(0, 0, 0), V(20, -25, -12))],
+                                       [Part.makeCircle(3.0), Part.makeCircle(2.5), Part.Ellipse(V(0, 0, 0), 2.0, 1.5).toShape()],
+                                       profiles=[[(0, 1.2), (1, 1.0)], 1.0, 0.9], twists=[0, 0, 30], doc=doc,
+                                       name="Branched3D"),
         ]
         doc.saveAs(path)
         here = {c.Name: (c.Shape.Volume, c.Shape.Area, c.Tolerance.Value) for c in cones}

@@ -343,6 +343,15 @@ def test_twists_per_branch_turn_an_elliptic_section(doc):
     along = (O - trunk_leaf).normalize()
     a, b = leaf_axis(plain, trunk_leaf, along), leaf_axis(solid, trunk_leaf, along)
     assert abs(a.dot(b)) > 1 - 1e-9
+    # the frames are set from the junction (VII.2.2): every section's y axis (the ellipse's minor
+    # axis) as close as it can be to the normal of the plane of the tangents, its major axis across it
+    dirs = [(O - trunk_leaf).normalize(), up, (V(25, -30, -15) - O).normalize()]
+    import numpy as np
+
+    normal = np.linalg.svd(np.array([[v.x, v.y, v.z] for v in dirs]))[2][-1]
+    for leaf, along in ((trunk_leaf, dirs[0]), (up_leaf, up), (V(25, -30, -15), dirs[2])):
+        major = leaf_axis(plain, leaf, along)
+        assert abs(major.dot(V(*normal))) < 1e-2  # (the axis found from 720 points of the cap)
     obj = GenCone.make_branched_cone(branches, ellipse, doc=doc, tolerance=1e-4, twists=[45, [(0, 0), (1, 30)], 0])
     assert obj.Status == "OK" and list(obj.TwistPointCounts) == [0, 2, 0] and list(obj.TwistAngles) == [45, 0, 0]
 
@@ -401,7 +410,8 @@ def test_the_branched_examples(name):
         creases = [s.angle for s in found if s.angle >= 1.0]
         print("%s: %d junctions, %d faces, smooth seams max %.3g rad, %d creases, volume %.6g" % (
             name, obj.Junctions, len(obj.Shape.Faces), max(smooth), len(creases), obj.Shape.Volume))
-        assert max(smooth) < 1e-9 and all(abs(a - math.pi / 2) < 1e-6 for a in creases)
+        # (a cap meets its cone at a right angle to the cone's normal error, within AngularTolerance, 1e-4)
+        assert max(smooth) < 1e-9 and all(abs(a - math.pi / 2) < 1e-4 for a in creases)
     finally:
         FreeCAD.closeDocument(document.Name)
 

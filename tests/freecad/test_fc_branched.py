@@ -165,6 +165,23 @@ def test_a_branched_cone_fuses_fillets_and_round_trips_through_step(tmp_path):
     assert back.isValid() and abs(back.Volume - solid.Volume) < 1e-6 * solid.Volume
 
 
+def test_a_non_coplanar_branched_cone_fuses_fillets_and_round_trips_through_step(tmp_path):
+    make, radii = TREES["non-coplanar Y, three radii"]
+    solid, _ = branched_shape(make(), sections_of(radii), tolerance=1e-4)
+    fused = solid.fuse(Part.makeBox(10, 10, 10, V(-40, -5, -5)))
+    assert fused.isValid() and fused.Volume > solid.Volume
+    cut = solid.cut(Part.makeCylinder(1.0, 30, V(0, 0, -15)))  # a hole through the junction
+    assert cut.isValid() and solid.Volume - cut.Volume > 0.9 * math.pi * 1.0 * 6.0
+    caps = [e for e in solid.Edges if abs((e.valueAt(e.FirstParameter) - V(-50, 0, 0)).Length - radii[0]) < 1e-4]
+    assert caps
+    filleted = solid.makeFillet(0.5, caps)
+    assert filleted.isValid() and filleted.Volume < solid.Volume
+    path = os.path.join(str(tmp_path), "y3d.step")
+    solid.exportStep(path)
+    back = Part.read(path)
+    assert back.isValid() and abs(back.Volume - solid.Volume) < 1e-6 * solid.Volume
+
+
 @pytest.mark.parametrize("name, branches, radius, error, message", [
     ("section too large", lambda: star([180, 60, -60], 10.0), 6.0, ValidityError, "too large for the junction at \\(0, 0, 0\\)"),
     ("four ends", lambda: star([180, 90, 0, -90]), 2.0, TrajectoryError, "4 branch ends meet at the node at \\(0, 0, 0\\)"),

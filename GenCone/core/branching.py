@@ -483,12 +483,13 @@ def y_junction(ends, node=None, where="the junction", neighbours=None):
 def y_junction_at(ends, node=None, where="the junction", tilt=None):
     """The general Y junction of three :class:`JunctionEnd` s (any directions, any sections round
     their branches, each end with ``cross2``): half-sections at the highest and lowest points
-    across the plane of the tangents (:func:`junction_normal`), quintic bridges between
+    across the plane of the tangents (:func:`junction_normal`; moved onto a knot next to them,
+    :func:`snapped_extremes`), quintic bridges between
     neighbours and each triangular hole filled by :func:`GenCone.core.g1.fill.fill_hole`.
 
     At a hole's corner (a half-section's end) the two bridges that meet there are turned by
-    ``tilt`` (TILT) from their cone's direction toward their own side, so that the hole has a real corner
-    (the planar junction's are cusps), and their second derivative across the section there is
+    ``tilt`` (TILT) from their cone's direction toward their own side, so that the hole has a
+    real corner (the planar junction's are cusps), and their second derivative across the section there is
     the cone's own along the same direction: both bridges then have the cone's curvature at the
     corner, which the fill's twist there needs (BRANCHING-NOTES trap 1). Every join is G1 by
     construction; the fill's seams are certified by their identities' coefficients."""

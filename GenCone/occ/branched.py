@@ -191,31 +191,31 @@ def _branch_sections(tree, sections, owners, names, count):
     return out
 
 
-def _branch_profiles(tree, profiles, owners, count):
-    """(law, reversed) of every tree branch from ``profiles`` (None, one for all, or one per
-    input), or None for all when there are none: the law over the whole branch, p along its
-    first input as drawn (``reversed`` when the tree runs that input backwards)."""
-    from .inputs import is_point_list, profile_law
+def _branch_laws(tree, given, owners, count, read, what):
+    """(law, reversed) of every tree branch from ``given`` (None, one for all, or one per input;
+    ``read`` turns one into a law), or None when there is none: the law over the whole branch,
+    x along its first input as drawn (``reversed`` when the tree runs that input backwards)."""
+    from .inputs import is_point_list
 
-    if profiles is None:
+    if given is None:
         return None
-    if isinstance(profiles, (list, tuple)) and not is_point_list(profiles) and not (
-            isinstance(profiles, tuple) and len(profiles) == 2 and hasattr(profiles[0], "Document")):
-        if len(profiles) != count:
-            raise InputError("give one profile for all branches or one per branch: %d branches, %d profiles"
-                             % (count, len(profiles)))
-        given = list(profiles)
+    linked = isinstance(given, tuple) and len(given) == 2 and hasattr(given[0], "Document")
+    if isinstance(given, (list, tuple)) and not is_point_list(given) and not linked:
+        if len(given) != count:
+            raise InputError("give one %s for all branches or one per branch: %d branches, %d %ss"
+                             % (what, count, len(given), what))
+        given = list(given)
     else:
-        given = [profiles] * count
+        given = [given] * count
     laws = {}
     out = []
     for b in tree.branches:
         first = owners[b.pieces[0]]
         if first not in laws:
             try:
-                laws[first] = profile_law(given[first])
+                laws[first] = read(given[first])
             except InputError as err:
-                raise type(err)("the profile of branch %d: %s" % (first + 1, err))
+                raise type(err)("the %s of branch %d: %s" % (what, first + 1, err))
         out.append((laws[first], bool(b.reversed[0])))
     return out
 
@@ -243,33 +243,6 @@ def _junction_up(tree, branch, run, s0, s1, samples=257):
     return tuple(float(x) for x in up)
 
 
-def _branch_twists(tree, twists, owners, count):
-    """(law, reversed) of every tree branch from ``twists`` (None, one for all, or one per input:
-    a total angle in degrees or (x, degrees) points, x along the branch as drawn), or None."""
-    from .inputs import is_point_list, twist_law
-
-    if twists is None:
-        return None
-    if isinstance(twists, (list, tuple)) and not is_point_list(twists):
-        if len(twists) != count:
-            raise InputError("give one twist for all branches or one per branch: %d branches, %d twists"
-                             % (count, len(twists)))
-        given = list(twists)
-    else:
-        given = [twists] * count
-    laws = {}
-    out = []
-    for b in tree.branches:
-        first = owners[b.pieces[0]]
-        if first not in laws:
-            try:
-                laws[first] = twist_law(given[first])
-            except InputError as err:
-                raise type(err)("the twist of branch %d: %s" % (first + 1, err))
-        out.append((laws[first], bool(b.reversed[0])))
-    return out
-
-
 def branched_shape(branches, section, tolerance=1e-3, profiles=None, limit_distance=None, twists=None):
     """(solid, report) of the branched cone along ``branches`` (shapes or objects: edges, wires,
     sketches; their ends meeting at the nodes) with ``section`` (a closed planar wire, or a list
@@ -292,8 +265,10 @@ def branched_shape(branches, section, tolerance=1e-3, profiles=None, limit_dista
     size = max(float(np.max(np.ptp(np.concatenate([p.poles for p in pieces]), axis=0))), 1e-300)
     normal, off = _plane_normal(pieces, size)
     per_branch = _branch_sections(tree, section, owners, names, len(branches))
-    laws = _branch_profiles(tree, profiles, owners, len(branches))
-    turns = _branch_twists(tree, twists, owners, len(branches))
+    from .inputs import profile_law, twist_law
+
+    laws = _branch_laws(tree, profiles, owners, len(branches), profile_law, "profile")
+    turns = _branch_laws(tree, twists, owners, len(branches), twist_law, "twist")
     planar = off <= 1e-9 * size and len({id(x) for x in per_branch}) == 1 and laws is None and turns is None
     radii = [_radius(sec, "section of branch %d" % (b.index + 1)) for sec, b in zip(per_branch, tree.branches)]
     runs = [_Branch(b, pieces) for b in tree.branches]

@@ -172,32 +172,28 @@ def make_junction(first, second, tolerance=None, doc=None, name="ConeJunction"):
     return obj
 
 
-def _set_branch_profiles(doc, obj, profiles, count, created):
-    """The BranchedCone's Profile* properties from make_branched_cone's ``profiles``."""
-    from .occ.inputs import is_point_list, law_input
+def _store_branch_laws(doc, obj, laws, count, created, kind):
+    """The BranchedCone's Profile* (``kind`` "Profile": scales, points, curves) or Twist* ("Twist":
+    total angles, points) properties from make_branched_cone's ``profiles`` or ``twists``."""
+    from .occ.inputs import law_input, per_entry
 
-    if isinstance(profiles, (list, tuple)) and not is_point_list(profiles):
-        given = list(profiles)
-    else:
-        given = [profiles] * count
-    scales, counts, points, curves, owners = [], [], [], [], []
-    for k, law in enumerate(given):
-        kind, value = law_input(law)
-        scales.append(float(value) if kind == "number" else 1.0)
-        if kind == "points":
-            counts.append(len(value))
+    values, counts, points, curves, owners = [], [], [], [], []
+    for k, law in enumerate(per_entry(laws, count, kind.lower())):
+        form, value = law_input(law)
+        values.append(float(value) if form == "number" else 1.0 if kind == "Profile" else 0.0)
+        counts.append(len(value) if form == "points" else 0)
+        if form == "points":
             points += [FreeCAD.Vector(float(x), float(y), 0) for x, y in value]
-        else:
-            counts.append(0)
-        if kind not in ("none", "number", "points"):
-            curves.append(_as_document_input(doc, law, "Profile", created))
+        elif form == "curve":  # (a profile's: make_branched_cone refuses a twist's)
+            link = _as_document_input(doc, law, "Profile", created)
+            curves.append(link[0] if isinstance(link, tuple) else link)
             owners.append(k + 1)
-    obj.ProfileScales = scales
+    setattr(obj, "ProfileScales" if kind == "Profile" else "TwistAngles", values)
     if points:
-        obj.ProfilePointCounts = counts
-        obj.ProfilePoints = points
+        setattr(obj, kind + "PointCounts", counts)
+        setattr(obj, kind + "Points", points)
     if curves:
-        obj.ProfileCurves = [c[0] if isinstance(c, tuple) else c for c in curves]
+        obj.ProfileCurves = curves
         obj.ProfileCurveBranches = owners
 
 
@@ -237,17 +233,15 @@ def make_branched_cone(branches, sections, profiles=None, doc=None, tolerance=0.
     if isinstance(branches, Part.Shape) or hasattr(branches, "Document"):
         branches = [branches]
     branches = list(branches)
-    from .occ.inputs import is_point_list
+    from .occ.inputs import law_input, per_entry
 
-    if isinstance(twists, (list, tuple)) and not is_point_list(twists) and len(twists) != len(branches):
-        raise InputError("give one twist for all branches or one per branch: %d branches, %d twists"
-                         % (len(branches), len(twists)))
-    if isinstance(profiles, (list, tuple)) and not is_point_list(profiles) and len(profiles) != len(branches):
-        raise InputError("give one profile for all branches or one per branch: %d branches, %d profiles"
-                         % (len(branches), len(profiles)))
-    if per_branch is not None and len(per_branch) != len(branches):
-        raise InputError("give one section for all branches or one per branch: %d branches, %d sections"
-                         % (len(branches), len(per_branch)))
+    # (the counts, and the twists' kinds, checked before anything is added to the document)
+    for value, what in ((twists, "twist"), (profiles, "profile"), (per_branch, "section")):
+        per_entry(value, len(branches), what)
+    for k, law in enumerate(per_entry(twists, len(branches), "twist")):
+        if law_input(law)[0] == "curve":
+            raise InputError("the twist of branch %d must be None, a number of degrees or (x, degrees) points, got %r"
+                             % (k + 1, law))
     doc = doc or FreeCAD.ActiveDocument or FreeCAD.newDocument()
     created = []
     links = []
@@ -262,25 +256,11 @@ def make_branched_cone(branches, sections, profiles=None, doc=None, tolerance=0.
     if per_branch is not None:
         obj.Sections = per_branch
     if profiles is not None:
-        _set_branch_profiles(doc, obj, profiles, len(branches), created)
+        _store_branch_laws(doc, obj, profiles, len(branches), created, "Profile")
     if limit_distance:
         obj.LimitDistance = float(limit_distance)
     if twists is not None:
-        given = list(twists) if isinstance(twists, (list, tuple)) and not is_point_list(twists) else \
-            [twists] * len(branches)
-        angles, counts, points = [], [], []
-        for law in given:
-            if law is None or isinstance(law, (int, float)):
-                angles.append(float(law or 0.0))
-                counts.append(0)
-            else:
-                angles.append(0.0)
-                counts.append(len(law))
-                points += [FreeCAD.Vector(float(x), float(a), 0) for x, a in law]
-        obj.TwistAngles = angles
-        if points:
-            obj.TwistPointCounts = counts
-            obj.TwistPoints = points
+        _store_branch_laws(doc, obj, twists, len(branches), created, "Twist")
     obj.Branches = [(o, list(subs) if subs else [""]) for o, subs in links] if any(subs for _, subs in links) else \
         [o for o, _ in links]
     obj.Section = section

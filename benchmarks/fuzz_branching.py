@@ -108,6 +108,16 @@ def random_tree_3d(seed):
     return pieces, radii
 
 
+def case(kind, seed):
+    """(branches, sections, radius) of case ``seed`` of ``kind`` ("planar": one circle for all;
+    "3d": a circle per branch, ``radius`` the smallest, which the judge's mesh reads)."""
+    if kind == "planar":
+        branches, radius = random_tree(seed)
+        return branches, Part.makeCircle(radius), radius
+    branches, radii = random_tree_3d(seed)
+    return branches, [Part.makeCircle(r) for r in radii], min(radii)
+
+
 def judge(solid, radius):
     """None when the solid is sound, else what is wrong (no GenCone code). The mesh's deflection
     is 1 % of the section's radius."""
@@ -155,12 +165,7 @@ def main():
     counts = {"ok": 0, "refused": 0, "bad": 0, "crashes": 0}
     start = time.perf_counter()
     for seed in range(args.start, args.start + args.count):
-        if args.kind == "planar":
-            branches, radius = random_tree(seed)
-            sections = Part.makeCircle(radius)
-        else:
-            branches, radii = random_tree_3d(seed)
-            sections, radius = [Part.makeCircle(r) for r in radii], min(radii)
+        branches, sections, radius = case(args.kind, seed)
         try:
             solid, _ = branched_shape(branches, sections, tolerance=1e-3)
         except GenConeError as err:

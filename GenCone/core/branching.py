@@ -436,11 +436,9 @@ def junction_patches(junction):
     """Every face of a junction as a :class:`GenCone.core.cone.SurfacePatch` (bridges, then the
     fills' quads; a planar junction's holes are planar faces, not patches)."""
     out = [_patch(*b) for b in junction.bridges]
-    m = None
     for f in junction.fills or []:
         for q in f.quads:
-            m = q.shape[0]
-            out.append(_patch(m - 1, np.r_[[0.0] * m, [1.0] * m], q))
+            out.append(_patch(f.degree, np.r_[[0.0] * (f.degree + 1), [1.0] * (f.degree + 1)], q))
     return out
 
 

@@ -18,55 +18,46 @@ def branch_inputs(obj):
     return links
 
 
-def branch_profiles(obj):
-    """The profiles in make_branched_cone's terms, one per entry of Branches (a curve, points or
-    a scale), from the Profile* properties; None when they set none."""
+def _branch_laws(obj, kind, values_name, default):
+    """One law per entry of Branches in make_branched_cone's terms (points, or a number from
+    ``values_name``) from the ``kind`` ("Profile", "Twist") properties, or None when they set
+    none; a profile's curves (ProfileCurves) override."""
     count = len(obj.Branches)
-    scales = list(getattr(obj, "ProfileScales", []) or [])
-    counts = list(getattr(obj, "ProfilePointCounts", []) or [])
-    curves = list(getattr(obj, "ProfileCurves", []) or [])
-    owners = list(getattr(obj, "ProfileCurveBranches", []) or [])
-    if not (scales or counts or curves):
+    values = list(getattr(obj, values_name, []) or [])
+    counts = list(getattr(obj, kind + "PointCounts", []) or [])
+    curves = list(getattr(obj, "ProfileCurves", []) or []) if kind == "Profile" else []
+    owners = list(getattr(obj, "ProfileCurveBranches", []) or []) if kind == "Profile" else []
+    if not (values or counts or curves):
         return None
-    for name, values in (("ProfileScales", scales), ("ProfilePointCounts", counts)):
-        if values and len(values) != count:
-            raise InputError("%s has %d entries for %d entries of Branches: give one per branch" % (name, len(values), count))
+    for name, given in ((values_name, values), (kind + "PointCounts", counts)):
+        if given and len(given) != count:
+            raise InputError("%s has %d entries for %d entries of Branches: give one per branch" % (name, len(given), count))
     if len(owners) != len(curves) or any(not 1 <= k <= count for k in owners):
         raise InputError("ProfileCurveBranches must name the entry of Branches (1 to %d) of each of ProfileCurves"
                          % count)
-    points = [(v.x, v.y) for v in obj.ProfilePoints]
+    points = [(v.x, v.y) for v in getattr(obj, kind + "Points")]
     if sum(counts) != len(points):
-        raise InputError("ProfilePointCounts adds up to %d but ProfilePoints has %d points" % (sum(counts), len(points)))
+        raise InputError("%sPointCounts adds up to %d but %sPoints has %d points" % (kind, sum(counts), kind, len(points)))
     out, start = [], 0
     for k in range(count):
         n = counts[k] if counts else 0
-        out.append(points[start:start + n] if n else (scales[k] if scales else 1.0))
+        out.append(points[start:start + n] if n else (values[k] if values else default))
         start += n
     for curve, k in zip(curves, owners):
         out[k - 1] = curve
     return out
 
 
+def branch_profiles(obj):
+    """The profiles, one per entry of Branches (a curve, points or a scale), from the Profile*
+    properties; None when they set none."""
+    return _branch_laws(obj, "Profile", "ProfileScales", 1.0)
+
+
 def branch_twists(obj):
-    """The twists in make_branched_cone's terms, one per entry of Branches (points or a total
-    angle), from the Twist* properties; None when they set none."""
-    count = len(obj.Branches)
-    angles = list(getattr(obj, "TwistAngles", []) or [])
-    counts = list(getattr(obj, "TwistPointCounts", []) or [])
-    if not (angles or counts):
-        return None
-    for name, values in (("TwistAngles", angles), ("TwistPointCounts", counts)):
-        if values and len(values) != count:
-            raise InputError("%s has %d entries for %d entries of Branches: give one per branch" % (name, len(values), count))
-    points = [(v.x, v.y) for v in obj.TwistPoints]
-    if sum(counts) != len(points):
-        raise InputError("TwistPointCounts adds up to %d but TwistPoints has %d points" % (sum(counts), len(points)))
-    out, start = [], 0
-    for k in range(count):
-        n = counts[k] if counts else 0
-        out.append(points[start:start + n] if n else (angles[k] if angles else 0.0))
-        start += n
-    return out
+    """The twists, one per entry of Branches (points or a total angle), from the Twist*
+    properties; None when they set none."""
+    return _branch_laws(obj, "Twist", "TwistAngles", 0.0)
 
 
 class BranchedCone:

@@ -30,7 +30,7 @@ from ..core.tree import branch_tree
 from ..core.validity import require_valid
 from .build import _sewn_shell, cone_shape, knots_and_mults
 from .convert import edge_to_nurbs, planar_local_curves, shape_of
-from .inputs import cone_spec
+from .inputs import cone_spec, per_entry
 
 V = FreeCAD.Vector
 
@@ -120,10 +120,7 @@ def _bridge_face(degree, knots, poles):
 def _quad_face(poles):
     """A hole fill's quad, a Bezier patch, as a B-spline face (one span each way)."""
     m = np.asarray(poles).shape[0]
-    surface = Part.BSplineSurface()
-    surface.buildFromPolesMultsKnots(np.asarray(poles).tolist(), [m, m], [m, m], [0.0, 1.0], [0.0, 1.0], False, False,
-                                     m - 1, m - 1)
-    return surface.toShape()
+    return _bridge_face(m - 1, np.r_[[0.0] * m, [1.0] * m], poles)
 
 
 def _hole_face(curves):
@@ -170,14 +167,7 @@ def _radius(section, label):
 
 def _branch_sections(tree, sections, owners, names, count):
     """The section of every tree branch from ``sections`` (one for all, or one per input)."""
-    linked = isinstance(sections, tuple) and len(sections) == 2 and hasattr(sections[0], "Document")
-    if isinstance(sections, (list, tuple)) and not linked:  # (an (object, sub-names) pair is one section)
-        if len(sections) != count:
-            raise InputError("give one section for all branches or one per branch: %d branches, %d sections"
-                             % (count, len(sections)))
-        given = list(sections)
-    else:
-        given = [sections] * count
+    given = per_entry(sections, count, "section")
     for k, sec in enumerate(given):
         if sec is None:
             raise InputError("no section given for branch %d: pick a closed sketch or wire to sweep along it" % (k + 1))
@@ -195,18 +185,9 @@ def _branch_laws(tree, given, owners, count, read, what):
     """(law, reversed) of every tree branch from ``given`` (None, one for all, or one per input;
     ``read`` turns one into a law), or None when there is none: the law over the whole branch,
     x along its first input as drawn (``reversed`` when the tree runs that input backwards)."""
-    from .inputs import is_point_list
-
     if given is None:
         return None
-    linked = isinstance(given, tuple) and len(given) == 2 and hasattr(given[0], "Document")
-    if isinstance(given, (list, tuple)) and not is_point_list(given) and not linked:
-        if len(given) != count:
-            raise InputError("give one %s for all branches or one per branch: %d branches, %d %ss"
-                             % (what, count, len(given), what))
-        given = list(given)
-    else:
-        given = [given] * count
+    given = per_entry(given, count, what)
     laws = {}
     out = []
     for b in tree.branches:

@@ -24,6 +24,19 @@ def is_point_list(value):
         return False
 
 
+def per_entry(value, count, what):
+    """``value`` as one per entry of ``count`` (the branches of a branched cone): a list or tuple
+    holds one per entry, unless it is (x, y) points or an (object, sub-names) pair, which are
+    one value for all; InputError naming ``what`` when a list has another length."""
+    linked = isinstance(value, tuple) and len(value) == 2 and hasattr(value[0], "Document")
+    if isinstance(value, (list, tuple)) and not linked and not is_point_list(value):
+        if len(value) != count:
+            raise InputError("give one %s for all branches or one per branch: %d branches, %d %ss"
+                             % (what, count, len(value), what))
+        return list(value)
+    return [value] * count
+
+
 def xy(point):
     if hasattr(point, "x"):
         return (point.x, point.y)

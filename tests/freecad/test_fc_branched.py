@@ -406,6 +406,9 @@ def test_make_branched_cone_leaves_nothing_on_bad_input(doc):
         GenCone.make_branched_cone(star([180, 60, -60]), [Part.makeCircle(2.0), Part.makeCircle(3.0)], doc=doc)
     with pytest.raises(GenConeError, match="one profile for all branches or one per branch: 3 branches, 2 profiles"):
         GenCone.make_branched_cone(star([180, 60, -60]), Part.makeCircle(2.0), profiles=[1.0, 0.5], doc=doc)
+    with pytest.raises(GenConeError, match="the twist of branch 2 must be None, a number of degrees or"):
+        GenCone.make_branched_cone(star([180, 60, -60]), Part.makeCircle(2.0),
+                                   twists=[None, Part.makeLine(O, V(1, 1, 0)), None], doc=doc)
     with pytest.raises(GenConeError, match="the profile of branch 2 must go forward along its branch"):
         GenCone.make_branched_cone(star([180, 60, -60]), Part.makeCircle(2.0),
                                    profiles=[None, [(0, 1), (0.7, 1), (0.5, 0.8), (1, 0.5)], None], doc=doc)
@@ -448,44 +451,26 @@ def test_the_tangent_junction_is_closed_by_shortening_its_bridges(monkeypatch):
         branched_shape(make(), Part.makeCircle(radius), tolerance=1e-4)
 
 
-def test_random_planar_trees_are_built_sound_or_refused_clearly():
-    """Twelve cases of benchmarks/fuzz_branching.py (random forks, angles, arcs, radii): each
-    is refused with a GenConeError or built and found sound by a judge that is not GenCone's
-    (OCC's checks, FreeCAD's mesh kernel, OCC's normals); most are built."""
+@pytest.mark.parametrize("kind, count, least", [("planar", 12, 9), ("3d", 8, 6)])
+def test_random_trees_are_built_sound_or_refused_clearly(kind, count, least):
+    """Cases of benchmarks/fuzz_branching.py: planar (random forks, angles, arcs, radii) and 3D
+    (forks about random axes, arcs in random planes, a radius per branch); each is refused with
+    a GenConeError or built and found sound by a judge that is not GenCone's (OCC's checks,
+    FreeCAD's mesh kernel, OCC's normals); most are built."""
     sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
                                      "benchmarks"))
     import fuzz_branching
 
     built = 0
-    for seed in range(12):
-        branches, radius = fuzz_branching.random_tree(seed)
+    for seed in range(count):
+        branches, sections, radius = fuzz_branching.case(kind, seed)
         try:
-            solid, _ = branched_shape(branches, Part.makeCircle(radius), tolerance=1e-3)
+            solid, _ = branched_shape(branches, sections, tolerance=1e-3)
         except GenConeError:
             continue
         assert fuzz_branching.judge(solid, radius) is None, seed
         built += 1
-    assert built >= 9
-
-
-def test_random_3d_trees_with_a_section_per_branch_are_built_sound_or_refused_clearly():
-    """Eight cases of benchmarks/fuzz_branching.py --kind 3d (forks about random axes, arcs in
-    random planes, a radius per branch): refused with a GenConeError or built and found sound by
-    the judge that is not GenCone's; most are built."""
-    sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
-                                     "benchmarks"))
-    import fuzz_branching
-
-    built = 0
-    for seed in range(8):
-        branches, radii = fuzz_branching.random_tree_3d(seed)
-        try:
-            solid, _ = branched_shape(branches, [Part.makeCircle(r) for r in radii], tolerance=1e-3)
-        except GenConeError:
-            continue
-        assert fuzz_branching.judge(solid, min(radii)) is None, seed
-        built += 1
-    assert built >= 6
+    assert built >= least
 
 
 def test_a_3d_tree_with_a_section_per_branch_is_certified_at_every_junction(monkeypatch):

@@ -9,7 +9,8 @@ from .core.validity import INPUT_RULE, RULES, Finding, check_spec
 from .core.quaternion import to_angles_nbt
 from .objects.cone import GeneralizedCone, inputs_of
 from .occ import build_shape
-from .occ.inputs import cone_spec, law_input, orientation_law
+from .objects.properties import restore_traceback_limit
+from .occ.inputs import cone_spec, fitting_units, law_input, orientation_law
 
 
 def _as_document_input(doc, value, name, created):
@@ -34,6 +35,7 @@ def _recompute_or_remove(doc, obj, created=(), what="the object"):
     document is as it was) and raise the very error its recompute raised (the proxy's
     ``last_error``, with its findings), else a GenConeError with its Status."""
     doc.recompute()
+    restore_traceback_limit()
     if obj.Status == "OK":
         return
     error = getattr(obj.Proxy, "last_error", None) or GenConeError(obj.Status or "%s could not be built" % what)
@@ -44,7 +46,8 @@ def _recompute_or_remove(doc, obj, created=(), what="the object"):
 
 def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", solid=True, tolerance=0.001,
               doc=None, twist_along="Trajectory", name="GeneralizedCone", up=None, spread_closing_twist=True,
-              orientation=None, profile2=None, profile3=None, sections=None, warn=(), angular_tolerance=1e-4):
+              orientation=None, profile2=None, profile3=None, sections=None, warn=(), angular_tolerance=1e-4,
+              profile_units=None):
     """Create a GeneralizedCone feature and recompute it.
 
     trajectory: a document object, an (object, ["Edge1", ...]) pair or a Part shape (edge, wire).
@@ -63,6 +66,11 @@ def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", sol
         profile's abscissa x, so each keeps its own points; they start and end at the profile's
         x and turn back (vertical tangent or cusp) exactly where the profile does.
     sections: [(p, section), ...]: the section morphs into each one, reached at p.
+    profile_units: what the profiles' x measure: "Fraction" (0..1 of the trajectory length) or
+        "Length" (mm of arc length from the trajectory's start); None picks the one that fits
+        profile curves as drawn (Length when one reaches beyond x = 1 but not beyond the
+        trajectory's length, see :func:`GenCone.occ.inputs.fitting_units`); point lists stay
+        Fraction unless told.
     tolerance: mm between the B-spline surface and the exact cone.
     angular_tolerance: radians between the surface's normals and the exact cone's.
     warn: validity rules (:data:`GenCone.core.validity.RULES`) reported as warnings instead of
@@ -72,8 +80,11 @@ def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", sol
     a cone that would overlap itself a :class:`GenCone.ValidityError` listing every finding)
     and leaves nothing in the document. Returns the new object.
     """
+    if profile_units is None:
+        profile_units = fitting_units((profile, profile2, profile3), trajectory)
     spec = cone_spec(trajectory, section, profile, twist, twist_along, frame, solid, tolerance, up,
-                     spread_closing_twist, orientation, profile2, profile3, sections, angular_tolerance)
+                     spread_closing_twist, orientation, profile2, profile3, sections, angular_tolerance,
+                     profile_units)
     validate(spec)
 
     doc = doc or FreeCAD.ActiveDocument or FreeCAD.newDocument()
@@ -114,6 +125,7 @@ def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", sol
     if sections:
         obj.Sections = [_as_document_input(doc, sec, "MorphSection", created) for _, sec in sections]
         obj.SectionPositions = [float(p) for p, _ in sections]
+    obj.ProfileUnits = profile_units
     obj.TwistAlong = twist_along
     obj.FrameMode = frame
     obj.UpVector = FreeCAD.Vector(*spec.up_vector)

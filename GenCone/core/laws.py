@@ -27,6 +27,10 @@ class ProfileLaw:
     identity_x = False
     #: True when the profile is (p, constant): one scale all along, no curve of its own to check
     is_constant = False
+    #: None: x is the fraction of the trajectory length (ProfileUnits Fraction); else the
+    #: trajectory length L in mm, the user's x being mm of arc length (ProfileUnits Length) and
+    #: evaluate() still giving the fraction x / L
+    length = None
 
     def evaluate(self, p):
         raise NotImplementedError
@@ -43,10 +47,17 @@ class ProfileLaw:
         if len(bad):
             i = bad[np.argmax(np.abs(x[bad] - 0.5))]
             excess = x[i] - 1.0 if x[i] > 1 else -x[i]
+            if self.length is not None:
+                raise ProfileError(
+                    "the %s must keep 0 <= x <= %.6g mm (ProfileUnits Length: x is the arc length along the "
+                    "trajectory, %.6g mm long), but x=%.6g mm at p=%.4g%s; move the profile at least %.3g mm "
+                    "inside 0..%.6g there, or set ProfileUnits to Fraction"
+                    % (name, self.length, self.length, x[i] * self.length, p[i], self._near(p[i]),
+                       excess * self.length, self.length))
             raise ProfileError(
                 "the %s must keep 0 <= x <= 1 (x is the fraction of the trajectory length), "
-                "but x=%.6g at p=%.4g%s; move the profile at least %.3g inside 0..1 there"
-                % (name, x[i], p[i], self._near(p[i]), excess)
+                "but x=%.6g at p=%.4g%s; move the profile at least %.3g inside 0..1 there%s"
+                % (name, x[i], p[i], self._near(p[i]), excess, _units_hint(x[i]))
             )
         bad = np.nonzero(y < -_RANGE_TOL)[0]
         if len(bad):
@@ -78,6 +89,22 @@ class ConstantProfile(ProfileLaw):
         return p.copy(), np.full_like(p, self.value)
 
 
+def _units_hint(x):
+    """A hint for an x far beyond 1: the profile was drawn at the part's size."""
+    return (" (x beyond 2 looks like millimetres along the trajectory: set ProfileUnits to Length)"
+            if abs(x) > 2.0 else "")
+
+
+def _length(length):
+    """The trajectory length of a ProfileUnits Length profile (None: Fraction)."""
+    if length is None:
+        return None
+    length = float(length)
+    if not np.isfinite(length) or length <= 0:
+        raise ProfileError("a profile in ProfileUnits Length needs a trajectory of positive length, got %r" % (length,))
+    return length
+
+
 def _point_array(points, name, columns=2):
     try:
         pts = np.array([[float(c) for c in pt][:columns] for pt in points], dtype=float)
@@ -93,9 +120,11 @@ def _point_array(points, name, columns=2):
 
 class PointsProfile(ProfileLaw):
     """A profile through points (x, y), interpolated by a uniform cubic B-spline with natural
-    ends (thesis Annexe 2); p runs uniformly from the first point (p=0) to the last (p=1)."""
+    ends (thesis Annexe 2); p runs uniformly from the first point (p=0) to the last (p=1).
+    ``length``: the points' x are mm along a trajectory that long (ProfileUnits Length)."""
 
-    def __init__(self, points):
+    def __init__(self, points, length=None):
+        self.length = _length(length)
         pts = _point_array(points, "profile")
         if len(pts) < 2:
             raise ProfileError("a profile needs at least 2 points, got %d" % len(pts))
@@ -104,10 +133,19 @@ class PointsProfile(ProfileLaw):
             raise ProfileError(
                 "profile points %d and %d are the same point %r: remove one" % (same[0] + 1, same[0] + 2, tuple(pts[same[0]]))
             )
+        if self.length is not None:
+            pts = pts.copy()
+            for i, x in enumerate(pts[:, 0]):
+                if x < -_RANGE_TOL * self.length or x > self.length * (1 + _RANGE_TOL):
+                    raise ProfileError(
+                        "profile point %d has x=%.6g mm: x must be within 0..%.6g mm (ProfileUnits Length: the arc "
+                        "length along the trajectory)" % (i + 1, x, self.length))
+            pts[:, 0] /= self.length
         for i, (x, y) in enumerate(pts):
             if x < -_RANGE_TOL or x > 1 + _RANGE_TOL:
                 raise ProfileError(
-                    "profile point %d has x=%.6g: x must be within 0..1 (fraction of the trajectory length)" % (i + 1, x)
+                    "profile point %d has x=%.6g: x must be within 0..1 (fraction of the trajectory length)%s"
+                    % (i + 1, x, _units_hint(x))
                 )
             if y < -_RANGE_TOL:
                 raise ProfileError("profile point %d has y=%.6g: y (the scale) must be >= 0" % (i + 1, y))
@@ -132,10 +170,12 @@ class CurveProfile(ProfileLaw):
     """A profile drawn as curves in the XY plane (a sketch); p is its normalised arc length.
 
     The curves are oriented so that the profile starts at its end of smaller x. Vertices
-    between curves are C0 breaks of the law.
+    between curves are C0 breaks of the law. ``length``: the curves' x are mm along a trajectory
+    that long (ProfileUnits Length); evaluate() gives the fraction x / length.
     """
 
-    def __init__(self, curves):
+    def __init__(self, curves, length=None):
+        self.length = _length(length)
         curves = [c if c.dim == 2 else Nurbs(c.degree, c.knots, c.poles[:, :2], c.weights, c.periodic) for c in curves]
         path = Path(curves)
         start = path.point(0.0)[0]
@@ -148,7 +188,7 @@ class CurveProfile(ProfileLaw):
     def evaluate(self, p):
         p = np.clip(np.atleast_1d(np.asarray(p, dtype=float)), 0.0, 1.0)
         xy = self.path.point(p * self.path.length)
-        return xy[:, 0], xy[:, 1]
+        return (xy[:, 0] if self.length is None else xy[:, 0] / self.length), xy[:, 1]
 
 
 def _forward_inverse(law, x, samples=2049, iterations=60):

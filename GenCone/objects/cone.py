@@ -10,7 +10,8 @@ import FreeCAD
 from ..core.errors import InputError, ValidityError
 from ..core.frames import FRAME_MODES
 from ..core.laws import TWIST_ALONG
-from .properties import ensure_enumeration, ensure_property, report_failure
+from ..occ.inputs import PROFILE_UNITS
+from .properties import ensure_enumeration, ensure_property, recompute_error, report_failure, restore_traceback_limit
 
 #: Version of the property set; onDocumentRestored migrates older objects up to it.
 #: 1: first release. 2: FrameMode gains RotationMinimizing and UpVector; UpVector,
@@ -20,7 +21,9 @@ from .properties import ensure_enumeration, ensure_property, report_failure
 #: 4: the validity check's Checks (every rule an error) and Findings.
 #: 5: AngularTolerance (older objects get 1e-4 rad, so they recompute with normals that good)
 #: and AngleErrorBound.
-SCHEMA = 5
+#: 6: ProfileUnits (older objects get Fraction, their profiles' meaning until then) and
+#: FindingPlaces.
+SCHEMA = 6
 
 PROFILE2_MODES = ("Same as profile", "Scale", "Points", "Curve")
 PROFILE3_MODES = ("None", "Scale", "Points", "Curve")
@@ -66,6 +69,11 @@ def _sections(obj):
         raise InputError("Sections has %d sections but SectionPositions %d positions: give one p per section"
                          % (len(links), len(positions)))
     return list(zip(positions, links)) or None
+
+
+def _places(findings):
+    """FindingPlaces: each finding's profile parameter p, -1 where it has none."""
+    return [-1.0 if f.p is None else float(f.p) for f in findings]
 
 
 def default_checks():
@@ -124,6 +132,7 @@ def inputs_of(obj):
         profile2=_extra_profile(obj, 2),
         profile3=_extra_profile(obj, 3),
         sections=_sections(obj),
+        profile_units=obj.ProfileUnits,
     )
 
 
@@ -151,6 +160,11 @@ class GeneralizedCone:
         ensure_property(obj, "App::PropertyVectorList", "ProfilePoints", "Sweep rules",
                         "Profile as (x, y) points interpolated by a cubic B-spline; x may go back and forth. "
                         "Used when Profile is empty; overrides ProfileScale")
+        ensure_enumeration(obj, "ProfileUnits", "Sweep rules",
+                           "What the x of the profiles (Profile, ProfilePoints, second and third profiles) measure: "
+                           "Fraction (0..1 of the trajectory length) or Length (mm of arc length from the "
+                           "trajectory's start, for a profile sketched beside the part at its own size)",
+                           PROFILE_UNITS, "Fraction")
         ensure_property(obj, "App::PropertyFloat", "ProfileScale", "Sweep rules",
                         "Constant scale of the section when there is no Profile nor ProfilePoints", 1.0)
         ensure_property(obj, "App::PropertyAngle", "Twist", "Sweep rules",
@@ -210,6 +224,9 @@ class GeneralizedCone:
         ensure_property(obj, "App::PropertyStringList", "Findings", "Result",
                         "What the validity check found at the last recompute (errors, or warnings of downgraded "
                         "rules)", [], read_only=True)
+        ensure_property(obj, "App::PropertyFloatList", "FindingPlaces", "Result",
+                        "The profile parameter p of each of Findings (-1 where a finding has no place), for the "
+                        "3D view's marker", [], read_only=True)
         ensure_property(obj, "App::PropertyString", "Status", "Result",
                         "OK, or why the last recompute failed (the shape is then the last good one)", "", read_only=True)
         ensure_property(obj, "App::PropertyInteger", "Samples", "Result",
@@ -229,6 +246,7 @@ class GeneralizedCone:
     def execute(self, obj):
         from ..occ import build_shape, cone_spec
 
+        restore_traceback_limit()
         try:
             warn = warned_rules(obj.Checks)
             shape, geometry = build_shape(cone_spec(**inputs_of(obj)), warn)
@@ -236,11 +254,13 @@ class GeneralizedCone:
             err = self.last_error = report_failure(obj, err)
             findings = getattr(err, "findings", None) or []
             obj.Findings = [str(f) for f in findings] or [str(err) if isinstance(err, ValidityError) else "input: %s" % err]
-            raise err
+            obj.FindingPlaces = _places(findings) if findings else [-1.0]
+            raise recompute_error(obj, err) from None
         self.last_error = None
         obj.Shape = shape
         obj.Status = "OK"
         obj.Findings = [str(f) for f in geometry.findings]
+        obj.FindingPlaces = _places(geometry.findings)
         for f in geometry.findings:
             FreeCAD.Console.PrintWarning("%s: %s\n" % (obj.Label, f))
         obj.Samples = geometry.samples

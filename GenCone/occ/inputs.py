@@ -57,16 +57,54 @@ def law_input(value):
     return "curve", value
 
 
-def profile_law(profile):
-    """None, a number, (x, y) points, or a planar curve (sketch, edge, wire) drawn in XY."""
+PROFILE_UNITS = ("Fraction", "Length")
+
+
+def profile_law(profile, length=None):
+    """None, a number, (x, y) points, or a planar curve (sketch, edge, wire) drawn in XY.
+    ``length``: the trajectory's length when the x are mm along it (ProfileUnits Length)."""
     kind, value = law_input(profile)
     if kind == "none":
         return ConstantProfile(1.0)
     if kind == "number":
         return ConstantProfile(value)
     if kind == "points":
-        return PointsProfile(value)
-    return CurveProfile(planar_local_curves(value, "profile"))
+        return PointsProfile(value, length)
+    return CurveProfile(planar_local_curves(value, "profile"), length)
+
+
+def fitting_units(profiles, trajectory=None):
+    """The ProfileUnits that fit profile curves as drawn: "Length" when one of them (a sketch,
+    edge or wire; point lists are numbers a script chose, they stay "Fraction") reaches beyond
+    x = 1, which no fraction of the trajectory does, and not beyond the ``trajectory``'s length
+    (a profile sketched beside the part at its own size), else "Fraction". Bad profiles give
+    "Fraction" (the recompute then names what is wrong with them, and suggests Length where
+    their x looks like millimetres)."""
+    length = None
+    if trajectory is not None:
+        try:
+            from .convert import shape_of
+
+            length = float(sum(e.Length for e in shape_of(trajectory).Edges))
+        except Exception:  # noqa: BLE001 - a bad trajectory: cone_spec names it
+            length = None
+    for profile in profiles:
+        kind, value = law_input(profile)
+        if kind != "curve":
+            continue
+        try:
+            top = float(np.max(CurveProfile(planar_local_curves(value, "profile")).evaluate(np.linspace(0, 1, 257))[0]))
+        except (InputError, ValueError, TypeError):
+            continue
+        if top > 1.0 + 1e-9 and (length is None or top <= length * (1 + 1e-6)):
+            return "Length"
+    return "Fraction"
+
+
+def _units(profile_units):
+    if profile_units not in PROFILE_UNITS:
+        raise InputError("ProfileUnits must be one of %s, got %r" % (", ".join(PROFILE_UNITS), profile_units))
+    return profile_units
 
 
 def twist_law(twist):
@@ -121,18 +159,22 @@ def arc_length_accuracy(tolerance):
 
 def cone_spec(trajectory, section, profile=None, twist=None, twist_along="Trajectory", frame="Frenet",
               solid=True, tolerance=1e-3, up=None, spread_closing_twist=True, orientation=None,
-              profile2=None, profile3=None, sections=None, angular_tolerance=1e-4):
-    """A :class:`ConeSpec` from FreeCAD inputs; raises :class:`InputError` subclasses on bad input."""
+              profile2=None, profile3=None, sections=None, angular_tolerance=1e-4, profile_units="Fraction"):
+    """A :class:`ConeSpec` from FreeCAD inputs; raises :class:`InputError` subclasses on bad input.
+    ``profile_units``: "Fraction" (the profiles' x in 0..1 of the trajectory length) or "Length"
+    (their x in mm of arc length from the trajectory's start)."""
+    units = _units(profile_units)
     if trajectory is None:
         raise InputError("no trajectory given: pick a sketch, edge or wire to sweep along")
     if section is None:
         raise InputError("no section given: pick a closed sketch or wire to sweep")
     path = Path(trajectory_curves(trajectory), accuracy=arc_length_accuracy(tolerance))
     sec = Section.from_curves(planar_local_curves(section, "section", allow_3d=True))
+    length = path.length if units == "Length" else None
     return ConeSpec(
         trajectory=path,
         section=sec,
-        profile=profile_law(profile),
+        profile=profile_law(profile, length),
         twist=twist_law(twist),
         twist_along=twist_along,
         frame_mode=frame,
@@ -142,8 +184,8 @@ def cone_spec(trajectory, section, profile=None, twist=None, twist_along="Trajec
         up_vector=vector3(up, "up vector"),
         spread_closing_twist=bool(spread_closing_twist),
         orientation=orientation_law(orientation),
-        profile2=None if profile2 is None else profile_law(profile2),
-        profile3=None if profile3 is None else profile_law(profile3),
+        profile2=None if profile2 is None else profile_law(profile2, length),
+        profile3=None if profile3 is None else profile_law(profile3, length),
         sections=key_sections(sections),
     )
 

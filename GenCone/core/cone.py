@@ -1256,3 +1256,19 @@ def join_cones(first, second, tolerance=None):
     if first.solid and first.section.closed:
         caps = ["point" if _collapsed(start, tol) else "planar", "point" if _collapsed(end, tol) else "planar"]
     return ConeGeometry(patches, [(0.0, 1.0)], caps[0], caps[1], False, len(u), matrix.shape[1], tol)
+
+
+def section_outline(spec, p, samples=64):
+    """The exact section of ``spec``'s cone at profile parameter ``p``, as polylines in model
+    coordinates: one (samples + 1, 3) array per section curve. Where a finding is, for the 3D
+    view's marker; a morphing cone shows its first section's shape there."""
+    p = float(np.clip(p, 0.0, 1.0))
+    prepared = prepare(spec)
+    pieces = prepare_section(spec.section, max(float(spec.tolerance), 1e-3))
+    origin, maps = ConeSampler(spec, pieces, prepared=prepared).placement(np.array([p]))
+    lines = []
+    for curve in spec.section.curves:
+        a, b = curve.domain
+        local = curve(np.linspace(a, b, samples + 1))
+        lines.append(origin[0] + local @ maps[0].T)
+    return lines

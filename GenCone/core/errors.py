@@ -43,3 +43,17 @@ class ProfileError(InputError):
 
 class TrajectoryError(InputError):
     """The trajectory cannot carry a cone (disconnected, branched, degenerate)."""
+
+
+class _Titled(type):
+    """FreeCAD reports a failed recompute as "<str of the exception's class>: message"."""
+
+    def __str__(cls):
+        return cls.title
+
+
+class FeatureError(GenConeError, metaclass=_Titled):
+    """What a document object's recompute raises to FreeCAD when GenCone refuses its inputs:
+    the report view reads "GenCone error: <label>: <message>"."""
+
+    title = "GenCone error"

@@ -3,7 +3,7 @@ trajectories (one for all, or one per branch), the junctions closed G1 (thesis V
 the proxy is thin and keeps no state: everything is found again from the properties."""
 
 from ..core.errors import InputError
-from .properties import ensure_property, report_failure
+from .properties import ensure_property, recompute_error, report_failure
 
 SCHEMA = 1
 
@@ -128,7 +128,7 @@ class BranchedCone:
             brep_guard(shape)
         except Exception as err:
             err = self.last_error = report_failure(obj, err)
-            raise err
+            raise recompute_error(obj, err) from None
         self.last_error = None
         obj.Shape = shape
         obj.Status = "OK"

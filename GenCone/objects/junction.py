@@ -3,7 +3,7 @@
 
 from ..core.errors import InputError
 from .cone import inputs_of
-from .properties import ensure_property, report_failure
+from .properties import ensure_property, recompute_error, report_failure
 
 SCHEMA = 1
 
@@ -56,7 +56,7 @@ class ConeJunction:
                                "itself; place the second cone's start ahead of the first cone's end, in the direction "
                                "it leaves, with room for the bend")
         except Exception as err:
-            raise report_failure(obj, err)
+            raise recompute_error(obj, report_failure(obj, err)) from None
         obj.Shape = shape
         obj.Status = "OK"
         obj.Samples = geometry.samples

@@ -28,17 +28,90 @@ def ensure_enumeration(obj, name, group, tooltip, values, default):
         setattr(obj, name, current if current in values else default)
 
 
+_MISSING = object()
+#: sys.tracebacklimit before quiet_traceback set it to 0 (None: not set by GenCone)
+_quieted = None
+
+
+class _RecomputeObserver:
+    """Puts ``sys.tracebacklimit`` back once FreeCAD's recompute is over."""
+
+    def slotRecomputedDocument(self, doc):
+        restore_traceback_limit()
+
+
+_observer = None
+
+
+def restore_traceback_limit():
+    """Undo :func:`quiet_traceback`, if it is pending."""
+    import sys
+
+    global _quieted
+    if _quieted is None:
+        return
+    previous, _quieted = _quieted[0], None
+    if sys.__dict__.get("tracebacklimit") == 0:
+        if previous is _MISSING:
+            del sys.tracebacklimit
+        else:
+            sys.tracebacklimit = previous
+
+
+def quiet_traceback():
+    """FreeCAD reports an exception leaving a Python feature's ``execute`` with its traceback
+    (``PyTraceBack_Print``, then "<class ...>: message"), and raising is the only way to mark
+    the feature failed (its error overlay, "Recompute failed"): no call marks it otherwise. A
+    bad input or a refused cone is the user's to fix, not a defect, so its report must be the
+    message alone: ``sys.tracebacklimit`` 0 (no frames) until this recompute is over (a
+    document observer's slotRecomputedDocument, make_cone's own recompute or the next
+    execute put the previous value back). Another feature failing later in the same recompute
+    is reported without its frames too (its message stays); GenCone's own defects print
+    theirs before they are raised (:func:`report_failure`)."""
+    import sys
+
+    import FreeCAD
+
+    global _quieted, _observer
+    if _observer is None:
+        _observer = _RecomputeObserver()
+        FreeCAD.addDocumentObserver(_observer)
+    if _quieted is None:
+        _quieted = (sys.__dict__.get("tracebacklimit", _MISSING),)
+    sys.tracebacklimit = 0
+
+
 def report_failure(obj, err):
     """A recompute failed: the error GenCone raises (a :class:`GenConeError`; anything else is
-    wrapped as a GenCone defect), written to ``obj.Status`` and the report view. The shape is
-    left alone, so the object keeps its last good one."""
+    wrapped as a GenCone defect), written to ``obj.Status``. The shape is left alone, so the
+    object keeps its last good one. Raise :func:`recompute_error` of it from ``execute``."""
+    import traceback
+
     import FreeCAD
 
     from ..core.errors import GenConeError
 
     if not isinstance(err, GenConeError):
+        # a defect: its traceback is what a bug report needs
+        FreeCAD.Console.PrintError("".join(traceback.format_exception(type(err), err, err.__traceback__)))
         err = GenConeError("GenCone defect: unexpected %s (%s); the last good shape is kept, "
                            "please report it with this file" % (type(err).__name__, err))
     obj.Status = str(err)
-    FreeCAD.Console.PrintError("%s: %s\n" % (obj.Label, err))
     return err
+
+
+def recompute_error(obj, err):
+    """What ``execute`` raises for ``err`` (a :class:`GenConeError` from :func:`report_failure`):
+    FreeCAD marks the feature failed and the report view shows one line without a traceback,
+    "GenCone error: <label>: <message>" (FreeCAD 0.20) or "<label>: <message>" (1.x). ``err`` itself (with its findings) stays for
+    make_cone to raise to the script."""
+    from ..core.errors import FeatureError
+
+    import FreeCAD
+
+    quiet_traceback()
+    if int(FreeCAD.Version()[0]) >= 1:
+        # FreeCAD 1.x reports "<label>: <message>" itself (the developers' "<class>: message"
+        # line stays out of its report view)
+        return FeatureError(str(err))
+    return FeatureError("%s: %s" % (obj.Label, err))

@@ -21,3 +21,14 @@ class GenConeWorkbench(Workbench):  # noqa: F821 (FreeCAD provides Workbench to 
 
 
 Gui.addWorkbench(GenConeWorkbench())  # noqa: F821
+
+
+def _add_preferences():
+    """Edit > Preferences > GenCone: the defaults of new cones and the live preview."""
+    from GenCone import resources
+
+    Gui.addIconPath(resources.ICONS)  # noqa: F821  (the page's icon: preferences-gencone.svg)
+    Gui.addPreferencePage(resources.ui("Preferences"), "GenCone")  # noqa: F821
+
+
+_add_preferences()

@@ -8,26 +8,40 @@ import FreeCADGui
 from .. import resources
 
 
-def selection_inputs(selection):
-    """(trajectory, section, profile) Python expressions from a Gui.Selection.getSelectionEx() list.
+def _ref(obj):
+    return "App.getDocument(%r).getObject(%r)" % (obj.Document.Name, obj.Name)
 
-    The trajectory is the first selected object (with its selected edges, if any), the section
-    the second, the profile the optional third.
-    """
-    if len(selection) < 2 or len(selection) > 3:
-        raise ValueError(
-            "select the trajectory, then the section, then optionally a profile (%d object(s) selected)" % len(selection)
-        )
-    doc = "App.getDocument(%r)" % selection[0].Object.Document.Name
 
-    def ref(sel):
-        return "%s.getObject(%r)" % (doc, sel.Object.Name)
+def _link_ref(link):
+    if isinstance(link, tuple):
+        base, subs = link
+        subs = [s for s in subs if s]
+        return "(%s, %r)" % (_ref(base), subs) if subs else _ref(base)
+    return _ref(link)
 
-    first = selection[0]
-    edges = [s for s in first.SubElementNames if s.startswith("Edge")]
-    trajectory = "(%s, %r)" % (ref(first), edges) if edges else ref(first)
-    profile = ref(selection[2]) if len(selection) == 3 else "None"
-    return trajectory, ref(selection[1]), profile
+
+def run_make_cone(doc, trajectory, section, profile=None, morph=()):
+    """Make a cone through ``Gui.doCommand`` (macro recording writes the very call) with the
+    preferences' defaults; returns the new object's name. Raises what make_cone raises."""
+    from . import preferences
+
+    args = [_link_ref(trajectory), _ref(section)]
+    if profile is not None:
+        args.append("profile=%s" % _ref(profile))
+    if morph:
+        n = len(morph)
+        args.append("sections=[%s]" % ", ".join("(%r, %s)" % ((i + 1.0) / n, _ref(m)) for i, m in enumerate(morph)))
+    args += ["tolerance=%r" % preferences.tolerance(), "angular_tolerance=%r" % preferences.angular_tolerance()]
+    if preferences.frame_mode() != "Frenet":
+        args.append("frame=%r" % preferences.frame_mode())
+    before = {o.Name for o in doc.Objects}
+    FreeCADGui.addModule("GenCone")
+    FreeCADGui.doCommand("cone = GenCone.make_cone(%s)" % ", ".join(args))
+    made = [o for o in doc.Objects
+            if o.Name not in before and getattr(getattr(o, "Proxy", None), "Type", "") == "GeneralizedCone"]
+    if not made:
+        raise RuntimeError("the cone was not made (see the report view)")
+    return made[0].Name
 
 
 class CommandGeneralizedCone:
@@ -36,27 +50,39 @@ class CommandGeneralizedCone:
             "Pixmap": resources.icon("GenCone_Cone"),
             "MenuText": "Generalized cone",
             "ToolTip": "Sweep a section along a trajectory, scaled by a profile and turned by a twist.\n"
-                       "Select the trajectory, then the section (a closed sketch), then optionally a profile sketch.",
+                       "Select the trajectory, the section (a closed sketch) and optionally a profile sketch, in any\n"
+                       "order, or nothing and pick them in the task panel.",
         }
 
     def IsActive(self):
-        return FreeCAD.ActiveDocument is not None
+        if FreeCAD.ActiveDocument is None:
+            return False
+        from .selection import usable
+
+        selection = FreeCADGui.Selection.getSelectionEx()
+        return not selection or usable(selection)
 
     def Activated(self):
+        from .selection import classify
+        from .task_cone import TaskPanelCone
+
         doc = FreeCAD.ActiveDocument
-        try:
-            trajectory, section, profile = selection_inputs(FreeCADGui.Selection.getSelectionEx())
-        except ValueError as err:
-            report("Generalized cone", str(err))
+        selection = FreeCADGui.Selection.getSelectionEx()
+        roles = classify(selection) if selection else None
+        if roles is not None and roles["question"] is None and not roles["morph"]:
+            doc.openTransaction("Generalized cone")
+            try:
+                run_make_cone(doc, roles["trajectory"].link(), roles["section"].obj,
+                              roles["profile"].obj if roles["profile"] else None)
+                doc.commitTransaction()
+                return
+            except Exception as err:  # noqa: BLE001 - the panel shows it, with the inputs to change
+                doc.abortTransaction()
+                roles["question"] = str(err)
+        if FreeCADGui.Control.activeDialog():
+            report("Generalized cone", "close the open task panel first")
             return
-        doc.openTransaction("Generalized cone")
-        try:
-            FreeCADGui.addModule("GenCone")
-            FreeCADGui.doCommand("cone = GenCone.make_cone(%s, %s, profile=%s)" % (trajectory, section, profile))
-            doc.commitTransaction()
-        except Exception as err:
-            doc.abortTransaction()
-            report("Generalized cone", str(err))
+        FreeCADGui.Control.showDialog(TaskPanelCone(None, roles, doc))
 
 
 class CommandConeJunction:

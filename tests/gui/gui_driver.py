@@ -56,9 +56,15 @@ def wait_for(condition, seconds=20.0):
     return True
 
 
+def panel_form():
+    """The open task panel's parameter form (a closed panel's widgets may linger, hidden)."""
+    forms = [w for w in Gui.getMainWindow().findChildren(QtGui.QWidget, "TaskCone") if w.isVisible()]
+    return forms[0] if forms else None
+
+
 def open_panel(cone):
     """Open the cone's task panel once the previous one has closed, and wait for its form."""
-    form = lambda: Gui.getMainWindow().findChild(QtGui.QWidget, "TaskCone")  # noqa: E731
+    form = panel_form
     wait_for(lambda: not Gui.Control.activeDialog() and form() is None)
     Gui.ActiveDocument.setEdit(cone.Name, 0)
     wait_for(lambda: form() is not None)
@@ -67,7 +73,7 @@ def open_panel(cone):
 def edit_panel(change, button):
     """Change the open GenCone task panel's widgets, then press its OK or Cancel button."""
     mw = Gui.getMainWindow()
-    form = mw.findChild(QtGui.QWidget, "TaskCone")
+    form = panel_form()
     change(form)
     QtGui.QApplication.processEvents()
     which = QtGui.QDialogButtonBox.Ok if button == "Ok" else QtGui.QDialogButtonBox.Cancel
@@ -109,15 +115,27 @@ def run():
     doc = App.newDocument("GuiTest")
     traj, sec = sketches(doc)
 
-    # a wrong selection: a clear message, nothing created
+    # a selection without a section: the panel opens and asks for it, nothing is created;
+    # Cancel closes it
     Gui.Selection.clearSelection()
     Gui.Selection.addSelection(doc.Name, traj.Name)
-    messages = []
-    close_modal_later(messages)
     Gui.runCommand("GenCone_GeneralizedCone")
-    QtGui.QApplication.processEvents()
+    mw = Gui.getMainWindow()
+
+    def visible_note():
+        notes = [w for w in mw.findChildren(QtGui.QLabel, "inputsNote") if w.isVisible()]
+        return notes[0] if notes else None
+
+    wait_for(lambda: visible_note() is not None)
+    note = visible_note()
     step("bad_selection_objects", len(doc.Objects))
-    result["bad_selection_message"] = messages
+    result["bad_selection_message"] = [note.text() if note is not None else None]
+    for box in mw.findChildren(QtGui.QDialogButtonBox):
+        b = box.button(QtGui.QDialogButtonBox.Cancel)
+        if b is not None and b.isVisible():
+            b.click()
+            break
+    wait_for(lambda: not Gui.Control.activeDialog())
 
     Gui.Selection.clearSelection()
     Gui.Selection.addSelection(doc.Name, traj.Name)

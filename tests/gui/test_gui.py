@@ -1,46 +1,16 @@
 """The real FreeCAD GUI under Xvfb: the workbench, the command on selected sketches, the task
 panel, undo, a screenshot. The driver (gui_driver.py) runs inside FreeCAD and reports in JSON."""
 
-import json
 import os
-import signal
-import subprocess
 
 import pytest
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(os.path.dirname(HERE))
+from gui_runner import run_driver
 
 
 @pytest.fixture(scope="module")
 def gui_run(tmp_path_factory):
-    tmp = tmp_path_factory.mktemp("gui")
-    home = tmp / "home"
-    mod = home / ".local" / "share" / "FreeCAD" / "Mod"
-    mod.mkdir(parents=True)
-    (mod / "GenCone").symlink_to(ROOT)  # installed the way users install it
-    out = tmp / "gui.json"
-    shot = os.environ.get("GENCONE_GUI_SHOT", str(tmp / "gui.png"))
-    env = dict(os.environ, HOME=str(home), GENCONE_GUI_OUT=str(out), GENCONE_GUI_SHOT=shot,
-               QTWEBENGINE_DISABLE_SANDBOX="1", XDG_RUNTIME_DIR=str(tmp))
-    cmd = ["xvfb-run", "-a", "-s", "-screen 0 1280x900x24", "freecad", os.path.join(HERE, "gui_driver.py")]
-    # its own process group, so a hang ends what this test started and nothing else (xvfb-run
-    # does not pass a kill on to FreeCAD)
-    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)
-    try:
-        stdout, stderr = proc.communicate(timeout=300)
-        log = stdout[-3000:] + stderr[-3000:]
-    except subprocess.TimeoutExpired as err:
-        os.killpg(proc.pid, signal.SIGKILL)
-        proc.communicate()
-        log = "timed out after %s s" % err.timeout
-    partial = str(out) + ".partial"
-    last = json.loads(open(partial).read())["steps"][-1:] if os.path.exists(partial) else []
-    assert out.exists(), "the GUI driver did not finish (last step: %s):\n%s" % (last, log)
-    result = json.loads(out.read_text())
-    result["_shot"] = shot
-    return result
+    return run_driver(tmp_path_factory, "gui_driver.py", os.environ.get("GENCONE_GUI_SHOT"))
 
 
 def test_driver_ran_without_errors(gui_run):
@@ -62,9 +32,9 @@ def test_command_builds_a_cone_from_selected_sketches(gui_run):
     assert gui_run["icon_exists"]
 
 
-def test_wrong_selection_gives_a_message_and_creates_nothing(gui_run):
+def test_a_selection_without_section_opens_the_panel_asking_for_it_and_creates_nothing(gui_run):
     assert gui_run["bad_selection_objects"] == 2
-    assert any("select the trajectory, then the section" in m for m in gui_run["bad_selection_message"])
+    assert gui_run["bad_selection_message"] == ["pick the section: a closed planar sketch or wire"]
 
 
 def test_task_panel_ok_commits_and_cancel_reverts(gui_run):

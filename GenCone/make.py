@@ -156,21 +156,29 @@ def make_cone(trajectory, section, profile=None, twist=None, frame="Frenet", sol
     return obj
 
 
-def make_junction(first, second, tolerance=None, doc=None, name="ConeJunction"):
-    """Join the end of GeneralizedCone ``first`` to the start of ``second`` in one C2 surface
-    (thesis III.2.3.1): their point matrices are concatenated and interpolated by a cubic
-    B-spline. Both cones are hidden and become the junction's children. Returns the object;
-    bad input raises a :class:`GenCone.GenConeError` and adds nothing to the document."""
-    from .core.cone import join_cones
-    from .objects.junction import ConeJunction, _cone_inputs
+def make_junction(first, second, tolerance=None, doc=None, name="ConeJunction", tension=1.0, method="Bridge"):
+    """Join the end of GeneralizedCone ``first`` to the start of ``second``.
+
+    method "Bridge" (the default): both cones as they are, whatever their trajectories have
+        before the joined ends (a line and a tangent arc, fillets), and a cubic bridge between
+        them, G1 to both by construction; ``tension`` scales its tangents (1: the gap's chord).
+    method "Concatenation": one C2 surface through both cones' point matrices (thesis
+        III.2.3.1); both cones must be smooth.
+
+    Both cones are hidden and become the junction's children. Returns the object; bad input
+    raises a :class:`GenCone.GenConeError` and adds nothing to the document."""
+    from .objects.junction import ConeJunction, _cone_inputs, join_geometry
 
     if first is None or second is None or first is second:
         raise InputError("a junction needs two different GeneralizedCone objects")
-    join_cones(cone_spec(**_cone_inputs(first, "first")), cone_spec(**_cone_inputs(second, "second")), tolerance)
+    join_geometry(cone_spec(**_cone_inputs(first, "first")), cone_spec(**_cone_inputs(second, "second")), tolerance,
+                  method, tension)
     doc = doc or first.Document
     obj = doc.addObject("Part::FeaturePython", name)
     ConeJunction(obj)
     obj.First, obj.Second = first, second
+    obj.Method = method
+    obj.Tension = float(tension)
     if tolerance is not None:
         obj.Tolerance = float(tolerance)
     if FreeCAD.GuiUp:

@@ -1,6 +1,6 @@
-"""Two pipes joined by one smooth surface: the end of the first cone and the start of the
-second are bridged by interpolating their concatenated point matrices with a cubic B-spline
-(thesis III.2.3.1), so the whole part is one C2 face."""
+"""Two pipes joined smoothly: each pipe is the cone it is alone, and a cubic bridge from the end
+of the first to the start of the second meets both G1 (ConeJunction's Method Bridge; Method
+Concatenation interpolates both cones' point matrices by one C2 surface, thesis III.2.3.1)."""
 
 import Part
 

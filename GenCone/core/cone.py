@@ -1119,10 +1119,12 @@ def _local_scale(spec, sampler, p):
     return scale
 
 
-def build_cone(spec, prepared=None):
+def build_cone(spec, prepared=None, pieces=None):
     """Sample the cone described by ``spec`` and return its B-spline faces (:class:`ConeGeometry`).
     ``prepared``: the spec's :class:`Prepared`, shared with the validity check (made here when
-    not given)."""
+    not given). ``pieces``: the section's :class:`SectionPiece` list to use instead of its own
+    approximation (a junction gives both cones pieces of one structure, so their end rows match
+    pole for pole; their ``error`` counts in the bound as the section's own would)."""
     tol = validate(spec)
     angular = float(spec.angular_tolerance)
     if prepared is None:
@@ -1133,7 +1135,11 @@ def build_cone(spec, prepared=None):
     # half the tolerance for the section edges that must be approximated (exact ones take none)
     morph = None
     anisotropy = _anisotropy(spec)
-    if spec.sections:
+    if pieces is not None:
+        if spec.sections:
+            raise InputError("a cone given its section pieces cannot morph its section")
+        pieces = list(pieces)
+    elif spec.sections:
         morph = prepared.morph
         pieces = [SectionPiece(d, k, pl[0], per, morph.error, morph.angle) for d, k, pl, per in
                   zip(morph.degrees, morph.knots, morph.poles, morph.periodic)]

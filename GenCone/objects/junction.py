@@ -1,11 +1,16 @@
-"""The ConeJunction document object: two generalized cones joined into one C2 surface
-(thesis III.2.3.1). Like GeneralizedCone, the proxy is thin and keeps no state."""
+"""The ConeJunction document object: the end of one generalized cone joined smoothly to the
+start of another, by a bridge G1 to both cones as they are (:mod:`GenCone.core.joining`, any
+trajectories, G1 vertices before the end included) or by one C2 surface through both
+(thesis III.2.3.1, smooth cones only). Like GeneralizedCone, the proxy is thin and keeps no state."""
 
 from ..core.errors import InputError
 from .cone import inputs_of
-from .properties import ensure_property, recompute_error, report_failure
+from .properties import ensure_enumeration, ensure_property, recompute_error, report_failure
 
-SCHEMA = 1
+#: 1: first release (one C2 surface). 2: Method and Tension; objects saved before get Method
+#: "Concatenation", so they reopen with the shape they had.
+SCHEMA = 2
+METHODS = ("Bridge", "Concatenation")
 
 
 def _cone_inputs(obj, role):
@@ -14,6 +19,19 @@ def _cone_inputs(obj, role):
     if getattr(getattr(obj, "Proxy", None), "Type", None) != "GeneralizedCone":
         raise InputError("the %s of a junction must be a GeneralizedCone, %s is not" % (role, obj.Label))
     return inputs_of(obj)
+
+
+def join_geometry(first, second, tolerance, method="Bridge", tension=1.0):
+    """The joined :class:`ConeGeometry` of two ConeSpecs by ``method``."""
+    if method == "Bridge":
+        from ..core.joining import bridge_cones
+
+        return bridge_cones(first, second, tolerance, tension)
+    if method == "Concatenation":
+        from ..core.cone import join_cones
+
+        return join_cones(first, second, tolerance)
+    raise InputError("the junction's Method must be one of %s, got %r" % (", ".join(METHODS), method))
 
 
 class ConeJunction:
@@ -29,6 +47,16 @@ class ConeJunction:
         ensure_property(obj, "App::PropertyLength", "Tolerance", "Junction",
                         "Largest distance between the surface and the two cones' sampled sections (0: the "
                         "smaller of the cones' tolerances)", 0.0)
+        old = "Method" not in obj.PropertiesList and "Status" in obj.PropertiesList
+        ensure_enumeration(obj, "Method", "Junction",
+                           "Bridge: both cones as they are, whatever their trajectories have before the joined "
+                           "ends, and a bridge joined G1 to both. Concatenation: one C2 surface through both cones' "
+                           "point matrices (thesis III.2.3.1); both cones must be smooth", METHODS, "Bridge")
+        if old:
+            obj.Method = "Concatenation"
+        ensure_property(obj, "App::PropertyFloat", "Tension", "Junction",
+                        "Length of the bridge's tangents, 1 the natural one (the gap's chord): lower bends "
+                        "tighter near the gap, higher sweeps further out of each cone (Method Bridge)", 1.0)
         ensure_property(obj, "App::PropertyString", "Status", "Result",
                         "OK, or why the last recompute failed (the shape is then the last good one)", "", read_only=True)
         ensure_property(obj, "App::PropertyInteger", "Samples", "Result",
@@ -41,14 +69,13 @@ class ConeJunction:
         obj.Schema = SCHEMA
 
     def execute(self, obj):
-        from ..core.cone import join_cones
         from ..occ import cone_shape, cone_spec, occ_guard
 
         try:
             first = cone_spec(**_cone_inputs(obj.First, "first"))
             second = cone_spec(**_cone_inputs(obj.Second, "second"))
             tol = obj.Tolerance.Value or None
-            geometry = join_cones(first, second, tol)
+            geometry = join_geometry(first, second, tol, obj.Method, obj.Tension)
             shape = cone_shape(geometry, solid=first.solid)
             # the bridge is an interpolation no validity check sees before it is built: OCC's
             # full check judges it

@@ -186,10 +186,13 @@ class ViewProviderConeJunction(ViewProviderGeneralizedCone):
         return [c for c in (getattr(obj, "First", None), getattr(obj, "Second", None)) if c is not None]
 
     def setEdit(self, vobj, mode=0):
-        return None
+        if mode != 0:
+            return None
+        import FreeCADGui
+        from ..gui.task_junction import TaskPanelJunction
 
-    def doubleClicked(self, vobj):
-        return False
+        FreeCADGui.Control.showDialog(TaskPanelJunction(vobj.Object))
+        return True
 
 
 class ViewProviderBranchedCone(ViewProviderGeneralizedCone):

@@ -191,7 +191,7 @@ def test_junction_of_two_cones(doc):
     first = GenCone.make_cone(Part.makeLine(V(0, 0, 0), V(0, 0, 50)), Part.makeCircle(5.0), doc=doc)
     second = GenCone.make_cone(Part.makeLine(V(20, 0, 80), V(40, 0, 130)), Part.makeCircle(5.0),
                                profile=[(0, 1), (1, 0.6)], doc=doc)
-    junction = GenCone.make_junction(first, second)
+    junction = GenCone.make_junction(first, second, method="Concatenation")
     assert junction.Status == "OK"
     shape = junction.Shape
     check_solid(shape)

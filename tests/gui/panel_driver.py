@@ -400,6 +400,31 @@ def run():
             marks.append([item.foreground(0).color().name(), item.toolTip(0)[:200]])
     step("tree_marks", marks)
 
+    # the junction's panel: a line and a tangent arc joined to a straight cone; the tension
+    # typed in recomputes once after the pause, Cancel restores it
+    import GenCone
+
+    s45 = math.sin(math.pi / 4)
+    bend = Part.Wire([Part.makeLine(V(0, 0, 0), V(0, 0, 40)),
+                      Part.Arc(V(0, 0, 40), V(10 * (1 - s45), 0, 40 + 10 * s45), V(10, 0, 50)).toShape()])
+    a = GenCone.make_cone(bend, Part.makeCircle(3.0), doc=doc, name="Bend")
+    b = GenCone.make_cone(Part.makeLine(V(40, 0, 50), V(80, 0, 50)), Part.makeCircle(4.0), doc=doc, name="Straight")
+    junction = GenCone.make_junction(a, b)
+    natural = junction.Shape.Volume
+    Gui.ActiveDocument.setEdit(junction.Name, 0)
+    wait_for(lambda: widget("junctionTension") is not None)
+    before = counter.count
+    widget("junctionTension", QtGui.QDoubleSpinBox).setValue(0.5)
+    step("junction_recomputes_at_once", counter.count - before)
+    settle(task_cone.LIVE_DELAY_MS / 1000.0 + 0.6)
+    step("junction_recomputes_after_pause", counter.count - before)
+    step("junction_tension", [junction.Tension, junction.Status, junction.Shape.Volume < natural])
+    step("junction_names", [widget("junctionFirstName", QtGui.QLineEdit).text(),
+                            widget("junctionSecondName", QtGui.QLineEdit).text()])
+    press_dialog_button("Cancel")
+    doc.recompute()
+    step("junction_after_cancel", [junction.Tension, abs(junction.Shape.Volume - natural) < 1e-6])
+
     showcase()
 
 

@@ -115,3 +115,11 @@ def test_preferences_give_new_cones_their_defaults_and_have_a_page(panel):
 
 def test_the_help_button_opens_a_shipped_file(panel):
     assert panel["help_file"] is True
+
+
+def test_the_junction_panel_edits_the_tension_with_one_recompute_and_cancel_restores(panel):
+    """A line and a tangent arc joined to a straight cone (the path the old junction refused)."""
+    assert panel["junction_names"] == ["Bend", "Straight"]
+    assert panel["junction_recomputes_at_once"] == 0 and panel["junction_recomputes_after_pause"] == 1
+    assert panel["junction_tension"] == [0.5, "OK", True]
+    assert panel["junction_after_cancel"] == [1.0, True]

@@ -253,7 +253,8 @@ class LawPlot(QtGui.QWidget):
         menu = QtGui.QMenu(self)
         action = menu.addAction("Remove point %d" % (index + 1))
         action.setEnabled(len(self.points) > 2)
-        if menu.exec_(event.globalPos()) is action:
+        run = getattr(menu, "exec", None) or menu.exec_  # PySide6 (FreeCAD 1.x) and PySide2
+        if run(event.globalPos()) is action:
             self.remove_point(index)
 
     # -- drawing ----------------------------------------------------------------------------

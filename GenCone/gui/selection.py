@@ -71,8 +71,16 @@ def kind_of(obj, subs=()):
 
 
 def usable(selection):
-    """True when some selected item can be an input of a cone."""
-    return any(kind_of(s.Object, s.SubElementNames) != "unusable" for s in selection)
+    """True when some selected item may be an input of a cone: edges picked, or an object whose
+    shape has edges and no faces. Cheap (the command's IsActive asks it all the time); the
+    command itself tells the inputs apart (:func:`classify`)."""
+    for sel in selection:
+        shape = getattr(sel.Object, "Shape", None)
+        if shape is None or shape.isNull() or not shape.Edges:
+            continue
+        if any(n.startswith("Edge") for n in sel.SubElementNames) or not shape.Faces:
+            return True
+    return False
 
 
 def classify(selection):

@@ -128,6 +128,11 @@ class Recomputes:
 
     def __init__(self):
         self.count = 0
+        self.busy = []  # whether the panel's busy bar showed as each recompute started
+
+    def slotBeforeRecomputeDocument(self, doc):
+        bar = widget("busy", QtGui.QProgressBar)
+        self.busy.append(bar is not None and bar.isVisible())
 
     def slotRecomputedDocument(self, doc):
         self.count += 1
@@ -268,6 +273,7 @@ def run():
     step("recomputes_right_after_drag", counter.count - before)
     settle(task_cone.LIVE_DELAY_MS / 1000.0 + 0.6)
     step("recomputes_after_pause", counter.count - before)
+    step("busy_on_a_fast_recompute", counter.busy[-1])
     r1 = plot.points[-1][1]
     step("volume_after_drag", [cone.Shape.Volume, math.pi * 25 * 60 * (1 + r1 + r1 * r1) / 3.0])
     # double click adds a point between its neighbours, Delete removes it
@@ -400,9 +406,31 @@ def run():
             marks.append([item.foreground(0).color().name(), item.toolTip(0)[:200]])
     step("tree_marks", marks)
 
+    import GenCone
+
+    # a slow cone (a 120-point 3D spline at Tolerance 1e-6, ~1.2 s): once a recompute has taken
+    # over half a second, the next shows the busy bar
+    wiggle = Part.BSplineCurve()
+    wiggle.interpolate([V(10 * i, 8 * math.sin(i), 6 * math.cos(1.3 * i)) for i in range(120)])
+    bar = Part.makePolygon([V(-2, -1, 0), V(2, -1, 0), V(2, 1, 0), V(-2, 1, 0), V(-2, -1, 0)])
+    slow = GenCone.make_cone(wiggle.toShape(), bar, doc=doc, twist=300, profile=[(0, 1), (0.5, 1.5), (1, 1)],
+                             tolerance=1e-6, name="Slow")
+    Gui.ActiveDocument.setEdit(slow.Name, 0)
+    wait_for(lambda: widget("update", QtGui.QPushButton) is not None)
+    update = widget("update", QtGui.QPushButton)
+    slow.ProfileScale = 0.95
+    update.click()  # ~1.2 s, no bar yet: the panel has not seen a slow recompute
+    first = counter.busy[-1]
+    panel_seconds = task_cone.SLOW_SECONDS
+    slow.ProfileScale = 0.9
+    update.click()
+    step("busy_on_slow_recomputes", [first, counter.busy[-1], panel_seconds])
+    step("busy_hidden_after", widget("busy", QtGui.QProgressBar) is None)
+    press_dialog_button("Cancel")
+    doc.removeObject(slow.Name)
+
     # the junction's panel: a line and a tangent arc joined to a straight cone; the tension
     # typed in recomputes once after the pause, Cancel restores it
-    import GenCone
 
     s45 = math.sin(math.pi / 4)
     bend = Part.Wire([Part.makeLine(V(0, 0, 0), V(0, 0, 40)),

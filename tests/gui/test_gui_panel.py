@@ -123,3 +123,12 @@ def test_the_junction_panel_edits_the_tension_with_one_recompute_and_cancel_rest
     assert panel["junction_recomputes_at_once"] == 0 and panel["junction_recomputes_after_pause"] == 1
     assert panel["junction_tension"] == [0.5, "OK", True]
     assert panel["junction_after_cancel"] == [1.0, True]
+
+
+def test_the_busy_bar_shows_only_once_recomputes_take_over_half_a_second(panel):
+    """A fast cone's recompute shows no bar; a 1.2 s one shows it from the second recompute on
+    (the panel learns from the first), and it is gone afterwards."""
+    assert panel["busy_on_a_fast_recompute"] is False
+    first, second, threshold = panel["busy_on_slow_recomputes"]
+    assert (first, second, threshold) == (False, True, 0.5)
+    assert panel["busy_hidden_after"] is True

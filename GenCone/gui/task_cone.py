@@ -121,7 +121,10 @@ class TaskPanelCone:
         self.remove_edge.setToolTip("Remove the selected edge from the trajectory")
         self.remove_edge.clicked.connect(self.remove_trajectory_edge)
         row("Trajectory", self.trajectory_list,
-            pick_button("trajectory", "Pick the trajectory: a sketch, wire or edges of one object."), self.remove_edge)
+            pick_button("trajectory", "Pick the trajectory: a sketch, wire or edges of one object."),
+            pick_button("edges", "Add edges of the trajectory's object to it (Part Sweep's Add Edge)."),
+            self.remove_edge)
+        self.pick_buttons["edges"].setText("Add…")
 
         self.names = {}
         for role, title, tip in (
@@ -289,7 +292,7 @@ class TaskPanelCone:
             self.note.setText("Select the %s in the 3D view or the tree, then press Done" % role)
             return
         self.picking = None
-        self.pick_buttons[role].setText("Pick…")
+        self.pick_buttons[role].setText("Add…" if role == "edges" else "Pick…")
         for b in self.pick_buttons.values():
             b.setEnabled(True)
         self.note.setText("")
@@ -302,6 +305,9 @@ class TaskPanelCone:
         items = [s for s in selection if kind_of(s.Object, s.SubElementNames) != "unusable"]
         if not items:
             self.note.setText("nothing usable was selected for the %s" % role)
+            return
+        if role == "edges":
+            self.add_edges(items)
             return
         if role == "trajectory":
             first = items[0]
@@ -350,6 +356,30 @@ class TaskPanelCone:
             return
         self.obj = self.doc.getObject(name)
         self.note.setText("")
+
+    def add_edges(self, items):
+        """The selected edges of the trajectory's object, added after its own (an object without
+        picked edges means all of its edges already)."""
+        current = self.obj.Trajectory if self.obj is not None else self.pending["trajectory"]
+        if current is None:
+            self.note.setText("pick a trajectory first, then add edges to it")
+            return
+        base, subs = current if isinstance(current, tuple) else (current, [])
+        subs = [s for s in subs if s]
+        if not subs:
+            self.note.setText("the trajectory is all of %s already" % base.Label)
+            return
+        added = [n for sel in items if sel.Object == base for n in sel.SubElementNames
+                 if n.startswith("Edge") and n not in subs]
+        if not added:
+            self.note.setText("select edges of %s to add them to the trajectory" % base.Label)
+            return
+        if self.obj is None:
+            self.pending["trajectory"] = (base, subs + added)
+        else:
+            self.set_property("Trajectory", (base, subs + added))
+        self.note.setText("added %s to the trajectory" % ", ".join(added))
+        self.refresh()
 
     def remove_trajectory_edge(self):
         obj = self.obj

@@ -237,6 +237,33 @@ def run():
     step("ambiguous_cone", [cone.Trajectory[0].Name, list(cone.Trajectory[1]), cone.Section.Name, cone.Status])
     step("ambiguous_volume", cone.Shape.Volume)
 
+    # edges added to the trajectory with Add…, removed with Remove; Cancel restores the one edge
+    s45 = math.sin(math.pi / 4)
+    two = doc.addObject("Part::Feature", "TwoEdges")
+    two.Shape = Part.Wire([Part.makeLine(V(100, 0, 0), V(100, 0, 40)),
+                           Part.Arc(V(100, 0, 40), V(100 + 20 * (1 - s45), 0, 40 + 20 * s45), V(120, 0, 60)).toShape()])
+    doc.recompute()
+    import GenCone
+
+    partial = GenCone.make_cone((two, ["Edge1"]), Part.makeCircle(2.0), doc=doc, name="Partial")
+    Gui.ActiveDocument.setEdit(partial.Name, 0)
+    wait_for(lambda: widget("pick_edges", QtGui.QPushButton) is not None)
+    add = widget("pick_edges", QtGui.QPushButton)
+    add.click()
+    select(doc, (two, "Edge2"))
+    add.click()
+    settle(task_cone.LIVE_DELAY_MS / 1000.0 + 0.5)
+    step("edges_added", [list(partial.Trajectory[1]), partial.Status,
+                         partial.Shape.Volume / (math.pi * 4 * (40 + 20 * math.pi / 2))])
+    listed = widget("trajectoryList", QtGui.QListWidget)
+    listed.setCurrentRow(0)
+    widget("removeEdge", QtGui.QPushButton).click()
+    step("edges_after_remove", list(partial.Trajectory[1]))
+    press_dialog_button("Cancel")
+    step("edges_after_cancel", list(partial.Trajectory[1]))
+    doc.removeObject(partial.Name)
+    doc.recompute()
+
     # empty selection: the panel collects the inputs; Cancel removes the cone it made
     select(doc)
     Gui.runCommand("GenCone_GeneralizedCone")

@@ -132,3 +132,13 @@ def test_the_busy_bar_shows_only_once_recomputes_take_over_half_a_second(panel):
     first, second, threshold = panel["busy_on_slow_recomputes"]
     assert (first, second, threshold) == (False, True, 0.5)
     assert panel["busy_hidden_after"] is True
+
+
+def test_edges_are_added_and_removed_in_the_panel(panel):
+    """A line and a tangent arc of one object: the cone on the line alone gets the arc added
+    (volume pi r^2 (40 + 20 pi / 2), Pappus on the arc), then loses the line; Cancel restores."""
+    edges, status, ratio = panel["edges_added"]
+    assert edges == ["Edge1", "Edge2"] and status == "OK"
+    assert ratio == pytest.approx(1.0, rel=1e-6)
+    assert panel["edges_after_remove"] == ["Edge2"]
+    assert panel["edges_after_cancel"] == ["Edge1"]

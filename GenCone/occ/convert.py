@@ -26,8 +26,14 @@ def edge_to_nurbs(edge, start=None):
 
     ``start`` (a point) orients it: the result begins at the end of the edge nearer to it.
     """
-    converted = edge.toNurbs().Edges[0]
-    curve = converted.Curve.copy()
+    try:
+        own = edge.Curve
+    except Exception:  # noqa: BLE001 - a curve Part cannot hand out: NurbsConvert below
+        own = None
+    # a B-spline edge is used as it is (OCC's NurbsConvert copies the whole edge; under the
+    # FreeCAD 1.0 GUI its result once had no curve to read for a 120-pole interpolated spline)
+    converted = edge if isinstance(own, Part.BSplineCurve) else edge.toNurbs().Edges[0]
+    curve = (own if converted is edge else converted.Curve).copy()
     first, last = converted.FirstParameter, converted.LastParameter
     if curve.isPeriodic():
         curve.setNotPeriodic()

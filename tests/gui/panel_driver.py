@@ -191,6 +191,7 @@ def run():
     box = doc.addObject("Part::Box", "Box")
     doc.recompute()
     command = commands.CommandGeneralizedCone()
+    step("freecad_version", int(App.Version()[0]))
 
     # IsActive: a solid alone is nothing usable; an empty selection opens the panel
     select(doc, box)

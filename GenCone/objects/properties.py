@@ -29,12 +29,13 @@ def ensure_enumeration(obj, name, group, tooltip, values, default):
 
 
 _MISSING = object()
-#: sys.tracebacklimit before quiet_traceback set it to 0 (None: not set by GenCone)
+#: what quiet_traceback changed, to put back: ("limit", previous sys.tracebacklimit) on 0.20,
+#: ("errors", {observer: was it showing errors}) on 1.x; None when nothing is pending
 _quieted = None
 
 
 class _RecomputeObserver:
-    """Puts ``sys.tracebacklimit`` back once FreeCAD's recompute is over."""
+    """Puts the report back as it was once FreeCAD's recompute is over."""
 
     def slotRecomputedDocument(self, doc):
         restore_traceback_limit()
@@ -47,11 +48,16 @@ def restore_traceback_limit():
     """Undo :func:`quiet_traceback`, if it is pending."""
     import sys
 
+    import FreeCAD
+
     global _quieted
     if _quieted is None:
         return
-    previous, _quieted = _quieted[0], None
-    if sys.__dict__.get("tracebacklimit") == 0:
+    (kind, previous), _quieted = _quieted, None
+    if kind == "errors":
+        for name, shown in previous.items():
+            FreeCAD.Console.SetStatus(name, "Err", shown)
+    elif sys.__dict__.get("tracebacklimit") == 0:
         if previous is _MISSING:
             del sys.tracebacklimit
         else:
@@ -60,14 +66,20 @@ def restore_traceback_limit():
 
 def quiet_traceback():
     """FreeCAD reports an exception leaving a Python feature's ``execute`` with its traceback
-    (``PyTraceBack_Print``, then "<class ...>: message"), and raising is the only way to mark
-    the feature failed (its error overlay, "Recompute failed"): no call marks it otherwise. A
-    bad input or a refused cone is the user's to fix, not a defect, so its report must be the
-    message alone: ``sys.tracebacklimit`` 0 (no frames) until this recompute is over (a
-    document observer's slotRecomputedDocument, make_cone's own recompute or the next
-    execute put the previous value back). Another feature failing later in the same recompute
-    is reported without its frames too (its message stays); GenCone's own defects print
-    theirs before they are raised (:func:`report_failure`)."""
+    (then "<class ...>: message"), and raising is the only way to mark the feature failed
+    (its error overlay, "Recompute failed"): no call marks it otherwise. A bad input or a
+    refused cone is the user's to fix, not a defect, so its report must be the message alone,
+    once. Until this recompute is over (a document observer's slotRecomputedDocument,
+    make_cone's own recompute or the next execute put things back):
+
+    - FreeCAD 0.20 prints the exception's line and nothing else: ``sys.tracebacklimit`` 0, so
+      it has no frames (another feature failing later in the same recompute loses its frames
+      too, not its message);
+    - FreeCAD 1.x prints that line for developers, then its own "<label>: <message>" once the
+      recompute is over: the console's observers stop showing errors until then (another
+      feature failing later in the same recompute keeps its "<label>: <message>" line).
+
+    GenCone's own defects print their traceback before they are raised (:func:`report_failure`)."""
     import sys
 
     import FreeCAD
@@ -76,8 +88,15 @@ def quiet_traceback():
     if _observer is None:
         _observer = _RecomputeObserver()
         FreeCAD.addDocumentObserver(_observer)
-    if _quieted is None:
-        _quieted = (sys.__dict__.get("tracebacklimit", _MISSING),)
+    if _quieted is not None:
+        return
+    if int(FreeCAD.Version()[0]) >= 1 and hasattr(FreeCAD.Console, "GetObservers"):
+        names = list(FreeCAD.Console.GetObservers())
+        _quieted = ("errors", {name: bool(FreeCAD.Console.GetStatus(name, "Err")) for name in names})
+        for name in names:
+            FreeCAD.Console.SetStatus(name, "Err", False)
+        return
+    _quieted = ("limit", sys.__dict__.get("tracebacklimit", _MISSING))
     sys.tracebacklimit = 0
 
 

@@ -133,10 +133,8 @@ def test_a_refused_recompute_is_one_line_in_the_report_and_a_defect_keeps_its_tr
     refused, defect = text.split("LIMIT", 1)
     lines = [line for line in refused.splitlines() if "y (the scale) must be >= 0" in line]
     if int(FreeCAD.Version()[0]) >= 1:
-        # FreeCAD 1.x: its own "<label>: <message>" in the report view, and the exception's line
-        # for developers (not shown in the report view)
-        assert sorted(lines) == ["GenCone error: profile point 2 has y=-1: y (the scale) must be >= 0",
-                                 "GeneralizedCone: profile point 2 has y=-1: y (the scale) must be >= 0"], text[-3000:]
+        # FreeCAD 1.x: its own "<label>: <message>" (the exception's line for developers is held back)
+        assert lines == ["GeneralizedCone: profile point 2 has y=-1: y (the scale) must be >= 0"], text[-3000:]
     else:
         assert lines == ["GenCone error: GeneralizedCone: profile point 2 has y=-1: y (the scale) must be >= 0"], text[-3000:]
     assert "Traceback" not in refused

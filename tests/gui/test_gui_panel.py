@@ -105,9 +105,9 @@ def test_a_failure_keeps_the_shape_says_one_line_and_marks_its_place(panel):
     text = panel["report_text"]
     lines = [line.split("  ", 1)[-1] for line in text.splitlines() if "the section reaches the centre" in line]
     if panel["freecad_version"] >= 1:
-        # FreeCAD 1.x prints its own "<label>: <message>" and, for every Python feature that
-        # fails, the exception's line for developers (notifier pyException)
-        assert sorted(line.split(": local-overlap")[0] for line in lines) == ["Bent", "pyException: GenCone error"], text
+        # FreeCAD 1.x prints its own "<label>: <message>" (the exception's line for developers,
+        # "pyException: ...", is held back)
+        assert [line.split(": local-overlap")[0] for line in lines] == ["Bent"], text
     else:
         assert [line.split(": local-overlap")[0] for line in lines] == ["GenCone error: Bent"], text
     assert "Traceback" not in text

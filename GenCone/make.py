@@ -339,3 +339,95 @@ def check(obj=None, occ=False, **inputs):
         return findings + [Finding(OCC_RULE, "there is no shape to check: recompute the object first")]
     return findings + [Finding(OCC_RULE, "%s; the shape may fail booleans, fillets or STEP export: please report "
                                          "it with this file" % problem) for problem in occ_problems(shape)]
+
+
+def _chain_curve(points):
+    """A smooth curve through a chain's node points: a line for two, else the C2 cubic
+    B-spline through them (chord-length parameters); with the arc-length fraction at each."""
+    vectors = [FreeCAD.Vector(*map(float, p)) for p in points]
+    if len(vectors) == 2:
+        edge = Part.makeLine(vectors[0], vectors[1])
+        return edge, [0.0, 1.0]
+    curve = Part.BSplineCurve()
+    curve.interpolate(vectors)
+    edge = curve.toShape()
+    length = edge.Length
+    fractions = [0.0]
+    for v in vectors[1:-1]:
+        u = curve.parameter(v)
+        fractions.append(curve.length(curve.FirstParameter, u) / length)
+    fractions.append(1.0)
+    return edge, fractions
+
+
+def _radius_profile(fractions, radii, scale):
+    """The branch's profile from its nodes' radii: a constant where they agree, else the curve
+    (x = arc-length fraction, y = radius / scale) through them, cubic (x(t) = t, so it goes
+    forward) unless the cubic would dip below 0 near a radius 0 (then straight between)."""
+    ys = [float(r) / scale for r in radii]
+    if max(ys) - min(ys) <= 1e-12 * max(1.0, max(ys)):
+        return ys[0]
+    pts = [FreeCAD.Vector(x, y, 0.0) for x, y in zip(fractions, ys)]
+    if len(pts) > 2:
+        curve = Part.BSplineCurve()
+        curve.interpolate(pts, Parameters=list(fractions))
+        edge = curve.toShape()
+        if min(p.y for p in edge.discretize(400)) >= -1e-12:
+            return edge
+    return Part.makePolygon(pts)
+
+
+def import_skeleton(path, doc=None, section=None, tolerance=0.001, name=None):
+    """Read a skeleton graph file (``nodes``: x y z per line, ``edges``: i j per line, 0-based,
+    ``radii``: one per node; see :mod:`GenCone.core.skeleton`) and make a BranchedCone of it:
+    each chain of valence-2 nodes is one branch along the C2 cubic through its nodes, the node
+    radii its profile (a circle of radius 1 scaled by them, or ``section`` scaled so), every
+    node of valence 3 a junction, every leaf a cap, or a point where its radius is 0. A bad
+    file raises :class:`GenCone.core.skeleton.SkeletonError` naming the line; nothing is added
+    then. Returns the BranchedCone (its branches are one Part feature each)."""
+    import os
+
+    from .core.skeleton import chains, parse
+
+    with open(path) as f:
+        skel = parse(f.read(), os.path.basename(path))
+    runs = chains(skel)
+    edges, profiles = [], []
+    for run in runs:
+        edge, fractions = _chain_curve(skel.nodes[run])
+        edges.append(edge)
+        profiles.append(_radius_profile(fractions, skel.radii[run], 1.0))
+    doc = doc or FreeCAD.ActiveDocument or FreeCAD.newDocument()
+    stem = name or os.path.splitext(os.path.basename(path))[0] or "Skeleton"
+    created, holders = [], []
+    profile_objects = []
+    try:
+        for k, (run, edge) in enumerate(zip(runs, edges)):
+            # one object a branch: a link list keeps one entry per object, so the branches'
+            # profiles stay one per entry
+            holder = doc.addObject("Part::Feature", "Branch")
+            holder.Label = "%s branch %d (nodes %d-%d)" % (stem, k + 1, run[0], run[-1])
+            holder.Shape = edge
+            created.append(holder)
+            holders.append(holder)
+        for k, law in enumerate(profiles):
+            if isinstance(law, Part.Shape):
+                feature = doc.addObject("Part::Feature", "Profile")
+                feature.Label = "%s radii %d" % (stem, k + 1)
+                feature.Shape = law
+                created.append(feature)
+                profile_objects.append(feature)
+            else:
+                profile_objects.append(law)
+        circle = section if section is not None else Part.Wire(Part.makeCircle(1.0))
+        tree = make_branched_cone(holders, circle, profiles=profile_objects, doc=doc, tolerance=tolerance,
+                                  name=stem.replace(" ", "_") or "BranchedCone")
+    except Exception:
+        for obj in created:
+            if doc.getObject(obj.Name) is not None:
+                doc.removeObject(obj.Name)
+        raise
+    if FreeCAD.GuiUp:
+        for obj in created:
+            obj.ViewObject.Visibility = False
+    return tree

@@ -190,6 +190,41 @@ class CommandBranchedCone:
             report("Branched cone", str(err))
 
 
+class CommandImportSkeleton:
+    """A skeleton graph file (nodes, edges, radii) as a BranchedCone, from a file dialog."""
+
+    def GetResources(self):
+        return {
+            "Pixmap": resources.icon("GenCone_Branched"),
+            "MenuText": "Import skeleton…",
+            "ToolTip": "Read a skeleton graph file (a 'nodes' block of x y z lines, an 'edges' block of i j node\n"
+                       "indices from 0, a 'radii' block of one radius per node) as a branched cone: each chain of\n"
+                       "nodes a branch, the radii its profile, the nodes where three branches meet junctions.",
+        }
+
+    def IsActive(self):
+        return True
+
+    def Activated(self):
+        from PySide import QtGui
+
+        from ..importer import FILTER
+
+        path, _ = QtGui.QFileDialog.getOpenFileName(FreeCADGui.getMainWindow(), "Import skeleton", "",
+                                                    FILTER + ";;All files (*)")
+        if not path:
+            return
+        doc = FreeCAD.ActiveDocument or FreeCAD.newDocument()
+        doc.openTransaction("Import skeleton")
+        try:
+            FreeCADGui.addModule("GenCone")
+            FreeCADGui.doCommand("tree = GenCone.import_skeleton(%r, doc=App.getDocument(%r))" % (str(path), doc.Name))
+            doc.commitTransaction()
+        except Exception as err:
+            doc.abortTransaction()
+            report("Import skeleton", str(err))
+
+
 def gencone_objects(selection):
     """The GeneralizedCone, ConeJunction and BranchedCone objects among selected objects."""
     return [o for o in selection if getattr(getattr(o, "Proxy", None), "Type", None)
@@ -243,5 +278,7 @@ FreeCADGui.addCommand("GenCone_GeneralizedCone", CommandGeneralizedCone())
 FreeCADGui.addCommand("GenCone_ConeJunction", CommandConeJunction())
 FreeCADGui.addCommand("GenCone_BranchedCone", CommandBranchedCone())
 FreeCADGui.addCommand("GenCone_CheckWithOCC", CommandCheckWithOCC())
+FreeCADGui.addCommand("GenCone_ImportSkeleton", CommandImportSkeleton())
 
-COMMANDS = ["GenCone_GeneralizedCone", "GenCone_ConeJunction", "GenCone_BranchedCone", "GenCone_CheckWithOCC"]
+COMMANDS = ["GenCone_GeneralizedCone", "GenCone_ConeJunction", "GenCone_BranchedCone", "GenCone_ImportSkeleton",
+            "GenCone_CheckWithOCC"]

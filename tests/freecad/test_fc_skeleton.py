@@ -149,3 +149,14 @@ def test_freecad_registers_the_skeleton_file_type_from_the_installed_addon(tmp_p
                          env=env, timeout=240).stdout
     line = [l for l in out.splitlines() if "TYPES" in l]
     assert line and line[0].count("GenCone.importer") == 2, out[-2000:]
+
+
+def test_a_node_of_four_branches_is_refused_naming_it_and_adds_nothing(tmp_path, doc):
+    """Valence 4 and more is the next junction issue: until then a clear error at the node."""
+    path = str(tmp_path / "cross.skel")
+    with open(path, "w") as f:
+        f.write("nodes\n0 0 0\n0 0 20\n15 0 30\n-15 0 30\n0 15 30\nedges\n0 1\n1 2\n1 3\n1 4\nradii\n2\n2\n1.5\n1.5\n1.5\n")
+    before = len(doc.Objects)
+    with pytest.raises(GenCone.InputError, match=r"4 branch ends meet at the node at \(0, 0, 20\)"):
+        GenCone.import_skeleton(path, doc=doc)
+    assert len(doc.Objects) == before

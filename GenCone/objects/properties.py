@@ -90,6 +90,12 @@ def quiet_traceback():
         FreeCAD.addDocumentObserver(_observer)
     if _quieted is not None:
         return
+    if FreeCAD.GuiUp:
+        # and in any case once the GUI's event loop runs again: a recompute of one object
+        # (obj.recompute()) ends without slotRecomputedDocument
+        from PySide import QtCore
+
+        QtCore.QTimer.singleShot(0, restore_traceback_limit)
     if int(FreeCAD.Version()[0]) >= 1 and hasattr(FreeCAD.Console, "GetObservers"):
         names = list(FreeCAD.Console.GetObservers())
         _quieted = ("errors", {name: bool(FreeCAD.Console.GetStatus(name, "Err")) for name in names})

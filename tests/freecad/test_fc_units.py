@@ -113,10 +113,24 @@ FreeCAD.Console.PrintError("LIMIT " + str(sys.__dict__.get("tracebacklimit", "un
 def boom(*a):
     raise RuntimeError("a defect")
 import GenCone.occ
+original = GenCone.occ.build_shape
 GenCone.occ.build_shape = boom
 cone.ProfilePoints = [FreeCAD.Vector(0, 1, 0), FreeCAD.Vector(0.5, 1, 0), FreeCAD.Vector(1, 2, 0)]
 doc.recompute()
 FreeCAD.Console.PrintError("STATUS " + cone.Status + "\n")
+# a recompute of the object alone (no document recompute to end): the next GenCone recompute
+# puts the report back, and errors show again
+import GenCone.objects.properties as props
+GenCone.occ.build_shape = original
+cone.ProfilePoints = [FreeCAD.Vector(0, 1, 0), FreeCAD.Vector(0.5, -2, 0), FreeCAD.Vector(1, 2, 0)]
+try:
+    cone.recompute()
+except Exception:
+    pass
+cone.ProfilePoints = [FreeCAD.Vector(0, 1, 0), FreeCAD.Vector(0.5, 1, 0), FreeCAD.Vector(1, 2, 0)]
+doc.recompute()
+FreeCAD.Console.PrintError("AFTER " + cone.Status + " " + str(props._quieted) + "\n")
+FreeCAD.Console.PrintError("VISIBLE ERROR\n")
 """
 
 
@@ -141,3 +155,4 @@ def test_a_refused_recompute_is_one_line_in_the_report_and_a_defect_keeps_its_tr
     assert "LIMIT unset" in text
     assert "Traceback" in defect and "RuntimeError: a defect" in defect
     assert "STATUS GenCone defect: unexpected RuntimeError (a defect)" in defect
+    assert "AFTER OK None" in defect and "VISIBLE ERROR" in defect

@@ -361,12 +361,16 @@ def _chain_curve(points):
 
 
 def _radius_profile(fractions, radii, scale):
-    """The branch's profile from its nodes' radii: a constant where they agree, else the curve
+    """The branch's profile from its nodes' radii: a constant where they agree, a straight law
+    where they change linearly with the arc length, else the curve
     (x = arc-length fraction, y = radius / scale) through them, cubic (x(t) = t, so it goes
     forward) unless the cubic would dip below 0 near a radius 0 (then straight between)."""
     ys = [float(r) / scale for r in radii]
     if max(ys) - min(ys) <= 1e-12 * max(1.0, max(ys)):
         return ys[0]
+    slope = (ys[-1] - ys[0]) / (fractions[-1] - fractions[0])
+    if all(abs(ys[0] + slope * (x - fractions[0]) - y) <= 1e-9 * max(1.0, max(ys)) for x, y in zip(fractions, ys)):
+        return [(0.0, ys[0]), (1.0, ys[-1])]  # radii changing linearly along the branch: one straight law
     pts = [FreeCAD.Vector(x, y, 0.0) for x, y in zip(fractions, ys)]
     if len(pts) > 2:
         curve = Part.BSplineCurve()

@@ -415,7 +415,7 @@ def test_make_branched_cone_leaves_nothing_on_bad_input(doc):
     assert len(doc.Objects) == before
 
 
-@pytest.mark.parametrize("name", ["y_fitting", "small_tree", "vessel_fork", "y_3d"])
+@pytest.mark.parametrize("name", ["y_fitting", "small_tree", "vessel_fork", "y_3d", "plant"])
 def test_the_branched_examples(name):
     """The README's branched examples (examples/): built from one sketch each, valid, OCC's check
     clean, smooth off their caps."""
@@ -430,8 +430,12 @@ def test_the_branched_examples(name):
         creases = [s.angle for s in found if s.angle >= 1.0]
         print("%s: %d junctions, %d faces, smooth seams max %.3g rad, %d creases, volume %.6g" % (
             name, obj.Junctions, len(obj.Shape.Faces), max(smooth), len(creases), obj.Shape.Volume))
-        # (a cap meets its cone at a right angle to the cone's normal error, within AngularTolerance, 1e-4)
-        assert max(smooth) < 1e-9 and all(abs(a - math.pi / 2) < 1e-4 for a in creases)
+        # (a cap meets its cone at a right angle to the cone's normal error, within AngularTolerance,
+        # 1e-4; the plant's branches taper, radius slope up to 0.6 / 26 at a twig's end: their caps
+        # meet them at pi/2 less the cone's half angle, atan(0.6 / 26) = 0.023)
+        slack = {"plant": math.atan(0.6 / 26) + 1e-4}.get(name, 1e-4)
+        assert max(smooth) < 1e-9 and all(abs(a - math.pi / 2) < slack for a in creases)
+        assert len(creases) == {"plant": 5}.get(name, len(creases))
     finally:
         FreeCAD.closeDocument(document.Name)
 

@@ -160,3 +160,20 @@ def test_a_node_of_four_branches_is_refused_naming_it_and_adds_nothing(tmp_path,
     with pytest.raises(GenCone.InputError, match=r"4 branch ends meet at the node at \(0, 0, 20\)"):
         GenCone.import_skeleton(path, doc=doc)
     assert len(doc.Objects) == before
+
+
+def test_radii_changing_linearly_along_a_branch_make_one_straight_law(tmp_path, doc):
+    """Evenly spaced nodes on a line with radii 3, 2.5, 2: the trunk's profile is the two-point
+    law (0, 3) -> (1, 2), not a cubic through three points; the other branches keep one radius
+    (a scale)."""
+    path = str(tmp_path / "taper.skel")
+    with open(path, "w") as f:
+        f.write("nodes\n0 0 0\n0 0 20\n0 0 40\n12 0 56\n-12 0 56\nedges\n0 1\n1 2\n2 3\n2 4\nradii\n3\n2.5\n2\n2\n2\n")
+    tree = GenCone.import_skeleton(path, doc=doc)
+    assert tree.Status == "OK"
+    counts = list(tree.ProfilePointCounts)
+    points = [(v.x, v.y) for v in tree.ProfilePoints]
+    trunk = [k for k, (base, _) in enumerate(tree.Branches) if "nodes 0-2" in base.Label or "nodes 2-0" in base.Label]
+    assert len(trunk) == 1 and counts[trunk[0]] == 2
+    start = sum(counts[:trunk[0]])
+    assert sorted(points[start:start + 2]) == [(0.0, 3.0), (1.0, 2.0)]

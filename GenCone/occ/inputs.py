@@ -24,12 +24,20 @@ def is_point_list(value):
         return False
 
 
+def _xy_points(value):
+    """True for one law's points: (x, y) pairs of numbers or vectors (a list of such lists is
+    one law per entry)."""
+    if not is_point_list(value) or not len(value):
+        return False
+    return all(hasattr(p, "x") or (len(p) == 2 and all(is_number(c) for c in p)) for p in value)
+
+
 def per_entry(value, count, what):
     """``value`` as one per entry of ``count`` (the branches of a branched cone): a list or tuple
     holds one per entry, unless it is (x, y) points or an (object, sub-names) pair, which are
     one value for all; InputError naming ``what`` when a list has another length."""
     linked = isinstance(value, tuple) and len(value) == 2 and hasattr(value[0], "Document")
-    if isinstance(value, (list, tuple)) and not linked and not is_point_list(value):
+    if isinstance(value, (list, tuple)) and not linked and not _xy_points(value):
         if len(value) != count:
             raise InputError("give one %s for all branches or one per branch: %d branches, %d %ss"
                              % (what, count, len(value), what))

@@ -116,6 +116,7 @@ def report_failure(obj, err):
 
     from ..core.errors import GenConeError
 
+    restore_traceback_limit()  # an earlier failure in this recompute must not hide this one's report
     if not isinstance(err, GenConeError):
         # a defect: its traceback is what a bug report needs
         FreeCAD.Console.PrintError("".join(traceback.format_exception(type(err), err, err.__traceback__)))
@@ -128,8 +129,8 @@ def report_failure(obj, err):
 def recompute_error(obj, err):
     """What ``execute`` raises for ``err`` (a :class:`GenConeError` from :func:`report_failure`):
     FreeCAD marks the feature failed and the report view shows one line without a traceback,
-    "GenCone error: <label>: <message>" (FreeCAD 0.20) or "<label>: <message>" (1.x). ``err`` itself (with its findings) stays for
-    make_cone to raise to the script."""
+    "GenCone error: <label>: <message>" (FreeCAD 0.20) or "<label>: <message>" (1.x). ``err``
+    itself (with its findings) stays for make_cone to raise to the script."""
     from ..core.errors import FeatureError
 
     import FreeCAD

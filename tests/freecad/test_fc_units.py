@@ -131,6 +131,13 @@ cone.ProfilePoints = [FreeCAD.Vector(0, 1, 0), FreeCAD.Vector(0.5, 1, 0), FreeCA
 doc.recompute()
 FreeCAD.Console.PrintError("AFTER " + cone.Status + " " + str(props._quieted) + "\n")
 FreeCAD.Console.PrintError("VISIBLE ERROR\n")
+# a refusal and a defect in one recompute: the defect's traceback still shows
+second = GenCone.make_cone(axis, circle, doc=doc, name="Second")
+GenCone.occ.build_shape = boom
+cone.ProfilePoints = [FreeCAD.Vector(0, 1, 0), FreeCAD.Vector(0.5, -1, 0), FreeCAD.Vector(1, 2, 0)]
+second.ProfileScale = 0.5
+doc.recompute()
+FreeCAD.Console.PrintError("BOTH " + second.Status[:14] + "\n")
 """
 
 
@@ -156,3 +163,5 @@ def test_a_refused_recompute_is_one_line_in_the_report_and_a_defect_keeps_its_tr
     assert "Traceback" in defect and "RuntimeError: a defect" in defect
     assert "STATUS GenCone defect: unexpected RuntimeError (a defect)" in defect
     assert "AFTER OK None" in defect and "VISIBLE ERROR" in defect
+    both = defect.split("VISIBLE ERROR", 1)[1]
+    assert "Traceback" in both and "RuntimeError: a defect" in both and "BOTH GenCone defect" in both, both[-3000:]

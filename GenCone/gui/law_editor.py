@@ -18,15 +18,12 @@ LAWS = ("Profile", "Twist", "Profile 2", "Profile 3", "Orientation about N", "Or
 
 def trajectory_length(obj):
     """The length of the cone's trajectory (its picked edges, or the whole object), 1 if none."""
+    from ..occ.inputs import trajectory_length as length_of
+
     if obj.Trajectory is None:
         return 1.0
     base, subs = obj.Trajectory
-    subs = [s for s in subs if s]
-    try:
-        edges = [base.Shape.getElement(s) for s in subs] if subs else base.Shape.Edges
-        return float(sum(e.Length for e in edges)) or 1.0
-    except Exception:  # noqa: BLE001 - a broken link: the recompute says so
-        return 1.0
+    return length_of((base, list(subs))) or 1.0
 
 
 def _xy(vectors):

@@ -81,6 +81,17 @@ def profile_law(profile, length=None):
     return CurveProfile(planar_local_curves(value, "profile"), length)
 
 
+def trajectory_length(trajectory):
+    """The length (mm) of a trajectory as make_cone takes it (an object, an (object, sub-names)
+    link or a shape), None when it cannot be read (cone_spec then names what is wrong)."""
+    from .convert import shape_of
+
+    try:
+        return float(sum(e.Length for e in shape_of(trajectory).Edges))
+    except Exception:  # noqa: BLE001 - a bad trajectory: cone_spec names it
+        return None
+
+
 def fitting_units(profiles, trajectory=None):
     """The ProfileUnits that fit profile curves as drawn: "Length" when one of them (a sketch,
     edge or wire; point lists are numbers a script chose, they stay "Fraction") reaches beyond
@@ -88,14 +99,7 @@ def fitting_units(profiles, trajectory=None):
     (a profile sketched beside the part at its own size), else "Fraction". Bad profiles give
     "Fraction" (the recompute then names what is wrong with them, and suggests Length where
     their x looks like millimetres)."""
-    length = None
-    if trajectory is not None:
-        try:
-            from .convert import shape_of
-
-            length = float(sum(e.Length for e in shape_of(trajectory).Edges))
-        except Exception:  # noqa: BLE001 - a bad trajectory: cone_spec names it
-            length = None
+    length = None if trajectory is None else trajectory_length(trajectory)
     for profile in profiles:
         kind, value = law_input(profile)
         if kind != "curve":

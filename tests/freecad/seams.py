@@ -175,6 +175,20 @@ def plane_crease(name, point, normal, **kw):
     return Crease(name, lambda p: abs((p - p0).dot(n)), **kw)
 
 
+def gap_of(shape, seams_found):
+    """The largest distance from points of each seam's edge (12 a seam) to the surfaces of the
+    faces on its sides (projected by OCC): how far the faces part along their shared edges."""
+    gap = 0.0
+    for seam in seams_found:
+        edge = shape.Edges[seam.edge]
+        for k in range(1, 101, 9):
+            point = edge.valueAt(edge.FirstParameter + k * (edge.LastParameter - edge.FirstParameter) / 101)
+            for i in set(seam.faces):
+                surface = shape.Faces[i].Surface
+                gap = max(gap, (surface.value(*surface.parameter(point)) - point).Length)
+    return gap
+
+
 def nearest_on_edges(edges, point):
     """(distance, arc length from the start of ``edges`` taken in order, total length) of the
     point of the chain of ``edges`` nearest ``point`` (OCC's projection on each edge's curve,

@@ -89,18 +89,6 @@ def leaf_caps(branches, shape):
     return leaves
 
 
-def gap_of(shape, found):
-    gap = 0.0
-    for seam in found:
-        edge = shape.Edges[seam.edge]
-        for k in range(1, 101, 9):
-            point = edge.valueAt(edge.FirstParameter + k * (edge.LastParameter - edge.FirstParameter) / 101)
-            for i in set(seam.faces):
-                surface = shape.Faces[i].Surface
-                gap = max(gap, (surface.value(*surface.parameter(point)) - point).Length)
-    return gap
-
-
 @pytest.mark.parametrize("name", list(TREES))
 def test_a_branched_cone_is_one_valid_g1_solid(name):
     make, radius = TREES[name]
@@ -120,7 +108,7 @@ def test_a_branched_cone_is_one_valid_g1_solid(name):
                      for leaf in leaves for r in set(radii))
         (creases if on_cap else smooth).append(s)
     worst = max(s.angle for s in smooth)
-    gap = gap_of(solid, found)
+    gap = seams.gap_of(solid, found)
     mesh = MeshPart.meshFromShape(Shape=solid, LinearDeflection=0.005)
     coarse = MeshPart.meshFromShape(Shape=solid, LinearDeflection=0.02)
     fills = [f for j in report["junctions"].values() for f in (j.fills or [])]

@@ -75,14 +75,7 @@ def test_a_57_node_skeleton_is_one_valid_g1_solid(tmp_path, doc):
     found = seams.seam_angles(shape, samples=100)
     smooth = [s for s in found if s.angle < 0.5]
     creases = [s for s in found if s.angle >= 0.5]
-    gap = 0.0
-    for s in found:
-        edge = shape.Edges[s.edge]
-        for k in range(1, 101, 9):
-            point = edge.valueAt(edge.FirstParameter + k * (edge.LastParameter - edge.FirstParameter) / 101)
-            for i in set(s.faces):
-                surface = shape.Faces[i].Surface
-                gap = max(gap, (surface.value(*surface.parameter(point)) - point).Length)
+    gap = seams.gap_of(shape, found)
     mesh = MeshPart.meshFromShape(Shape=shape, LinearDeflection=0.005)
     print("\n[skeleton] %.2f s: %d nodes, %d branches, %d junctions: %d seams, smooth max %.3g rad, %d cap creases; max gap "
           "%.3g mm; valid, OCC check clean; volume %.4f (mesh %.4f)" % (

@@ -78,19 +78,6 @@ def select(doc, *objs):
     QtGui.QApplication.processEvents()
 
 
-def panel():
-    dialog = Gui.Control.activeDialog()
-    return getattr(Gui.Control, "activeTaskDialog", lambda: None)() if dialog else None
-
-
-def current_panel():
-    """The open TaskPanelCone (the driver keeps a reference when it opens one)."""
-    return STATE.get("panel")
-
-
-STATE = {}
-
-
 def widget(name, cls=QtGui.QWidget):
     """The visible widget of that name (a closed panel's widgets may linger, hidden)."""
     found = [w for w in Gui.getMainWindow().findChildren(cls, name) if w.isVisible()]
@@ -357,7 +344,6 @@ def run():
     arc = sketch(doc, "Arc", [Part.ArcOfCircle(Part.Circle(V(60, 0, 0), V(0, 0, 1), 60), 1.5707963, 3.1415926)], XZ)
     small = sketch(doc, "Small", [Part.Circle(V(0, 0, 0), V(0, 0, 1), 8)])
     doc.recompute()
-    import GenCone
 
     bent = GenCone.make_cone(arc, small, doc=doc, name="Bent")
     good_volume = bent.Shape.Volume
@@ -427,14 +413,12 @@ def run():
     step("preferences_page", found)
     step("help_file", os.path.exists(task_cone.help_url().toLocalFile()))
     # the tree's mark of the failed cone, as FreeCAD draws it
-    tree = [t for t in mw.findChildren(QtGui.QTreeWidget) if t.isVisible() or True]
+    tree = mw.findChildren(QtGui.QTreeWidget)
     marks = []
     for t in tree:
         for item in t.findItems("Bent", QtCore.Qt.MatchRecursive | QtCore.Qt.MatchExactly):
             marks.append([item.foreground(0).color().name(), item.toolTip(0)[:200]])
     step("tree_marks", marks)
-
-    import GenCone
 
     # a slow cone (a 120-point 3D spline at Tolerance 1e-6, ~1.2 s): once a recompute has taken
     # over half a second, the next shows the busy bar

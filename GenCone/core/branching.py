@@ -1,4 +1,5 @@
-"""Y junctions of a branched cone (thesis VII.3.2.1), pure numpy.
+"""Junctions of a branched cone (thesis VII.3.2.1 and VII.3.3), pure numpy: Y junctions, and
+nodes of any valence through :func:`junction_faces`.
 
 At a node three branch cones stop at their *limit sections* S_k (placed by :func:`limit_distances`).
 Each limit section is cut into two *half-sections* at its highest and lowest points across the
@@ -64,6 +65,10 @@ PLANAR_RTOL = 1e-9
 #: makes thin corners.
 TILTS = (np.pi / 6, np.pi / 12, np.pi / 24)
 TILT = TILTS[0]
+#: hull facets of a node's directions whose normals are closer than this are one hole (a
+#: polygon, not a fan of thin triangles): four branches nearly in one plane make the Y
+#: junction's two holes with four sides, not a sliver tetrahedron whose cuts crowd together
+MERGE_ANGLE = np.radians(20.0)
 
 
 @dataclass
@@ -84,8 +89,10 @@ class JunctionEnd:
 @dataclass
 class Junction:
     """The junction's faces: ``bridges`` as (degree along the section, knots, poles (n, 4, 3))
-    with t from one limit section to the next, the ends they join (``pairs``), and the two
-    planar ``holes`` (above and below the plane), each three cubic Bezier curves (4, 3) in turn."""
+    with t from one limit section to the next, the ends they join (``pairs``), and the
+    ``holes``, each its boundary's Bezier curves in turn: the planar junction's two (above and
+    below the plane, three cubics each), the general junction's one per face of
+    :func:`junction_faces` (``faces``), each filled by ``fills``."""
 
     bridges: List[Tuple[int, np.ndarray, np.ndarray]]
     pairs: List[Tuple[int, int]]
@@ -93,6 +100,7 @@ class Junction:
     normal: np.ndarray
     fills: list = None  # the general junction's hole fills (GenCone.core.g1.fill.HoleFill), None: planar holes
     tilt: float = 0.0  # the general junction's tilt at the holes' corners (rad)
+    faces: list = None  # the general junction's holes as hull faces (junction_faces)
 
 
 def _two_periods(row):
@@ -144,20 +152,7 @@ def snapped_extremes(row, center, normal, share=None):
     the bridges' G1 with their cones, exact to 1e-14 rad elsewhere, lost 1e-10 rad there, and
     the hole fill's corner compatibility 6e-9. The general junction's corners need no
     particular point of the section (the planar one's do: it does not snap)."""
-    share = SNAP if share is None else share
-    a, b = row.domain
-    knots = np.unique(row.knots[(row.knots >= a) & (row.knots <= b)])
-    out = []
-    for x in height_extremes(row, center, normal):
-        k = int(np.argmin(np.abs(knots - x)))
-        spans = np.diff(knots)
-        span = spans[min(k, len(spans) - 1)] if x >= knots[k] else spans[max(k - 1, 0)]
-        if abs(knots[k] - x) < share * span:
-            x = float(knots[k])
-            if x >= b:
-                x = a
-        out.append(x)
-    return tuple(out)
+    return tuple(_snap(row, x, share) for x in height_extremes(row, center, normal))
 
 
 def half_sections(end, normal, extremes=None):
@@ -478,12 +473,171 @@ def y_junction(ends, node=None, where="the junction", neighbours=None):
             (where,) + tuple(node) + (count,)))
 
 
+def _facets(points, eps=1e-9):
+    """The facets of the convex hull of a few points (every triple with all points on one side),
+    each as (i, j, l, outward unit normal): brute force, the valence of a node being small. Points
+    in one plane give every triple twice, once for each side."""
+    out = []
+    k = len(points)
+    for i in range(k):
+        for j in range(i + 1, k):
+            for l in range(j + 1, k):
+                n = np.cross(points[j] - points[i], points[l] - points[i])
+                length = np.linalg.norm(n)
+                if length < 1e-12:
+                    continue
+                n = n / length
+                h = (points - points[i]) @ n
+                if np.all(h <= eps):
+                    out.append((i, j, l, n))
+                if np.all(h >= -eps):
+                    out.append((i, j, l, -n))
+    return out
+
+
+def junction_faces(ends):
+    """The holes of a junction as faces of the convex hull of its branches' directions (thesis
+    VII.3.3's generalisation: its three-branch junction has two triangular holes, its sketches
+    of more branches a hole between every three neighbours): [(vertices, normal)], the vertices
+    (indices into ``ends``) counter-clockwise round the face's outward unit normal. Each hull
+    edge (two branches next to each other) is a bridge, each face a hole, each branch's section
+    cut once per face round it.
+
+    Three branches always make one triangle seen from both sides (the normal of the plane of
+    the tangents, :func:`junction_normal`, as the Y junction has always used); more branches
+    in one plane (or nearly: facets within MERGE_ANGLE of each other are one face) make one
+    polygon seen from both sides, the Y junction's two holes with more sides; others a closed
+    polyhedron (the six directions of a cube: an octahedron, eight triangular holes)."""
+    outs = np.array([e.out for e in ends], float)
+    outs /= np.linalg.norm(outs, axis=1, keepdims=True)
+    k = len(outs)
+
+    def ccw(vertices, normal):
+        c = outs[list(vertices)].mean(axis=0)
+        e1 = outs[vertices[0]] - c
+        e1 -= (e1 @ normal) * normal
+        if np.linalg.norm(e1) < 1e-12:
+            e1 = np.cross(normal, [1.0, 0, 0]) if abs(normal[0]) < 0.9 else np.cross(normal, [0, 1.0, 0])
+        e1 /= np.linalg.norm(e1)
+        e2 = np.cross(normal, e1)
+        return tuple(sorted(vertices, key=lambda v: float(np.arctan2((outs[v] - c) @ e2, (outs[v] - c) @ e1))))
+
+    if k == 3:
+        n = junction_normal(ends)
+        order = ccw((0, 1, 2), n)
+        return [(order, n), (order[::-1], -n)]
+    facets = _facets(outs)
+    group = list(range(len(facets)))
+
+    def find(a):
+        while group[a] != a:
+            group[a] = group[group[a]]
+            a = group[a]
+        return a
+
+    for a in range(len(facets)):
+        for b in range(a + 1, len(facets)):
+            shared = len(set(facets[a][:3]) & set(facets[b][:3]))
+            if shared >= 2 and facets[a][3] @ facets[b][3] > np.cos(MERGE_ANGLE):
+                group[find(a)] = find(b)
+    faces = {}
+    for a, f in enumerate(facets):
+        vertices, normal = faces.setdefault(find(a), (set(), np.zeros(3)))
+        vertices.update(f[:3])
+        faces[find(a)] = (vertices, normal + f[3])
+    out = []
+    for vertices, normal in faces.values():
+        normal = normal / np.linalg.norm(normal)
+        out.append((ccw(tuple(sorted(vertices)), normal), normal))
+    return out
+
+
+def _snap(row, x, share=None):
+    """The section parameter x moved onto the row's nearest knot when within ``share`` (SNAP) of
+    the knot span from it (see :func:`snapped_extremes`)."""
+    share = SNAP if share is None else share
+    a, b = row.domain
+    knots = np.unique(row.knots[(row.knots >= a) & (row.knots <= b)])
+    k = int(np.argmin(np.abs(knots - x)))
+    spans = np.diff(knots)
+    span = spans[min(k, len(spans) - 1)] if x >= knots[k] else spans[max(k - 1, 0)]
+    if abs(knots[k] - x) < share * span:
+        x = float(knots[k])
+        if x >= b:
+            x = a
+    return x
+
+
+def _parts(ends, faces, label):
+    """Each hull edge's bridge ends: {(k, j): (F0, F1, part of k, part of j)} with the bridge
+    from branch k to branch j (k before j in face F0's cycle), its side at s = 0 in hole F0 and
+    at s = 1 in hole F1, and each part (curve, cross field, (x0, x1)) the arc of its limit
+    section from its cut for F0 (the section's highest point along F0's normal, snapped) to its
+    cut for F1, the arc facing the other branch and holding no other cut."""
+    cut = {}
+    for f, (vertices, normal) in enumerate(faces):
+        for v in vertices:
+            e = ends[v]
+            side = normal - (normal @ e.out) * e.out
+            if np.linalg.norm(side) < np.sin(np.radians(5.0)):
+                raise ValidityError("%s cannot be closed: one of its holes faces along a branch (the branches "
+                                    "leave the node on one side of it): spread them" % label)
+            cut[v, f] = _snap(e.row, height_extremes(e.row, e.center, side / np.linalg.norm(side))[0])
+    edges = {}
+    for f, (vertices, _) in enumerate(faces):
+        for i, k in enumerate(vertices):
+            j = vertices[(i + 1) % len(vertices)]
+            key = (min(k, j), max(k, j))
+            if key in edges:
+                edges[key] = edges[key] + (f,)
+            else:
+                edges[key] = ((k, j), f)
+    out = {}
+    for key, value in edges.items():
+        if len(value) != 3:
+            raise ValueError("GenCone defect: the junction's hull edge %s has %d faces" % (key, len(value) - 1))
+        (k, j), f0, f1 = value
+        parts = []
+        for v, w in ((k, j), (j, k)):
+            e = ends[v]
+            a, b = e.row.domain
+            period = b - a
+            x0, x1 = cut[v, f0], cut[v, f1]
+            others = [cut[v, f] for f in range(len(faces)) if (v, f) in cut and f not in (f0, f1)]
+            forward = (x1 - x0) % period
+            # the forward arc x0 -> x1 holds no other cut, or the backward one
+            fwd_free = all((y - x0) % period >= forward for y in others)
+            bwd_free = all((y - x1) % period >= period - forward for y in others)
+            if others:
+                if fwd_free == bwd_free:
+                    raise ValidityError("%s cannot be closed: the cuts of a limit section for its holes are not in "
+                                        "the order of the holes round its branch (a section too far from round for "
+                                        "this node)" % label)
+                reverse = not fwd_free
+            else:  # two holes (branches round one plane): the arc on the other branch's side
+                row2, _ = _two_periods(e.row)
+                mid_f = row2(np.array([x0 + 0.5 * forward]))[0]
+                mid_b = row2(np.array([x1 + 0.5 * (period - forward)]))[0]
+                toward = ends[w].out - (ends[w].out @ e.out) * e.out
+                reverse = float((mid_b - mid_f) @ toward) > 0
+            row2, _ = _two_periods(e.row)
+            cross2, _ = _two_periods(e.cross)
+            lo, hi = (x0, x0 + forward) if not reverse else (x1, x1 + period - forward)
+            curves = tuple(_unit_domain(splines.piece(c, lo, hi), reverse) for c in (row2, cross2))
+            parts.append((curves[0], curves[1], (x0, x1)))
+        out[k, j] = (f0, f1, parts[0], parts[1])
+    return out
+
+
 def y_junction_at(ends, node=None, where="the junction", tilt=None):
-    """The general Y junction of three :class:`JunctionEnd` s (any directions, any sections round
-    their branches, each end with ``cross2``): half-sections at the highest and lowest points
-    across the plane of the tangents (:func:`junction_normal`; moved onto a knot next to them,
-    :func:`snapped_extremes`), quintic bridges between
-    neighbours and each triangular hole filled by :func:`GenCone.core.g1.fill.fill_hole`.
+    """The general junction of k :class:`JunctionEnd` s (any directions, any sections round
+    their branches, each end with ``cross2``): the holes are the faces of the hull of the
+    branches' directions (:func:`junction_faces`; three branches: the two faces of the plane of
+    the tangents, :func:`junction_normal`), each limit section cut at its highest point along
+    each hole's normal (moved onto a knot next to it, :func:`snapped_extremes`), a quintic
+    bridge on every hull edge between the arcs of its two branches' sections that face each
+    other, and each hole filled by :func:`GenCone.core.g1.fill.fill_hole` (as many sides as
+    branches round it).
 
     At a hole's corner (a half-section's end) the two bridges that meet there are turned by
     ``tilt`` (TILT) from their cone's direction toward their own side, so that the hole has a
@@ -498,19 +652,11 @@ def y_junction_at(ends, node=None, where="the junction", tilt=None):
     for e in ends:
         if e.cross2 is None:
             raise ValueError("the general junction needs each cone's second derivative at its limit section")
-    normal = junction_normal(ends)
-    first = ends[0].out - (ends[0].out @ normal) * normal
-    first /= np.linalg.norm(first)
-    side = np.cross(normal, first)
-    angle = [float(np.arctan2(e.out @ side, e.out @ first)) % (2 * np.pi) for e in ends]
-    order = sorted(range(len(ends)), key=lambda k: angle[k])
-    extremes = [snapped_extremes(e.row, e.center, normal) for e in ends]
-    halves = [half_sections(e, normal, x) for e, x in zip(ends, extremes)]
-    pairs = [(k, order[(i + 1) % len(order)]) for i, k in enumerate(order)]
-    bridges = []
+    faces = junction_faces(ends)
+    parts = _parts(ends, faces, label)
+    bridges, pairs, sides = [], [], {}
     one = np.array([0.0, 1.0])
-    for k, j in pairs:
-        (a, a_cross), (b, b_cross) = halves[k][0], halves[j][1]
+    for (k, j), (f0, f1, (a, a_cross, xa), (b, b_cross, xb)) in parts.items():
         a_cross = _reversed_field(a_cross)
         la = bridge_module.default_scale(a, b, a_cross)
         lb = bridge_module.default_scale(a, b, b_cross)
@@ -519,17 +665,23 @@ def y_junction_at(ends, node=None, where="the junction", tilt=None):
         ma = [_tilt(ax[0], da[0], tilt), -_tilt(ax[1], -da[1], tilt)]
         mb = [-_tilt(-bx[0], db[0], tilt), _tilt(-bx[1], -db[1], tilt)]
         # the corners' second derivatives: the cones' own along the bridges' side curves
-        wa = [_acceleration(ends[k], extremes[k][c], la * (ax[c] + ma[c] * da[c])) for c in (0, 1)]
-        wb = [_acceleration(ends[j], extremes[j][c], lb * (bx[c] + mb[c] * db[c])) for c in (0, 1)]
-        bridges.append(bridge_module.bridge(a, a_cross, b, b_cross, la=la, lb=lb, ma=ma, mb=mb,
-                                            second=(wa, wb)))
+        wa = [_acceleration(ends[k], xa[c], la * (ax[c] + ma[c] * da[c])) for c in (0, 1)]
+        wb = [_acceleration(ends[j], xb[c], lb * (bx[c] + mb[c] * db[c])) for c in (0, 1)]
+        patch = bridge_module.bridge(a, a_cross, b, b_cross, la=la, lb=lb, ma=ma, mb=mb, second=(wa, wb))
+        bridges.append(patch)
+        pairs.append((k, j))
+        sides[k, j, f0] = _side(*patch, 0)
+        curve, cross = _side(*patch, 1)
+        sides[j, k, f1] = (curve[::-1], cross[::-1])  # run the other way round the hole F1
     holes, fills = [], []
-    for name, end in (("upper", 0), ("lower", 1)):
-        sides = [_side(*b, end) for b in bridges]
-        curves, crosses = [c for c, _ in sides], [d for _, d in sides]
+    names = ("upper", "lower") if len(faces) == 2 else None
+    for f, (vertices, _) in enumerate(faces):
+        boundary = [sides[vertices[i], vertices[(i + 1) % len(vertices)], f] for i in range(len(vertices))]
+        curves, crosses = [c for c, _ in boundary], [d for _, d in boundary]
+        name = names[f] if names else "hole between branches %s" % ", ".join(str(v + 1) for v in vertices)
         try:
             fills.append(fill_module.fill_hole(curves, crosses))
         except fill_module.FillError as err:
-            raise ValidityError("%s cannot be closed: its %s hole: %s" % (label, name, err))
+            raise ValidityError("%s cannot be closed: its %s%s: %s" % (label, name, " hole" if names else "", err))
         holes.append(curves)
-    return Junction(bridges, pairs, holes, normal, fills, TILT if tilt is None else tilt)
+    return Junction(bridges, pairs, holes, faces[0][1], fills, TILT if tilt is None else tilt, faces)

@@ -6,7 +6,7 @@ wires, whole trajectories). Their end points that lie within ``NODE_TOL`` of eac
 node. A node where two piece ends meet only continues the trajectory (a sketch's line and its
 tangent arc): its pieces are joined into one branch, as :class:`~GenCone.core.path.Path` joins
 the edges of one trajectory. The branches run between the other nodes: leaves (one end: a cap)
-and junctions (three ends: a Y). Every branch is oriented away from the root, a leaf, so that a
+and junctions (three ends: a Y; or more: any valence). Every branch is oriented away from the root, a leaf, so that a
 junction has one branch arriving (its parent, thesis T_j) and two leaving it from their start
 (T_i(0) = T_j(u_i)); ``reversed`` says which pieces run against the user's direction, so that
 laws given along a piece can be read the right way round.
@@ -19,8 +19,11 @@ A Y junction is of one of two kinds, which the junction construction treats diff
 * ``"sharp"``: the node sketches and skeleton tools give: the three directions are at least
   ``MIN_ANGLE`` apart two by two; the trunk is the branch toward the root.
 
-Anything else at a node is an error that names the node and its position: four or more ends
-(until junctions of any valence), directions closer than ``MIN_ANGLE`` (not the tangent case),
+A node of four or more ends is ``"sharp"``, its directions at least ``MIN_ANGLE`` apart two by
+two (the tangent case is the thesis' three-branch one only).
+
+Anything else at a node is an error that names the node and its position: directions closer
+than ``MIN_ANGLE`` (not the tangent case),
 two ends that nearly meet (closer than ``NEAR_MISS`` of the tree's size but farther than
 ``NODE_TOL``), a cycle, pieces that are not connected to the others.
 """
@@ -196,10 +199,6 @@ def branch_tree(pieces, names=None, tolerance=NODE_TOL):
             raise TrajectoryError(
                 "%s is closed (it starts and ends at %s): a branched trajectory is a tree, without "
                 "loops; open it or sweep it as a single cone" % (names[i], where))
-        if len(es) >= 4:
-            raise TrajectoryError(
-                "%d branch ends meet at the node at %s (%s): junctions of three branches only; split "
-                "the node into Y junctions a little apart" % (len(es), where, ", ".join(_ends_name(e, names) for e in es)))
     # chains: pieces joined through the nodes where two ends meet
     joins = {k for k, es in enumerate(at_node) if len(es) == 2}
     for k in joins:
@@ -312,8 +311,8 @@ def _classify(index, point, ends, names, branches):
         return "branch %d (%s)" % (e.branch + 1, names[branches[e.branch].pieces[0]])
 
     d = [e.direction for e in ends]
-    angles = {(i, j): _angle(d[i], d[j]) for i in range(3) for j in range(i + 1, 3)}
-    for (i, j), a in angles.items():
+    angles = {(i, j): _angle(d[i], d[j]) for i in range(len(d)) for j in range(i + 1, len(d))}
+    for (i, j), a in angles.items() if len(d) == 3 else ():
         if a <= TANGENT_TOL:
             k = 3 - i - j
             if np.pi - angles[tuple(sorted((i, k)))] <= TANGENT_TOL and np.pi - angles[tuple(sorted((j, k)))] <= TANGENT_TOL:

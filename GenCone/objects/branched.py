@@ -103,7 +103,7 @@ class BranchedCone:
                         "Largest distance between each branch's surface and its exact cone (mm)", 0.001)
         ensure_property(obj, "App::PropertyString", "Status", "Result",
                         "OK, or why the last recompute failed (the shape is then the last good one)", "", read_only=True)
-        ensure_property(obj, "App::PropertyInteger", "Junctions", "Result", "Y junctions closed", 0, read_only=True)
+        ensure_property(obj, "App::PropertyInteger", "Junctions", "Result", "junctions closed (any valence)", 0, read_only=True)
         ensure_property(obj, "App::PropertyFloatList", "LimitDistances", "Result",
                         "Each junction's limit sections: their distance from the node along the branches (mm)",
                         read_only=True)

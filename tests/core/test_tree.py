@@ -204,9 +204,15 @@ def test_two_branches_leaving_together_off_the_third_are_refused():
         branch_tree([bent, up, down])
 
 
-def test_four_ends_at_a_node_are_refused_until_any_valence():
-    with pytest.raises(TrajectoryError, match=r"4 branch ends meet at the node at \(0, 0, 0\).*three branches only"):
-        branch_tree(star([0, 90, 180, 270]))
+def test_nodes_of_any_valence_are_junctions_with_their_closest_branches_checked():
+    tree = branch_tree(star([0, 90, 180, 270]))
+    (node,) = tree.junctions
+    assert node.valence == 4 and node.kind == "sharp" and node.ends[node.trunk].at == 1
+    (node,) = branch_tree(star([0, 60, 120, 180, 240, 300])).junctions
+    assert node.valence == 6
+    with pytest.raises(TrajectoryError, match=r"branch \d \(piece \d\) and branch \d \(piece \d\) leave the node at "
+                                              r"\(0, 0, 0\) only 15.0 degrees apart"):
+        branch_tree(star([0, 90, 180, 270, 285]))
 
 
 def test_a_loop_is_refused():

@@ -73,6 +73,18 @@ TREES = {
         Part.makeLine(V(-40, 0, 0), O),
         Part.makeLine(O, V(60 * math.cos(0.218), 60 * math.sin(0.218), 3)),
         Part.makeLine(O, V(60 * math.cos(0.218), -60 * math.sin(0.218), -3))], [3.0, 2.5, 2.5]),
+    # junctions of more branches (issue 20): the holes are the faces of the hull of the directions
+    "planar 4-way cross": (lambda: star([180, 90, 0, -90]), 3.0),
+    "planar 4-way cross, four radii": (lambda: star([180, 90, 0, -90]), [3.0, 2.5, 2.0, 2.5]),
+    "trifurcation": (lambda: [Part.makeLine(V(-40, 0, 0), O)] + [
+        Part.makeLine(O, V(24, 40 * math.cos(a), 40 * math.sin(a))) for a in (0.3, 0.3 + 2 * math.pi / 3,
+                                                                            0.3 + 4 * math.pi / 3)],
+        [4.0, 2.5, 2.5, 2.5]),
+    "6-valent cube node": (lambda: [Part.makeLine(V(-40, 0, 0), O)] + [
+        Part.makeLine(O, V(*p)) for p in ((40, 0, 0), (0, 40, 0), (0, -40, 0), (0, 0, 40), (0, 0, -40))], 3.0),
+    "non-coplanar 5-valent, five radii": (lambda: [Part.makeLine(V(-45, 0, 0), O)] + [
+        Part.makeLine(O, V(*p)) for p in ((12, 36, 8), (20, -20, 28), (8, -24, -32), (35, 5, -25))],
+        [4.0, 3.0, 2.5, 2.0, 2.2]),
 }
 
 
@@ -172,7 +184,8 @@ def test_a_non_coplanar_branched_cone_fuses_fillets_and_round_trips_through_step
 
 @pytest.mark.parametrize("name, branches, radius, error, message", [
     ("section too large", lambda: star([180, 60, -60], 10.0), 6.0, ValidityError, "too large for the junction at \\(0, 0, 0\\)"),
-    ("four ends", lambda: star([180, 90, 0, -90]), 2.0, TrajectoryError, "4 branch ends meet at the node at \\(0, 0, 0\\)"),
+    ("four ends, two 10 degrees apart", lambda: star([180, 90, 5, -5]), 2.0, TrajectoryError,
+     "only 10.0 degrees apart"),
     ("branches 10 degrees apart", lambda: star([180, 5, -5]), 2.0, TrajectoryError, "only 10.0 degrees apart"),
     ("no branching", lambda: [Part.makeLine(V(-40, 0, 0), O), Part.makeLine(O, V(40, 10, 0))], 2.0, TrajectoryError,
      "does not branch"),
@@ -388,8 +401,8 @@ def test_user_set_limit_distances_are_used_and_checked(doc):
 
 def test_make_branched_cone_leaves_nothing_on_bad_input(doc):
     before = len(doc.Objects)
-    with pytest.raises(GenConeError, match="4 branch ends"):
-        GenCone.make_branched_cone(star([180, 90, 0, -90]), Part.makeCircle(2.0), doc=doc)
+    with pytest.raises(GenConeError, match="only 10.0 degrees apart"):
+        GenCone.make_branched_cone(star([180, 90, 5, -5]), Part.makeCircle(2.0), doc=doc)
     with pytest.raises(GenConeError, match="one section for all branches or one per branch: 3 branches, 2 sections"):
         GenCone.make_branched_cone(star([180, 60, -60]), [Part.makeCircle(2.0), Part.makeCircle(3.0)], doc=doc)
     with pytest.raises(GenConeError, match="one profile for all branches or one per branch: 3 branches, 2 profiles"):

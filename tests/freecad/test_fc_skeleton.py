@@ -144,15 +144,20 @@ def test_freecad_registers_the_skeleton_file_type_from_the_installed_addon(tmp_p
     assert line and line[0].count("GenCone.importer") == 2, out[-2000:]
 
 
-def test_a_node_of_four_branches_is_refused_naming_it_and_adds_nothing(tmp_path, doc):
-    """Valence 4 and more is the next junction issue: until then a clear error at the node."""
+def test_a_node_of_four_branches_is_one_junction(tmp_path, doc):
+    """A trunk that splits into three at one node (valence 4): one junction whose four holes are
+    the faces of the hull of the four directions, every seam off the caps G1."""
     path = str(tmp_path / "cross.skel")
     with open(path, "w") as f:
         f.write("nodes\n0 0 0\n0 0 20\n15 0 30\n-15 0 30\n0 15 30\nedges\n0 1\n1 2\n1 3\n1 4\nradii\n2\n2\n1.5\n1.5\n1.5\n")
-    before = len(doc.Objects)
-    with pytest.raises(GenCone.InputError, match=r"4 branch ends meet at the node at \(0, 0, 20\)"):
-        GenCone.import_skeleton(path, doc=doc)
-    assert len(doc.Objects) == before
+    tree = GenCone.import_skeleton(path, doc=doc)
+    assert tree.Status == "OK" and tree.Junctions == 1 and tree.Shape.isValid()
+    found = seams.seam_angles(tree.Shape, samples=100)
+    smooth = [s.angle for s in found if s.angle < 1.0]
+    print("4-valent skeleton node: %d faces, smooth seams max %.3g rad, gap %.3g mm, volume %.6g" % (
+        len(tree.Shape.Faces), max(smooth), seams.gap_of(tree.Shape, found), tree.Shape.Volume))
+    assert max(smooth) < 1e-9 and seams.gap_of(tree.Shape, found) < 1e-7
+    assert sum(s.angle >= 1.0 for s in found) == 4  # the leaves' caps
 
 
 def test_radii_changing_linearly_along_a_branch_make_one_straight_law(tmp_path, doc):

@@ -503,8 +503,12 @@ def junction_faces(ends):
     edge (two branches next to each other) is a bridge, each face a hole, each branch's section
     cut once per face round it.
 
-    Three branches always make one triangle seen from both sides (the normal of the plane of
-    the tangents, :func:`junction_normal`, as the Y junction has always used); more branches
+    Three branches always make one triangle seen from both sides: its normal is the plane of
+    the tangents' (:func:`junction_normal`) when they lie in one plane through the node, and
+    the right one when they do not: a tripod's three legs leaving downwards have holes above
+    and below the node (the plane closest to the directions through the node would be upright),
+    three branches at right angles (a cube's corner) holes toward and away from the corner (the
+    closest plane is any: the directions' singular values are equal); more branches
     in one plane (or nearly: facets within MERGE_ANGLE of each other are one face) make one
     polygon seen from both sides, the Y junction's two holes with more sides; others a closed
     polyhedron (the six directions of a cube: an octahedron, eight triangular holes)."""
@@ -522,10 +526,6 @@ def junction_faces(ends):
         e2 = np.cross(normal, e1)
         return tuple(sorted(vertices, key=lambda v: float(np.arctan2((outs[v] - c) @ e2, (outs[v] - c) @ e1))))
 
-    if k == 3:
-        n = junction_normal(ends)
-        order = ccw((0, 1, 2), n)
-        return [(order, n), (order[::-1], -n)]
     facets = _facets(outs)
     group = list(range(len(facets)))
 
@@ -614,11 +614,13 @@ def _parts(ends, faces, label):
                                         "the order of the holes round its branch (a section too far from round for "
                                         "this node)" % label)
                 reverse = not fwd_free
-            else:  # two holes (branches round one plane): the arc on the other branch's side
+            else:  # two holes (branches round one plane): j follows k counter-clockwise round F0's
+                # normal, so k's arc toward j is on its left (normal x out), j's toward k on its right
+                # (the other branch's own direction cannot tell: a T's straight-through pair)
                 row2, _ = _two_periods(e.row)
                 mid_f = row2(np.array([x0 + 0.5 * forward]))[0]
                 mid_b = row2(np.array([x1 + 0.5 * (period - forward)]))[0]
-                toward = ends[w].out - (ends[w].out @ e.out) * e.out
+                toward = np.cross(faces[f0][1], e.out) * (1.0 if v == k else -1.0)
                 reverse = float((mid_b - mid_f) @ toward) > 0
             row2, _ = _two_periods(e.row)
             cross2, _ = _two_periods(e.cross)

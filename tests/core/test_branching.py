@@ -152,3 +152,28 @@ def test_the_plane_of_a_junction_is_the_plane_of_its_tangents():
     assert np.sum((outs @ normal) ** 2) <= np.min(np.sum((outs @ other.T) ** 2, axis=0)) + 1e-12
     planar = [tube_end(d, 2.0, 8.0) for d in star([180, 60, -60])]
     assert abs(abs(branching.junction_normal(planar) @ [0, 0, 1.0]) - 1) < 1e-12
+
+
+@pytest.mark.parametrize("directions", [
+    [(0, 0, 1), (0, 1, 0), (0, 0, -1)],  # a T: two branches straight through the node
+    [(-1, 0, 0), (1, 0, 0), (0, 0, 1)],
+    [(0, 1, 0), (1, 0, 0), (0, 0, -1)],  # a cube's corner: the directions' singular values are equal
+    [(0.5, 0, -0.866), (-0.25, 0.433, -0.866), (-0.25, -0.433, -0.866)],  # a tripod, legs down
+])
+@pytest.mark.parametrize("distance", [2.0, 8.0])
+def test_three_branches_close_by_the_faces_of_their_triangle(directions, distance):
+    """The holes of three branches face along the normal of the triangle of their directions:
+    for a T it is the plane's (its straight-through pair has no side toward each other: the arcs
+    are chosen by the turn round the normal), for a cube's corner and a tripod the plane closest
+    to the directions through the node is another (any, for the corner; an upright one for the
+    tripod), whose cuts would put a hole's corner where a bridge leaves along its branch."""
+    ends = [tube_end(d, 1.0, distance) for d in directions]
+    faces = branching.junction_faces(ends)
+    tips = np.array([e.out for e in ends])
+    n = np.cross(tips[1] - tips[0], tips[2] - tips[0])
+    n /= np.linalg.norm(n)
+    assert len(faces) == 2 and all(abs(abs(normal @ n) - 1) < 1e-12 for _, normal in faces)
+    junction = branching.y_junction_at(ends)
+    assert len(junction.fills) == 2
+    for f in junction.fills:
+        assert f.residual < 1e-12 and max(f.seams) < 1e-11 and max(f.corner_mismatch) < 1e-10

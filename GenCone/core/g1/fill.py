@@ -248,16 +248,32 @@ def fill_hole(curves, crosses, sigma=0.0, degree=None):
     c = np.array(rows)
     d = np.array(rhs)
     energy = np.kron(np.eye(n), _thin_plate(deg))
-    x0, *_ = np.linalg.lstsq(c, d, rcond=None)
-    _, sv, vt = np.linalg.svd(c)
-    rank = int(np.sum(sv > sv[0] * 1e-12))
+    # The poles the outer rows fix are set first (the first of two equal values: the residual
+    # below compares both), the rest solved on the free poles alone: the spokes' identities and
+    # the shared spokes, a system a third of the whole's size (numpy's SVD and least squares on
+    # the whole cost 30-40 ms a hole with threads competing for two cores; this a few ms)
+    unit = (np.count_nonzero(c, axis=1) == 1) & (np.max(c, axis=1) == 1.0)
+    x = np.zeros((size, 3))
+    known = np.zeros(size, dtype=bool)
+    for r in np.flatnonzero(unit)[::-1]:  # (backwards: the first equation of a pole wins)
+        i = int(np.argmax(c[r]))
+        x[i], known[i] = d[r], True
+    free = ~known
+    rest = c[~unit]
+    cf = rest[:, free]
+    df = d[~unit] - rest[:, known] @ x[known]
+    u, sv, vt = np.linalg.svd(cf, full_matrices=True)
+    rank = int(np.sum(sv > sv[0] * 1e-12)) if len(sv) else 0
+    x0 = vt[:rank].T @ ((u[:, :rank].T @ df) / sv[:rank, None])
     z = vt[rank:].T
     if z.shape[1]:
-        hz = z.T @ energy @ z
-        y = np.linalg.solve(hz + 1e-14 * np.trace(hz) / len(hz) * np.eye(len(hz)), -z.T @ energy @ x0)
-        x = x0 + z @ y
-    else:
-        x = x0
+        ef = energy[np.ix_(free, free)]
+        hz = z.T @ ef @ z
+        g = ef @ x0 + energy[np.ix_(free, known)] @ x[known]
+        y = np.linalg.solve(hz + 1e-14 * np.trace(hz) / len(hz) * np.eye(len(hz)), -z.T @ g)
+        x0 = x0 + z @ y
+    x[free] = x0
+    rank += int(np.sum(known))
     extent = max(float(np.max(np.ptp(np.concatenate(curves), axis=0))), 1e-300)
     residual = float(np.max(np.abs(c @ x - d))) / extent
     quads = [x[k * m * m:(k + 1) * m * m].reshape(m, m, 3) for k in range(n)]

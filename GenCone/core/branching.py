@@ -443,7 +443,10 @@ def junction_crossings(junction, neighbours=()):
     through anything (:mod:`GenCone.core.validity.junction`)."""
     from .validity.junction import grid_crossings, patch_grids
 
-    return grid_crossings(patch_grids(junction_patches(junction), neighbours))
+    patches = junction_patches(junction)
+    grids = patch_grids(patches, neighbours)
+    # (each cone's own triangles: its validity check's, on the whole cone)
+    return grid_crossings(grids, skip_self=range(len(patches), len(grids)))
 
 
 def y_junction(ends, node=None, where="the junction", neighbours=None):

@@ -192,6 +192,32 @@ def _triple(a, b, c):
             + a[2] * (b[0] * c[1] - b[1] * c[0]))
 
 
+def outward_point(patch, samples=256):
+    """(point, outward unit normal, natural normal S_u x S_v) at a point of a patch whose v runs
+    once round a closed section (v periodic): at the middle u, the section's point farthest
+    from the section's mean point. The farthest point of a closed curve is where it touches the
+    sphere round that point, so the way out of the tube there is away from it, whatever the
+    section's shape; the surface normal there (across the section's tangent, which the
+    direction from the centre is too) is that way turned within the plane across the tangent
+    by the cone's taper, less than a right angle. A cone ending at a junction has no caps, so
+    :func:`net_volume` cannot tell which way its faces point; this needs no closed net."""
+    if not patch.v_periodic:
+        raise ValueError("outward_point needs a patch round its whole section")
+    u0, u1 = patch.u_range if patch.u_range is not None else (patch.u_knots[patch.u_degree],
+                                                                patch.u_knots[-patch.u_degree - 1])
+    u = 0.5 * (u0 + u1)
+    v0, v1 = patch.v_knots[patch.v_degree], patch.v_knots[-patch.v_degree - 1]
+    rows = evaluate_poles(patch.u_knots, patch.u_degree, patch.poles, [u], nd=1)  # (2, 1, nv, 3)
+    vs = v0 + (v1 - v0) * np.arange(samples) / samples
+    point, s_v = evaluate_poles(patch.v_knots, patch.v_degree, rows[0][0], vs, nd=1)
+    s_u = evaluate_poles(patch.v_knots, patch.v_degree, rows[1][0], vs)[0]
+    r = point - point.mean(axis=0)
+    k = int(np.argmax(np.einsum("ij,ij->i", r, r)))
+    natural = np.cross(s_u[k], s_v[k])
+    normal = natural if natural @ r[k] > 0 else -natural
+    return point[k], normal / np.linalg.norm(normal), natural
+
+
 def net_volume(geometry):
     """Signed volume enclosed by the control nets of the cone's faces, every lateral face
     taken with its natural normal S_u x S_v, and the planar caps or apex points closing them

@@ -224,6 +224,42 @@ def _junction_up(tree, branch, run, s0, s1, samples=257):
     return tuple(float(x) for x in up)
 
 
+def _outward_solid(shell, geometry):
+    """The solid of the sewn ``shell``, its faces pointing out. ``Part.Solid`` classifies a point
+    against every face to orient it, and reading ``Volume`` to check it integrates every face:
+    together a sixth of a 40-branch tree's build. GenCone knows which way is out at one point of
+    its first cone (:func:`GenCone.core.cone.outward_point` on its first patch); the shell's
+    faces agree with each other, so the normal there of the shell's face through that point
+    tells. The shell is put into a solid as :func:`oriented_solid` does."""
+    from ..core.cone import outward_point
+    from .build import _box
+
+    patch = geometry.patches[0]
+    if patch.v_periodic:
+        point, out, _ = outward_point(patch)
+        p = FreeCAD.Vector(*point)
+        scale = max(float(np.max(np.ptp(patch.poles.reshape(-1, 3), axis=0))), 1e-300)
+        # the shell's face through the point (sewing makes new faces, in its own order): the
+        # faces' boxes, then the point's parameters on the one or two whose box holds it
+        found = None
+        for face in shell.Faces:
+            if face.BoundBox.isInside(p):
+                u, v = face.Surface.parameter(p)
+                if (face.valueAt(u, v) - p).Length <= 1e-7 * scale:
+                    found = face
+                    break
+        if found is not None:
+            n = found.normalAt(u, v)
+            if n.x * out[0] + n.y * out[1] + n.z * out[2] < 0:
+                shell = shell.reversed()
+            box, box_shell = _box()
+            solid = box.replaceShape([(box_shell, shell)])
+            if solid.ShapeType == "Solid":
+                return solid
+    solid = Part.Solid(shell)  # (not the first cone's face first: OCC orients it)
+    return solid.reversed() if solid.Volume < 0 else solid
+
+
 def branched_shape(branches, section, tolerance=1e-3, profiles=None, limit_distance=None, twists=None):
     """(solid, report) of the branched cone along ``branches`` (shapes or objects: edges, wires,
     sketches; their ends meeting at the nodes) with ``section`` (a closed planar wire, or a list
@@ -366,7 +402,5 @@ def branched_shape(branches, section, tolerance=1e-3, profiles=None, limit_dista
     if shell is None:
         raise ValidityError("GenCone defect: the branched cone's %d faces did not sew into one shell (%d pieces)"
                             % (len(faces), count))
-    solid = Part.Solid(shell)
-    if solid.Volume < 0:
-        solid.reverse()
+    solid = _outward_solid(shell, cones[0])
     return solid, {"tree": tree, "limits": limits, "junctions": junctions, "cones": cones, "faces": len(faces)}

@@ -433,3 +433,27 @@ def test_net_volume_keeps_its_sign_on_a_non_monotone_profile():
     profile = PointsProfile([(0, 1), (0.6, 1), (0.4, 1.5), (1, 1)])
     volume, scale = net_volume(build_cone(line_spec(quarter_arcs(1.0, dim=2), profile, 5.0, 1e-3)))
     assert volume < -1e-2 * scale
+
+
+@pytest.mark.parametrize("reverse", [False, True])
+def test_outward_point_points_away_from_the_spine_whichever_way_the_patch_runs(reverse):
+    """A torus (a circle r = 1 round a circle R = 5): the outward normal at the point found is the
+    direction from the spine to it (closed form), and the natural normal S_u x S_v turns round
+    with the section's direction while the outward one does not."""
+    from dataclasses import replace
+
+    from GenCone.core.cone import outward_point
+
+    geometry = build_cone(ring_spec([circle_9(1.0)], 5.0, 1e-5))
+    patch = geometry.patches[0]
+    if reverse:
+        patch = replace(patch, poles=patch.poles[:, ::-1].copy(), v_knots=(patch.v_knots[-1] - patch.v_knots)[::-1].copy())
+    point, out, natural = outward_point(patch)
+    rho = np.hypot(point[0], point[1])
+    spine = np.array([point[0], point[1], 0.0]) * 5.0 / rho
+    radial = (point - spine) / np.linalg.norm(point - spine)
+    assert abs(np.linalg.norm(point - spine) - 1.0) < 1e-4
+    assert np.linalg.norm(out - radial) < 1e-3
+    # the natural normal points out for the patch as built and in for it reversed, or the other way round
+    p0, out0, natural0 = outward_point(geometry.patches[0])
+    assert (natural @ out > 0) == ((natural0 @ out0 > 0) != reverse)

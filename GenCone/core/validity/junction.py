@@ -66,26 +66,43 @@ def patch_grids(junction_patches, cones=(), cells=None, band=None):
     return grids
 
 
-def grid_crossings(grids):
+def grid_crossings(grids, skip_self=()):
     """The number of crossing triangle pairs among the grids' triangles: any two of different
-    grids, and two of one grid whose cells are not neighbours."""
-    tris, owner, cell_i, cell_j = [], [], [], []
+    grids, and two of one grid whose cells are not neighbours (but for the grids whose indices
+    are in ``skip_self``: the cones', each checked whole by the cone's own validity check).
+
+    The broad phase pairs the grids' cells (quads: the box of a cell's four corners holds its
+    two triangles), each pair of cells then giving its four pairs of triangles: half the boxes
+    of pairing the triangles and a quarter of the pairs, the broad phase being nine tenths of
+    the test's time."""
+    skip_self = set(skip_self)
+    quads, owner, cell_i, cell_j = [], [], [], []
     for k, g in enumerate(grids):
-        a, b, c, d = g[:-1, :-1], g[1:, :-1], g[1:, 1:], g[:-1, 1:]
         i, j = np.meshgrid(np.arange(g.shape[0] - 1), np.arange(g.shape[1] - 1), indexing="ij")
-        for tri in (np.stack([a, b, c], axis=2), np.stack([a, c, d], axis=2)):
-            tris.append(tri.reshape(-1, 3, 3))
-            owner.append(np.full(tri.shape[0] * tri.shape[1], k))
-            cell_i.append(i.ravel())
-            cell_j.append(j.ravel())
-    tris = np.concatenate(tris)
+        quads.append(np.stack([g[:-1, :-1], g[1:, :-1], g[1:, 1:], g[:-1, 1:]], axis=2).reshape(-1, 4, 3))
+        owner.append(np.full(i.size, k))
+        cell_i.append(i.ravel())
+        cell_j.append(j.ravel())
+    quads = np.concatenate(quads)
     owner, cell_i, cell_j = (np.concatenate(x) for x in (owner, cell_i, cell_j))
-    size = float(np.ptp(tris.reshape(-1, 3), axis=0).max())
-    lo, hi = tris.min(axis=1), tris.max(axis=1)
+    # triangle 2 q is (a, b, c) of quad q, 2 q + 1 is (a, c, d)
+    tris = np.stack([quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]], axis=1).reshape(-1, 3, 3)
+    size = float(np.ptp(quads.reshape(-1, 3), axis=0).max())
+    lo, hi = quads.min(axis=1), quads.max(axis=1)
+    tlo, thi = tris.min(axis=1), tris.max(axis=1)
+    own = np.array([k not in skip_self for k in range(len(grids))], dtype=bool)
     count = 0
     for a, b in aabb_pair_runs(lo, hi, cell=float(np.median(np.max(hi - lo, axis=1)))):
-        near = (owner[a] == owner[b]) & (np.abs(cell_i[a] - cell_i[b]) <= 1) & (np.abs(cell_j[a] - cell_j[b]) <= 1)
-        a, b = a[~near], b[~near]
-        if len(a):
-            count += int(np.count_nonzero(crossing_pairs(tris, a, b, 1e-9 * size)))
+        same = owner[a] == owner[b]
+        near = same & (np.abs(cell_i[a] - cell_i[b]) <= 1) & (np.abs(cell_j[a] - cell_j[b]) <= 1)
+        keep = ~near & (~same | own[owner[a]])
+        a, b = a[keep], b[keep]
+        if not len(a):
+            continue
+        ta = (2 * a[:, None] + np.array([0, 0, 1, 1])).ravel()
+        tb = (2 * b[:, None] + np.array([0, 1, 0, 1])).ravel()
+        ok = np.all((tlo[ta] <= thi[tb]) & (tlo[tb] <= thi[ta]), axis=1)
+        ta, tb = ta[ok], tb[ok]
+        if len(ta):
+            count += int(np.count_nonzero(crossing_pairs(tris, ta, tb, 1e-9 * size)))
     return count

@@ -14,6 +14,10 @@
    GenCone's own fill of the same hole, its time and seam angle by the same normals.
 3. Binary trees in 3D with one section per branch (random_3d_tree): the general junction's
    time per junction, certificates and tilts.
+4. Random trees on a lattice (tests/freecad/lattice_trees.py: junctions of valence 3 to 6,
+   branches straight, a circle r = 1): 10 to 1 000 branches, each size in a fresh process,
+   total time, time per junction and the process's peak memory (the issue's targets: 100
+   branches under 10 s, 1 000 without running out of memory).
 
 Run: /usr/bin/python3 benchmarks/bench_branching.py [--depth 5] [--json out.json]
 """
@@ -245,11 +249,56 @@ def curve_mid(curve):
     return bezier.evaluate(curve, [0.5])[0]
 
 
+def lattice_row(edges):
+    """One lattice tree built in this process: its figures (run by lattice_rows in a child)."""
+    import resource
+    from collections import Counter
+
+    from lattice_trees import lattice_tree
+
+    pieces = lattice_tree(edges)
+    start = time.perf_counter()
+    solid, report = branched_shape(pieces, Part.makeCircle(1.0), tolerance=1e-3)
+    total = time.perf_counter() - start
+    valences = Counter(n.valence for n in report["tree"].junctions)
+    return {"edges": edges, "branches": len(report["tree"].branches), "junctions": len(report["junctions"]),
+            "valences": {str(k): v for k, v in sorted(valences.items())}, "total_s": total,
+            "per_junction_s": total / len(report["junctions"]), "faces": len(solid.Faces), "valid": solid.isValid(),
+            "volume_positive": solid.Volume > 0,
+            "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
+
+
+def lattice_rows(sizes):
+    import subprocess
+
+    rows = []
+    for edges in sizes:
+        out = subprocess.run([sys.executable, os.path.abspath(__file__), "--lattice-row", str(edges)],
+                             capture_output=True, text=True, timeout=3600)
+        lines = [line for line in out.stdout.splitlines() if line.startswith("{")]
+        if out.returncode or not lines:
+            print("  %d lattice edges: failed (%s)" % (edges, (out.stderr.strip().splitlines() or ["?"])[-1]))
+            continue
+        row = json.loads(lines[-1])
+        rows.append(row)
+        print("%5d branches %4d junctions (valences %s): %.2f s total, %.0f ms a junction, %d faces, valid %s, "
+              "peak memory %.0f MB" % (row["branches"], row["junctions"], ", ".join(
+                  "%s: %d" % kv for kv in row["valences"].items()), row["total_s"], 1e3 * row["per_junction_s"],
+                  row["faces"], row["valid"], row["peak_mb"]))
+    return rows
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--depth", type=int, default=5)
     parser.add_argument("--json")
+    parser.add_argument("--lattice", default="10,30,100,300,1000",
+                        help="lattice tree sizes (edges), comma-separated; empty: none")
+    parser.add_argument("--lattice-row", type=int, help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.lattice_row:
+        print(json.dumps(lattice_row(args.lattice_row)))
+        return
     print("1. Binary planar trees: the whole build (tree, checks, cones, junctions, sewing, solid) against their size")
     rows = scale_rows(args.depth)
     print()
@@ -267,9 +316,12 @@ def main():
             label, 1e3 * row["occ_time_s"], row["occ_seam_max_rad"], row["occ_valid"],
             "a plane" if row["gencone_faces"] == 1 else "%d quads" % row["gencone_faces"],
             1e3 * row["gencone_s"], row["gencone_seam_max_rad"]))
+    print()
+    print("4. Random lattice trees (junctions of valence 3 to 6), each size in a fresh process")
+    lattice = lattice_rows([int(x) for x in args.lattice.split(",") if x.strip()])
     if args.json:
         with open(args.json, "w") as f:
-            json.dump({"trees": rows, "trees_3d": rows3d, "fills": fills}, f, indent=1)
+            json.dump({"trees": rows, "trees_3d": rows3d, "fills": fills, "lattice": lattice}, f, indent=1)
         print("JSON written to %s" % args.json)
 
 

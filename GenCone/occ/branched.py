@@ -18,7 +18,7 @@ import FreeCAD
 import Part
 
 from ..core.bspline import Nurbs
-from ..core.branching import (JunctionEnd, branches_apart, junction_crossings, limit_distances, planar_y_junction,
+from ..core.branching import (LIMIT_A, JunctionEnd, branches_apart, junction_crossings, limit_distances, planar_y_junction,
                               sections_apart, y_junction)
 from ..core.cone import Section, build_cone, prepare
 from ..core.errors import InputError, TrajectoryError, ValidityError
@@ -132,6 +132,16 @@ def _hole_face(curves):
     return Part.Face(Part.Wire(Part.__sortEdges__(edges)))
 
 
+#: the thesis' bound A of the limit sections' distance rule (VII.3.2.1.1), tried in turn at a
+#: crowded junction: the default (the smaller section's radius between the sections' spheres),
+#: then closer, the last still keeping the spheres apart (the thesis' non-intersection test)
+LIMIT_SHARES = (LIMIT_A, 0.25, 0.1)
+#: the least share of a branch left for its cone between the limit sections of its junctions
+MIN_LEFT = 0.05
+#: the tubes' test samples a branch until its polyline's sag is at most this share of its radius
+SAG_SHARE = 0.05
+
+
 def _require_apart(tree, runs, limits, radii, names):
     """Branches whose tubes run into each other away from their junctions (beyond the limit
     sections) are refused, naming both and the place (``radii``: each branch's section's
@@ -140,13 +150,20 @@ def _require_apart(tree, runs, limits, radii, names):
     for b, run, radius in zip(tree.branches, runs, radii):
         s0 = limits.get(b.nodes[0], 0.0)
         s1 = run.length - limits.get(b.nodes[1], 0.0)
-        count = max(16, min(4000, int(math.ceil((s1 - s0) / max(radius, 1e-9) * 8))))
-        s = np.linspace(s0, s1, count + 1)
-        points = run.points(s)
-        # the chord sag of the polyline, from the distance of the mid-points to their chords
-        # (twice it: the largest sag of a span is near its middle for small steps)
-        mids = run.points(0.5 * (s[:-1] + s[1:]))
-        sag = 2.0 * float(np.max(np.linalg.norm(mids - 0.5 * (points[:-1] + points[1:]), axis=1)))
+        most = max(16, min(4000, int(math.ceil((s1 - s0) / max(radius, 1e-9) * 8))))
+        count = 16
+        while True:
+            s = np.linspace(s0, s1, count + 1)
+            points = run.points(s)
+            # the chord sag of the polyline, from the distance of the mid-points to their chords
+            # (twice it: the largest sag of a span is near its middle for small steps)
+            mids = run.points(0.5 * (s[:-1] + s[1:]))
+            sag = 2.0 * float(np.max(np.linalg.norm(mids - 0.5 * (points[:-1] + points[1:]), axis=1)))
+            # fine enough when the sag is a small share of the radius (it widens the test's
+            # clearance): a straight branch needs 16 segments, not 8 a radius
+            if sag <= SAG_SHARE * radius or count >= most:
+                break
+            count = min(2 * count, most)
         lines.append(points)
         reach.append((radius, sag))
     found = branches_apart(lines, reach)
@@ -260,6 +277,85 @@ def _outward_solid(shell, geometry):
     return solid.reversed() if solid.Volume < 0 else solid
 
 
+def _limits(tree, runs, end_radii, limit_distance, names):
+    """({node: limit distance}, {node: the A it was placed with}): each junction's limit
+    sections at the thesis' default distance rule (VII.3.2.1.1, A = LIMIT_A), or the user's
+    ``limit_distance`` checked. A junction too crowded for its sections first shrinks A within
+    the thesis' bounds (LIMIT_SHARES: the limit sections closer together, never meeting) where
+    no distance on its branches keeps the rule, or where its limit sections (and those of the
+    junction at a branch's other end) leave less than MIN_LEFT of a branch; only then is it refused, naming the node, its
+    position and what to change."""
+    limits, shares = {}, {}
+
+    def place(node, a):
+        room = min(runs[e.branch].length for e in node.ends)
+
+        def points_at(d):
+            return np.array([runs[e.branch].points(np.array([d if e.at == 0 else runs[e.branch].length - d]))[0]
+                             for e in node.ends])
+
+        node_radii = [end_radii[e.branch][e.at] for e in node.ends]
+        d = limit_distances(points_at, node_radii, room, a)
+        if limit_distance:  # the user's distance: the limit sections must not meet (VII.3.2.1.1's first way)
+            user = float(limit_distance)
+            if user >= room:
+                raise ValidityError(
+                    "the limit distance %.4g mm is too long for the junction at (%.6g, %.6g, %.6g): its shortest "
+                    "branch is %.4g mm long" % ((user,) + tuple(node.point) + (room,)))
+            gap = sections_apart(points_at, node_radii, user)
+            if gap <= 0:
+                raise ValidityError(
+                    "the limit distance %.4g mm puts the limit sections of the junction at (%.6g, %.6g, %.6g) into "
+                    "each other (their circumscribed spheres overlap by %.4g mm); give at least the automatic %s" % (
+                        (user,) + tuple(node.point) + (-gap, "%.4g mm" % d if d is not None else "distance")))
+            return user
+        return d
+
+    def crowded(node, why):
+        shortest = min(node.ends, key=lambda e: runs[e.branch].length)
+        largest = max(end_radii[e.branch][e.at] for e in node.ends)
+        return ValidityError(
+            "the junction of %d branches at (%.6g, %.6g, %.6g) is too crowded for its sections: %s, even with its "
+            "limit sections only %g of the smaller section's diameter apart (the thesis' bound A, %g by default); "
+            "use smaller sections there (the largest reaches %.4g mm from its branch), longer branches (the "
+            "shortest, branch %d (%s), is %.4g mm long) or wider angles between them" % (
+                node.valence, *node.point, why, LIMIT_SHARES[-1], LIMIT_SHARES[0], largest, shortest.branch + 1,
+                names[tree.branches[shortest.branch].pieces[0]], runs[shortest.branch].length))
+
+    for node in tree.junctions:
+        for a in LIMIT_SHARES:
+            d = place(node, a)
+            if d is not None or limit_distance:
+                break
+        if d is None:
+            raise crowded(node, "its limit sections would run into each other on branches this short")
+        limits[node.index], shares[node.index] = d, a
+    if limit_distance:
+        return limits, shares
+    # a branch between two junctions keeps MIN_LEFT of itself for its cone: else both junctions
+    # shrink A a step, until they fit or cannot shrink further
+    for _ in range(len(LIMIT_SHARES)):
+        short = [b for b in tree.branches if runs[b.index].length - limits.get(b.nodes[0], 0.0) -
+                 limits.get(b.nodes[1], 0.0) < MIN_LEFT * runs[b.index].length]
+        if not short:
+            break
+        for n in sorted({n for b in short for n in b.nodes if n in limits}):  # (each a step at a time)
+            k = LIMIT_SHARES.index(shares[n])
+            if k + 1 < len(LIMIT_SHARES):
+                d = place(tree.nodes[n], LIMIT_SHARES[k + 1])
+                if d is not None:
+                    limits[n], shares[n] = d, LIMIT_SHARES[k + 1]
+    for b in tree.branches:
+        s0, s1 = limits.get(b.nodes[0], 0.0), runs[b.index].length - limits.get(b.nodes[1], 0.0)
+        if s1 - s0 < MIN_LEFT * runs[b.index].length:
+            node = tree.nodes[max(b.nodes, key=lambda n: limits.get(n, 0.0))]
+            both = all(n in limits for n in b.nodes)
+            raise crowded(node, "its limit sections%s leave %.4g mm of the %.4g mm of branch %d (%s) for its cone" % (
+                " and those of the junction at the other end" if both else "", max(s1 - s0, 0.0),
+                runs[b.index].length, b.index + 1, names[b.pieces[0]]))
+    return limits, shares
+
+
 def branched_shape(branches, section, tolerance=1e-3, profiles=None, limit_distance=None, twists=None):
     """(solid, report) of the branched cone along ``branches`` (shapes or objects: edges, wires,
     sketches; their ends meeting at the nodes) with ``section`` (a closed planar wire, or a list
@@ -297,34 +393,7 @@ def branched_shape(branches, section, tolerance=1e-3, profiles=None, limit_dista
             whole = PartProfile(law, 0.0, 1.0, rev, name="profile of branch %d" % (k + 1))
             end_radii[k] = [radii[k] * whole.largest(0.0, 0.5), radii[k] * whole.largest(0.5, 1.0)]
             radii[k] *= whole.largest()
-    limits = {}
-    for node in tree.junctions:
-        room = min(runs[e.branch].length for e in node.ends)
-
-        def points_at(d, node=node):
-            return np.array([runs[e.branch].point_tangent(d if e.at == 0 else runs[e.branch].length - d)[0]
-                             for e in node.ends])
-
-        node_radii = [end_radii[e.branch][e.at] for e in node.ends]
-        d = limit_distances(points_at, node_radii, room)
-        if limit_distance:  # the user's distance: the limit sections must not meet (VII.3.2.1.1's first way)
-            user = float(limit_distance)
-            if user >= room:
-                raise ValidityError(
-                    "the limit distance %.4g mm is too long for the junction at (%.6g, %.6g, %.6g): its shortest "
-                    "branch is %.4g mm long" % ((user,) + tuple(node.point) + (room,)))
-            gap = sections_apart(points_at, node_radii, user)
-            if gap <= 0:
-                raise ValidityError(
-                    "the limit distance %.4g mm puts the limit sections of the junction at (%.6g, %.6g, %.6g) into "
-                    "each other (their circumscribed spheres overlap by %.4g mm); give at least the automatic %s" % (
-                        (user,) + tuple(node.point) + (-gap, "%.4g mm" % d if d is not None else "distance")))
-            d = user
-        if d is None:
-            raise ValidityError(
-                "the section is too large for the junction at (%.6g, %.6g, %.6g): its limit sections would run into "
-                "each other on branches this short; use a smaller section or longer branches" % tuple(node.point))
-        limits[node.index] = d
+    limits, shares = _limits(tree, runs, end_radii, limit_distance, names)
     _require_apart(tree, runs, limits, radii, names)
     faces, cones, ends_of = [], [], {n.index: [] for n in tree.junctions}
     end_patches = {n.index: [] for n in tree.junctions}
@@ -403,4 +472,4 @@ def branched_shape(branches, section, tolerance=1e-3, profiles=None, limit_dista
         raise ValidityError("GenCone defect: the branched cone's %d faces did not sew into one shell (%d pieces)"
                             % (len(faces), count))
     solid = _outward_solid(shell, cones[0])
-    return solid, {"tree": tree, "limits": limits, "junctions": junctions, "cones": cones, "faces": len(faces)}
+    return solid, {"tree": tree, "limits": limits, "limit_shares": shares, "junctions": junctions, "cones": cones, "faces": len(faces)}

@@ -183,7 +183,9 @@ def test_a_non_coplanar_branched_cone_fuses_fillets_and_round_trips_through_step
 
 
 @pytest.mark.parametrize("name, branches, radius, error, message", [
-    ("section too large", lambda: star([180, 60, -60], 10.0), 6.0, ValidityError, "too large for the junction at \\(0, 0, 0\\)"),
+    ("section too large", lambda: star([180, 60, -60], 10.0), 6.0, ValidityError,
+     "the junction of 3 branches at \\(0, 0, 0\\) is too crowded for its sections.*even with its limit sections only "
+     "0.1 of the smaller section's diameter apart.*the shortest, branch 1 \\(.*\\), is 10 mm long"),
     ("four ends, two 10 degrees apart", lambda: star([180, 90, 5, -5]), 2.0, TrajectoryError,
      "only 10.0 degrees apart"),
     ("branches 10 degrees apart", lambda: star([180, 5, -5]), 2.0, TrajectoryError, "only 10.0 degrees apart"),
@@ -502,3 +504,31 @@ def test_a_3d_tree_with_a_section_per_branch_is_certified_at_every_junction(monk
     assert certificate < 1e-10 and mismatch < 1e-10
     monkeypatch.setattr(branching, "SNAP", 0.0)
     assert worst()[1] > 1e-9
+
+
+@pytest.mark.parametrize("length, share", [(40.0, 0.5), (3.4, 0.25), (3.0, 0.1), (2.7, 0.1)])
+def test_a_crowded_junction_brings_its_limit_sections_closer_within_the_thesis_bounds(length, share):
+    """Three sections r = 2 on branches 120 degrees apart: the limit sections' spheres are
+    sqrt(3) d apart between centres, so the rule "A times the smaller diameter between them"
+    puts them at d = 2 r (1 + A) / sqrt(3). On long branches A = 0.5; on branches too short for
+    it (d = 3.46 leaves under 5 % of 3.4 mm) A shrinks to 0.25, then 0.1, and the solid is as
+    sound as any."""
+    solid, report = branched_shape(star([180, 60, -60], length), Part.makeCircle(2.0), tolerance=1e-4)
+    (node, d), = report["limits"].items()
+    assert report["limit_shares"][node] == share
+    assert abs(d - 2 * 2.0 * (1 + share) / math.sqrt(3)) < 1e-5 * length
+    found = seams.seam_angles(solid, samples=100)
+    smooth = [s.angle for s in found if s.angle < 1.0]
+    print("branches %g mm: A = %g, limit distance %.6g mm, smooth seams max %.3g rad, volume %.6g" % (
+        length, share, d, max(smooth), solid.Volume))
+    assert solid.isValid() and not occ_problems(solid) and max(smooth) < 1e-9 and solid.Volume > 0
+
+
+def test_a_junction_too_crowded_at_every_bound_is_refused_naming_it_and_what_to_change():
+    with pytest.raises(ValidityError, match=r"the junction of 3 branches at \(0, 0, 0\) is too crowded for its sections: "
+                                            r"its limit sections would run into each other on branches this short, even "
+                                            r"with its limit sections only 0.1 of the smaller section's diameter apart "
+                                            r"\(the thesis' bound A, 0.5 by default\); use smaller sections there \(the "
+                                            r"largest reaches 2 mm from its branch\), longer branches \(the shortest, "
+                                            r"branch \d \(.*\), is 2.4 mm long\) or wider angles between them"):
+        branched_shape(star([180, 60, -60], 2.4), Part.makeCircle(2.0), tolerance=1e-4)

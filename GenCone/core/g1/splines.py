@@ -9,6 +9,8 @@ by collocation at the space's Greville points (a square system, nonsingular by t
 Schoenberg-Whitney condition), which reproduces anything in the space exactly up to rounding.
 """
 
+import functools
+
 import numpy as np
 
 from ..bspline import Nurbs, distinct_knots, evaluate_poles
@@ -26,15 +28,28 @@ def raised_knots(curve, r):
     return np.repeat(knots, np.asarray(mults) + r)
 
 
-def collocate(values, degree, knots):
-    """The poles of the spline of ``degree`` on ``knots`` that takes ``values(t)`` at the Greville
-    points (the function is assumed to lie in that space)."""
-    knots = np.asarray(knots, dtype=float)
+@functools.lru_cache(maxsize=512)
+def _collocation(degree, key):
+    """(Greville points, the inverse of the basis matrix there) of a spline space: the bridges
+    and fills of a junction collocate many curves in a few spaces (a solve each cost 2 of the
+    9 s of a 100-branch tree)."""
+    knots = np.frombuffer(key, dtype=float)
     n = len(knots) - degree - 1
     greville = np.array([knots[i + 1:i + degree + 1].mean() for i in range(n)]) if degree > 0 else \
         0.5 * (knots[:-1] + knots[1:])[:n]
     basis = evaluate_poles(knots, degree, np.eye(n), greville)[0]
-    return np.linalg.solve(basis, values(greville))
+    inverse = np.linalg.inv(basis)
+    greville.setflags(write=False)
+    inverse.setflags(write=False)
+    return greville, inverse
+
+
+def collocate(values, degree, knots):
+    """The poles of the spline of ``degree`` on ``knots`` that takes ``values(t)`` at the Greville
+    points (the function is assumed to lie in that space)."""
+    knots = np.ascontiguousarray(knots, dtype=float)
+    greville, inverse = _collocation(int(degree), knots.tobytes())
+    return inverse @ values(greville)
 
 
 def derivative(curve):

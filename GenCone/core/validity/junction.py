@@ -71,38 +71,66 @@ def grid_crossings(grids, skip_self=()):
     grids, and two of one grid whose cells are not neighbours (but for the grids whose indices
     are in ``skip_self``: the cones', each checked whole by the cone's own validity check).
 
-    The broad phase pairs the grids' cells (quads: the box of a cell's four corners holds its
-    two triangles), each pair of cells then giving its four pairs of triangles: half the boxes
-    of pairing the triangles and a quarter of the pairs, the broad phase being nine tenths of
-    the test's time."""
+    The broad phase pairs tiles of 2 x 2 cells (their corners' boxes hold their triangles), each
+    pair of tiles then giving its pairs of cells and those their pairs of triangles, each
+    filtered by their boxes: a grid's cells all overlap their neighbours, so pairing triangles
+    (or cells) directly made most of the broad phase's candidates out of neighbours, and the
+    broad phase was nine tenths of the test's time; a tile's own cells are all neighbours."""
     skip_self = set(skip_self)
-    quads, owner, cell_i, cell_j = [], [], [], []
+    quads, owner, cell_i, cell_j, tile_of = [], [], [], [], []
+    tile_lo, tile_hi, tile_owner = [], [], []
+    first = 0
     for k, g in enumerate(grids):
-        i, j = np.meshgrid(np.arange(g.shape[0] - 1), np.arange(g.shape[1] - 1), indexing="ij")
-        quads.append(np.stack([g[:-1, :-1], g[1:, :-1], g[1:, 1:], g[:-1, 1:]], axis=2).reshape(-1, 4, 3))
+        nu, nv = g.shape[0] - 1, g.shape[1] - 1
+        i, j = np.meshgrid(np.arange(nu), np.arange(nv), indexing="ij")
+        q = np.stack([g[:-1, :-1], g[1:, :-1], g[1:, 1:], g[:-1, 1:]], axis=2)  # (nu, nv, 4, 3)
+        quads.append(q.reshape(-1, 4, 3))
         owner.append(np.full(i.size, k))
         cell_i.append(i.ravel())
         cell_j.append(j.ravel())
+        nti, ntj = -(-nu // 2), -(-nv // 2)
+        tile_of.append((first + (i // 2) * ntj + j // 2).ravel())
+        lo, hi = q.min(axis=2), q.max(axis=2)
+        pad = ((0, 2 * nti - nu), (0, 2 * ntj - nv), (0, 0))
+        lo, hi = np.pad(lo, pad, mode="edge"), np.pad(hi, pad, mode="edge")
+        tile_lo.append(lo.reshape(nti, 2, ntj, 2, 3).min(axis=(1, 3)).reshape(-1, 3))
+        tile_hi.append(hi.reshape(nti, 2, ntj, 2, 3).max(axis=(1, 3)).reshape(-1, 3))
+        tile_owner.append(np.full(nti * ntj, k))
+        first += nti * ntj
     quads = np.concatenate(quads)
-    owner, cell_i, cell_j = (np.concatenate(x) for x in (owner, cell_i, cell_j))
+    owner, cell_i, cell_j, tile_of = (np.concatenate(x) for x in (owner, cell_i, cell_j, tile_of))
+    tile_lo, tile_hi, tile_owner = (np.concatenate(x) for x in (tile_lo, tile_hi, tile_owner))
     # triangle 2 q is (a, b, c) of quad q, 2 q + 1 is (a, c, d)
     tris = np.stack([quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]], axis=1).reshape(-1, 3, 3)
     size = float(np.ptp(quads.reshape(-1, 3), axis=0).max())
     lo, hi = quads.min(axis=1), quads.max(axis=1)
     tlo, thi = tris.min(axis=1), tris.max(axis=1)
     own = np.array([k not in skip_self for k in range(len(grids))], dtype=bool)
+    # the cells of each tile, padded to four (-1: none)
+    cells = np.full((len(tile_lo), 4), -1, dtype=np.int64)
+    order = np.argsort(tile_of, kind="stable")
+    counts = np.bincount(tile_of, minlength=len(tile_lo))
+    slot = np.arange(len(order)) - np.repeat(np.cumsum(counts) - counts, counts)
+    cells[tile_of[order], slot] = order
     count = 0
-    for a, b in aabb_pair_runs(lo, hi, cell=float(np.median(np.max(hi - lo, axis=1)))):
-        same = owner[a] == owner[b]
-        near = same & (np.abs(cell_i[a] - cell_i[b]) <= 1) & (np.abs(cell_j[a] - cell_j[b]) <= 1)
-        keep = ~near & (~same | own[owner[a]])
-        a, b = a[keep], b[keep]
+    for ta, tb in aabb_pair_runs(tile_lo, tile_hi, cell=float(np.median(np.max(tile_hi - tile_lo, axis=1)))):
+        keep = (tile_owner[ta] != tile_owner[tb]) | own[tile_owner[ta]]
+        ta, tb = ta[keep], tb[keep]
+        if not len(ta):
+            continue
+        a = np.repeat(cells[ta], 4, axis=1).ravel()
+        b = np.tile(cells[tb], (1, 4)).ravel()
+        ok = (a >= 0) & (b >= 0)
+        a, b = a[ok], b[ok]
+        ok = np.all((lo[a] <= hi[b]) & (lo[b] <= hi[a]), axis=1)
+        near = (owner[a] == owner[b]) & (np.abs(cell_i[a] - cell_i[b]) <= 1) & (np.abs(cell_j[a] - cell_j[b]) <= 1)
+        a, b = a[ok & ~near], b[ok & ~near]
         if not len(a):
             continue
-        ta = (2 * a[:, None] + np.array([0, 0, 1, 1])).ravel()
-        tb = (2 * b[:, None] + np.array([0, 1, 0, 1])).ravel()
-        ok = np.all((tlo[ta] <= thi[tb]) & (tlo[tb] <= thi[ta]), axis=1)
-        ta, tb = ta[ok], tb[ok]
-        if len(ta):
-            count += int(np.count_nonzero(crossing_pairs(tris, ta, tb, 1e-9 * size)))
+        t1 = (2 * a[:, None] + np.array([0, 0, 1, 1])).ravel()
+        t2 = (2 * b[:, None] + np.array([0, 1, 0, 1])).ravel()
+        ok = np.all((tlo[t1] <= thi[t2]) & (tlo[t2] <= thi[t1]), axis=1)
+        t1, t2 = t1[ok], t2[ok]
+        if len(t1):
+            count += int(np.count_nonzero(crossing_pairs(tris, t1, t2, 1e-9 * size)))
     return count

@@ -183,7 +183,8 @@ def test_a_non_coplanar_branched_cone_fuses_fillets_and_round_trips_through_step
 
 
 @pytest.mark.parametrize("name, branches, radius, error, message", [
-    ("section too large", lambda: star([180, 60, -60], 10.0), 6.0, ValidityError,
+    # (r = 6 fits with A = 0.1: d = 2 r 1.1 / sqrt(3) = 7.6 mm of 10; r = 8 needs 10.2)
+    ("section too large", lambda: star([180, 60, -60], 10.0), 8.0, ValidityError,
      "the junction of 3 branches at \\(0, 0, 0\\) is too crowded for its sections.*even with its limit sections only "
      "0.1 of the smaller section's diameter apart.*the shortest, branch 1 \\(.*\\), is 10 mm long"),
     ("four ends, two 10 degrees apart", lambda: star([180, 90, 5, -5]), 2.0, TrajectoryError,

@@ -419,7 +419,7 @@ def test_make_branched_cone_leaves_nothing_on_bad_input(doc):
     assert len(doc.Objects) == before
 
 
-@pytest.mark.parametrize("name", ["y_fitting", "small_tree", "vessel_fork", "y_3d", "plant"])
+@pytest.mark.parametrize("name", ["y_fitting", "small_tree", "vessel_fork", "y_3d", "plant", "truss_node"])
 def test_the_branched_examples(name):
     """The README's branched examples (examples/): built from one sketch each, valid, OCC's check
     clean, smooth off their caps."""

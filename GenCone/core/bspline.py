@@ -18,9 +18,14 @@ from .linalg import clip, norm, solve_banded, solve_cyclic_banded, solve_lower_t
 
 
 def find_span(knots, degree, n_poles, u):
-    """Index k of the knot span with ``knots[k] <= u < knots[k+1]`` (clamped to the domain)."""
+    """Index k of the knot span with ``knots[k] <= u < knots[k+1]`` (clamped to the domain; at its
+    end the last span of non-zero length: a periodic curve stored unwrapped may have a knot of
+    multiplicity above one there, a closed spline of FreeCAD's its double knot)."""
     k = np.searchsorted(knots, u, side="right") - 1
-    return clip(k, degree, n_poles - 1)
+    top = n_poles - 1
+    if knots[top] == knots[n_poles]:
+        top = int(np.searchsorted(knots, knots[n_poles], side="left")) - 1
+    return clip(k, degree, top)
 
 
 def basis_values(knots, degree, spans, u):

@@ -80,7 +80,8 @@ class Section:
 
     @classmethod
     def from_curves(cls, curves, join_tol=_JOIN_TOL):
-        curves = [c if c.dim == 3 else Nurbs(c.degree, c.knots, np.c_[c.poles, np.zeros(len(c.poles))], c.weights) for c in curves]
+        curves = [c if c.dim == 3 else Nurbs(c.degree, c.knots, np.c_[c.poles, np.zeros(len(c.poles))], c.weights,
+                                             c.periodic) for c in curves]
         if not curves:
             raise InputError("the section has no edge")
         curves = [piece for c in curves for piece in _cut_at_stops(c)]
@@ -308,6 +309,18 @@ def _anisotropy(spec):
     return float(ratio.max())
 
 
+def _simple_knots(curve):
+    """True when every knot of the periodic ``curve`` in its period, the one where it closes
+    included, is simple (the curve C^(p-1) everywhere). FreeCAD's periodic interpolation leaves a
+    double knot where the curve closes (C1 there, its curvature jumps): such a curve is
+    interpolated within the tolerance like a non-smooth one, because the junctions' G1 algebra
+    (GenCone.core.g1.splines) raises every multiplicity by one, and a knot of multiplicity p is
+    C0 in parameter, a face OCC's boolean check refuses (BOPAlgo GeomAbs_C0)."""
+    lo, hi = curve.domain
+    period = curve.knots[(curve.knots >= lo) & (curve.knots < hi)]
+    return bool(np.all(np.diff(period) > 0)) and bool(np.sum(curve.knots == lo) == 1)
+
+
 def prepare_section(section, tol, circle_share=1.0, angle_tol=None):
     """Polynomial B-splines of the section edges, each within ``tol`` of the exact edge (a whole
     circle within ``circle_share`` of it) and, with ``angle_tol``, its tangents within that
@@ -320,8 +333,10 @@ def prepare_section(section, tol, circle_share=1.0, angle_tol=None):
             length = float(np.linalg.norm(b - a))
             pieces.append(SectionPiece(1, np.array([0.0, 0.0, length, length]), np.array([a, b]), False, 0.0))
             continue
-        if not curve.rational and curve.degree >= 2 and curve.is_smooth():
-            pieces.append(SectionPiece(curve.degree, curve.knots.copy(), curve.poles.copy(), False, 0.0))
+        periodic = bool(curve.periodic and single_closed)
+        if not curve.rational and curve.degree >= 2 and curve.is_smooth() and (not periodic or _simple_knots(curve)):
+            # (a periodic one, a closed B-spline drawn as one, stays periodic: one face round it)
+            pieces.append(SectionPiece(curve.degree, curve.knots.copy(), curve.poles.copy(), periodic, 0.0))
             continue
         # near-arc-length is enough here (the interpolation is checked against exact points);
         # 1e-9 needs no more samples than the trajectory's 1e-11 at tolerances down to 1e-6

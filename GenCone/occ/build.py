@@ -62,7 +62,16 @@ def _direction(flat, degree, periodic, count):
     """Knots and multiplicities of one direction, and the number of poles OCC takes."""
     if periodic:
         n = count - degree
-        return np.asarray(flat[degree : n + degree + 1], dtype=float).tolist(), [1] * (n + 1), n
+        window = np.asarray(flat[degree : n + degree + 1], dtype=float)
+        if np.all(np.diff(window) > 0):  # simple knots (circles, rings): the common case, fast
+            return window.tolist(), [1] * (n + 1), n
+        # a knot of higher multiplicity (a closed spline of FreeCAD's has a double knot where it
+        # closes): each distinct knot of the period with its multiplicity in the whole vector,
+        # the two ends alike (OCC's periodic form)
+        knots, _ = knots_and_mults(window)
+        whole = np.asarray(flat, dtype=float)
+        mults = [int(np.sum(np.abs(whole - k) <= 1e-14 * max(1.0, abs(k)))) for k in knots]
+        return knots, mults, n
     knots, mults = knots_and_mults(flat)
     return knots, mults, count
 

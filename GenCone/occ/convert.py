@@ -179,10 +179,39 @@ def planar_local_curves(obj, what, allow_3d=False):
     wire = single_wire(shape, what)
     curves, edges = wire_to_nurbs(wire, what, with_edges=True)
     origin, rows = local_frame(shape, curves, what, allow_3d)
+    if len(edges) == 1:
+        curves = [_periodic_of(edges[0]) or curves[0]]
     local = to_local(curves, origin, rows)
     for curve, edge in zip(local, edges):
         _mark_circle(curve, edge, origin, rows)
     return local
+
+
+def _periodic_of(edge):
+    """A closed edge on the whole of a periodic polynomial B-spline (a closed spline drawn in the
+    sketcher) as the core's unwrapped periodic :class:`Nurbs` (its poles, the first ``degree``
+    repeated; OCC's flat knots continued by the period), in global coordinates; None for any
+    other edge. :func:`edge_to_nurbs` clamps periodic curves, which leaves a section a seam
+    where it closes and the junctions of a branched cone no way round it."""
+    curve = edge.Curve
+    if not isinstance(curve, Part.BSplineCurve) or not curve.isPeriodic() or curve.isRational():
+        return None
+    period = curve.LastParameter - curve.FirstParameter
+    if abs(edge.LastParameter - edge.FirstParameter - period) > 1e-12 * max(1.0, abs(period)):
+        return None
+    p, n = curve.Degree, curve.NbPoles
+    knots = list(curve.KnotSequence)
+    while len(knots) < n + 2 * p + 1:
+        knots.append(knots[len(knots) - n] + period)
+    poles = np.array([tuple(q) for q in curve.getPoles()], dtype=float)
+    nurbs = Nurbs(p, np.array(knots[:n + 2 * p + 1]), np.concatenate([poles, poles[:p]]), None, True)
+    lo, hi = nurbs.domain
+    if abs(lo - curve.FirstParameter) > 1e-9 * max(1.0, abs(period)) or \
+            abs(hi - curve.LastParameter) > 1e-9 * max(1.0, abs(period)):
+        return None
+    if edge.Orientation == "Reversed":
+        nurbs = nurbs.reversed()
+    return nurbs
 
 
 def _mark_circle(curve, edge, origin, rows):

@@ -264,7 +264,7 @@ def test_the_document_object_recomputes_keeps_its_last_good_shape_and_reopens(tm
     good = obj.Shape.Volume
     circle.Radius = 40.0  # far too large: the last good shape stays, the status says why
     doc.recompute()
-    assert "too large" in obj.Status and abs(obj.Shape.Volume - good) < 1e-9
+    assert "too crowded for its sections" in obj.Status and abs(obj.Shape.Volume - good) < 1e-9
     circle.Radius = 3.0
     doc.recompute()
     path = os.path.join(str(tmp_path), "branched.FCStd")
@@ -533,3 +533,64 @@ def test_a_junction_too_crowded_at_every_bound_is_refused_naming_it_and_what_to_
                                             r"largest reaches 2 mm from its branch\), longer branches \(the shortest, "
                                             r"branch \d \(.*\), is 2.4 mm long\) or wider angles between them"):
         branched_shape(star([180, 60, -60], 2.4), Part.makeCircle(2.0), tolerance=1e-4)
+
+
+def closed_spline(f, count=24, interpolated=False):
+    """A closed B-spline drawn as one periodic curve near the polar curve (x, y) = f(a): the
+    sketcher's periodic B-spline by ``count`` control points (cubic, simple uniform knots), or
+    with ``interpolated`` FreeCAD's periodic interpolation through ``count`` points of it (which
+    leaves a double knot where it closes: C1 there)."""
+    import numpy as np
+
+    points = [V(*f(a), 0) for a in np.linspace(0, 2 * math.pi, count, endpoint=False)]
+    curve = Part.BSplineCurve()
+    if interpolated:
+        curve.interpolate(points, PeriodicFlag=True)
+    else:
+        curve.buildFromPolesMultsKnots(points, [1] * (count + 1), list(range(count + 1)), True, 3)
+    return curve.toShape()
+
+
+def shapes():
+    import numpy as np
+
+    def root(x):
+        return math.copysign(abs(x) ** 0.5, x)
+
+    squircle = closed_spline(lambda a: (3 * root(math.cos(a)), 3 * root(math.sin(a))))
+    bean = closed_spline(lambda a: ((2.5 + 0.6 * np.cos(2 * a)) * np.cos(a), (1.8 - 0.5 * np.cos(a) ** 2) * np.sin(a)))
+    trefoil = closed_spline(lambda a: ((2.2 + 0.5 * np.cos(3 * a)) * np.cos(a), (2.2 + 0.5 * np.cos(3 * a)) * np.sin(a)))
+    return squircle, bean, trefoil
+
+
+SHAPED = {
+    "planar Y, one bean": (lambda: star([180, 60, -60]), lambda s: s[1]),
+    "Y of three shapes": (lambda: star([180, 60, -60]), lambda s: list(s)),
+    "4-way cross of four shapes": (lambda: star([180, 90, 0, -90]), lambda s: list(s) + [Part.makeCircle(2.0)]),
+    "cube node of six shapes": (lambda: [Part.makeLine(V(-40, 0, 0), O)] + [
+        Part.makeLine(O, V(*p)) for p in ((40, 0, 0), (0, 40, 0), (0, -40, 0), (0, 0, 40), (0, 0, -40))],
+        lambda s: list(s) + [Part.makeCircle(2.0), s[1], s[2]]),
+    # (FreeCAD's interpolated closed spline is approximated at the angular tolerance: 47 faces,
+    # and OCC's boolean check takes 20-30 s on them, the reason for an ellipse through 8 points)
+    "Y, one interpolated ellipse": (lambda: star([180, 60, -60]), lambda s: closed_spline(
+        lambda a: (3 * math.cos(a), 2 * math.sin(a)), count=8, interpolated=True)),
+}
+
+
+@pytest.mark.parametrize("name", list(SHAPED))
+def test_junctions_of_sections_of_different_shapes(name):
+    """Sections drawn as closed splines (periodic B-splines: a squircle, a bean, a trefoil-like
+    blob) beside circles: each limit section is cut at its own extremes along the holes' normals,
+    whatever its shape, and the junction is as sound as with circles. FreeCAD's interpolated
+    closed spline (C1 where it closes) is first interpolated within the tolerance."""
+    make, sections = SHAPED[name]
+    solid, report = branched_shape(make(), sections(shapes()), tolerance=1e-4)
+    assert solid.isValid() and not occ_problems(solid)
+    found = seams.seam_angles(solid, samples=100)
+    smooth = [s.angle for s in found if s.angle < 1.0]
+    gap = seams.gap_of(solid, found)
+    mesh = MeshPart.meshFromShape(Shape=solid, LinearDeflection=0.005)
+    print("%s: %d faces, smooth seams max %.3g rad, gap %.3g mm, volume %.6f (mesh %.6f)" % (
+        name, len(solid.Faces), max(smooth), gap, solid.Volume, mesh.Volume))
+    assert max(smooth) < 1e-9 and gap < 1e-7
+    assert not mesh.hasSelfIntersections() and abs(mesh.Volume - solid.Volume) < 2e-3 * solid.Volume

@@ -481,8 +481,8 @@ class ConeSampler:
         self.frames = prepared.frames
         self.profile2, self.profile3 = matched_profiles(spec)
         self._miters = _miter_shears(self.path, self.frames) if spec.frame_mode != "Fixed" else None
-        self.pieces = pieces
-        self.section_poles = np.concatenate([pc.poles for pc in pieces], axis=0)
+        self.pieces = pieces = list(pieces) if pieces is not None else []  # none: placements only (rays)
+        self.section_poles = np.concatenate([pc.poles for pc in pieces], axis=0) if pieces else np.zeros((0, 3))
         sizes = [len(pc.poles) for pc in pieces]
         starts = np.cumsum([0] + sizes).tolist()
         self.slices = [np.arange(a, b) for a, b in zip(starts[:-1], starts[1:])]

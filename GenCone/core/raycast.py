@@ -1,0 +1,413 @@
+"""Rays against the exact generalized cone (thesis V), pure numpy: every intersection of many rays
+at once with the cone of a :class:`~GenCone.core.cone.ConeSpec` itself, not with its B-spline
+approximation.
+
+The thesis' method (V.2.1): at each parameter p of the profile the section lies in the plane
+through T(x(p)) spanned by the placed section's axes; the ray o + l d meets that plane at one
+l(p), and that point, taken back into the section's own coordinates by the inverse of the
+placement (the thesis' Pi^-1 Omega^-1 and the frame, here the map A(p) of
+:meth:`ConeSampler.placement`), traces the planar curve R_F(p). The ray hits the cone where R_F
+meets the section curve S(v): a planar curve-curve intersection (V.2.2), here
+
+* located on polylines of both curves (the ray's curve sampled along p, refined where it nears
+  the section until its steps are short next to the section's size; the section sampled per
+  knot span), pairs of crossing segments giving the seeds, and
+* solved by Newton on R_F(p) = S(v) with the exact placement and the exact section (its
+  rational B-splines as given), to rounding: the hit then lies on the exact cone.
+
+Marching along p instead of the trajectory makes non-monotone profiles (back and forth, V.4)
+need no split: the planes at the p where the profile turns back are visited in turn. Planar end
+caps of a solid are the planes at p = 0 and 1 inside the section.
+
+Not covered yet: morphing cones (the section changes with p: the curve-curve intersection would
+be with a moving curve) and non-planar sections (a third profile): both are refused by name.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .cone import ConeSampler, prepare
+from .errors import InputError
+
+#: the ray's curve R_F is sampled along p at least this many times, then refined (halving the
+#: steps) where its segments near the section until they are at most REFINE_SHARE of the
+#: section's size: finer than any section feature the seeds must tell apart
+SAMPLES = 256
+REFINE_SHARE = 1.0 / 32.0
+#: at most this many halvings of a step (2^-20 of 1/SAMPLES: far below any feature of a profile)
+MAX_DEPTH = 20
+#: the section's polyline: this many points per knot span of each curve (an inscribed polyline
+#: misses a ray grazing the section less deep than its sag: 1.2e-4 of the radius for a
+#: quarter circle a span)
+SPAN_POINTS = 64
+#: Newton's iterations on R_F(p) = S(v)
+NEWTON_STEPS = 30
+
+
+@dataclass
+class RayHits:
+    """The hits of a batch of rays, sorted by ray then distance: ``ray`` (k,) the index of the
+    ray, ``distance`` (k,) along it (its direction taken as a unit vector), ``point`` (k, 3),
+    ``normal`` (k, 3) the cone's outward unit normal, ``p`` (k,) the profile parameter, ``edge``
+    (k,) the section edge's index (-1 on the start cap, -2 on the end cap) and ``v`` (k,) its
+    parameter (nan on a cap)."""
+
+    ray: np.ndarray
+    distance: np.ndarray
+    point: np.ndarray
+    normal: np.ndarray
+    p: np.ndarray
+    edge: np.ndarray
+    v: np.ndarray
+
+    def of(self, k):
+        """The (distance, point) pairs of ray ``k``."""
+        at = np.flatnonzero(self.ray == k)
+        return list(zip(self.distance[at].tolist(), self.point[at]))
+
+
+class _Cone:
+    """The exact cone of a spec as the ray casting reads it: placements, the section's curves and
+    their polyline."""
+
+    def __init__(self, spec, prepared=None):
+        if spec.sections:
+            raise InputError("rays against a morphing cone (key sections) are not computed yet: GenCone "
+                             "intersects rays with cones of one section")
+        if not spec.section.planar or spec.profile3 is not None:
+            raise InputError("rays against a cone of a non-planar section (a third profile) are not computed "
+                             "yet: GenCone intersects rays with cones of a planar section")
+        self.spec = spec
+        self.sampler = ConeSampler(spec, None, None, prepared if prepared is not None else prepare(spec))
+        self.curves = spec.section.curves
+        rows, owners, params = [], [], []
+        for index, curve in enumerate(self.curves):
+            knots, _ = curve.distinct_knots()
+            lo, hi = curve.domain
+            knots = knots[(knots >= lo) & (knots <= hi)]
+            t = np.concatenate([np.linspace(a, b, SPAN_POINTS, endpoint=False) for a, b in zip(knots[:-1], knots[1:])]
+                               + [[hi]])
+            rows.append(curve(t)[:, :2])
+            owners.append(np.full(len(t) - 1, index))
+            params.append(np.stack([t[:-1], t[1:]], axis=1))
+        self.segments = np.concatenate([np.stack([r[:-1], r[1:]], axis=1) for r in rows])  # (K, 2, 2)
+        self.segment_edge = np.concatenate(owners)
+        self.segment_params = np.concatenate(params)
+        points = np.concatenate(rows)
+        self.box = (points.min(axis=0), points.max(axis=0))
+        self.size = float(np.max(self.box[1] - self.box[0]))
+        self.polygon = points
+        area = 0.5 * np.sum(points[:-1, 0] * points[1:, 1] - points[1:, 0] * points[:-1, 1])
+        self.ccw = area > 0
+
+    def placement(self, p):
+        origin, maps = self.sampler.placement(np.asarray(p, dtype=float))
+        return origin, maps
+
+    def local_ray(self, p, o, d):
+        """The rays (o, d) in the section's coordinates at parameters p: A^-1 (o - T), A^-1 d
+        (nan where the placement is singular: an apex)."""
+        origin, maps = self.placement(p)
+        det = np.linalg.det(maps)
+        ok = np.isfinite(det) & (np.abs(det) > 1e-300)
+        inv = np.full_like(maps, np.nan)
+        inv[ok] = np.linalg.inv(maps[ok])
+        return np.einsum("mij,mj->mi", inv, o - origin), np.einsum("mij,mj->mi", inv, d)
+
+    def plane_points(self, p, o, d):
+        """R_F(p) for rays (o, d) at parameters p (all (m,)-aligned): the points (m, 2) in the
+        section's coordinates, the ray distances l (m,) there, nan where the ray runs along the
+        plane or the placement is singular (an apex)."""
+        lo, ld = self.local_ray(p, o, d)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            lam = -lo[:, 2] / ld[:, 2]
+            pts = lo[:, :2] + lam[:, None] * ld[:, :2]
+        bad = ~np.isfinite(lam) | ~np.all(np.isfinite(pts), axis=1)
+        pts[bad] = np.nan
+        lam[bad] = np.nan
+        self.last_slope = ld[:, 2]  # the ray's rate across the planes: R_F has a pole where it changes sign
+        return pts, lam
+
+    def inside(self, pts):
+        """Whether each planar point is inside the closed section's polyline (crossing rule)."""
+        poly = self.polygon
+        x, y = pts[:, 0:1], pts[:, 1:2]
+        x0, y0, x1, y1 = poly[:-1, 0], poly[:-1, 1], poly[1:, 0], poly[1:, 1]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            crosses = ((y0 > y) != (y1 > y)) & (x < x0 + (y - y0) * (x1 - x0) / (y1 - y0))
+        return (np.sum(crosses, axis=1) % 2 == 1) & np.all(np.isfinite(pts), axis=1)
+
+
+def _near_box(a, b, box, margin):
+    lo, hi = box[0] - margin, box[1] + margin
+    smin = np.fmin(a, b)
+    smax = np.fmax(a, b)
+    return np.all((smax >= lo) & (smin <= hi), axis=1) & np.all(np.isfinite(a) & np.isfinite(b), axis=1)
+
+
+def _segment_pairs(a, b, segs, chunk=4096):
+    """(i, k, s, t) of every crossing of segment i (a[i] -> b[i]) with section segment k, at
+    the shares s and t along them."""
+    out = []
+    q0, q1 = segs[:, 0], segs[:, 1]
+    e = q1 - q0
+    for start in range(0, len(a), chunk):
+        p0, p1 = a[start:start + chunk, None, :], b[start:start + chunk, None, :]
+        r = p1 - p0
+        den = r[..., 0] * e[None, :, 1] - r[..., 1] * e[None, :, 0]
+        w = q0[None] - p0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s = (w[..., 0] * e[None, :, 1] - w[..., 1] * e[None, :, 0]) / den
+            t = (w[..., 0] * r[..., 1] - w[..., 1] * r[..., 0]) / den
+        hit = (s >= -1e-9) & (s <= 1 + 1e-9) & (t >= -1e-9) & (t <= 1 + 1e-9)
+        i, k = np.nonzero(hit)
+        out.append((i + start, k, s[i, k], t[i, k]))
+    if not out:
+        return (np.zeros(0, int),) * 2 + (np.zeros(0),) * 2
+    return tuple(np.concatenate([o[j] for o in out]) for j in range(4))
+
+
+def _newton(cone, o, d, p, v, edge):
+    """Newton on R_F(p) = S_edge(v) from the seeds (p, v); returns (p, v, converged)."""
+    size = max(cone.size, 1e-300)
+    h = 1e-6
+    done = np.zeros(len(p), dtype=bool)
+    for _ in range(NEWTON_STEPS):
+        todo = np.flatnonzero(~done)
+        if not len(todo):
+            break
+        pt, vt, et = p[todo], v[todo], edge[todo]
+        hp = np.where(pt + h <= 1.0, h, -h)
+        r0, _ = cone.plane_points(pt, o[todo], d[todo])
+        r1, _ = cone.plane_points(pt + hp, o[todo], d[todo])
+        dr = (r1 - r0) / hp[:, None]
+        s = np.zeros((len(todo), 2))
+        ds = np.zeros((len(todo), 2))
+        for index in np.unique(et):
+            at = et == index
+            curve = cone.curves[index]
+            lo, hi = curve.domain
+            vv = np.clip(vt[at], lo, hi)
+            rows = curve.evaluate(vv, nd=1)
+            s[at], ds[at] = rows[0][:, :2], rows[1][:, :2]
+        g = r0 - s
+        jac = np.stack([dr, -ds], axis=2)  # columns: d/dp, d/dv
+        det = jac[:, 0, 0] * jac[:, 1, 1] - jac[:, 0, 1] * jac[:, 1, 0]
+        ok = np.isfinite(det) & (np.abs(det) > 1e-300) & np.all(np.isfinite(g), axis=1)
+        step = np.zeros((len(todo), 2))
+        step[ok] = np.linalg.solve(jac[ok], g[ok][:, :, None])[:, :, 0]
+        p[todo] = np.clip(pt - step[:, 0], 0.0, 1.0)
+        v[todo] = vt - step[:, 1]
+        done[todo[~ok]] = True
+        done[todo[ok & (np.linalg.norm(g, axis=1) <= 1e-13 * size) & (np.abs(step[:, 0]) <= 1e-15)]] = True
+    for index in np.unique(edge):
+        at = edge == index
+        lo, hi = cone.curves[index].domain
+        v[at] = np.clip(v[at], lo, hi)
+    r, _ = cone.plane_points(p, o, d)
+    s = np.zeros((len(p), 2))
+    for index in np.unique(edge):
+        at = edge == index
+        s[at] = cone.curves[index](v[at])[:, :2]
+    converged = np.linalg.norm(r - s, axis=1) <= 1e-9 * max(size, 1.0)
+    return p, v, converged
+
+
+def _surface(cone, p, v, edge):
+    """Exact points and outward unit normals of the cone's side at (p, v) on the section edges."""
+    s = np.zeros((len(p), 3))
+    ds = np.zeros((len(p), 3))
+    for index in np.unique(edge):
+        at = edge == index
+        rows = cone.curves[index].evaluate(v[at], nd=1)
+        s[at], ds[at] = rows[0], rows[1]
+    origin, maps = cone.placement(p)
+    point = origin + np.einsum("mij,mj->mi", maps, s)
+    # S_p by central differences (one-sided at the ends): 1e-10 relative, far below the hits'
+    # tolerance of 1e-9 mm, the normal's error about as much
+    h = 1e-5
+    lo_p, hi_p = np.maximum(p - h, 0.0), np.minimum(p + h, 1.0)
+    o0, m0 = cone.placement(lo_p)
+    o1, m1 = cone.placement(hi_p)
+    along = (o1 + np.einsum("mij,mj->mi", m1, s) - o0 - np.einsum("mij,mj->mi", m0, s)) / (hi_p - lo_p)[:, None]
+    across = np.einsum("mij,mj->mi", maps, ds)
+    normal = np.cross(along, across)
+    # outward: on the side of the section's outward in-plane normal, placed
+    out2 = np.stack([ds[:, 1], -ds[:, 0], np.zeros(len(p))], axis=1) * (1.0 if cone.ccw else -1.0)
+    flip = np.einsum("mi,mi->m", normal, np.einsum("mij,mj->mi", maps, out2)) < 0
+    normal[flip] *= -1.0
+    normal /= np.linalg.norm(normal, axis=1)[:, None]
+    return point, normal
+
+
+def _in_plane_hits(cone, o, d, grid):
+    """(ray, p, v, edge) of the hits of rays that lie in a section plane (V.2.1's special case:
+    the ray parallel to the planes about p*, where R_F is not defined, and in the plane at p*;
+    a ray across a straight tube): p* found by bisection where the ray's height over the planes
+    changes sign while it runs along them, then the line in that plane against the section."""
+    n, m = len(o), len(grid)
+    ray = np.repeat(np.arange(n), m)
+    lo, ld = cone.local_ray(np.tile(grid, n), o[ray], d[ray])
+    lo, ld = lo.reshape(n, m, 3), ld.reshape(n, m, 3)
+    along = np.abs(ld[..., 2]) <= 1e-9 * np.linalg.norm(ld, axis=2)
+    change = (np.sign(lo[:, :-1, 2]) != np.sign(lo[:, 1:, 2])) | (lo[:, :-1, 2] == 0)
+    r_idx, step = np.nonzero(along[:, :-1] & along[:, 1:] & change & np.isfinite(lo[:, :-1, 2]) & np.isfinite(lo[:, 1:, 2]))
+    if not len(r_idx):
+        return None
+    a, b = grid[step].copy(), grid[step + 1].copy()
+    fa = lo[r_idx, step, 2]
+    for _ in range(60):  # bisection to rounding
+        mid = 0.5 * (a + b)
+        fm = cone.local_ray(mid, o[r_idx], d[r_idx])[0][:, 2]
+        left = np.sign(fm) == np.sign(fa)
+        a, fa = np.where(left, mid, a), np.where(left, fm, fa)
+        b = np.where(left, b, mid)
+    p = 0.5 * (a + b)
+    lo_p, ld_p = cone.local_ray(p, o[r_idx], d[r_idx])
+    # the line in the plane, clipped to the section's box grown by its size, against the polyline
+    scale = np.linalg.norm(ld_p[:, :2], axis=1)
+    centre = 0.5 * (cone.box[0] + cone.box[1])
+    mu_mid = np.einsum("mi,mi->m", centre - lo_p[:, :2], ld_p[:, :2]) / scale ** 2
+    half = 2.0 * cone.size / scale
+    out = []
+    steps = 64
+    ts = np.linspace(-1.0, 1.0, steps + 1)
+    mus = mu_mid[:, None] + half[:, None] * ts[None, :]
+    pts = lo_p[:, None, :2] + mus[..., None] * ld_p[:, None, :2]
+    sa, sb = pts[:, :-1].reshape(-1, 2), pts[:, 1:].reshape(-1, 2)
+    owner = np.repeat(np.arange(len(r_idx)), steps)
+    i, k, s, t = _segment_pairs(sa, sb, cone.segments)
+    if not len(i):
+        return None
+    w = owner[i]
+    edge = cone.segment_edge[k]
+    v = cone.segment_params[k, 0] + t * (cone.segment_params[k, 1] - cone.segment_params[k, 0])
+    mu = mus[w, i % steps] + s * (mus[w, i % steps + 1] - mus[w, i % steps])
+    base, direction = lo_p[w, :2], ld_p[w, :2]
+    for _ in range(NEWTON_STEPS):  # base + mu direction = S(v): linear in mu
+        sv, dv = np.zeros((len(w), 2)), np.zeros((len(w), 2))
+        for index in np.unique(edge):
+            at = edge == index
+            lo_, hi_ = cone.curves[index].domain
+            v[at] = np.clip(v[at], lo_, hi_)
+            rows = cone.curves[index].evaluate(v[at], nd=1)
+            sv[at], dv[at] = rows[0][:, :2], rows[1][:, :2]
+        g = base + mu[:, None] * direction - sv
+        jac = np.stack([direction, -dv], axis=2)
+        det = jac[:, 0, 0] * jac[:, 1, 1] - jac[:, 0, 1] * jac[:, 1, 0]
+        ok = np.abs(det) > 1e-300
+        delta = np.zeros((len(w), 2))
+        delta[ok] = np.linalg.solve(jac[ok], g[ok][:, :, None])[:, :, 0]
+        mu, v = mu - delta[:, 0], v - delta[:, 1]
+    sv = np.zeros((len(w), 2))
+    for index in np.unique(edge):
+        at = edge == index
+        lo_, hi_ = cone.curves[index].domain
+        v[at] = np.clip(v[at], lo_, hi_)
+        sv[at] = cone.curves[index](v[at])[:, :2]
+    good = np.linalg.norm(base + mu[:, None] * direction - sv, axis=1) <= 1e-9 * max(cone.size, 1.0)
+    return r_idx[w][good], p[w][good], v[good], edge[good]
+
+
+def intersect(spec, origins, directions, prepared=None):
+    """Every hit of the rays (``origins``, ``directions``: (n, 3), or one ray as (3,)) with the
+    exact cone of ``spec`` ahead of their origins, as :class:`RayHits`."""
+    o_all = np.atleast_2d(np.asarray(origins, dtype=float))
+    d_all = np.atleast_2d(np.asarray(directions, dtype=float))
+    if o_all.shape != d_all.shape or o_all.shape[1] != 3:
+        raise InputError("rays need as many origins as directions, each three coordinates (got %s and %s)" % (
+            o_all.shape, d_all.shape))
+    lengths = np.linalg.norm(d_all, axis=1)
+    if np.any(lengths <= 0) or not np.all(np.isfinite(lengths)) or not np.all(np.isfinite(o_all)):
+        raise InputError("a ray has a zero or non-finite direction or origin (ray %d)" % int(np.flatnonzero(
+            (lengths <= 0) | ~np.isfinite(lengths) | ~np.all(np.isfinite(o_all), axis=1))[0]))
+    d_all = d_all / lengths[:, None]
+    cone = _Cone(spec, prepared)
+    n = len(o_all)
+    margin = REFINE_SHARE * cone.size
+    # the ray's curve on the uniform p grid, every ray at once
+    grid = np.linspace(0.0, 1.0, SAMPLES + 1)
+    ray = np.repeat(np.arange(n), len(grid))
+    pts, _ = cone.plane_points(np.tile(grid, n), o_all[ray], d_all[ray])
+    pts = pts.reshape(n, len(grid), 2)
+    slope = cone.last_slope.reshape(n, len(grid))
+    sa, sb = slope[:, :-1].reshape(-1), slope[:, 1:].reshape(-1)
+    r_idx = np.repeat(np.arange(n), SAMPLES)
+    p0, p1 = np.tile(grid[:-1], n), np.tile(grid[1:], n)
+    a, b = pts[:, :-1].reshape(-1, 2), pts[:, 1:].reshape(-1, 2)
+    # steps near the section are halved until they are short next to it, and so are the steps
+    # over a pole of R_F (the ray parallel to a plane between them: R_F runs off to infinity and
+    # back from the other side, so its chord says nothing); at the last halving a pole's step is
+    # dropped, the finite steps beside it kept (a ray in a section plane: _in_plane_hits)
+    seeds = []
+    for depth in range(MAX_DEPTH + 1):
+        pole = np.sign(sa) != np.sign(sb)
+        keep = (_near_box(a, b, cone.box, margin) & ~pole) | (pole & (depth < MAX_DEPTH))
+        r_idx, p0, p1, a, b, sa, sb, pole = (x[keep] for x in (r_idx, p0, p1, a, b, sa, sb, pole))
+        long = pole | (np.linalg.norm(b - a, axis=1) > margin)
+        if depth == MAX_DEPTH:
+            long[:] = False
+        seeds.append((r_idx[~long], p0[~long], p1[~long], a[~long], b[~long]))
+        r_idx, p0, p1, a, b, sa, sb = (x[long] for x in (r_idx, p0, p1, a, b, sa, sb))
+        if not len(r_idx):
+            break
+        mid = 0.5 * (p0 + p1)
+        m, _ = cone.plane_points(mid, o_all[r_idx], d_all[r_idx])
+        sm = cone.last_slope
+        r_idx = np.concatenate([r_idx, r_idx])
+        p0, p1 = np.concatenate([p0, mid]), np.concatenate([mid, p1])
+        a, b = np.concatenate([a, m]), np.concatenate([m, b])
+        sa, sb = np.concatenate([sa, sm]), np.concatenate([sm, sb])
+    r_idx, p0, p1, a, b = (np.concatenate([s[j] for s in seeds]) for j in range(5))
+    extra = _in_plane_hits(cone, o_all, d_all, grid)
+    i, k, s, t = _segment_pairs(a, b, cone.segments)
+    hit_ray = r_idx[i]
+    p = p0[i] + s * (p1[i] - p0[i])
+    edge = cone.segment_edge[k]
+    v = cone.segment_params[k, 0] + t * (cone.segment_params[k, 1] - cone.segment_params[k, 0])
+    p, v, ok = _newton(cone, o_all[hit_ray], d_all[hit_ray], p, v, edge)
+    hit_ray, p, v, edge = hit_ray[ok], p[ok], v[ok], edge[ok]
+    if extra is not None:
+        hit_ray, p, v, edge = (np.concatenate([x, y]) for x, y in zip((hit_ray, p, v, edge), extra))
+    point, normal = _surface(cone, p, v, edge)
+    distance = np.einsum("mi,mi->m", point - o_all[hit_ray], d_all[hit_ray])
+    rays, dists, points, normals, ps, edges, vs = [hit_ray], [distance], [point], [normal], [p], [edge], [v]
+    if spec.solid and spec.section.closed and not spec.trajectory.closed:
+        for which, pc in ((-1, 0.0), (-2, 1.0)):
+            cap, lam = cone.plane_points(np.full(n, pc), o_all, d_all)
+            inside = cone.inside(cap)
+            if not np.any(inside):
+                continue
+            at = np.flatnonzero(inside)
+            origin, maps = cone.placement(np.full(len(at), pc))
+            nrm = np.cross(maps[:, :, 0], maps[:, :, 1])
+            x = spec.profile.evaluate(np.array([pc, pc + (1e-6 if pc == 0 else -1e-6)]))[0]
+            into = np.sign(x[1] - x[0])  # +1: the solid lies along the tangent from this cap
+            tangent = np.einsum("mi,mi->m", nrm, maps[:, :, 2])
+            nrm *= (-np.sign(tangent) * into)[:, None]
+            nrm /= np.linalg.norm(nrm, axis=1)[:, None]
+            pts3 = o_all[at] + lam[at, None] * d_all[at]
+            rays.append(at)
+            dists.append(lam[at])
+            points.append(pts3)
+            normals.append(nrm)
+            ps.append(np.full(len(at), pc))
+            edges.append(np.full(len(at), which))
+            vs.append(np.full(len(at), np.nan))
+    ray_all = np.concatenate(rays)
+    dist_all = np.concatenate(dists)
+    point_all, normal_all = np.concatenate(points), np.concatenate(normals)
+    p_all, edge_all, v_all = np.concatenate(ps), np.concatenate(edges), np.concatenate(vs)
+    ahead = dist_all >= -1e-12 * max(cone.size, 1.0)
+    ray_all, dist_all, point_all, normal_all, p_all, edge_all, v_all = (
+        x[ahead] for x in (ray_all, dist_all, point_all, normal_all, p_all, edge_all, v_all))
+    order = np.lexsort((dist_all, ray_all))
+    ray_all, dist_all, point_all, normal_all, p_all, edge_all, v_all = (
+        x[order] for x in (ray_all, dist_all, point_all, normal_all, p_all, edge_all, v_all))
+    # one hit found from two seeds (neighbouring segments, a corner of the section): kept once
+    same = np.r_[False, (np.diff(ray_all) == 0) & (np.abs(np.diff(dist_all)) <= 1e-9 * max(cone.size, 1.0))
+                 & (np.linalg.norm(np.diff(point_all, axis=0), axis=1) <= 1e-9 * max(cone.size, 1.0))]
+    keep = ~same
+    return RayHits(ray_all[keep], dist_all[keep], point_all[keep], normal_all[keep], p_all[keep], edge_all[keep],
+                   v_all[keep])

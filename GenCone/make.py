@@ -341,6 +341,36 @@ def check(obj=None, occ=False, **inputs):
                                          "it with this file" % problem) for problem in occ_problems(shape)]
 
 
+def intersect_ray(obj, origin, direction):
+    """The hits of a ray with the *exact* cone of a GeneralizedCone (thesis V, not its B-spline
+    faces), ahead of ``origin``: a list of ``(distance, FreeCAD.Vector point)`` sorted by
+    distance, the distance along ``direction`` taken as a unit vector. Batch form: ``origin``
+    and ``direction`` lists of as many vectors (or (x, y, z) triples) give one such list per
+    ray. Hits lie on the exact cone to 1e-9 mm; the built shape is within the cone's
+    ``Tolerance`` of them. Morphing cones and third profiles are not covered yet (InputError)."""
+    from .core.raycast import intersect
+
+    if getattr(getattr(obj, "Proxy", None), "Type", None) != "GeneralizedCone":
+        raise InputError("intersect_ray takes a GeneralizedCone object, not %s" % (
+            getattr(obj, "Label", None) or type(obj).__name__))
+
+    def triples(value, what):
+        try:
+            rows = [[float(v) for v in (x.x, x.y, x.z)] if hasattr(x, "x") else [float(v) for v in x] for x in value]
+        except (TypeError, ValueError):
+            raise InputError("intersect_ray: the %s must be vectors or (x, y, z) triples, got %r" % (what, value))
+        if any(len(r) != 3 for r in rows):
+            raise InputError("intersect_ray: each %s needs three coordinates, got %r" % (what, value))
+        return rows
+
+    single = hasattr(origin, "x") or (len(origin) == 3 and not hasattr(origin[0], "__len__") and not hasattr(origin[0], "x"))
+    origins = triples([origin] if single else origin, "origin")
+    directions = triples([direction] if single else direction, "direction")
+    hits = intersect(cone_spec(**inputs_of(obj)), origins, directions)
+    out = [[(d, FreeCAD.Vector(*p)) for d, p in hits.of(k)] for k in range(len(origins))]
+    return out[0] if single else out
+
+
 def _chain_curve(points):
     """A smooth curve through a chain's node points: a line for two, else the C2 cubic
     B-spline through them (chord-length parameters); with the arc-length fraction at each."""

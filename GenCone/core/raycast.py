@@ -415,8 +415,8 @@ def intersect(spec, origins, directions, prepared=None):
     ray_all, dist_all, point_all, normal_all, p_all, edge_all, v_all = (
         x[order] for x in (ray_all, dist_all, point_all, normal_all, p_all, edge_all, v_all))
     # one hit found from two seeds (neighbouring segments, a corner of the section): kept once
-    same = np.r_[False, (np.diff(ray_all) == 0) & (np.abs(np.diff(dist_all)) <= 1e-9 * max(cone.size, 1.0))
-                 & (np.linalg.norm(np.diff(point_all, axis=0), axis=1) <= 1e-9 * max(cone.size, 1.0))]
-    keep = ~same
+    keep = np.ones(len(ray_all), dtype=bool)
+    keep[1:] = ~((np.diff(ray_all) == 0) & (np.abs(np.diff(dist_all)) <= 1e-9 * max(cone.size, 1.0))
+                 & (np.linalg.norm(np.diff(point_all, axis=0), axis=1) <= 1e-9 * max(cone.size, 1.0)))
     return RayHits(ray_all[keep], dist_all[keep], point_all[keep], normal_all[keep], p_all[keep], edge_all[keep],
                    v_all[keep])

@@ -1,0 +1,90 @@
+"""GenCone.intersect_ray on document objects, judged by OCC: the same line's common part with
+the built solid (Part's boolean of a line segment and the solid), whose ends are where the line
+crosses GenCone's B-spline faces, within the cone's Tolerance of the exact cone."""
+
+import math
+
+import FreeCAD
+import numpy as np
+import Part
+import pytest
+
+import GenCone
+from GenCone.core.errors import InputError
+
+V = FreeCAD.Vector
+
+
+def wave():
+    curve = Part.BSplineCurve()
+    curve.interpolate([V(12 * i, 6 * math.sin(0.9 * i), 4 * math.cos(0.7 * i)) for i in range(8)])
+    return curve.toShape()
+
+
+def occ_hits(shape, origin, direction, reach=400.0):
+    """Distances along the ray where it enters or leaves the solid, by OCC's boolean."""
+    segment = Part.makeLine(V(*origin), V(*(origin + reach * direction)))
+    common = shape.common(segment)
+    out = []
+    for edge in common.Edges:
+        for vertex in edge.Vertexes:
+            out.append(float(np.dot(np.array(vertex.Point) - origin, direction)))
+    out = sorted(t for t in out if t > 1e-9 and t < reach - 1e-9)  # (the segment's own ends: an origin inside)
+    merged = []
+    for t in out:  # the end of one piece is the start of the next where a ray only touches
+        if merged and abs(t - merged[-1]) < 1e-7:
+            merged.pop()
+        else:
+            merged.append(t)
+    return merged
+
+
+@pytest.mark.parametrize("case", ["round tube", "profiled twisted ellipse"])
+def test_hits_agree_with_occs_intersection_of_the_built_solid(doc, case):
+    spine = doc.addObject("Part::Feature", "Spine")
+    spine.Shape = wave()
+    if case == "round tube":
+        cone = GenCone.make_cone(spine, Part.makeCircle(2.5), doc=doc, tolerance=1e-4)
+    else:
+        ellipse = Part.Ellipse(V(0, 0, 0), 3.0, 1.8).toShape()
+        cone = GenCone.make_cone(spine, ellipse, profile=[(0, 1.0), (0.5, 1.4), (1, 0.8)], twist=90.0, doc=doc,
+                                 tolerance=1e-4)
+    assert cone.Status == "OK"
+    rng = np.random.default_rng(7)
+    edge = spine.Shape.Edges[0]
+    origins, directions = [], []
+    for k in range(40):
+        aim = np.array(edge.valueAt(edge.FirstParameter + rng.uniform(0.05, 0.95) * (edge.LastParameter - edge.FirstParameter)))
+        aim += rng.normal(size=3) * 1.5
+        start = aim + 40.0 * rng.normal(size=3) / 1.7
+        d = aim - start
+        origins.append(V(*start))
+        directions.append(V(*(d / np.linalg.norm(d))))
+    found = GenCone.intersect_ray(cone, origins, directions)
+    compared, worst, total = 0, 0.0, 0
+    for o, d, hits in zip(origins, directions, found):
+        o, d = np.array(o), np.array(d)
+        occ = occ_hits(cone.Shape, o, d)
+        total += len(hits)
+        assert len(hits) == len(occ), (case, [h[0] for h in hits], occ)
+        for (t, point), s in zip(hits, occ):
+            assert abs(np.dot(np.array(point) - o, d) - t) < 1e-9  # the point is at its distance
+            worst = max(worst, abs(t - s))
+        compared += 1
+    # a hit at an angle to the surface moves along the ray by the distance error over its sine
+    assert total > 40 and worst < 1e-3, (total, worst)
+    print("%s: %d hits of %d rays, largest difference to OCC on the built solid %.2g mm" % (case, total, compared, worst))
+
+
+def test_one_ray_gives_a_sorted_list_of_distances_and_points(doc):
+    spine = doc.addObject("Part::Feature", "Spine")
+    spine.Shape = Part.makeLine(V(0, 0, 0), V(0, 0, 10))
+    cone = GenCone.make_cone(spine, Part.makeCircle(2.0), doc=doc)
+    hits = GenCone.intersect_ray(cone, V(-10, 0, 5), V(1, 0, 0))
+    assert [round(t, 12) for t, _ in hits] == [8.0, 12.0]
+    assert (hits[0][1] - V(-2, 0, 5)).Length < 1e-12 and (hits[1][1] - V(2, 0, 5)).Length < 1e-12
+    assert GenCone.intersect_ray(cone, (-10, 0, 5), (-1, 0, 0)) == []  # it points away
+    with pytest.raises(InputError, match="takes a GeneralizedCone object, not Spine"):
+        GenCone.intersect_ray(spine, V(0, 0, 0), V(1, 0, 0))
+    with pytest.raises(InputError, match="zero or non-finite direction"):
+        GenCone.intersect_ray(cone, V(0, 0, 0), V(0, 0, 0))

@@ -101,6 +101,18 @@ class _Cone:
         area = 0.5 * np.sum(points[:-1, 0] * points[1:, 1] - points[1:, 0] * points[:-1, 1])
         self.ccw = area > 0
 
+    def section_at(self, edge, v):
+        """The section's parameters v (m,) on their edges (m,) clamped to the edges' domains,
+        with the points and derivatives there, (m, 3) each."""
+        v = np.array(v, dtype=float)
+        s, ds = np.zeros((len(v), 3)), np.zeros((len(v), 3))
+        for index in np.unique(edge):
+            at = edge == index
+            curve = self.curves[index]
+            v[at] = np.clip(v[at], *curve.domain)
+            s[at], ds[at] = curve.evaluate(v[at], nd=1)[:2]
+        return v, s, ds
+
     def placement(self, p):
         origin, maps = self.sampler.placement(np.asarray(p, dtype=float))
         return origin, maps
@@ -191,15 +203,8 @@ def _newton(cone, o, d, p, v, edge):
         r0, _ = cone.plane_points(pt, o[todo], d[todo])
         r1, _ = cone.plane_points(pt + hp, o[todo], d[todo])
         dr = (r1 - r0) / hp[:, None]
-        s = np.zeros((len(todo), 2))
-        ds = np.zeros((len(todo), 2))
-        for index in np.unique(et):
-            at = et == index
-            curve = cone.curves[index]
-            lo, hi = curve.domain
-            vv = np.clip(vt[at], lo, hi)
-            rows = curve.evaluate(vv, nd=1)
-            s[at], ds[at] = rows[0][:, :2], rows[1][:, :2]
+        vt, s, ds = cone.section_at(et, vt)
+        s, ds = s[:, :2], ds[:, :2]
         g = r0 - s
         jac = np.stack([dr, -ds], axis=2)  # columns: d/dp, d/dv
         det = jac[:, 0, 0] * jac[:, 1, 1] - jac[:, 0, 1] * jac[:, 1, 0]
@@ -210,27 +215,15 @@ def _newton(cone, o, d, p, v, edge):
         v[todo] = vt - step[:, 1]
         done[todo[~ok]] = True
         done[todo[ok & (np.linalg.norm(g, axis=1) <= 1e-13 * size) & (np.abs(step[:, 0]) <= 1e-15)]] = True
-    for index in np.unique(edge):
-        at = edge == index
-        lo, hi = cone.curves[index].domain
-        v[at] = np.clip(v[at], lo, hi)
+    v, s, _ = cone.section_at(edge, v)
     r, _ = cone.plane_points(p, o, d)
-    s = np.zeros((len(p), 2))
-    for index in np.unique(edge):
-        at = edge == index
-        s[at] = cone.curves[index](v[at])[:, :2]
-    converged = np.linalg.norm(r - s, axis=1) <= 1e-9 * max(size, 1.0)
+    converged = np.linalg.norm(r - s[:, :2], axis=1) <= 1e-9 * max(size, 1.0)
     return p, v, converged
 
 
 def _surface(cone, p, v, edge):
     """Exact points and outward unit normals of the cone's side at (p, v) on the section edges."""
-    s = np.zeros((len(p), 3))
-    ds = np.zeros((len(p), 3))
-    for index in np.unique(edge):
-        at = edge == index
-        rows = cone.curves[index].evaluate(v[at], nd=1)
-        s[at], ds[at] = rows[0], rows[1]
+    _, s, ds = cone.section_at(edge, v)
     origin, maps = cone.placement(p)
     point = origin + np.einsum("mij,mj->mi", maps, s)
     # S_p by central differences (one-sided at the ends): 1e-10 relative, far below the hits'
@@ -295,13 +288,8 @@ def _in_plane_hits(cone, o, d, grid):
     mu = mus[w, i % steps] + s * (mus[w, i % steps + 1] - mus[w, i % steps])
     base, direction = lo_p[w, :2], ld_p[w, :2]
     for _ in range(NEWTON_STEPS):  # base + mu direction = S(v): linear in mu
-        sv, dv = np.zeros((len(w), 2)), np.zeros((len(w), 2))
-        for index in np.unique(edge):
-            at = edge == index
-            lo_, hi_ = cone.curves[index].domain
-            v[at] = np.clip(v[at], lo_, hi_)
-            rows = cone.curves[index].evaluate(v[at], nd=1)
-            sv[at], dv[at] = rows[0][:, :2], rows[1][:, :2]
+        v, sv, dv = cone.section_at(edge, v)
+        sv, dv = sv[:, :2], dv[:, :2]
         g = base + mu[:, None] * direction - sv
         jac = np.stack([direction, -dv], axis=2)
         det = jac[:, 0, 0] * jac[:, 1, 1] - jac[:, 0, 1] * jac[:, 1, 0]
@@ -309,13 +297,8 @@ def _in_plane_hits(cone, o, d, grid):
         delta = np.zeros((len(w), 2))
         delta[ok] = np.linalg.solve(jac[ok], g[ok][:, :, None])[:, :, 0]
         mu, v = mu - delta[:, 0], v - delta[:, 1]
-    sv = np.zeros((len(w), 2))
-    for index in np.unique(edge):
-        at = edge == index
-        lo_, hi_ = cone.curves[index].domain
-        v[at] = np.clip(v[at], lo_, hi_)
-        sv[at] = cone.curves[index](v[at])[:, :2]
-    good = np.linalg.norm(base + mu[:, None] * direction - sv, axis=1) <= 1e-9 * max(cone.size, 1.0)
+    v, sv, _ = cone.section_at(edge, v)
+    good = np.linalg.norm(base + mu[:, None] * direction - sv[:, :2], axis=1) <= 1e-9 * max(cone.size, 1.0)
     return r_idx[w][good], p[w][good], v[good], edge[good]
 
 

@@ -43,6 +43,8 @@ MAX_DEPTH = 20
 SPAN_POINTS = 64
 #: Newton's iterations on R_F(p) = S(v)
 NEWTON_STEPS = 30
+#: rays are cast in blocks of this many (the ray's curve on the grid: 30 MB a block)
+BLOCK = 4096
 
 
 @dataclass
@@ -124,18 +126,20 @@ class _Cone:
         inv = _inverse3(maps)
         return np.einsum("mij,mj->mi", inv, o - origin), np.einsum("mij,mj->mi", inv, d)
 
+    def grid_rays(self, grid, o, d):
+        """:meth:`local_ray` of every ray at every parameter of ``grid``, (n, m, 3) each: the
+        placements made once for all rays."""
+        origin, maps = self.placement(grid)
+        inv = _inverse3(maps)
+        lo = np.einsum("mij,nmj->nmi", inv, o[:, None, :] - origin[None, :, :], optimize=True)
+        ld = np.einsum("mij,nj->nmi", inv, d, optimize=True)
+        return lo, ld
+
     def plane_points(self, p, o, d):
         """R_F(p) for rays (o, d) at parameters p (all (m,)-aligned): the points (m, 2) in the
         section's coordinates, the ray distances l (m,) there, nan where the ray runs along the
         plane or the placement is singular (an apex)."""
-        lo, ld = self.local_ray(p, o, d)
-        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            lam = -lo[:, 2] / ld[:, 2]
-            pts = lo[:, :2] + lam[:, None] * ld[:, :2]
-        bad = ~np.isfinite(lam) | ~np.all(np.isfinite(pts), axis=1)
-        pts[bad] = np.nan
-        lam[bad] = np.nan
-        self.last_slope = ld[:, 2]  # the ray's rate across the planes: R_F has a pole where it changes sign
+        pts, lam, self.last_slope = _projected(*self.local_ray(p, o, d))
         return pts, lam
 
     def inside(self, pts):
@@ -146,6 +150,19 @@ class _Cone:
         with np.errstate(divide="ignore", invalid="ignore"):
             crosses = ((y0 > y) != (y1 > y)) & (x < x0 + (y - y0) * (x1 - x0) / (y1 - y0))
         return (np.sum(crosses, axis=1) % 2 == 1) & np.all(np.isfinite(pts), axis=1)
+
+
+def _projected(lo, ld):
+    """(R_F points, distances, slopes) from rays in section coordinates (..., 3): where each
+    meets the plane z = 0, nan where it runs along it; the slope is the ray's rate across the
+    planes (R_F has a pole where it changes sign)."""
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        lam = -lo[..., 2] / ld[..., 2]
+        pts = lo[..., :2] + lam[..., None] * ld[..., :2]
+    bad = ~np.isfinite(lam) | ~np.all(np.isfinite(pts), axis=-1)
+    pts[bad] = np.nan
+    lam[bad] = np.nan
+    return pts, lam, ld[..., 2]
 
 
 def _inverse3(maps):
@@ -167,23 +184,38 @@ def _near_box(a, b, box, margin):
     return np.all((smax >= lo) & (smin <= hi), axis=1) & np.all(np.isfinite(a) & np.isfinite(b), axis=1)
 
 
-def _segment_pairs(a, b, segs, chunk=4096):
+def _segment_pairs(a, b, segs, group=SPAN_POINTS // 4, chunk=8192):
     """(i, k, s, t) of every crossing of segment i (a[i] -> b[i]) with section segment k, at
-    the shares s and t along them."""
+    the shares s and t along them. Broad phase: the section's segments in runs of ``group``,
+    each run's box against each segment's box, then the pairs in the runs that overlap."""
+    count = len(segs)
+    runs = np.arange(0, count, group)
+    lo_run = np.minimum.reduceat(np.minimum(segs[:, 0], segs[:, 1]), runs, axis=0)
+    hi_run = np.maximum.reduceat(np.maximum(segs[:, 0], segs[:, 1]), runs, axis=0)
     out = []
     q0, q1 = segs[:, 0], segs[:, 1]
     e = q1 - q0
     for start in range(0, len(a), chunk):
-        p0, p1 = a[start:start + chunk, None, :], b[start:start + chunk, None, :]
-        r = p1 - p0
-        den = r[..., 0] * e[None, :, 1] - r[..., 1] * e[None, :, 0]
-        w = q0[None] - p0
+        pa, pb = a[start:start + chunk], b[start:start + chunk]
+        smin, smax = np.minimum(pa, pb), np.maximum(pa, pb)
+        near = np.all((smax[:, None, :] >= lo_run[None]) & (smin[:, None, :] <= hi_run[None]), axis=2)
+        i, r = np.nonzero(near)
+        if not len(i):
+            continue
+        i = np.repeat(i, group)
+        k = (runs[r][:, None] + np.arange(group)[None, :]).reshape(-1)
+        inside = k < count
+        i, k = i[inside], k[inside]
+        p0 = pa[i]
+        rr = pb[i] - p0
+        ek = e[k]
+        den = rr[:, 0] * ek[:, 1] - rr[:, 1] * ek[:, 0]
+        w = q0[k] - p0
         with np.errstate(divide="ignore", invalid="ignore"):
-            s = (w[..., 0] * e[None, :, 1] - w[..., 1] * e[None, :, 0]) / den
-            t = (w[..., 0] * r[..., 1] - w[..., 1] * r[..., 0]) / den
+            s = (w[:, 0] * ek[:, 1] - w[:, 1] * ek[:, 0]) / den
+            t = (w[:, 0] * rr[:, 1] - w[:, 1] * rr[:, 0]) / den
         hit = (s >= -1e-9) & (s <= 1 + 1e-9) & (t >= -1e-9) & (t <= 1 + 1e-9)
-        i, k = np.nonzero(hit)
-        out.append((i + start, k, s[i, k], t[i, k]))
+        out.append((i[hit] + start, k[hit], s[hit], t[hit]))
     if not out:
         return (np.zeros(0, int),) * 2 + (np.zeros(0),) * 2
     return tuple(np.concatenate([o[j] for o in out]) for j in range(4))
@@ -243,15 +275,11 @@ def _surface(cone, p, v, edge):
     return point, normal
 
 
-def _in_plane_hits(cone, o, d, grid):
+def _in_plane_hits(cone, o, d, grid, lo, ld):
     """(ray, p, v, edge) of the hits of rays that lie in a section plane (V.2.1's special case:
     the ray parallel to the planes about p*, where R_F is not defined, and in the plane at p*;
     a ray across a straight tube): p* found by bisection where the ray's height over the planes
     changes sign while it runs along them, then the line in that plane against the section."""
-    n, m = len(o), len(grid)
-    ray = np.repeat(np.arange(n), m)
-    lo, ld = cone.local_ray(np.tile(grid, n), o[ray], d[ray])
-    lo, ld = lo.reshape(n, m, 3), ld.reshape(n, m, 3)
     along = np.abs(ld[..., 2]) <= 1e-9 * np.linalg.norm(ld, axis=2)
     change = (np.sign(lo[:, :-1, 2]) != np.sign(lo[:, 1:, 2])) | (lo[:, :-1, 2] == 0)
     r_idx, step = np.nonzero(along[:, :-1] & along[:, 1:] & change & np.isfinite(lo[:, :-1, 2]) & np.isfinite(lo[:, 1:, 2]))
@@ -316,14 +344,25 @@ def intersect(spec, origins, directions, prepared=None):
             (lengths <= 0) | ~np.isfinite(lengths) | ~np.all(np.isfinite(o_all), axis=1))[0]))
     d_all = d_all / lengths[:, None]
     cone = _Cone(spec, prepared)
+    blocks = [_intersect_block(cone, o_all[k:k + BLOCK], d_all[k:k + BLOCK]) for k in range(0, len(o_all), BLOCK)]
+    if not blocks:
+        return RayHits(*(np.zeros((0, 3)) if j in (2, 3) else np.zeros(0, dtype=int if j in (0, 5) else float)
+                         for j in range(7)))
+    offsets = np.arange(0, len(o_all), BLOCK)
+    return RayHits(*(np.concatenate([b.ray + off for b, off in zip(blocks, offsets)]) if j == 0 else
+                     np.concatenate([getattr(b, f) for b in blocks])
+                     for j, f in enumerate(("ray", "distance", "point", "normal", "p", "edge", "v"))))
+
+
+def _intersect_block(cone, o_all, d_all):
+    """:func:`intersect` on one block of unit rays."""
+    spec = cone.spec
     n = len(o_all)
     margin = REFINE_SHARE * cone.size
     # the ray's curve on the uniform p grid, every ray at once
     grid = np.linspace(0.0, 1.0, SAMPLES + 1)
-    ray = np.repeat(np.arange(n), len(grid))
-    pts, _ = cone.plane_points(np.tile(grid, n), o_all[ray], d_all[ray])
-    pts = pts.reshape(n, len(grid), 2)
-    slope = cone.last_slope.reshape(n, len(grid))
+    lo, ld = cone.grid_rays(grid, o_all, d_all)
+    pts, _, slope = _projected(lo, ld)
     sa, sb = slope[:, :-1].reshape(-1), slope[:, 1:].reshape(-1)
     r_idx = np.repeat(np.arange(n), SAMPLES)
     p0, p1 = np.tile(grid[:-1], n), np.tile(grid[1:], n)
@@ -352,7 +391,7 @@ def intersect(spec, origins, directions, prepared=None):
         a, b = np.concatenate([a, m]), np.concatenate([m, b])
         sa, sb = np.concatenate([sa, sm]), np.concatenate([sm, sb])
     r_idx, p0, p1, a, b = (np.concatenate([s[j] for s in seeds]) for j in range(5))
-    extra = _in_plane_hits(cone, o_all, d_all, grid)
+    extra = _in_plane_hits(cone, o_all, d_all, grid, lo, ld)
     i, k, s, t = _segment_pairs(a, b, cone.segments)
     hit_ray = r_idx[i]
     p = p0[i] + s * (p1[i] - p0[i])

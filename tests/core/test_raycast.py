@@ -89,12 +89,14 @@ def line_spec(section, profile=None, length=10.0, solid=True):
 
 
 def test_cylinder_hits_are_the_quadrics_roots():
+    """(4500 rays: more than one block of BLOCK, whose hits keep their rays' indices)"""
     spec = line_spec([circle(2.0)])
-    o, d = rays(400, 1)
+    o, d = rays(4500, 1)
     d /= np.linalg.norm(d, axis=1)[:, None]
     hits = intersect(spec, o, d)
     worst, worst_n, total = compare(hits, [frustum_hits(o[k], d[k], 2.0, 2.0, 10.0) for k in range(len(o))], len(o))
-    assert total > 400  # most rays go through: two hits each
+    assert total > 4500  # most rays go through: two hits each
+    assert len(intersect(spec, np.zeros((0, 3)), np.zeros((0, 3))).ray) == 0
     print("cylinder: %d hits, distance error %.2g mm, normal %.2g" % (total, worst, worst_n))
 
 

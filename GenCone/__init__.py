@@ -6,14 +6,14 @@
 
 __version__ = "0.1.0"
 
-__all__ = ["make_cone", "make_junction", "make_branched_cone", "import_skeleton", "check", "intersect_ray", "GenConeError",
+__all__ = ["make_cone", "make_junction", "make_branched_cone", "import_skeleton", "check", "intersect_ray", "render_exact_view", "GenConeError",
            "InputError", "ValidityError"]
 
 from .core.errors import GenConeError, InputError, ValidityError  # noqa: E402
 
 
 def __getattr__(name):
-    if name in ("make_cone", "make_junction", "make_branched_cone", "import_skeleton", "check", "intersect_ray"):
+    if name in ("make_cone", "make_junction", "make_branched_cone", "import_skeleton", "check", "intersect_ray", "render_exact_view", "view_camera"):
         from . import make
 
         return getattr(make, name)

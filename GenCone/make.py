@@ -371,6 +371,82 @@ def intersect_ray(obj, origin, direction):
     return out[0] if single else out
 
 
+def view_camera(view=None, size=None):
+    """The :class:`GenCone.core.render.Camera` of a FreeCAD 3D view (the active one by default)
+    at ``size`` (width, height) pixels, the view's own size when None."""
+    from .core.render import Camera
+
+    if view is None:
+        import FreeCADGui
+
+        gui_doc = FreeCADGui.ActiveDocument
+        view = gui_doc.ActiveView if gui_doc is not None else None
+    if view is None or not hasattr(view, "getCameraNode"):
+        raise InputError("there is no 3D view to take the camera from: open the document in a 3D view, or give "
+                         "render_exact_view a camera (GenCone.core.render.Camera)")
+    from pivy import coin
+
+    cam = view.getCameraNode()
+    rotation = cam.orientation.getValue()
+    direction = rotation.multVec(coin.SbVec3f(0, 0, -1)).getValue()
+    up = rotation.multVec(coin.SbVec3f(0, 1, 0)).getValue()
+    orthographic = view.getCameraType() == "Orthographic"
+    extent = cam.height.getValue() if orthographic else cam.heightAngle.getValue()
+    if size is None:
+        size = tuple(view.getSize())
+    return Camera(tuple(cam.position.getValue().getValue()), tuple(direction), tuple(up), orthographic, float(extent),
+                  (int(size[0]), int(size[1])))
+
+
+def render_exact_view(objects=None, path=None, size=None, shadows=False, camera=None, light=None):
+    """Ray-trace GeneralizedCones' exact surfaces (thesis V, :mod:`GenCone.core.render`) from
+    the active 3D view's camera (or ``camera``) into a PNG at ``path`` (None: GenCone_exact_view.png
+    in the temporary folder), ``size`` (width, height) pixels (None: the view's); ``objects``:
+    the cones (None: the selected ones, else every GeneralizedCone of the active document), each
+    in its ShapeColor when it has a view. Lambert and specular shading on the exact normals,
+    ``shadows`` optional. Returns the PNG's path."""
+    import os
+    import tempfile
+
+    from .core.render import render, write_png
+
+    if objects is None:
+        objects = []
+        try:
+            import FreeCADGui
+
+            objects = list(FreeCADGui.Selection.getSelection())
+        except ImportError:
+            pass
+        if not any(getattr(getattr(o, "Proxy", None), "Type", None) == "GeneralizedCone" for o in objects):
+            doc = FreeCAD.ActiveDocument
+            objects = list(doc.Objects) if doc is not None else []
+        objects = [o for o in objects if getattr(getattr(o, "Proxy", None), "Type", None) == "GeneralizedCone"]
+    else:
+        objects = list(objects)
+        for o in objects:
+            if getattr(getattr(o, "Proxy", None), "Type", None) != "GeneralizedCone":
+                raise InputError("render_exact_view draws GeneralizedCone objects, not %s" % (
+                    getattr(o, "Label", None) or type(o).__name__))
+    if not objects:
+        raise InputError("there is no generalized cone to render: select one or more GeneralizedCone objects")
+    if camera is None:
+        camera = view_camera(size=size)
+    elif size is not None:
+        import dataclasses
+
+        camera = dataclasses.replace(camera, size=(int(size[0]), int(size[1])))
+    specs = [cone_spec(**inputs_of(o)) for o in objects]
+    colors = []
+    for o in objects:
+        vo = getattr(o, "ViewObject", None)
+        colors.append(tuple(vo.ShapeColor[:3]) if vo is not None and hasattr(vo, "ShapeColor") else (0.35, 0.6, 0.85))
+    image, _ = render(specs, camera, light=light, shadows=shadows, colors=colors)
+    path = path or os.path.join(tempfile.gettempdir(), "GenCone_exact_view.png")
+    write_png(path, image)
+    return path
+
+
 def _chain_curve(points):
     """A smooth curve through a chain's node points: a line for two, else the C2 cubic
     B-spline through them (chord-length parameters); with the arc-length fraction at each."""

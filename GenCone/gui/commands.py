@@ -266,6 +266,72 @@ class CommandCheckWithOCC:
         QtGui.QMessageBox.information(FreeCADGui.getMainWindow(), "Check with OCC", "\n\n".join(lines))
 
 
+class CommandRenderExactView:
+    """Ray-trace the selected generalized cones (all of the document's when none is selected)
+    from the 3D view's camera on their exact surfaces, not their tessellation (thesis V), and
+    show the image; the PNG is kept beside the document (or in the temporary folder)."""
+
+    def GetResources(self):
+        return {
+            "Pixmap": resources.icon("GenCone_RenderExact"),
+            "MenuText": "Render exact view",
+            "ToolTip": "Ray-trace the selected generalized cones (or all of the document's) from the current\n"
+                       "camera on their exact surfaces, with Lambert and specular shading and optional\n"
+                       "shadows: the cone itself rather than its tessellation. Saved as a PNG and shown.",
+        }
+
+    def IsActive(self):
+        doc = FreeCAD.ActiveDocument
+        gui_doc = FreeCADGui.ActiveDocument
+        if doc is None or gui_doc is None or not hasattr(gui_doc.ActiveView, "getCameraNode"):
+            return False
+        return any(getattr(getattr(o, "Proxy", None), "Type", None) == "GeneralizedCone" for o in doc.Objects)
+
+    def Activated(self):
+        import os
+        import tempfile
+
+        doc = FreeCAD.ActiveDocument
+        folder = os.path.dirname(doc.FileName) if doc.FileName else tempfile.gettempdir()
+        path = os.path.join(folder, "%s_exact_view.png" % doc.Name)
+        try:
+            FreeCADGui.addModule("GenCone")
+            FreeCADGui.doCommand("GenCone.render_exact_view(path=%r)" % path)
+        except Exception as err:  # noqa: BLE001 - every failure is the user's to read
+            report("Render exact view", str(err))
+            return
+        show_image(path)
+
+
+#: the open image windows (kept so that they stay open)
+VIEWS = []
+
+
+def show_image(path):
+    """A window with the rendered PNG and its path, not modal."""
+    from PySide import QtCore, QtGui
+
+    dialog = QtGui.QDialog(FreeCADGui.getMainWindow())
+    dialog.setObjectName("GenConeExactView")
+    dialog.setWindowTitle("GenCone: exact view")
+    layout = QtGui.QVBoxLayout(dialog)
+    picture = QtGui.QLabel()
+    picture.setObjectName("exactViewImage")
+    picture.setPixmap(QtGui.QPixmap(path))
+    layout.addWidget(picture)
+    caption = QtGui.QLabel("Ray-traced on the exact surfaces, saved as %s" % path)
+    caption.setTextInteractionFlags(QtCore.Qt.TextSelectableByMouse)
+    layout.addWidget(caption)
+    buttons = QtGui.QDialogButtonBox(QtGui.QDialogButtonBox.Close)
+    buttons.rejected.connect(dialog.close)
+    layout.addWidget(buttons)
+    dialog.setAttribute(QtCore.Qt.WA_DeleteOnClose)
+    dialog.destroyed.connect(lambda *_: VIEWS.remove(dialog) if dialog in VIEWS else None)
+    VIEWS.append(dialog)
+    dialog.show()
+    return dialog
+
+
 def report(title, message):
     """Tell the user in the report view and in a message box."""
     FreeCAD.Console.PrintError("%s: %s\n" % (title, message))
@@ -279,6 +345,7 @@ FreeCADGui.addCommand("GenCone_ConeJunction", CommandConeJunction())
 FreeCADGui.addCommand("GenCone_BranchedCone", CommandBranchedCone())
 FreeCADGui.addCommand("GenCone_CheckWithOCC", CommandCheckWithOCC())
 FreeCADGui.addCommand("GenCone_ImportSkeleton", CommandImportSkeleton())
+FreeCADGui.addCommand("GenCone_RenderExactView", CommandRenderExactView())
 
 COMMANDS = ["GenCone_GeneralizedCone", "GenCone_ConeJunction", "GenCone_BranchedCone", "GenCone_ImportSkeleton",
-            "GenCone_CheckWithOCC"]
+            "GenCone_CheckWithOCC", "GenCone_RenderExactView"]

@@ -19,14 +19,18 @@ Marching along p instead of the trajectory makes non-monotone profiles (back and
 need no split: the planes at the p where the profile turns back are visited in turn. Planar end
 caps of a solid are the planes at p = 0 and 1 inside the section.
 
-Not covered yet: morphing cones (the section changes with p: the curve-curve intersection would
-be with a moving curve) and non-planar sections (a third profile): both are refused by name.
+A morphing cone's section moves with p (the key sections made compatible and blended,
+:mod:`GenCone.core.morph`): the polylines are the section's at the grid's parameters, each ray
+segment tried against both of its step's, with extra seeds where the ray's curve runs within a
+step's motion of the section (a ray sliding along a shrinking cone). Non-planar sections (a third
+profile) are refused by name: the section is then not in the plane R_F lives in.
 """
 
 from dataclasses import dataclass
 
 import numpy as np
 
+from .bspline import basis_derivatives, find_span
 from .cone import ConeSampler, prepare
 from .errors import InputError
 
@@ -70,50 +74,115 @@ class RayHits:
 
 
 class _Cone:
-    """The exact cone of a spec as the ray casting reads it: placements, the section's curves and
-    their polyline."""
+    """The exact cone of a spec as the ray casting reads it: placements, the section's edges (its
+    curves, or a morph's pieces whose poles move with p) and their polylines."""
 
     def __init__(self, spec, prepared=None):
-        if spec.sections:
-            raise InputError("rays against a morphing cone (key sections) are not computed yet: GenCone "
-                             "intersects rays with cones of one section")
-        if not spec.section.planar or spec.profile3 is not None:
+        if spec.profile3 is not None or (not spec.sections and not spec.section.planar):
             raise InputError("rays against a cone of a non-planar section (a third profile) are not computed "
                              "yet: GenCone intersects rays with cones of a planar section")
         self.spec = spec
-        self.sampler = ConeSampler(spec, None, None, prepared if prepared is not None else prepare(spec))
-        self.curves = spec.section.curves
-        rows, owners, params = [], [], []
-        for index, curve in enumerate(self.curves):
-            knots, _ = curve.distinct_knots()
-            lo, hi = curve.domain
+        prepared = prepared if prepared is not None else prepare(spec)
+        self.sampler = ConeSampler(spec, None, None, prepared)
+        self.morph = prepared.morph if spec.sections else None
+        if self.morph is not None:
+            # a morph's own section at p (the key sections made compatible, within the tolerance,
+            # then blended: GenCone.core.morph), the one its cone is the exact sweep of
+            m = self.morph
+            if np.any(np.abs(np.concatenate(m.poles, axis=1)[..., 2]) > 1e-9 * max(
+                    1.0, float(np.max(np.abs(np.concatenate(m.poles, axis=1)))))):
+                raise InputError("rays against a morph of non-planar sections are not computed yet")
+            sizes = [pl.shape[1] for pl in m.poles]
+            starts = np.cumsum([0] + sizes)
+            self.edges = [(d, np.asarray(k, float), slice(a, b)) for d, k, a, b in
+                          zip(m.degrees, m.knots, starts[:-1], starts[1:])]
+            domains = [(k[d], k[len(k) - d - 1]) for d, k, _ in self.edges]
+        else:
+            self.curves = spec.section.curves
+            domains = [c.domain for c in self.curves]
+        self.domains = domains
+        edges, params, owners, pairs = [], [], [], []
+        first = 0
+        for index, (lo, hi) in enumerate(domains):
+            if self.morph is not None:
+                d, k, _ = self.edges[index]
+                knots = np.unique(k[d:len(k) - d])
+            else:
+                knots, _ = self.curves[index].distinct_knots()
             knots = knots[(knots >= lo) & (knots <= hi)]
             t = np.concatenate([np.linspace(a, b, SPAN_POINTS, endpoint=False) for a, b in zip(knots[:-1], knots[1:])]
                                + [[hi]])
-            rows.append(curve(t)[:, :2])
+            edges.append(np.full(len(t), index))
+            params.append(t)
             owners.append(np.full(len(t) - 1, index))
-            params.append(np.stack([t[:-1], t[1:]], axis=1))
-        self.segments = np.concatenate([np.stack([r[:-1], r[1:]], axis=1) for r in rows])  # (K, 2, 2)
+            pairs.append(np.stack([np.arange(len(t) - 1), np.arange(1, len(t))], axis=1) + first)
+            first += len(t)
+        self.sample_edge = np.concatenate(edges)
+        self.sample_v = np.concatenate(params)
         self.segment_edge = np.concatenate(owners)
-        self.segment_params = np.concatenate(params)
-        points = np.concatenate(rows)
-        self.box = (points.min(axis=0), points.max(axis=0))
+        self.segment_pairs = np.concatenate(pairs)
+        self.segment_params = self.sample_v[self.segment_pairs]
+        # the polylines: one for a fixed section, one per grid parameter for a morph
+        self.grid = np.linspace(0.0, 1.0, SAMPLES + 1)
+        if self.morph is None:
+            points = self.polyline(0.0)
+            self.polylines = points[None]
+        else:
+            self.polylines = np.stack([self.polyline(p) for p in self.grid])
+        # how far the polyline moves in one grid step at most (a morph's; 0 for a fixed section)
+        self.motion = float(np.max(np.linalg.norm(np.diff(self.polylines, axis=0), axis=2))) if len(
+            self.polylines) > 1 else 0.0
+        flat = self.polylines.reshape(-1, 2)
+        self.box = (flat.min(axis=0), flat.max(axis=0))
         self.size = float(np.max(self.box[1] - self.box[0]))
-        self.polygon = points
+        points = self.polylines[0]
         area = 0.5 * np.sum(points[:-1, 0] * points[1:, 1] - points[1:, 0] * points[:-1, 1])
         self.ccw = area > 0
 
-    def section_at(self, edge, v):
+    def polyline(self, p):
+        """The section's sample points (k, 2) at one parameter p, in order round the edges."""
+        return self.section_at(self.sample_edge, self.sample_v, np.full(len(self.sample_v), float(p)))[1][:, :2]
+
+    def segments(self, index=0):
+        """The polyline's segments (K, 2, 2) at grid parameter ``index`` (the fixed one's: 0)."""
+        return self.polylines[index][self.segment_pairs]
+
+    def section_at(self, edge, v, p=None):
         """The section's parameters v (m,) on their edges (m,) clamped to the edges' domains,
-        with the points and derivatives there, (m, 3) each."""
+        with the points and derivatives there, (m, 3) each, at profile parameters p (m,) (a
+        fixed section ignores them)."""
         v = np.array(v, dtype=float)
         s, ds = np.zeros((len(v), 3)), np.zeros((len(v), 3))
+        if self.morph is not None:
+            # the morph's poles at each distinct p once (a polyline has one p for all its points)
+            levels, which = np.unique(np.asarray(p, dtype=float), return_inverse=True)
+            poles = self.morph.tracks_poles(levels)  # (distinct p, K, 3)
         for index in np.unique(edge):
-            at = edge == index
-            curve = self.curves[index]
-            v[at] = np.clip(v[at], *curve.domain)
-            s[at], ds[at] = curve.evaluate(v[at], nd=1)[:2]
+            at = np.flatnonzero(edge == index)
+            lo, hi = self.domains[index]
+            v[at] = np.clip(v[at], lo, hi)
+            if self.morph is None:
+                s[at], ds[at] = self.curves[index].evaluate(v[at], nd=1)[:2]
+                continue
+            degree, knots, cols = self.edges[index]
+            n = cols.stop - cols.start
+            spans = find_span(knots, degree, n, v[at])
+            basis = basis_derivatives(knots, degree, spans, v[at], 1)  # (m, 2, degree + 1)
+            take = cols.start + spans[:, None] - degree + np.arange(degree + 1)[None, :]
+            local = poles[which[at][:, None], take]  # (m, degree + 1, 3)
+            s[at] = np.einsum("mr,mri->mi", basis[:, 0], local)
+            ds[at] = np.einsum("mr,mri->mi", basis[:, 1], local)
         return v, s, ds
+
+    def inside(self, pts, p):
+        """Whether each planar point is inside the closed section's polyline at p (a scalar)
+        (crossing rule)."""
+        poly = self.polylines[0] if self.morph is None else self.polyline(p)
+        x, y = pts[:, 0:1], pts[:, 1:2]
+        x0, y0, x1, y1 = poly[:-1, 0], poly[:-1, 1], poly[1:, 0], poly[1:, 1]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            crosses = ((y0 > y) != (y1 > y)) & (x < x0 + (y - y0) * (x1 - x0) / (y1 - y0))
+        return (np.sum(crosses, axis=1) % 2 == 1) & np.all(np.isfinite(pts), axis=1)
 
     def placement(self, p):
         origin, maps = self.sampler.placement(np.asarray(p, dtype=float))
@@ -141,15 +210,6 @@ class _Cone:
         plane or the placement is singular (an apex)."""
         pts, lam, self.last_slope = _projected(*self.local_ray(p, o, d))
         return pts, lam
-
-    def inside(self, pts):
-        """Whether each planar point is inside the closed section's polyline (crossing rule)."""
-        poly = self.polygon
-        x, y = pts[:, 0:1], pts[:, 1:2]
-        x0, y0, x1, y1 = poly[:-1, 0], poly[:-1, 1], poly[1:, 0], poly[1:, 1]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            crosses = ((y0 > y) != (y1 > y)) & (x < x0 + (y - y0) * (x1 - x0) / (y1 - y0))
-        return (np.sum(crosses, axis=1) % 2 == 1) & np.all(np.isfinite(pts), axis=1)
 
 
 def _projected(lo, ld):
@@ -221,6 +281,78 @@ def _segment_pairs(a, b, segs, group=SPAN_POINTS // 4, chunk=8192):
     return tuple(np.concatenate([o[j] for o in out]) for j in range(4))
 
 
+def _pairs_by_grid(cone, a, b, p0, p1):
+    """:func:`_segment_pairs` of the ray's segments (a -> b, over parameters p0 to p1, within one
+    step of the grid) with the section's polyline; a morph's section moves with p, so each
+    segment is tried against the polylines at both ends of its grid step (a crossing near one
+    end can be inside the other's), the seeds found twice made one after Newton."""
+    if cone.morph is None:
+        pairs = [(np.arange(len(a)), np.zeros(len(a), dtype=int))]
+    else:
+        lo = np.clip(np.floor(np.asarray(p0) * SAMPLES + 1e-9).astype(int), 0, SAMPLES)
+        hi = np.clip(np.ceil(np.asarray(p1) * SAMPLES - 1e-9).astype(int), 0, SAMPLES)
+        pairs = [(np.arange(len(a)), lo), (np.arange(len(a)), hi)]
+    out = []
+    for rows, index in pairs:
+        for g in np.unique(index):
+            at = rows[index == g]
+            i, k, s, t = _segment_pairs(a[at], b[at], cone.segments(g))
+            out.append((at[i], k, s, t))
+    if not out:
+        return (np.zeros(0, int),) * 2 + (np.zeros(0),) * 2
+    return tuple(np.concatenate([o[j] for o in out]) for j in range(4))
+
+
+def _near_section_seeds(cone, pts, grid, chunk=4096):
+    """A morph's extra seeds (ray, p, v, edge): the grid samples of the rays' curves R_F (pts:
+    (n, m, 2)) nearer the section at their p than twice the most its polyline moves in a grid
+    step. A ray that runs along a morphing cone (the section shrinking as fast as the ray
+    closes in) has a crossing that no polyline of one p shows; Newton from these finds it, and
+    the seeds of one hit are made one after it."""
+    near = 2.0 * cone.motion + 1e-9 * max(cone.size, 1.0)
+    lo, hi = cone.box[0] - near, cone.box[1] + near
+    group = SPAN_POINTS // 4
+    out = []
+    for g in range(len(grid)):
+        x = pts[:, g]
+        rays = np.flatnonzero(np.all((x >= lo) & (x <= hi), axis=1))
+        if not len(rays):
+            continue
+        segs = cone.segments(g)
+        count = len(segs)
+        runs = np.arange(0, count, group)
+        run_lo = np.minimum.reduceat(np.minimum(segs[:, 0], segs[:, 1]), runs, axis=0) - near
+        run_hi = np.maximum.reduceat(np.maximum(segs[:, 0], segs[:, 1]), runs, axis=0) + near
+        for start in range(0, len(rays), chunk):
+            r = rays[start:start + chunk]
+            xr = x[r]
+            # broad phase: the runs of segments whose grown box holds the point
+            i, run = np.nonzero(np.all((xr[:, None, :] >= run_lo[None]) & (xr[:, None, :] <= run_hi[None]), axis=2))
+            if not len(i):
+                continue
+            i = np.repeat(i, group)
+            k = (runs[run][:, None] + np.arange(group)[None, :]).reshape(-1)
+            inside = k < count
+            i, k = i[inside], k[inside]
+            q0, e = segs[k, 0], segs[k, 1] - segs[k, 0]
+            w = xr[i] - q0
+            t = np.clip(np.einsum("ki,ki->k", w, e) / np.maximum(np.einsum("ki,ki->k", e, e), 1e-300), 0.0, 1.0)
+            dist = np.linalg.norm(w - t[:, None] * e, axis=1)
+            keep = dist <= near
+            i, k, t, dist = i[keep], k[keep], t[keep], dist[keep]
+            if not len(i):
+                continue
+            order = np.lexsort((dist, i))  # the nearest segment of each point first
+            i, k, t = i[order], k[order], t[order]
+            first = np.r_[True, np.diff(i) != 0]
+            i, k, t = i[first], k[first], t[first]
+            out.append((r[i], np.full(len(i), grid[g]), cone.segment_params[k, 0] + t * (
+                cone.segment_params[k, 1] - cone.segment_params[k, 0]), cone.segment_edge[k]))
+    if not out:
+        return np.zeros(0, int), np.zeros(0), np.zeros(0), np.zeros(0, int)
+    return tuple(np.concatenate([o[j] for o in out]) for j in range(4))
+
+
 def _newton(cone, o, d, p, v, edge):
     """Newton on R_F(p) = S_edge(v) from the seeds (p, v); returns (p, v, converged)."""
     size = max(cone.size, 1e-300)
@@ -235,7 +367,9 @@ def _newton(cone, o, d, p, v, edge):
         r0, _ = cone.plane_points(pt, o[todo], d[todo])
         r1, _ = cone.plane_points(pt + hp, o[todo], d[todo])
         dr = (r1 - r0) / hp[:, None]
-        vt, s, ds = cone.section_at(et, vt)
+        vt, s, ds = cone.section_at(et, vt, pt)
+        if cone.morph is not None:  # the section moves with p too
+            dr = dr - (cone.section_at(et, vt, pt + hp)[1][:, :2] - s[:, :2]) / hp[:, None]
         s, ds = s[:, :2], ds[:, :2]
         g = r0 - s
         jac = np.stack([dr, -ds], axis=2)  # columns: d/dp, d/dv
@@ -247,7 +381,7 @@ def _newton(cone, o, d, p, v, edge):
         v[todo] = vt - step[:, 1]
         done[todo[~ok]] = True
         done[todo[ok & (np.linalg.norm(g, axis=1) <= 1e-13 * size) & (np.abs(step[:, 0]) <= 1e-15)]] = True
-    v, s, _ = cone.section_at(edge, v)
+    v, s, _ = cone.section_at(edge, v, p)
     r, _ = cone.plane_points(p, o, d)
     converged = np.linalg.norm(r - s[:, :2], axis=1) <= 1e-9 * max(size, 1.0)
     return p, v, converged
@@ -255,7 +389,7 @@ def _newton(cone, o, d, p, v, edge):
 
 def _surface(cone, p, v, edge):
     """Exact points and outward unit normals of the cone's side at (p, v) on the section edges."""
-    _, s, ds = cone.section_at(edge, v)
+    _, s, ds = cone.section_at(edge, v, p)
     origin, maps = cone.placement(p)
     point = origin + np.einsum("mij,mj->mi", maps, s)
     # S_p by central differences (one-sided at the ends): 1e-10 relative, far below the hits'
@@ -264,7 +398,10 @@ def _surface(cone, p, v, edge):
     lo_p, hi_p = np.maximum(p - h, 0.0), np.minimum(p + h, 1.0)
     o0, m0 = cone.placement(lo_p)
     o1, m1 = cone.placement(hi_p)
-    along = (o1 + np.einsum("mij,mj->mi", m1, s) - o0 - np.einsum("mij,mj->mi", m0, s)) / (hi_p - lo_p)[:, None]
+    s0 = s1 = s
+    if cone.morph is not None:
+        s0, s1 = cone.section_at(edge, v, lo_p)[1], cone.section_at(edge, v, hi_p)[1]
+    along = (o1 + np.einsum("mij,mj->mi", m1, s1) - o0 - np.einsum("mij,mj->mi", m0, s0)) / (hi_p - lo_p)[:, None]
     across = np.einsum("mij,mj->mi", maps, ds)
     normal = np.cross(along, across)
     # outward: on the side of the section's outward in-plane normal, placed
@@ -307,7 +444,7 @@ def _in_plane_hits(cone, o, d, grid, lo, ld):
     pts = lo_p[:, None, :2] + mus[..., None] * ld_p[:, None, :2]
     sa, sb = pts[:, :-1].reshape(-1, 2), pts[:, 1:].reshape(-1, 2)
     owner = np.repeat(np.arange(len(r_idx)), steps)
-    i, k, s, t = _segment_pairs(sa, sb, cone.segments)
+    i, k, s, t = _pairs_by_grid(cone, sa, sb, np.repeat(p, steps), np.repeat(p, steps))
     if not len(i):
         return None
     w = owner[i]
@@ -316,7 +453,7 @@ def _in_plane_hits(cone, o, d, grid, lo, ld):
     mu = mus[w, i % steps] + s * (mus[w, i % steps + 1] - mus[w, i % steps])
     base, direction = lo_p[w, :2], ld_p[w, :2]
     for _ in range(NEWTON_STEPS):  # base + mu direction = S(v): linear in mu
-        v, sv, dv = cone.section_at(edge, v)
+        v, sv, dv = cone.section_at(edge, v, p[w])
         sv, dv = sv[:, :2], dv[:, :2]
         g = base + mu[:, None] * direction - sv
         jac = np.stack([direction, -dv], axis=2)
@@ -325,7 +462,7 @@ def _in_plane_hits(cone, o, d, grid, lo, ld):
         delta = np.zeros((len(w), 2))
         delta[ok] = np.linalg.solve(jac[ok], g[ok][:, :, None])[:, :, 0]
         mu, v = mu - delta[:, 0], v - delta[:, 1]
-    v, sv, _ = cone.section_at(edge, v)
+    v, sv, _ = cone.section_at(edge, v, p[w])
     good = np.linalg.norm(base + mu[:, None] * direction - sv[:, :2], axis=1) <= 1e-9 * max(cone.size, 1.0)
     return r_idx[w][good], p[w][good], v[good], edge[good]
 
@@ -392,11 +529,14 @@ def _intersect_block(cone, o_all, d_all):
         sa, sb = np.concatenate([sa, sm]), np.concatenate([sm, sb])
     r_idx, p0, p1, a, b = (np.concatenate([s[j] for s in seeds]) for j in range(5))
     extra = _in_plane_hits(cone, o_all, d_all, grid, lo, ld)
-    i, k, s, t = _segment_pairs(a, b, cone.segments)
+    i, k, s, t = _pairs_by_grid(cone, a, b, p0, p1)
     hit_ray = r_idx[i]
     p = p0[i] + s * (p1[i] - p0[i])
     edge = cone.segment_edge[k]
     v = cone.segment_params[k, 0] + t * (cone.segment_params[k, 1] - cone.segment_params[k, 0])
+    if cone.morph is not None:
+        more = _near_section_seeds(cone, pts, grid)
+        hit_ray, p, v, edge = (np.concatenate([x, y]) for x, y in zip((hit_ray, p, v, edge), more))
     p, v, ok = _newton(cone, o_all[hit_ray], d_all[hit_ray], p, v, edge)
     hit_ray, p, v, edge = hit_ray[ok], p[ok], v[ok], edge[ok]
     if extra is not None:
@@ -407,7 +547,7 @@ def _intersect_block(cone, o_all, d_all):
     if spec.solid and spec.section.closed and not spec.trajectory.closed:
         for which, pc in ((-1, 0.0), (-2, 1.0)):
             cap, lam = cone.plane_points(np.full(n, pc), o_all, d_all)
-            inside = cone.inside(cap)
+            inside = cone.inside(cap, pc)
             if not np.any(inside):
                 continue
             at = np.flatnonzero(inside)

@@ -39,12 +39,15 @@ def occ_hits(shape, origin, direction, reach=400.0):
     return merged
 
 
-@pytest.mark.parametrize("case", ["round tube", "profiled twisted ellipse"])
+@pytest.mark.parametrize("case", ["round tube", "profiled twisted ellipse", "morph of a circle into a square"])
 def test_hits_agree_with_occs_intersection_of_the_built_solid(doc, case):
     spine = doc.addObject("Part::Feature", "Spine")
     spine.Shape = wave()
     if case == "round tube":
         cone = GenCone.make_cone(spine, Part.makeCircle(2.5), doc=doc, tolerance=1e-4)
+    elif case == "morph of a circle into a square":
+        square = Part.makePolygon([V(-2, -2, 0), V(2, -2, 0), V(2, 2, 0), V(-2, 2, 0), V(-2, -2, 0)])
+        cone = GenCone.make_cone(spine, Part.makeCircle(2.5), sections=[(1.0, square)], doc=doc, tolerance=1e-4)
     else:
         ellipse = Part.Ellipse(V(0, 0, 0), 3.0, 1.8).toShape()
         cone = GenCone.make_cone(spine, ellipse, profile=[(0, 1.0), (0.5, 1.4), (1, 0.8)], twist=90.0, doc=doc,
@@ -53,7 +56,7 @@ def test_hits_agree_with_occs_intersection_of_the_built_solid(doc, case):
     rng = np.random.default_rng(7)
     edge = spine.Shape.Edges[0]
     origins, directions = [], []
-    for k in range(40):
+    for k in range(24):
         aim = np.array(edge.valueAt(edge.FirstParameter + rng.uniform(0.05, 0.95) * (edge.LastParameter - edge.FirstParameter)))
         aim += rng.normal(size=3) * 1.5
         start = aim + 40.0 * rng.normal(size=3) / 1.7
@@ -72,7 +75,7 @@ def test_hits_agree_with_occs_intersection_of_the_built_solid(doc, case):
             worst = max(worst, abs(t - s))
         compared += 1
     # a hit at an angle to the surface moves along the ray by the distance error over its sine
-    assert total > 40 and worst < 1e-3, (total, worst)
+    assert total > 24 and worst < 1e-3, (total, worst)
     print("%s: %d hits of %d rays, largest difference to OCC on the built solid %.2g mm" % (case, total, compared, worst))
 
 

@@ -78,9 +78,9 @@ class _Cone:
     curves, or a morph's pieces whose poles move with p) and their polylines."""
 
     def __init__(self, spec, prepared=None):
-        if spec.profile3 is not None or (not spec.sections and not spec.section.planar):
-            raise InputError("rays against a cone of a non-planar section (a third profile) are not computed "
-                             "yet: GenCone intersects rays with cones of a planar section")
+        if not spec.sections and not spec.section.planar:
+            raise InputError("rays against a cone of a non-planar section are not computed yet: GenCone "
+                             "intersects rays with cones of a planar section (a third profile scales nothing there)")
         self.spec = spec
         prepared = prepared if prepared is not None else prepare(spec)
         self.sampler = ConeSampler(spec, None, None, prepared)
@@ -185,7 +185,15 @@ class _Cone:
         return (np.sum(crosses, axis=1) % 2 == 1) & np.all(np.isfinite(pts), axis=1)
 
     def placement(self, p):
+        """Origins and maps of the section planes at p; the map's third column, which a planar
+        section never reads (its z is 0), is the plane's unit normal, so that the map stays
+        invertible wherever the plane is defined (a third profile of 0 would make it singular)."""
         origin, maps = self.sampler.placement(np.asarray(p, dtype=float))
+        normal = np.cross(maps[:, :, 0], maps[:, :, 1])
+        size = np.linalg.norm(normal, axis=1)
+        ok = size > 0
+        maps = maps.copy()
+        maps[ok, :, 2] = normal[ok] / size[ok, None]
         return origin, maps
 
     def local_ray(self, p, o, d):
@@ -552,10 +560,11 @@ def _intersect_block(cone, o_all, d_all):
                 continue
             at = np.flatnonzero(inside)
             origin, maps = cone.placement(np.full(len(at), pc))
-            nrm = np.cross(maps[:, :, 0], maps[:, :, 1])
+            nrm = maps[:, :, 2].copy()  # the plane's unit normal
             x = spec.profile.evaluate(np.array([pc, pc + (1e-6 if pc == 0 else -1e-6)]))[0]
-            into = np.sign(x[1] - x[0])  # +1: the solid lies along the tangent from this cap
-            tangent = np.einsum("mi,mi->m", nrm, maps[:, :, 2])
+            into = np.sign(x[1] - x[0])  # +1: the solid lies along the trajectory's tangent from this cap
+            along = cone.sampler.frames.at(np.full(len(at), float(np.clip(x[0], 0.0, 1.0)) * spec.trajectory.length))
+            tangent = np.einsum("mi,mi->m", nrm, along[:, :, 2])
             nrm *= (-np.sign(tangent) * into)[:, None]
             nrm /= np.linalg.norm(nrm, axis=1)[:, None]
             pts3 = o_all[at] + lam[at, None] * d_all[at]

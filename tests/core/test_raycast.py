@@ -202,6 +202,18 @@ def test_bad_rays_and_cones_not_covered_yet_are_refused_by_name():
         intersect(ConeSpec(spec.trajectory, bent), [0, 0, -5], [0, 0, 1])
 
 
+def test_a_third_profile_changes_nothing_on_a_planar_section():
+    """Even a third profile of 0 (the placement's z column vanishes): the planes are the same."""
+    from GenCone.core.laws import PointsProfile as P
+
+    plain = line_spec([circle(2.0)])
+    flat = ConeSpec(plain.trajectory, plain.section, profile3=P([(0, 0.0), (1, 0.0)]))
+    o, d = rays(200, 6)
+    d /= np.linalg.norm(d, axis=1)[:, None]
+    a, b = intersect(plain, o, d), intersect(flat, o, d)
+    assert np.array_equal(a.ray, b.ray) and np.max(np.abs(a.distance - b.distance)) < 1e-12
+
+
 def test_a_morph_from_a_circle_to_a_smaller_one_is_the_frustum_between_them():
     """Thesis III.2.3.2.1's morph of two concentric circles scales the pole vectors linearly:
     the cone is the frustum r(z) = 2 - z / 10, within the morph plan's own error (the circles'

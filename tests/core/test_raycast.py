@@ -230,3 +230,55 @@ def test_a_morph_from_a_circle_to_a_smaller_one_is_the_frustum_between_them():
     worst, worst_n, total = compare(sub, [expected[k] for k in clear], len(clear), tol=2e-6 / 0.05)
     assert total > 300 and len(hits.ray) >= total
     print("morph: %d hits, distance error %.2g mm, normal %.2g" % (total, worst, worst_n))
+
+
+def test_a_back_and_forth_profile_is_hit_on_both_of_its_walls():
+    """A vase-like profile that goes up to the rim and back down inside (thesis V.4's case of a
+    profile that is not monotone, which GenCone needs no split for: it marches along p). Judged
+    by brute force on the profile law itself: the roots in p of |ray(z(p)) - axis| - r y(p),
+    bracketed on 20 000 samples and bisected, plus the two caps."""
+    profile = PointsProfile([(0.0, 1.0), (0.5, 1.3), (1.0, 1.1), (0.7, 0.8), (0.3, 0.6)])
+    spec = line_spec([circle(2.0)], profile)
+    rng = np.random.default_rng(8)
+    o = np.c_[rng.uniform(-12, 12, (150, 2)), rng.uniform(-3, 13, 150)]
+    aim = np.c_[rng.uniform(-2, 2, (150, 2)), rng.uniform(0, 10, 150)]
+    d = aim - o
+    d /= np.linalg.norm(d, axis=1)[:, None]
+    hits = intersect(spec, o, d)
+    ps = np.linspace(0, 1, 20001)
+
+    def f(k, p):
+        x, y = profile.evaluate(p)
+        x = np.clip(x, 0.0, 1.0)  # (GenCone's sections stay on the trajectory where x overshoots it)
+        t = (10.0 * x - o[k, 2]) / d[k, 2]
+        q = o[k] + t[:, None] * d[k]
+        return np.hypot(q[:, 0], q[:, 1]) - 2.0 * y, t
+
+    checked = 0
+    for k in range(len(o)):
+        values, ts = f(k, ps)
+        want = []
+        for i in np.flatnonzero(np.sign(values[:-1]) != np.sign(values[1:])):
+            a, b = ps[i], ps[i + 1]
+            for _ in range(60):
+                m = 0.5 * (a + b)
+                if np.sign(f(k, np.array([m]))[0][0]) == np.sign(values[i]):
+                    a = m
+                else:
+                    b = m
+            t = f(k, np.array([a]))[1][0]
+            if t > 0:
+                want.append(t)
+        for pc in (0.0, 1.0):  # the caps: the plane z(pc), inside r y(pc)
+            x, y = profile.evaluate(np.array([pc]))
+            t = (10.0 * x[0] - o[k, 2]) / d[k, 2]
+            q = o[k] + t * d[k]
+            if t > 0 and math.hypot(q[0], q[1]) < 2.0 * y[0]:
+                want.append(t)
+        want.sort()
+        got = hits.distance[hits.ray == k]
+        assert len(got) == len(want), (k, got, want)
+        if want:
+            assert np.max(np.abs(got - np.array(want))) < 1e-8, (k, got, want)
+            checked += len(want)
+    assert checked > 200

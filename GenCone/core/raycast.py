@@ -505,7 +505,7 @@ def _intersect_block(cone, o_all, d_all):
     n = len(o_all)
     margin = REFINE_SHARE * cone.size
     # the ray's curve on the uniform p grid, every ray at once
-    grid = np.linspace(0.0, 1.0, SAMPLES + 1)
+    grid = cone.grid
     lo, ld = cone.grid_rays(grid, o_all, d_all)
     pts, _, slope = _projected(lo, ld)
     sa, sb = slope[:, :-1].reshape(-1), slope[:, 1:].reshape(-1)

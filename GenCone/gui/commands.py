@@ -294,21 +294,39 @@ class CommandRenderExactView:
         doc = FreeCAD.ActiveDocument
         folder = os.path.dirname(doc.FileName) if doc.FileName else tempfile.gettempdir()
         path = os.path.join(folder, "%s_exact_view.png" % doc.Name)
-        try:
-            FreeCADGui.addModule("GenCone")
-            FreeCADGui.doCommand("GenCone.render_exact_view(path=%r)" % path)
-        except Exception as err:  # noqa: BLE001 - every failure is the user's to read
-            report("Render exact view", str(err))
-            return
-        show_image(path)
+        names = [o.Name for o in FreeCADGui.Selection.getSelection()
+                 if getattr(getattr(o, "Proxy", None), "Type", None) == "GeneralizedCone"]
+        if render_view(doc, names, path, shadows=False):
+            show_image(doc, names, path)
+
+
+def render_view(doc, names, path, shadows):
+    """Render through ``Gui.doCommand`` (a macro records the call); False, the user told why,
+    when it fails. ``names``: the cones (none: the document's), kept so that a second render
+    (with shadows) draws the same ones even when the selection has changed."""
+    objects = "[%s]" % ", ".join("App.getDocument(%r).getObject(%r)" % (doc.Name, n) for n in names) if names else "None"
+    size = ""
+    gui_doc = FreeCADGui.getDocument(doc.Name)
+    view = gui_doc.ActiveView if gui_doc is not None else None
+    if view is not None and hasattr(view, "getSize"):
+        size = ", size=%r" % (tuple(view.getSize()),)
+    try:
+        FreeCADGui.addModule("GenCone")
+        FreeCADGui.doCommand("GenCone.render_exact_view(%s, path=%r%s%s)" % (
+            objects, path, size, ", shadows=True" if shadows else ""))
+    except Exception as err:  # noqa: BLE001 - every failure is the user's to read
+        report("Render exact view", str(err))
+        return False
+    return True
 
 
 #: the open image windows (kept so that they stay open)
 VIEWS = []
 
 
-def show_image(path):
-    """A window with the rendered PNG and its path, not modal."""
+def show_image(doc, names, path):
+    """A window with the rendered PNG, its path and a Shadows box that renders it again with
+    (or without) shadows from the same camera; not modal."""
     from PySide import QtCore, QtGui
 
     dialog = QtGui.QDialog(FreeCADGui.getMainWindow())
@@ -322,6 +340,19 @@ def show_image(path):
     caption = QtGui.QLabel("Ray-traced on the exact surfaces, saved as %s" % path)
     caption.setTextInteractionFlags(QtCore.Qt.TextSelectableByMouse)
     layout.addWidget(caption)
+    shadows = QtGui.QCheckBox("Shadows (a ray from each point toward the light; slower)")
+    shadows.setObjectName("exactViewShadows")
+    layout.addWidget(shadows)
+
+    def again(state):
+        QtGui.QApplication.setOverrideCursor(QtCore.Qt.WaitCursor)
+        try:
+            if render_view(doc, names, path, shadows.isChecked()):
+                picture.setPixmap(QtGui.QPixmap(path))
+        finally:
+            QtGui.QApplication.restoreOverrideCursor()
+
+    shadows.stateChanged.connect(again)
     buttons = QtGui.QDialogButtonBox(QtGui.QDialogButtonBox.Close)
     buttons.rejected.connect(dialog.close)
     layout.addWidget(buttons)

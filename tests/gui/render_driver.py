@@ -98,6 +98,21 @@ def run():
     shown = windows[0].findChild(QtGui.QLabel, "exactViewImage").pixmap() if windows else None
     step("command_window", [len(windows) > 0, None if shown is None else [shown.width(), shown.height()],
                             list(view.getSize())])
+    # the window's Shadows box renders the same cones again, with shadows, into the same file
+    saved = os.path.join(os.path.dirname(doc.FileName) if doc.FileName else __import__("tempfile").gettempdir(),
+                         "%s_exact_view.png" % doc.Name)
+    before = os.stat(saved).st_mtime_ns if os.path.exists(saved) else None
+    box = windows[0].findChild(QtGui.QCheckBox, "exactViewShadows") if windows else None
+    if box is not None:
+        import time
+
+        time.sleep(0.05)
+        box.setChecked(True)
+        QtGui.QApplication.processEvents()
+    after = os.stat(saved).st_mtime_ns if os.path.exists(saved) else None
+    again = windows[0].findChild(QtGui.QLabel, "exactViewImage").pixmap() if windows else None
+    step("shadows_again", [box is not None, before is not None and after is not None and after > before,
+                           None if again is None else [again.width(), again.height()]])
     for w in windows:
         w.close()
     try:

@@ -37,5 +37,10 @@ def test_the_command_shows_the_picture_at_the_views_size(render_run):
     assert shown and size == view
 
 
+def test_the_windows_shadows_box_renders_again_with_shadows(render_run):
+    box, rewritten, size = render_run["shadows_again"]
+    assert box and rewritten and size == render_run["command_window"][2]
+
+
 def test_other_objects_are_refused_by_name(render_run):
     assert render_run["bad_object"] == "render_exact_view draws GeneralizedCone objects, not Spine"

@@ -366,6 +366,8 @@ def intersect_ray(obj, origin, direction):
     single = hasattr(origin, "x") or (len(origin) == 3 and not hasattr(origin[0], "__len__") and not hasattr(origin[0], "x"))
     origins = triples([origin] if single else origin, "origin")
     directions = triples([direction] if single else direction, "direction")
+    if not origins and not directions:
+        return []
     hits = intersect(cone_spec(**inputs_of(obj)), origins, directions)
     out = [[(d, FreeCAD.Vector(*p)) for d, p in hits.of(k)] for k in range(len(origins))]
     return out[0] if single else out

@@ -87,6 +87,9 @@ def test_one_ray_gives_a_sorted_list_of_distances_and_points(doc):
     assert [round(t, 12) for t, _ in hits] == [8.0, 12.0]
     assert (hits[0][1] - V(-2, 0, 5)).Length < 1e-12 and (hits[1][1] - V(2, 0, 5)).Length < 1e-12
     assert GenCone.intersect_ray(cone, (-10, 0, 5), (-1, 0, 0)) == []  # it points away
+    assert GenCone.intersect_ray(cone, [], []) == []
+    batch = GenCone.intersect_ray(cone, [(-10, 0, 5), V(0, -10, 2)], [(1, 0, 0), V(0, 1, 0)])
+    assert [[round(t, 12) for t, _ in hits] for hits in batch] == [[8.0, 12.0], [8.0, 12.0]]
     with pytest.raises(InputError, match="takes a GeneralizedCone object, not Spine"):
         GenCone.intersect_ray(spine, V(0, 0, 0), V(1, 0, 0))
     with pytest.raises(InputError, match="zero or non-finite direction"):

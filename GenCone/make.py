@@ -379,10 +379,13 @@ def view_camera(view=None, size=None):
     from .core.render import Camera
 
     if view is None:
-        import FreeCADGui
+        try:
+            import FreeCADGui
 
-        gui_doc = FreeCADGui.ActiveDocument
-        view = gui_doc.ActiveView if gui_doc is not None else None
+            gui_doc = getattr(FreeCADGui, "ActiveDocument", None)  # (headless FreeCAD has none)
+        except ImportError:
+            gui_doc = None
+        view = getattr(gui_doc, "ActiveView", None) if gui_doc is not None else None
     if view is None or not hasattr(view, "getCameraNode"):
         raise InputError("there is no 3D view to take the camera from: open the document in a 3D view, or give "
                          "render_exact_view a camera (GenCone.core.render.Camera)")
@@ -418,7 +421,7 @@ def render_exact_view(objects=None, path=None, size=None, shadows=False, camera=
             import FreeCADGui
 
             objects = list(FreeCADGui.Selection.getSelection())
-        except ImportError:
+        except Exception:  # noqa: BLE001 - headless FreeCAD: no GUI, no selection
             pass
         if not any(getattr(getattr(o, "Proxy", None), "Type", None) == "GeneralizedCone" for o in objects):
             doc = FreeCAD.ActiveDocument

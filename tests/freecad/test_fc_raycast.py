@@ -94,3 +94,17 @@ def test_one_ray_gives_a_sorted_list_of_distances_and_points(doc):
         GenCone.intersect_ray(spine, V(0, 0, 0), V(1, 0, 0))
     with pytest.raises(InputError, match="zero or non-finite direction"):
         GenCone.intersect_ray(cone, V(0, 0, 0), V(0, 0, 0))
+
+
+def test_the_exact_view_renders_headless_from_a_given_camera_and_asks_for_one_without_a_view(doc, tmp_path):
+    from GenCone.core.render import Camera
+
+    spine = doc.addObject("Part::Feature", "Spine")
+    spine.Shape = Part.makeLine(V(0, 0, 0), V(0, 0, 10))
+    cone = GenCone.make_cone(spine, Part.makeCircle(2.0), doc=doc)
+    camera = Camera((0, 30, 5), (0, -1, 0), (0, 0, 1), True, 20.0, (60, 40))
+    path = GenCone.render_exact_view([cone], path=str(tmp_path / "view.png"), camera=camera)
+    data = open(path, "rb").read()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and data[16:24] == (60).to_bytes(4, "big") + (40).to_bytes(4, "big")
+    with pytest.raises(InputError, match="no 3D view to take the camera from"):
+        GenCone.render_exact_view([cone], path=str(tmp_path / "other.png"))

@@ -23,8 +23,9 @@ def test_driver_ran_without_errors(render_run):
 def test_the_exact_view_covers_the_pixels_freecads_view_covers(render_run, key):
     tess, exact, both, either = render_run[key]
     assert tess > 2000 and exact > 2000
-    # the silhouettes differ only along their outlines (FreeCAD's edges and antialiasing)
-    assert both / either > 0.93, render_run[key]
+    # the silhouettes differ only along their outlines (FreeCAD's edges and antialiasing: 0.92
+    # to 0.95 on FreeCAD 0.20 and 1.0); a view 10% too wide or a mirrored one gives below 0.8
+    assert both / either > 0.9, render_run[key]
 
 
 def test_the_picture_has_the_size_asked_for(render_run):

@@ -24,7 +24,7 @@ def test_the_exact_view_covers_the_pixels_freecads_view_covers(render_run, key):
     tess, exact, both, either = render_run[key]
     assert tess > 2000 and exact > 2000
     # the silhouettes differ only along their outlines (FreeCAD's edges and antialiasing: 0.92
-    # to 0.95 on FreeCAD 0.20 and 1.0); a view 10% too wide or a mirrored one gives below 0.8
+    # to 0.95 on FreeCAD 0.20 and 1.0); a view 10% too wide would lose about 0.2 (estimated)
     assert both / either > 0.9, render_run[key]
 
 

@@ -252,14 +252,27 @@ def _near_box(a, b, box, margin):
     return np.all((smax >= lo) & (smin <= hi), axis=1) & np.all(np.isfinite(a) & np.isfinite(b), axis=1)
 
 
+def _run_boxes(segs, group):
+    """The section's segments (K, 2, 2) in runs of ``group``: each run's first index and box."""
+    runs = np.arange(0, len(segs), group)
+    lo = np.minimum.reduceat(np.minimum(segs[:, 0], segs[:, 1]), runs, axis=0)
+    hi = np.maximum.reduceat(np.maximum(segs[:, 0], segs[:, 1]), runs, axis=0)
+    return runs, lo, hi
+
+
+def _run_members(i, run, runs, group, count):
+    """The (i, segment) pairs of every (i, run) pair the broad phase kept."""
+    i = np.repeat(i, group)
+    k = (runs[run][:, None] + np.arange(group)[None, :]).reshape(-1)
+    inside = k < count
+    return i[inside], k[inside]
+
+
 def _segment_pairs(a, b, segs, group=SPAN_POINTS // 4, chunk=8192):
     """(i, k, s, t) of every crossing of segment i (a[i] -> b[i]) with section segment k, at
     the shares s and t along them. Broad phase: the section's segments in runs of ``group``,
     each run's box against each segment's box, then the pairs in the runs that overlap."""
-    count = len(segs)
-    runs = np.arange(0, count, group)
-    lo_run = np.minimum.reduceat(np.minimum(segs[:, 0], segs[:, 1]), runs, axis=0)
-    hi_run = np.maximum.reduceat(np.maximum(segs[:, 0], segs[:, 1]), runs, axis=0)
+    runs, lo_run, hi_run = _run_boxes(segs, group)
     out = []
     q0, q1 = segs[:, 0], segs[:, 1]
     e = q1 - q0
@@ -267,13 +280,9 @@ def _segment_pairs(a, b, segs, group=SPAN_POINTS // 4, chunk=8192):
         pa, pb = a[start:start + chunk], b[start:start + chunk]
         smin, smax = np.minimum(pa, pb), np.maximum(pa, pb)
         near = np.all((smax[:, None, :] >= lo_run[None]) & (smin[:, None, :] <= hi_run[None]), axis=2)
-        i, r = np.nonzero(near)
+        i, k = _run_members(*np.nonzero(near), runs, group, len(segs))
         if not len(i):
             continue
-        i = np.repeat(i, group)
-        k = (runs[r][:, None] + np.arange(group)[None, :]).reshape(-1)
-        inside = k < count
-        i, k = i[inside], k[inside]
         p0 = pa[i]
         rr = pb[i] - p0
         ek = e[k]
@@ -327,21 +336,16 @@ def _near_section_seeds(cone, pts, grid, chunk=4096):
         if not len(rays):
             continue
         segs = cone.segments(g)
-        count = len(segs)
-        runs = np.arange(0, count, group)
-        run_lo = np.minimum.reduceat(np.minimum(segs[:, 0], segs[:, 1]), runs, axis=0) - near
-        run_hi = np.maximum.reduceat(np.maximum(segs[:, 0], segs[:, 1]), runs, axis=0) + near
+        runs, run_lo, run_hi = _run_boxes(segs, group)
+        run_lo, run_hi = run_lo - near, run_hi + near
         for start in range(0, len(rays), chunk):
             r = rays[start:start + chunk]
             xr = x[r]
             # broad phase: the runs of segments whose grown box holds the point
-            i, run = np.nonzero(np.all((xr[:, None, :] >= run_lo[None]) & (xr[:, None, :] <= run_hi[None]), axis=2))
+            i, k = _run_members(*np.nonzero(np.all((xr[:, None, :] >= run_lo[None]) & (xr[:, None, :] <= run_hi[None]),
+                                                   axis=2)), runs, group, len(segs))
             if not len(i):
                 continue
-            i = np.repeat(i, group)
-            k = (runs[run][:, None] + np.arange(group)[None, :]).reshape(-1)
-            inside = k < count
-            i, k = i[inside], k[inside]
             q0, e = segs[k, 0], segs[k, 1] - segs[k, 0]
             w = xr[i] - q0
             t = np.clip(np.einsum("ki,ki->k", w, e) / np.maximum(np.einsum("ki,ki->k", e, e), 1e-300), 0.0, 1.0)

@@ -262,12 +262,20 @@ def net_volume(geometry):
     return total / 6.0, scale / 6.0
 
 
-def ruled_caps(patches, end):
+def section_centre(section):
+    """The centre a 3D section's ruled caps start from, in its own coordinates: the mean of its
+    curves' poles, a point of the exact section's own (the rays meet the same caps,
+    :mod:`GenCone.core.raycast`)."""
+    return np.concatenate([c.poles[:, :3] for c in section.curves]).mean(axis=0)
+
+
+def ruled_caps(patches, end, centre=None):
     """Caps for a non-planar end section (3D sections, third profile): one patch per section
-    piece, ruled from the end section's centroid (u = 0, a point) to the piece's end row (u = 1),
-    so the cap shares the lateral faces' boundary curves exactly."""
+    piece, ruled from ``centre`` (u = 0, a point: the exact section's :func:`section_centre`
+    placed at that end; None: the end rows' mean of poles) to the piece's end row (u = 1), so the
+    cap shares the lateral faces' boundary curves exactly."""
     rows = [p.poles[-1 if end else 0] for p in patches]
-    centre = np.concatenate(rows).mean(axis=0)
+    centre = np.concatenate(rows).mean(axis=0) if centre is None else np.asarray(centre, float)
     out = []
     for patch, row in zip(patches, rows):
         poles = np.stack([np.broadcast_to(centre, row.shape), row])
@@ -580,6 +588,18 @@ def _miter_shears(path, frames):
     return start, end
 
 
+def require_planar_sections(spec):
+    """The rule that a section not in its own XY plane needs a third profile (thesis III.2.2.2),
+    as :class:`NonPlanarSectionError` naming the section."""
+    for k, (p, sec) in enumerate([(0.0, spec.section)] + list(spec.sections or [])):
+        if not sec.planar and spec.profile3 is None:
+            label = "the section" if k == 0 else "the section at p=%.4g" % p
+            raise NonPlanarSectionError(
+                "%s is not planar: it must lie in its own XY plane (a sketch's plane); redraw it in one "
+                "plane, or give a third profile to sweep a 3D section (thesis III.2.2.2)" % label
+            )
+
+
 def validate(spec):
     """Check what can be checked without building; returns the tolerance as a float."""
     tol = spec.tolerance
@@ -600,13 +620,9 @@ def validate(spec):
     if spec.twist_along not in TWIST_ALONG:
         raise InputError("unknown TwistAlong %r: use one of %s" % (spec.twist_along, ", ".join(TWIST_ALONG)))
     keys = [(0.0, spec.section)] + list(spec.sections or [])
+    require_planar_sections(spec)
     for k, (p, sec) in enumerate(keys):
         label = "the section" if k == 0 else "the section at p=%.4g" % p
-        if not sec.planar and spec.profile3 is None:
-            raise NonPlanarSectionError(
-                "%s is not planar: it must lie in its own XY plane (a sketch's plane); redraw it in one "
-                "plane, or give a third profile to sweep a 3D section (thesis III.2.2.2)" % label
-            )
         if k and not (keys[k - 1][0] < p <= 1.0):
             raise InputError(
                 "the sections must be at increasing p in 0..1 after the first section (at p=0): %s follows p=%.4g"
@@ -1245,7 +1261,8 @@ def build_cone(spec, prepared=None, pieces=None):
             ends = [p for p in patches if p.u_range == segment]
             if caps[k] == "planar" and not _planar(np.concatenate([p.poles[-1 if end else 0] for p in ends]), 1e-9 * max(1.0, length)):
                 caps[k] = "ruled"
-                cap_patches += ruled_caps(ends, end)
+                origin, maps = sampler.placement(np.array([1.0 if end else 0.0]))
+                cap_patches += ruled_caps(ends, end, origin[0] + maps[0] @ section_centre(spec.section))
     section_samples = sum(len(pc.poles) for pc in pieces)
     return ConeGeometry(patches, segments, caps[0], caps[1], ring, len(samples), section_samples,
                         error + section_error, cap_patches, max(turned, default=0.0) + section_angle)

@@ -22,8 +22,12 @@ caps of a solid are the planes at p = 0 and 1 inside the section.
 A morphing cone's section moves with p (the key sections made compatible and blended,
 :mod:`GenCone.core.morph`): the polylines are the section's at the grid's parameters, each ray
 segment tried against both of its step's, with extra seeds where the ray's curve runs within a
-step's motion of the section (a ray sliding along a shrinking cone). Non-planar sections (a third
-profile) are refused by name: the section is then not in the plane R_F lives in.
+step's motion of the section (a ray sliding along a shrinking cone).
+
+A non-planar section (a third profile scaling its z along the trajectory) is not in the plane
+R_F lives in: its cone is cast as a surface instead (:func:`_grid_block`), its exact points
+X(p, v) sampled on a grid whose triangles give the seeds, then Newton on X(p, v) = o + l d.
+Morphs of non-planar sections are refused by name.
 """
 
 from dataclasses import dataclass
@@ -31,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .bspline import basis_derivatives, find_span
-from .cone import ConeSampler, prepare
+from .cone import ConeSampler, prepare, require_planar_sections, section_centre
 from .errors import InputError
 
 #: the ray's curve R_F is sampled along p at least this many times, then refined (halving the
@@ -47,6 +51,13 @@ MAX_DEPTH = 20
 SPAN_POINTS = 64
 #: Newton's iterations on R_F(p) = S(v)
 NEWTON_STEPS = 30
+#: the general caster's grid (cones of a non-planar section, :func:`_grid_block`): rows along p,
+#: points a knot span of each section edge, cells a run of the broad phase, and the slack of its
+#: triangles' edges (a share of a cell)
+GRID_ROWS = 256
+GRID_SPAN_POINTS = 16
+GRID_RUN = 16
+GRID_SLACK = 0.02
 #: rays are cast in blocks of this many (the ray's curve on the grid: 30 MB a block)
 BLOCK = 4096
 
@@ -78,10 +89,9 @@ class _Cone:
     curves, or a morph's pieces whose poles move with p) and their polylines."""
 
     def __init__(self, spec, prepared=None):
-        if not spec.sections and not spec.section.planar:
-            raise InputError("rays against a cone of a non-planar section are not computed yet: GenCone "
-                             "intersects rays with cones of a planar section (a third profile scales nothing there)")
         self.spec = spec
+        self.planar = bool(spec.sections) or spec.section.planar
+        require_planar_sections(spec)  # a 3D section needs a third profile, refused as the build refuses it
         prepared = prepared if prepared is not None else prepare(spec)
         self.sampler = ConeSampler(spec, None, None, prepared)
         self.morph = prepared.morph if spec.sections else None
@@ -189,6 +199,8 @@ class _Cone:
         section never reads (its z is 0), is the plane's unit normal, so that the map stays
         invertible wherever the plane is defined (a third profile of 0 would make it singular)."""
         origin, maps = self.sampler.placement(np.asarray(p, dtype=float))
+        if not self.planar:  # a 3D section's z is placed along its third column (the third profile's)
+            return origin, maps
         normal = np.cross(maps[:, :, 0], maps[:, :, 1])
         size = np.linalg.norm(normal, axis=1)
         ok = size > 0
@@ -479,6 +491,190 @@ def _in_plane_hits(cone, o, d, grid, lo, ld):
     return r_idx[w][good], p[w][good], v[good], edge[good]
 
 
+def _grid_seeds(points, params_u, params_v, o, d, slack=GRID_SLACK):
+    """Seeds (ray, u, v) where the rays (o, d: (n, 3), unit) cross the triangles of a sampled
+    surface: ``points`` (R + 1, C + 1, 3) at the parameters ``params_u`` (R + 1,) by
+    ``params_v`` (C + 1,), each cell (i, j) two triangles. Broad phase: each row of cells' box,
+    grown by the row's largest step between samples (a bound of the cells' bulge off their
+    triangles), against each ray (the slab test), then runs of GRID_RUN cells of the rows the
+    ray meets, then the triangles (Moller-Trumbore), their edges widened by ``slack`` so that a
+    ray through a triangle's edge is found from both sides (the seeds of one hit made one after
+    Newton)."""
+    rows, cols = points.shape[0] - 1, points.shape[1] - 1
+    a, b = points[:-1, :-1], points[1:, :-1]
+    c, e = points[:-1, 1:], points[1:, 1:]
+    cell_lo = np.minimum(np.minimum(a, b), np.minimum(c, e))
+    cell_hi = np.maximum(np.maximum(a, b), np.maximum(c, e))
+    step = np.maximum(np.linalg.norm(b - a, axis=2), np.linalg.norm(c - a, axis=2)).max(axis=1)  # (R,)
+    grow = (0.5 * step)[:, None]
+    row_lo, row_hi = cell_lo.min(axis=1) - grow, cell_hi.max(axis=1) + grow
+    runs = np.arange(0, cols, GRID_RUN)
+    run_lo = np.minimum.reduceat(cell_lo, runs, axis=1) - grow[:, None]
+    run_hi = np.maximum.reduceat(cell_hi, runs, axis=1) + grow[:, None]
+
+    def meets(ro, rd, lo, hi):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            inv = 1.0 / rd
+            t0, t1 = (lo - ro) * inv, (hi - ro) * inv
+        t0 = np.where(np.isnan(t0), -np.inf, t0)
+        t1 = np.where(np.isnan(t1), np.inf, t1)
+        near = np.max(np.minimum(t0, t1), axis=-1)
+        far = np.min(np.maximum(t0, t1), axis=-1)
+        return (near <= far) & (far >= 0)
+
+    ray, row = np.nonzero(meets(o[:, None, :], d[:, None, :], row_lo[None], row_hi[None]))
+    if not len(ray):
+        return np.zeros(0, int), np.zeros(0), np.zeros(0)
+    out = []
+    chunk = 4096
+    for start in range(0, len(ray), chunk):
+        r, i = ray[start:start + chunk], row[start:start + chunk]
+        hit = meets(o[r][:, None, :], d[r][:, None, :], run_lo[i], run_hi[i])  # (k, runs)
+        k, run = np.nonzero(hit)
+        r, i = r[k], i[k]
+        j = (runs[run][:, None] + np.arange(GRID_RUN)[None, :]).reshape(-1)
+        r, i = np.repeat(r, GRID_RUN), np.repeat(i, GRID_RUN)
+        inside = j < cols
+        r, i, j = r[inside], i[inside], j[inside]
+        for tri in (0, 1):
+            # triangle (a, b, c) with its parameters' corners, or (b, e, c)
+            if tri == 0:
+                p0, p1, p2 = a[i, j], b[i, j], c[i, j]
+                u0, v0, du1, dv1, du2, dv2 = i, j, 1, 0, 0, 1
+            else:
+                p0, p1, p2 = b[i, j], e[i, j], c[i, j]
+                u0, v0, du1, dv1, du2, dv2 = i + 1, j, 0, 1, -1, 1
+            e1, e2 = p1 - p0, p2 - p0
+            pv = np.cross(d[r], e2)
+            det = np.einsum("mi,mi->m", e1, pv)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                inv = 1.0 / det
+                tv = o[r] - p0
+                beta = np.einsum("mi,mi->m", tv, pv) * inv
+                qv = np.cross(tv, e1)
+                gamma = np.einsum("mi,mi->m", d[r], qv) * inv
+                lam = np.einsum("mi,mi->m", e2, qv) * inv
+                ok = (np.isfinite(inv) & (beta >= -slack) & (gamma >= -slack) & (beta + gamma <= 1 + slack)
+                      & (lam >= -slack * np.linalg.norm(e1, axis=1)))
+            if not np.any(ok):
+                continue
+            beta, gamma = np.clip(beta[ok], 0.0, 1.0), np.clip(gamma[ok], 0.0, 1.0)
+            ui = u0[ok] + beta * du1 + gamma * du2
+            vj = v0[ok] + beta * dv1 + gamma * dv2
+            out.append((r[ok], np.interp(ui, np.arange(rows + 1), params_u), np.interp(vj, np.arange(cols + 1), params_v)))
+    if not out:
+        return np.zeros(0, int), np.zeros(0), np.zeros(0)
+    return tuple(np.concatenate([x[q] for x in out]) for q in range(3))
+
+
+def _grid_newton(evaluate, o, d, u, v, bounds, size):
+    """Newton on X(u, v) = o + l d (``evaluate(u, v)`` -> X, X_u, X_v, (m, 3) each) from the
+    seeds, (u, v) kept in ``bounds`` ((u0, u1), (v0, v1)); returns (u, v, converged)."""
+    (ua, ub), (va, vb) = bounds
+    done = np.zeros(len(u), dtype=bool)
+    for _ in range(NEWTON_STEPS):
+        todo = np.flatnonzero(~done)
+        if not len(todo):
+            break
+        x, xu, xv = evaluate(u[todo], v[todo])
+        w = x - o[todo]
+        lam = np.einsum("mi,mi->m", w, d[todo])
+        g = w - lam[:, None] * d[todo]  # off the ray
+        inv = _inverse3(np.stack([xu, xv, -d[todo]], axis=2))
+        step = np.einsum("mij,mj->mi", inv, g)
+        bad = ~np.all(np.isfinite(step), axis=1)
+        step[bad] = 0.0
+        u[todo] = np.clip(u[todo] - step[:, 0], ua, ub)
+        v[todo] = np.clip(v[todo] - step[:, 1], va, vb)
+        done[todo[bad]] = True
+        done[todo[(np.linalg.norm(g, axis=1) <= 1e-13 * size) & (np.abs(step[:, 0]) <= 1e-14) & (
+            np.abs(step[:, 1]) <= 1e-14 * max(1.0, vb - va))]] = True
+    x, _, _ = evaluate(u, v)
+    w = x - o
+    off = w - np.einsum("mi,mi->m", w, d)[:, None] * d
+    return u, v, np.linalg.norm(off, axis=1) <= 1e-9 * max(size, 1.0)
+
+
+def _grid_block(cone, o, d):
+    """The hits (ray, p, v, edge, point, normal, distance lists) of a cone of a non-planar
+    section (a third profile scaling its z along the trajectory): the section is not in the
+    plane R_F lives in, so its points are cast as a surface: the exact cone X(p, v) = T(p) +
+    A(p) S(v) sampled on a grid (GRID_ROWS along p, GRID_SPAN_POINTS a knot span of each edge),
+    its triangles giving the seeds, then Newton on the exact X. A solid's ends are the caps
+    GenCone builds for a 3D section (:func:`GenCone.core.cone.ruled_caps`): ruled from the exact
+    section's centre (:func:`GenCone.core.cone.section_centre`) placed at that end to the section."""
+    size = max(cone.size, 1e-300)
+    grid_p = np.linspace(0.0, 1.0, GRID_ROWS + 1)
+    origin, maps = cone.placement(grid_p)
+    h = 1e-5
+    out = []
+
+    def side(edge):
+        def evaluate(p, v):
+            # X_p by a one-sided difference: Newton's steps need it roughly, the hit's residual
+            # is the exact X's (and its normal is _surface's, by central differences)
+            _, s, ds = cone.section_at(np.full(len(v), edge), v, p)
+            hp = np.where(p + h <= 1.0, h, -h)
+            tp, mp = cone.placement(p)
+            t1, m1 = cone.placement(p + hp)
+            x = tp + np.einsum("mij,mj->mi", mp, s)
+            xp = (t1 + np.einsum("mij,mj->mi", m1, s) - x) / hp[:, None]
+            return x, xp, np.einsum("mij,mj->mi", mp, ds)
+        return evaluate
+
+    for edge, (lo, hi) in enumerate(cone.domains):
+        knots, _ = cone.curves[edge].distinct_knots()
+        knots = knots[(knots >= lo) & (knots <= hi)]
+        vs = np.concatenate([np.linspace(a, b, GRID_SPAN_POINTS, endpoint=False) for a, b in zip(knots[:-1], knots[1:])]
+                            + [[hi]])
+        _, s, _ = cone.section_at(np.full(len(vs), edge), vs)
+        points = origin[:, None, :] + np.einsum("rij,cj->rci", maps, s)
+        ray, p, v = _grid_seeds(points, grid_p, vs, o, d)
+        if not len(ray):
+            continue
+        p, v, ok = _grid_newton(side(edge), o[ray], d[ray], p, v, ((0.0, 1.0), (lo, hi)), size)
+        ray, p, v = ray[ok], p[ok], v[ok]
+        e = np.full(len(ray), edge)
+        point, normal = _surface(cone, p, v, e)
+        out.append((ray, p, v, e, point, normal))
+    spec = cone.spec
+    if spec.solid and spec.section.closed and not spec.trajectory.closed:
+        centre_local = section_centre(spec.section)
+        for which, pc in ((-1, 0.0), (-2, 1.0)):
+            t_end, m_end = cone.placement(np.array([pc]))
+            centre = t_end[0] + m_end[0] @ centre_local
+            x = spec.profile.evaluate(np.array([pc, pc + (1e-6 if pc == 0 else -1e-6)]))[0]
+            into = np.sign(x[1] - x[0])
+            axis = cone.sampler.frames.at(np.array([float(np.clip(x[0], 0.0, 1.0)) * spec.trajectory.length]))[0, :, 2]
+            for edge, (lo, hi) in enumerate(cone.domains):
+                def evaluate(w, v, edge=edge):
+                    _, s, ds = cone.section_at(np.full(len(v), edge), v)
+                    rim = t_end[0] + np.einsum("ij,mj->mi", m_end[0], s)
+                    return centre + w[:, None] * (rim - centre), rim - centre, w[:, None] * np.einsum(
+                        "ij,mj->mi", m_end[0], ds)
+                knots, _ = cone.curves[edge].distinct_knots()
+                knots = knots[(knots >= lo) & (knots <= hi)]
+                vs = np.concatenate([np.linspace(a, b, GRID_SPAN_POINTS, endpoint=False)
+                                     for a, b in zip(knots[:-1], knots[1:])] + [[hi]])
+                ws = np.linspace(0.0, 1.0, GRID_SPAN_POINTS + 1)
+                rim = evaluate(np.ones(len(vs)), vs)[0]
+                points = centre + ws[:, None, None] * (rim - centre)[None]
+                ray, w, v = _grid_seeds(points, ws, vs, o, d)
+                if not len(ray):
+                    continue
+                w, v, ok = _grid_newton(evaluate, o[ray], d[ray], w, v, ((0.0, 1.0), (lo, hi)), size)
+                ray, w, v = ray[ok], w[ok], v[ok]
+                point, xw, xv = evaluate(w, v)
+                normal = np.cross(xw, xv)
+                length = np.linalg.norm(normal, axis=1)
+                normal = np.where(length[:, None] > 0, normal / np.maximum(length, 1e-300)[:, None], axis[None])
+                flip = np.sign(normal @ axis) != -into
+                normal[flip] *= -1.0
+                out.append((ray, np.full(len(ray), pc), np.full(len(ray), np.nan), np.full(len(ray), which), point,
+                            normal))
+    return out
+
+
 def intersect(spec, origins, directions, prepared=None):
     """Every hit of the rays (``origins``, ``directions``: (n, 3), or one ray as (3,)) with the
     exact cone of ``spec`` ahead of their origins, as :class:`RayHits`."""
@@ -506,6 +702,12 @@ def intersect(spec, origins, directions, prepared=None):
 def _intersect_block(cone, o_all, d_all):
     """:func:`intersect` on one block of unit rays."""
     spec = cone.spec
+    if not cone.planar:
+        found = _grid_block(cone, o_all, d_all)
+        return _sorted_hits(cone, [f[0] for f in found],
+                            [np.einsum("mi,mi->m", f[4] - o_all[f[0]], d_all[f[0]]) for f in found],
+                            [f[4] for f in found], [f[5] for f in found], [f[1] for f in found],
+                            [f[3] for f in found], [f[2] for f in found])
     n = len(o_all)
     margin = REFINE_SHARE * cone.size
     # the ray's curve on the uniform p grid, every ray at once
@@ -579,6 +781,14 @@ def _intersect_block(cone, o_all, d_all):
             ps.append(np.full(len(at), pc))
             edges.append(np.full(len(at), which))
             vs.append(np.full(len(at), np.nan))
+    return _sorted_hits(cone, rays, dists, points, normals, ps, edges, vs)
+
+
+def _sorted_hits(cone, rays, dists, points, normals, ps, edges, vs):
+    """The hits (lists of arrays) ahead of their rays, sorted by ray and distance, each kept once."""
+    if not rays:
+        return RayHits(*(np.zeros((0, 3)) if j in (2, 3) else np.zeros(0, dtype=int if j in (0, 5) else float)
+                         for j in range(7)))
     ray_all = np.concatenate(rays)
     dist_all = np.concatenate(dists)
     point_all, normal_all = np.concatenate(points), np.concatenate(normals)

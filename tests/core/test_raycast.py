@@ -11,7 +11,7 @@ import pytest
 
 from GenCone.core.bspline import Nurbs
 from GenCone.core.cone import ConeSpec, Section
-from GenCone.core.errors import InputError
+from GenCone.core.errors import InputError, NonPlanarSectionError
 from GenCone.core.laws import PointsProfile
 from GenCone.core.path import Path, nurbs_line
 from GenCone.core.raycast import intersect
@@ -198,8 +198,11 @@ def test_bad_rays_and_cones_not_covered_yet_are_refused_by_name():
         intersect(spec, [[0, 0, 0], [1, 1, 1]], [[1, 0, 0]])
     bent = Section.from_curves([Nurbs(2, [0, 0, 0, 1, 1, 1], [[2, 0, 0], [0, 3, 1], [-2, 0, 0]]),
                                 nurbs_line([-2, 0, 0], [2, 0, 0])])
-    with pytest.raises(InputError, match="non-planar section"):
+    with pytest.raises(NonPlanarSectionError, match="third profile"):  # the cone's own rule, named
         intersect(ConeSpec(spec.trajectory, bent), [0, 0, -5], [0, 0, 1])
+    with pytest.raises(InputError, match="morph of non-planar sections"):
+        intersect(ConeSpec(spec.trajectory, bent, profile3=PointsProfile([(0, 1.0), (1, 1.0)]),
+                           sections=[(1.0, bent)]), [0, 0, -5], [0, 0, 1])
 
 
 def test_a_third_profile_changes_nothing_on_a_planar_section():
@@ -282,3 +285,124 @@ def test_a_back_and_forth_profile_is_hit_on_both_of_its_walls():
             assert np.max(np.abs(got - np.array(want))) < 1e-8, (k, got, want)
             checked += len(want)
     assert checked > 200
+
+
+# --------------------------------------------------------------------------- non-planar sections
+
+
+SKEW = np.array([[2, -2, 0], [2, 2, 0.5], [-2, 2, 0], [-2, -2, 0.5]], float)
+
+
+def _triangle_hit(o, d, p0, p1, p2):
+    e1, e2 = p1 - p0, p2 - p0
+    pv = np.cross(d, e2)
+    det = e1 @ pv
+    if abs(det) < 1e-14:
+        return None
+    tv = o - p0
+    u = tv @ pv / det
+    q = np.cross(tv, e1)
+    w = d @ q / det
+    t = e2 @ q / det
+    if u >= 0 and w >= 0 and u + w <= 1 and t >= 0:
+        n = np.cross(e1, e2)
+        return t, n / np.linalg.norm(n)
+    return None
+
+
+def skew_prism_hits(o, d, length, a3, b3):
+    """Closed-form hits of one unit ray with the square of corners SKEW (heights 0, 0.5, 0, 0.5:
+    not planar) swept straight up the z axis over ``length`` with the third profile a3 + b3 p
+    scaling its heights: each side is the vertical plane over a square's edge, where the point
+    at share s along the edge and height z is on the cone at p = (z - a3 h(s)) / (length + b3
+    h(s)) (0 <= p <= 1); the ends are GenCone's ruled caps of a 3D section, here triangles from
+    the placed corners' centre to each edge."""
+    out = []
+    for i in range(4):
+        a, b = SKEW[i], SKEW[(i + 1) % 4]
+        e = b[:2] - a[:2]
+        normal = np.array([e[1], -e[0], 0.0]) / np.linalg.norm(e)  # outward: the square runs ccw
+        den = d[:2] @ normal[:2]
+        if abs(den) < 1e-14:
+            continue
+        t = (a[:2] - o[:2]) @ normal[:2] / den
+        x = o + t * d
+        s = (x[:2] - a[:2]) @ e / (e @ e)
+        if t < 0 or not 0 <= s <= 1:
+            continue
+        h = a[2] + s * (b[2] - a[2])
+        if 0 <= (x[2] - a3 * h) / (length + b3 * h) <= 1:
+            out.append((t, normal))
+    for pc, up in ((0.0, -1.0), (1.0, 1.0)):
+        corners = SKEW.copy()
+        corners[:, 2] = corners[:, 2] * (a3 + b3 * pc) + length * pc
+        centre = corners.mean(axis=0)
+        for i in range(4):
+            hit = _triangle_hit(o, d, centre, corners[i], corners[(i + 1) % 4])
+            if hit:
+                t, n = hit
+                out.append((t, n if n[2] * up > 0 else -n))
+    return sorted(out, key=lambda h: h[0])
+
+
+def test_a_non_planar_section_with_a_third_profile_is_cast_exactly():
+    """A square whose corners are at two heights (a 3D section) swept with a third profile
+    shrinking its heights to half: its sides are vertical planes cut by the swept heights, its
+    ends GenCone's ruled caps; hits, their number and normals agree with the closed forms."""
+    length, a3, b3 = 10.0, 1.0, -0.5
+    section = Section.from_curves([nurbs_line(SKEW[i], SKEW[(i + 1) % 4]) for i in range(4)])
+    spec = ConeSpec(Path([nurbs_line([0, 0, 0], [0, 0, length])]), section,
+                    profile3=PointsProfile([(0, a3), (1, a3 + b3)]))
+    o, d = rays(1500, 11, target=2.5)
+    d /= np.linalg.norm(d, axis=1)[:, None]
+    hits = intersect(spec, o, d)
+    expected = [skew_prism_hits(o[k], d[k], length, a3, b3) for k in range(len(o))]
+    worst, worst_n, total = compare(hits, expected, len(o))
+    caps = int(np.sum(hits.edge < 0))
+    print("skew prism: %d hits (%d on the caps), distances to %.2g mm, normals to %.2g" % (total, caps, worst, worst_n))
+    assert total > 1000 and caps > 100
+
+
+def test_a_waving_ring_swept_straight_stays_on_its_cylinder():
+    """A circle whose height waves (z = h sin 2v) swept straight along z lies on the cylinder of
+    its radius whatever the third profile does to the heights: every side hit is on that
+    cylinder, at the parameters it reports, with the cylinder's normal; and each ray that
+    crosses the cylinder's wall away from the ends has its two hits there."""
+    radius, wave, length = 2.0, 0.5, 10.0
+    t = np.linspace(0.0, 2 * np.pi, 5)
+    quarter = []
+    for k in range(4):
+        a, b = t[k], t[k + 1]
+        m = 0.5 * (a + b)
+        # the rational quarter circle, its heights a quadratic through the wave's ends and middle
+        pts = np.array([[np.cos(a), np.sin(a)], [np.cos(m) / np.cos(np.pi / 4), np.sin(m) / np.cos(np.pi / 4)],
+                        [np.cos(b), np.sin(b)]]) * radius
+        z = wave * np.sin(2 * np.array([a, m, b]))
+        quarter.append(Nurbs(2, [0, 0, 0, 1, 1, 1], np.c_[pts, z], [1, W, 1]))
+    spec = ConeSpec(Path([nurbs_line([0, 0, 0], [0, 0, length])]), Section.from_curves(quarter),
+                    profile3=PointsProfile([(0, 1.0), (1, 0.2)]))
+    o, d = rays(800, 12)
+    d /= np.linalg.norm(d, axis=1)[:, None]
+    hits = intersect(spec, o, d)
+    side = hits.edge >= 0
+    r = np.hypot(hits.point[side, 0], hits.point[side, 1])
+    radial = np.c_[hits.point[side, :2] / r[:, None], np.zeros(int(side.sum()))]
+    assert np.max(np.abs(r - radius)) < 1e-9
+    assert np.max(np.linalg.norm(hits.normal[side] - radial, axis=1)) < 1e-8
+    walls = 0
+    for k in range(len(o)):
+        a = d[k, 0] ** 2 + d[k, 1] ** 2
+        b = 2 * (o[k, 0] * d[k, 0] + o[k, 1] * d[k, 1])
+        c = o[k, 0] ** 2 + o[k, 1] ** 2 - radius ** 2
+        disc = b * b - 4 * a * c
+        if disc <= 0:
+            continue
+        roots = [(-b - np.sqrt(disc)) / (2 * a), (-b + np.sqrt(disc)) / (2 * a)]
+        z = [o[k, 2] + s * d[k, 2] for s in roots]
+        if min(roots) > 0 and all(1.0 < h < length - 1.0 for h in z) and abs(d[k, 2]) < 0.9:
+            at = np.flatnonzero((hits.ray == k) & (hits.edge >= 0))
+            assert np.allclose(hits.distance[at], roots, atol=1e-9), (k, hits.distance[at], roots)
+            walls += 1
+    print("waving ring: %d side hits on the cylinder to %.2g mm, %d rays through its wall checked" % (
+        int(side.sum()), float(np.max(np.abs(r - radius))), walls))
+    assert walls > 100

@@ -341,18 +341,39 @@ def check(obj=None, occ=False, **inputs):
                                          "it with this file" % problem) for problem in occ_problems(shape)]
 
 
+RAY_TYPES = ("GeneralizedCone", "BranchedCone")
+
+
+def ray_target(obj, what="intersect_ray"):
+    """What rays meet for a document object: a GeneralizedCone's ConeSpec (from its current
+    inputs), or a BranchedCone's exact surface (:class:`GenCone.core.raycast.Union`: its
+    branches' exact cones and its junctions' patches), kept from its last recompute unless it is
+    touched or the file was reopened since (then made again from its inputs)."""
+    kind = getattr(getattr(obj, "Proxy", None), "Type", None)
+    if kind == "GeneralizedCone":
+        return cone_spec(**inputs_of(obj))
+    if kind == "BranchedCone":
+        rays = getattr(obj.Proxy, "rays", None)
+        if rays is None or "Touched" in obj.State:
+            from .objects.branched import build_branched
+
+            rays = obj.Proxy.rays = build_branched(obj)[1]["rays"]
+        return rays
+    raise InputError("%s takes a GeneralizedCone or a BranchedCone object, not %s" % (
+        what, getattr(obj, "Label", None) or type(obj).__name__))
+
+
 def intersect_ray(obj, origin, direction):
     """The hits of a ray with the *exact* cone of a GeneralizedCone (thesis V, not its B-spline
-    faces), ahead of ``origin``: a list of ``(distance, FreeCAD.Vector point)`` sorted by
-    distance, the distance along ``direction`` taken as a unit vector. Batch form: ``origin``
-    and ``direction`` lists of as many vectors (or (x, y, z) triples) give one such list per
-    ray. Hits lie on the exact cone to 1e-9 mm; the built shape is within the cone's
-    ``Tolerance`` of them. Morphing cones and third profiles are not covered yet (InputError)."""
+    faces) or of a BranchedCone (its branches' exact cones and its junctions' patches), ahead
+    of ``origin``: a list of ``(distance, FreeCAD.Vector point)`` sorted by distance, the
+    distance along ``direction`` taken as a unit vector. Batch form: ``origin`` and
+    ``direction`` lists of as many vectors (or (x, y, z) triples) give one such list per ray.
+    Hits lie on the exact cone to 1e-9 mm; the built shape is within the cone's ``Tolerance``
+    of them. Morphs of 3D sections are not covered (InputError)."""
     from .core.raycast import intersect
 
-    if getattr(getattr(obj, "Proxy", None), "Type", None) != "GeneralizedCone":
-        raise InputError("intersect_ray takes a GeneralizedCone object, not %s" % (
-            getattr(obj, "Label", None) or type(obj).__name__))
+    target = ray_target(obj)
 
     def triples(value, what):
         try:
@@ -368,7 +389,8 @@ def intersect_ray(obj, origin, direction):
     directions = triples([direction] if single else direction, "direction")
     if not origins and not directions:
         return []
-    hits = intersect(cone_spec(**inputs_of(obj)), origins, directions)
+    hits = target.intersect(origins, directions) if hasattr(target, "intersect") else intersect(
+        target, origins, directions)
     out = [[(d, FreeCAD.Vector(*p)) for d, p in hits.of(k)] for k in range(len(origins))]
     return out[0] if single else out
 
@@ -404,7 +426,7 @@ def view_camera(view=None, size=None):
 
 
 def render_exact_view(objects=None, path=None, size=None, shadows=False, camera=None, light=None):
-    """Ray-trace GeneralizedCones' exact surfaces (thesis V, :mod:`GenCone.core.render`) from
+    """Ray-trace GeneralizedCones' and BranchedCones' exact surfaces (thesis V, :mod:`GenCone.core.render`) from
     the active 3D view's camera (or ``camera``) into a PNG at ``path`` (None: GenCone_exact_view.png
     in the temporary folder), ``size`` (width, height) pixels (None: the view's); ``objects``:
     the cones (None: the selected ones, else every GeneralizedCone of the active document), each
@@ -423,25 +445,26 @@ def render_exact_view(objects=None, path=None, size=None, shadows=False, camera=
             objects = list(FreeCADGui.Selection.getSelection())
         except Exception:  # noqa: BLE001 - headless FreeCAD: no GUI, no selection
             pass
-        if not any(getattr(getattr(o, "Proxy", None), "Type", None) == "GeneralizedCone" for o in objects):
+        if not any(getattr(getattr(o, "Proxy", None), "Type", None) in RAY_TYPES for o in objects):
             doc = FreeCAD.ActiveDocument
             objects = list(doc.Objects) if doc is not None else []
-        objects = [o for o in objects if getattr(getattr(o, "Proxy", None), "Type", None) == "GeneralizedCone"]
+        objects = [o for o in objects if getattr(getattr(o, "Proxy", None), "Type", None) in RAY_TYPES]
     else:
         objects = list(objects)
         for o in objects:
-            if getattr(getattr(o, "Proxy", None), "Type", None) != "GeneralizedCone":
-                raise InputError("render_exact_view draws GeneralizedCone objects, not %s" % (
+            if getattr(getattr(o, "Proxy", None), "Type", None) not in RAY_TYPES:
+                raise InputError("render_exact_view draws GeneralizedCone and BranchedCone objects, not %s" % (
                     getattr(o, "Label", None) or type(o).__name__))
     if not objects:
-        raise InputError("there is no generalized cone to render: select one or more GeneralizedCone objects")
+        raise InputError("there is no generalized cone to render: select one or more GeneralizedCone or "
+                         "BranchedCone objects")
     if camera is None:
         camera = view_camera(size=size)
     elif size is not None:
         import dataclasses
 
         camera = dataclasses.replace(camera, size=(int(size[0]), int(size[1])))
-    specs = [cone_spec(**inputs_of(o)) for o in objects]
+    specs = [ray_target(o, "render_exact_view") for o in objects]
     colors = []
     for o in objects:
         vo = getattr(o, "ViewObject", None)

@@ -58,6 +58,11 @@ GRID_ROWS = 256
 GRID_SPAN_POINTS = 16
 GRID_RUN = 16
 GRID_SLACK = 0.02
+#: a planar junction hole's boundary: this many polyline points a Bezier curve for the inside test
+REGION_POINTS = 256
+#: two hits of one ray nearer than this many Tolerances, one on a branch's exact cone and one on
+#: a junction's patch, are one hit through their seam
+SEAM_SHARE = 10.0
 #: rays are cast in blocks of this many (the ray's curve on the grid: 30 MB a block)
 BLOCK = 4096
 
@@ -90,6 +95,7 @@ class _Cone:
 
     def __init__(self, spec, prepared=None):
         self.spec = spec
+        self.caps = (True, True)
         self.planar = bool(spec.sections) or spec.section.planar
         require_planar_sections(spec)  # a 3D section needs a third profile, refused as the build refuses it
         prepared = prepared if prepared is not None else prepare(spec)
@@ -641,6 +647,8 @@ def _grid_block(cone, o, d):
     if spec.solid and spec.section.closed and not spec.trajectory.closed:
         centre_local = section_centre(spec.section)
         for which, pc in ((-1, 0.0), (-2, 1.0)):
+            if not cone.caps[-1 - which]:
+                continue
             t_end, m_end = cone.placement(np.array([pc]))
             centre = t_end[0] + m_end[0] @ centre_local
             x = spec.profile.evaluate(np.array([pc, pc + (1e-6 if pc == 0 else -1e-6)]))[0]
@@ -675,9 +683,8 @@ def _grid_block(cone, o, d):
     return out
 
 
-def intersect(spec, origins, directions, prepared=None):
-    """Every hit of the rays (``origins``, ``directions``: (n, 3), or one ray as (3,)) with the
-    exact cone of ``spec`` ahead of their origins, as :class:`RayHits`."""
+def _rays(origins, directions):
+    """The rays as (n, 3) arrays of origins and unit directions, refused by name when bad."""
     o_all = np.atleast_2d(np.asarray(origins, dtype=float))
     d_all = np.atleast_2d(np.asarray(directions, dtype=float))
     if o_all.shape != d_all.shape or o_all.shape[1] != 3:
@@ -687,8 +694,16 @@ def intersect(spec, origins, directions, prepared=None):
     if np.any(lengths <= 0) or not np.all(np.isfinite(lengths)) or not np.all(np.isfinite(o_all)):
         raise InputError("a ray has a zero or non-finite direction or origin (ray %d)" % int(np.flatnonzero(
             (lengths <= 0) | ~np.isfinite(lengths) | ~np.all(np.isfinite(o_all), axis=1))[0]))
-    d_all = d_all / lengths[:, None]
+    return o_all, d_all / lengths[:, None]
+
+
+def intersect(spec, origins, directions, prepared=None, caps=(True, True)):
+    """Every hit of the rays (``origins``, ``directions``: (n, 3), or one ray as (3,)) with the
+    exact cone of ``spec`` ahead of their origins, as :class:`RayHits`. ``caps``: whether a
+    solid's start and end caps are there (a branch's end at a junction has none)."""
+    o_all, d_all = _rays(origins, directions)
     cone = _Cone(spec, prepared)
+    cone.caps = tuple(bool(c) for c in caps)
     blocks = [_intersect_block(cone, o_all[k:k + BLOCK], d_all[k:k + BLOCK]) for k in range(0, len(o_all), BLOCK)]
     if not blocks:
         return RayHits(*(np.zeros((0, 3)) if j in (2, 3) else np.zeros(0, dtype=int if j in (0, 5) else float)
@@ -760,6 +775,8 @@ def _intersect_block(cone, o_all, d_all):
     rays, dists, points, normals, ps, edges, vs = [hit_ray], [distance], [point], [normal], [p], [edge], [v]
     if spec.solid and spec.section.closed and not spec.trajectory.closed:
         for which, pc in ((-1, 0.0), (-2, 1.0)):
+            if not cone.caps[-1 - which]:
+                continue
             cap, lam = cone.plane_points(np.full(n, pc), o_all, d_all)
             inside = cone.inside(cap, pc)
             if not np.any(inside):
@@ -805,3 +822,178 @@ def _sorted_hits(cone, rays, dists, points, normals, ps, edges, vs):
                  & (np.linalg.norm(np.diff(point_all, axis=0), axis=1) <= 1e-9 * max(cone.size, 1.0)))
     return RayHits(ray_all[keep], dist_all[keep], point_all[keep], normal_all[keep], p_all[keep], edge_all[keep],
                    v_all[keep])
+
+
+# --------------------------------------------------------------------------- branched cones
+
+
+@dataclass
+class Patch:
+    """A polynomial tensor-product B-spline patch as rays meet it (a junction's bridge or a
+    hole fill's quad, which are the junction's exact surfaces): degrees, full knot vectors and
+    poles (n_u, n_v, 3)."""
+
+    u_degree: int
+    u_knots: np.ndarray
+    v_degree: int
+    v_knots: np.ndarray
+    poles: np.ndarray
+
+    def evaluate(self, u, v):
+        """Points and first derivatives (m, 3) each at the parameters (m,)."""
+        pu, pv = self.u_degree, self.v_degree
+        nu, nv = self.poles.shape[:2]
+        u = np.clip(np.asarray(u, float), self.u_knots[pu], self.u_knots[nu])
+        v = np.clip(np.asarray(v, float), self.v_knots[pv], self.v_knots[nv])
+        su, sv = find_span(self.u_knots, pu, nu, u), find_span(self.v_knots, pv, nv, v)
+        bu = basis_derivatives(self.u_knots, pu, su, u, 1)  # (m, 2, pu + 1)
+        bv = basis_derivatives(self.v_knots, pv, sv, v, 1)
+        iu = su[:, None] - pu + np.arange(pu + 1)[None, :]
+        iv = sv[:, None] - pv + np.arange(pv + 1)[None, :]
+        local = self.poles[iu[:, :, None], iv[:, None, :]]  # (m, pu + 1, pv + 1, 3)
+        x = np.einsum("mi,mj,mijk->mk", bu[:, 0], bv[:, 0], local)
+        xu = np.einsum("mi,mj,mijk->mk", bu[:, 1], bv[:, 0], local)
+        xv = np.einsum("mi,mj,mijk->mk", bu[:, 0], bv[:, 1], local)
+        return x, xu, xv
+
+    def grid(self):
+        """Sample parameters along u and v: GRID_SPAN_POINTS a knot span."""
+        out = []
+        for degree, knots, n in ((self.u_degree, self.u_knots, self.poles.shape[0]),
+                                 (self.v_degree, self.v_knots, self.poles.shape[1])):
+            k = np.unique(knots[degree:n + 1])
+            out.append(np.concatenate([np.linspace(a, b, GRID_SPAN_POINTS, endpoint=False)
+                                       for a, b in zip(k[:-1], k[1:])] + [[k[-1]]]))
+        return out
+
+    @property
+    def bounds(self):
+        nu, nv = self.poles.shape[:2]
+        return (self.u_knots[self.u_degree], self.u_knots[nu]), (self.v_knots[self.v_degree], self.v_knots[nv])
+
+
+def _bezier_points(poles, t):
+    from math import comb
+
+    poles = np.asarray(poles, float)
+    n = len(poles) - 1
+    basis = np.array([comb(n, k) * t ** k * (1 - t) ** (n - k) for k in range(n + 1)]).T
+    return basis @ poles
+
+
+class Region:
+    """A planar face bounded by Bezier curves (the planar junction's holes: their plane holds
+    them by construction), its boundary taken as a polyline of REGION_POINTS points a curve for
+    the inside test."""
+
+    def __init__(self, curves):
+        pieces = [_bezier_points(c, np.linspace(0.0, 1.0, REGION_POINTS + 1)) for c in curves]
+        loop = [pieces[0]]
+        rest = pieces[1:]
+        while rest:  # chain the curves head to tail, turning those that run the other way
+            end = loop[-1][-1]
+            k = int(np.argmin([min(np.linalg.norm(c[0] - end), np.linalg.norm(c[-1] - end)) for c in rest]))
+            c = rest.pop(k)
+            loop.append(c if np.linalg.norm(c[0] - end) <= np.linalg.norm(c[-1] - end) else c[::-1])
+        points = np.concatenate([c[:-1] for c in loop])
+        self.centre = points.mean(axis=0)
+        _, _, vt = np.linalg.svd(points - self.centre)
+        self.axes, self.normal = vt[:2], vt[2]
+        self.polygon = (points - self.centre) @ self.axes.T
+
+    def hits(self, o, d):
+        """(ray, distance, point) of the rays through the region."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            lam = ((self.centre - o) @ self.normal) / (d @ self.normal)
+        at = np.flatnonzero(np.isfinite(lam))
+        x = o[at] + lam[at, None] * d[at]
+        q = (x - self.centre) @ self.axes.T
+        poly = np.vstack([self.polygon, self.polygon[:1]])
+        x0, y0, x1, y1 = poly[:-1, 0], poly[:-1, 1], poly[1:, 0], poly[1:, 1]
+        px, py = q[:, 0:1], q[:, 1:2]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            crosses = ((y0 > py) != (y1 > py)) & (px < x0 + (py - y0) * (x1 - x0) / (y1 - y0))
+        inside = np.sum(crosses, axis=1) % 2 == 1
+        return at[inside], lam[at][inside], x[inside]
+
+
+class Union:
+    """The exact surface of a branched cone for rays: its branches' cones (``cones``: (spec,
+    (start cap, end cap)), each without the caps its junctions replace), its junctions' patches
+    (bridges and hole-fill quads, :class:`Patch`) and planar holes (:class:`Region`). Every
+    hit of the rays with them, as :class:`RayHits` (``edge`` -3 on a patch, -4 on a planar hole,
+    ``p`` and ``v`` a patch's parameters). The patches' normals are turned outward by the parity
+    of one ray from each off its surface (an even number of crossings ahead: outside)."""
+
+    def __init__(self, cones, patches=(), regions=()):
+        self.cones = list(cones)
+        self.patches = list(patches)
+        self.regions = list(regions)
+        self._signs = None
+        self.tolerance = max([float(spec.tolerance) for spec, _ in self.cones] or [1e-3])
+        boxes = [np.concatenate([p.poles.reshape(-1, 3) for p in self.patches])] if self.patches else []
+        self.size = float(np.max(np.ptp(np.concatenate(boxes), axis=0))) if boxes else 1.0
+
+    def _raw(self, o, d, signs):
+        found = []
+        for spec, caps in self.cones:
+            found.append(intersect(spec, o, d, caps=caps))
+        for index, patch in enumerate(self.patches):
+            us, vs = patch.grid()
+            uu, vv = np.meshgrid(us, vs, indexing="ij")
+            points = patch.evaluate(uu.ravel(), vv.ravel())[0].reshape(len(us), len(vs), 3)
+            ray, u, v = _grid_seeds(points, us, vs, o, d)
+            if not len(ray):
+                continue
+            u, v, ok = _grid_newton(patch.evaluate, o[ray], d[ray], u, v, patch.bounds, self.size)
+            ray, u, v = ray[ok], u[ok], v[ok]
+            x, xu, xv = patch.evaluate(u, v)
+            n = np.cross(xu, xv)
+            n /= np.maximum(np.linalg.norm(n, axis=1), 1e-300)[:, None]
+            n *= signs[index]
+            dist = np.einsum("mi,mi->m", x - o[ray], d[ray])
+            found.append(RayHits(ray, dist, x, n, u, np.full(len(ray), -3), v))
+        for index, region in enumerate(self.regions):
+            ray, dist, x = region.hits(o, d)
+            n = np.tile(region.normal * signs[len(self.patches) + index], (len(ray), 1))
+            found.append(RayHits(ray, dist, x, n, np.full(len(ray), np.nan), np.full(len(ray), -4),
+                                 np.full(len(ray), np.nan)))
+        hits = _sorted_hits(self, [h.ray for h in found], [h.distance for h in found], [h.point for h in found],
+                            [h.normal for h in found], [h.p for h in found], [h.edge for h in found],
+                            [h.v for h in found])
+        # a ray through a seam between a branch's exact cone and a junction's patch (whose edge is
+        # the built cone's, within its Tolerance of the exact one) meets both: one hit
+        junction = hits.edge <= -3
+        same = np.zeros(len(hits.ray), dtype=bool)
+        same[1:] = ((np.diff(hits.ray) == 0) & (junction[1:] != junction[:-1])
+                    & (np.linalg.norm(np.diff(hits.point, axis=0), axis=1) <= SEAM_SHARE * self.tolerance))
+        keep = ~same
+        return RayHits(*(getattr(hits, f)[keep] for f in ("ray", "distance", "point", "normal", "p", "edge", "v")))
+
+    def signs(self):
+        """+1 or -1 per patch and region: the sign that turns its natural normal outward."""
+        if self._signs is None:
+            ones = np.ones(len(self.patches) + len(self.regions))
+            origins, directions = [], []
+            for patch in self.patches:
+                (u0, u1), (v0, v1) = patch.bounds
+                x, xu, xv = patch.evaluate(np.array([0.5 * (u0 + u1)]), np.array([0.5 * (v0 + v1)]))
+                n = np.cross(xu, xv)[0]
+                n /= np.linalg.norm(n)
+                origins.append(x[0] + 1e-7 * self.size * n)
+                directions.append(n + 0.0123 * np.cross(n, [0.6, 0.8, 0.0]))  # off any symmetry plane
+            for region in self.regions:
+                origins.append(region.centre + 1e-7 * self.size * region.normal)
+                directions.append(region.normal + 0.0123 * np.cross(region.normal, [0.6, 0.8, 0.0]))
+            if origins:
+                o, d = _rays(origins, directions)
+                hits = self._raw(o, d, ones)
+                counts = np.bincount(hits.ray, minlength=len(origins))
+                self._signs = np.where(counts % 2 == 1, -1.0, 1.0)
+            else:
+                self._signs = ones
+        return self._signs
+
+    def intersect(self, origins, directions):
+        o, d = _rays(origins, directions)
+        return self._raw(o, d, self.signs())

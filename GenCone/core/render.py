@@ -77,7 +77,8 @@ def nearest_hits(specs, origins, directions):
     point, normal = np.zeros((n, 3)), np.zeros((n, 3))
     owner = np.full(n, -1)
     for index, spec in enumerate(specs):
-        hits = intersect(spec, origins, directions)
+        # a ConeSpec, or anything with its own intersect (a branched cone's raycast.Union)
+        hits = spec.intersect(origins, directions) if hasattr(spec, "intersect") else intersect(spec, origins, directions)
         # the first hit of each ray (sorted by ray, then distance)
         first = np.r_[True, np.diff(hits.ray) != 0] if len(hits.ray) else np.zeros(0, bool)
         ray, dist = hits.ray[first], hits.distance[first]

@@ -7,6 +7,9 @@ import FreeCADGui
 
 from .. import resources
 
+#: the objects the exact view ray-traces (GenCone.make.RAY_TYPES)
+RAY_TYPES = ("GeneralizedCone", "BranchedCone")
+
 
 def _ref(obj):
     return "App.getDocument(%r).getObject(%r)" % (obj.Document.Name, obj.Name)
@@ -267,15 +270,15 @@ class CommandCheckWithOCC:
 
 
 class CommandRenderExactView:
-    """Ray-trace the selected generalized cones (all of the document's when none is selected)
-    from the 3D view's camera on their exact surfaces, not their tessellation (thesis V), and
+    """Ray-trace the selected generalized and branched cones (all of the document's when none is
+    selected) from the 3D view's camera on their exact surfaces, not their tessellation (thesis V), and
     show the image; the PNG is kept beside the document (or in the temporary folder)."""
 
     def GetResources(self):
         return {
             "Pixmap": resources.icon("GenCone_RenderExact"),
             "MenuText": "Render exact view",
-            "ToolTip": "Ray-trace the selected generalized cones (or all of the document's) from the current\n"
+            "ToolTip": "Ray-trace the selected generalized or branched cones (or all of the document's) from the current\n"
                        "camera on their exact surfaces, with Lambert and specular shading and optional\n"
                        "shadows: the cone itself rather than its tessellation. Saved as a PNG and shown.",
         }
@@ -285,7 +288,7 @@ class CommandRenderExactView:
         gui_doc = FreeCADGui.ActiveDocument
         if doc is None or gui_doc is None or not hasattr(gui_doc.ActiveView, "getCameraNode"):
             return False
-        return any(getattr(getattr(o, "Proxy", None), "Type", None) == "GeneralizedCone" for o in doc.Objects)
+        return any(getattr(getattr(o, "Proxy", None), "Type", None) in RAY_TYPES for o in doc.Objects)
 
     def Activated(self):
         import os
@@ -295,7 +298,7 @@ class CommandRenderExactView:
         folder = os.path.dirname(doc.FileName) if doc.FileName else tempfile.gettempdir()
         path = os.path.join(folder, "%s_exact_view.png" % doc.Name)
         names = [o.Name for o in FreeCADGui.Selection.getSelection()
-                 if getattr(getattr(o, "Proxy", None), "Type", None) == "GeneralizedCone"]
+                 if getattr(getattr(o, "Proxy", None), "Type", None) in RAY_TYPES]
         if render_view(doc, names, path, shadows=False):
             show_image(doc, names, path)
 

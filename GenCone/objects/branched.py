@@ -115,14 +115,10 @@ class BranchedCone:
         obj.Schema = SCHEMA
 
     def execute(self, obj):
-        from ..occ.branched import branched_shape
         from ..occ.guard import brep_guard
 
         try:
-            sections = list(obj.Sections) if obj.Sections else obj.Section
-            shape, report = branched_shape(branch_inputs(obj), sections, tolerance=float(obj.Tolerance.Value) or 1e-3,
-                                           profiles=branch_profiles(obj), twists=branch_twists(obj),
-                                           limit_distance=float(getattr(obj, "LimitDistance", 0.0) or 0.0) or None)
+            shape, report = build_branched(obj)
             # every branch, the branches' clearance and every junction's patches were checked
             # before the solid was sewn: the recompute pays only for BRepCheck, as a cone's does
             brep_guard(shape)
@@ -134,6 +130,7 @@ class BranchedCone:
         obj.Status = "OK"
         obj.Junctions = len(report["junctions"])
         obj.LimitDistances = [float(report["limits"][k]) for k in sorted(report["limits"])]
+        self.rays = report["rays"]  # its exact surface for GenCone.intersect_ray (kept in memory only)
 
     def dumps(self):
         return None
@@ -143,3 +140,13 @@ class BranchedCone:
 
     __getstate__ = dumps
     __setstate__ = loads
+
+
+def build_branched(obj):
+    """(shape, report) of a BranchedCone object's inputs (:func:`GenCone.occ.branched.branched_shape`)."""
+    from ..occ.branched import branched_shape
+
+    sections = list(obj.Sections) if obj.Sections else obj.Section
+    return branched_shape(branch_inputs(obj), sections, tolerance=float(obj.Tolerance.Value) or 1e-3,
+                          profiles=branch_profiles(obj), twists=branch_twists(obj),
+                          limit_distance=float(getattr(obj, "LimitDistance", 0.0) or 0.0) or None)

@@ -395,7 +395,7 @@ def branched_shape(branches, section, tolerance=1e-3, profiles=None, limit_dista
             radii[k] *= whole.largest()
     limits, shares = _limits(tree, runs, end_radii, limit_distance, names)
     _require_apart(tree, runs, limits, radii, names)
-    faces, cones, ends_of = [], [], {n.index: [] for n in tree.junctions}
+    faces, cones, ray_cones, ends_of = [], [], [], {n.index: [] for n in tree.junctions}
     end_patches = {n.index: [] for n in tree.junctions}
     for b, run in zip(tree.branches, runs):
         s0 = limits.get(b.nodes[0], 0.0)
@@ -448,6 +448,7 @@ def branched_shape(branches, section, tolerance=1e-3, profiles=None, limit_dista
                 tangent = -tangent
             ends_of[b.nodes[at]].append(JunctionEnd(row, cross, center, tangent, cross2))
         cones.append(geometry)
+        ray_cones.append((spec, (b.nodes[0] not in limits, b.nodes[1] not in limits)))
         faces += cone_shape(geometry, solid=False).Faces
     junctions = {}
     for node in tree.junctions:
@@ -472,4 +473,28 @@ def branched_shape(branches, section, tolerance=1e-3, profiles=None, limit_dista
         raise ValidityError("GenCone defect: the branched cone's %d faces did not sew into one shell (%d pieces)"
                             % (len(faces), count))
     solid = _outward_solid(shell, cones[0])
-    return solid, {"tree": tree, "limits": limits, "limit_shares": shares, "junctions": junctions, "cones": cones, "faces": len(faces)}
+    return solid, {"tree": tree, "limits": limits, "limit_shares": shares, "junctions": junctions, "cones": cones,
+                   "faces": len(faces), "rays": _ray_union(ray_cones, junctions)}
+
+
+def _ray_union(ray_cones, junctions):
+    """The branched cone's exact surface for rays (:class:`GenCone.core.raycast.Union`): every
+    branch's exact cone without the caps its junctions replace, every junction's bridges and
+    hole-fill quads (its exact surfaces: the faces are these patches) or planar holes."""
+    from ..core.raycast import Patch, Region, Union
+
+    patches, regions = [], []
+    for junction in junctions.values():
+        for degree, knots, poles in junction.bridges:
+            order = np.asarray(poles).shape[1]
+            patches.append(Patch(degree, np.asarray(knots, float), order - 1, np.r_[[0.0] * order, [1.0] * order],
+                                 np.asarray(poles, float)))
+        if junction.fills is None:
+            regions += [Region(h) for h in junction.holes]
+        else:
+            for f in junction.fills:
+                for q in f.quads:
+                    m = np.asarray(q).shape[0]
+                    k = np.r_[[0.0] * m, [1.0] * m]
+                    patches.append(Patch(m - 1, k, m - 1, k, np.asarray(q, float)))
+    return Union(ray_cones, patches, regions)

@@ -44,4 +44,4 @@ def test_the_windows_shadows_box_renders_again_with_shadows(render_run):
 
 
 def test_other_objects_are_refused_by_name(render_run):
-    assert render_run["bad_object"] == "render_exact_view draws GeneralizedCone objects, not Spine"
+    assert render_run["bad_object"] == "render_exact_view draws GeneralizedCone and BranchedCone objects, not Spine"

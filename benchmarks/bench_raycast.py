@@ -5,7 +5,9 @@ OCC's intersection of the same lines with the built solid (issue 21).
 Cases (each at Tolerance 1e-4):
 
 * a round tube: a circle r = 2.5 along a 3D B-spline through 8 points (``wave``);
-* a profiled, twisted ellipse (3 x 1.8, profile 1 -> 1.4 -> 0.8, 90 degrees of twist) along it.
+* a profiled, twisted ellipse (3 x 1.8, profile 1 -> 1.4 -> 0.8, 90 degrees of twist) along it;
+* a 3D section (a circle r = 2.5 whose height waves by 0.8 twice round it) with a third profile
+  1 -> 0.4 along it: cast as a surface (grid seeds, Newton on the exact X(p, v)).
 
 Rays: --rays (10 000) from about 24 mm off the spine, aimed at points within 1.5 mm of it
 (most hit the cone twice). GenCone casts all of them at once (``intersect``, the spec read
@@ -65,6 +67,17 @@ def cases():
     ellipse = Part.Ellipse(V(0, 0, 0), 3.0, 1.8).toShape()
     yield "profiled twisted ellipse", cone_spec(spine, ellipse, profile=[(0, 1.0), (0.5, 1.4), (1, 0.8)], twist=90.0,
                                                 tolerance=TOLERANCE), spine
+    yield "3D section, third profile", cone_spec(spine, wavy_ring(), profile3=[(0, 1.0), (1, 0.4)],
+                                                 tolerance=TOLERANCE), spine
+
+
+def wavy_ring(radius=2.5, height=0.8):
+    """A closed 3D section: a circle whose z waves twice round it (swept with a third profile)."""
+    pts = [V(radius * math.cos(a), radius * math.sin(a), height * math.cos(2 * a))
+           for a in (2 * math.pi * k / 24 for k in range(24))]
+    curve = Part.BSplineCurve()
+    curve.interpolate(pts, PeriodicFlag=True)
+    return curve.toShape()
 
 
 def make_rays(edge, count, seed=11):

@@ -370,7 +370,7 @@ def intersect_ray(obj, origin, direction):
     distance along ``direction`` taken as a unit vector. Batch form: ``origin`` and
     ``direction`` lists of as many vectors (or (x, y, z) triples) give one such list per ray.
     Hits lie on the exact cone to 1e-9 mm; the built shape is within the cone's ``Tolerance``
-    of them. Morphs of 3D sections are not covered (InputError)."""
+    of them."""
     from .core.raycast import intersect
 
     target = ray_target(obj)

@@ -269,6 +269,11 @@ def section_centre(section):
     return np.concatenate([c.poles[:, :3] for c in section.curves]).mean(axis=0)
 
 
+def end_section(spec, end):
+    """The key section at the cone's start (``end`` False) or end: a morph's last one there."""
+    return spec.sections[-1][1] if end and spec.sections else spec.section
+
+
 def ruled_caps(patches, end, centre=None):
     """Caps for a non-planar end section (3D sections, third profile): one patch per section
     piece, ruled from ``centre`` (u = 0, a point: the exact section's :func:`section_centre`
@@ -1262,7 +1267,7 @@ def build_cone(spec, prepared=None, pieces=None):
             if caps[k] == "planar" and not _planar(np.concatenate([p.poles[-1 if end else 0] for p in ends]), 1e-9 * max(1.0, length)):
                 caps[k] = "ruled"
                 origin, maps = sampler.placement(np.array([1.0 if end else 0.0]))
-                cap_patches += ruled_caps(ends, end, origin[0] + maps[0] @ section_centre(spec.section))
+                cap_patches += ruled_caps(ends, end, origin[0] + maps[0] @ section_centre(end_section(spec, end)))
     section_samples = sum(len(pc.poles) for pc in pieces)
     return ConeGeometry(patches, segments, caps[0], caps[1], ring, len(samples), section_samples,
                         error + section_error, cap_patches, max(turned, default=0.0) + section_angle)

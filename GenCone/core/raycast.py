@@ -27,7 +27,7 @@ step's motion of the section (a ray sliding along a shrinking cone).
 A non-planar section (a third profile scaling its z along the trajectory) is not in the plane
 R_F lives in: its cone is cast as a surface instead (:func:`_grid_block`), its exact points
 X(p, v) sampled on a grid whose triangles give the seeds, then Newton on X(p, v) = o + l d.
-Morphs of non-planar sections are refused by name.
+A morph of 3D sections is cast so too, its section at each p the morph's own.
 """
 
 from dataclasses import dataclass
@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .bspline import basis_derivatives, find_span
-from .cone import ConeSampler, prepare, require_planar_sections, section_centre
+from .cone import ConeSampler, end_section, prepare, require_planar_sections, section_centre
 from .errors import InputError
 
 #: the ray's curve R_F is sampled along p at least this many times, then refined (halving the
@@ -96,7 +96,7 @@ class _Cone:
     def __init__(self, spec, prepared=None):
         self.spec = spec
         self.caps = (True, True)
-        self.planar = bool(spec.sections) or spec.section.planar
+        self.planar = all(sec.planar for sec in [spec.section] + [sec for _, sec in spec.sections or []])
         require_planar_sections(spec)  # a 3D section needs a third profile, refused as the build refuses it
         prepared = prepared if prepared is not None else prepare(spec)
         self.sampler = ConeSampler(spec, None, None, prepared)
@@ -105,9 +105,6 @@ class _Cone:
             # a morph's own section at p (the key sections made compatible, within the tolerance,
             # then blended: GenCone.core.morph), the one its cone is the exact sweep of
             m = self.morph
-            if np.any(np.abs(np.concatenate(m.poles, axis=1)[..., 2]) > 1e-9 * max(
-                    1.0, float(np.max(np.abs(np.concatenate(m.poles, axis=1)))))):
-                raise InputError("rays against a morph of non-planar sections are not computed yet")
             sizes = [pl.shape[1] for pl in m.poles]
             starts = np.cumsum([0] + sizes)
             self.edges = [(d, np.asarray(k, float), slice(a, b)) for d, k, a, b in
@@ -119,6 +116,7 @@ class _Cone:
         self.domains = domains
         edges, params, owners, pairs = [], [], [], []
         first = 0
+        self.edge_knots = []
         for index, (lo, hi) in enumerate(domains):
             if self.morph is not None:
                 d, k, _ = self.edges[index]
@@ -126,6 +124,7 @@ class _Cone:
             else:
                 knots, _ = self.curves[index].distinct_knots()
             knots = knots[(knots >= lo) & (knots <= hi)]
+            self.edge_knots.append(knots)
             t = np.concatenate([np.linspace(a, b, SPAN_POINTS, endpoint=False) for a, b in zip(knots[:-1], knots[1:])]
                                + [[hi]])
             edges.append(np.full(len(t), index))
@@ -619,22 +618,28 @@ def _grid_block(cone, o, d):
         def evaluate(p, v):
             # X_p by a one-sided difference: Newton's steps need it roughly, the hit's residual
             # is the exact X's (and its normal is _surface's, by central differences)
-            _, s, ds = cone.section_at(np.full(len(v), edge), v, p)
+            e = np.full(len(v), edge)
+            v, s, ds = cone.section_at(e, v, p)
             hp = np.where(p + h <= 1.0, h, -h)
+            s1 = s if cone.morph is None else cone.section_at(e, v, p + hp)[1]  # a morph's section moves
             tp, mp = cone.placement(p)
             t1, m1 = cone.placement(p + hp)
             x = tp + np.einsum("mij,mj->mi", mp, s)
-            xp = (t1 + np.einsum("mij,mj->mi", m1, s) - x) / hp[:, None]
+            xp = (t1 + np.einsum("mij,mj->mi", m1, s1) - x) / hp[:, None]
             return x, xp, np.einsum("mij,mj->mi", mp, ds)
         return evaluate
 
+    def params_of(edge):
+        lo, hi = cone.domains[edge]
+        knots = cone.edge_knots[edge]
+        return np.concatenate([np.linspace(a, b, GRID_SPAN_POINTS, endpoint=False) for a, b in zip(knots[:-1], knots[1:])]
+                              + [[hi]])
+
     for edge, (lo, hi) in enumerate(cone.domains):
-        knots, _ = cone.curves[edge].distinct_knots()
-        knots = knots[(knots >= lo) & (knots <= hi)]
-        vs = np.concatenate([np.linspace(a, b, GRID_SPAN_POINTS, endpoint=False) for a, b in zip(knots[:-1], knots[1:])]
-                            + [[hi]])
-        _, s, _ = cone.section_at(np.full(len(vs), edge), vs)
-        points = origin[:, None, :] + np.einsum("rij,cj->rci", maps, s)
+        vs = params_of(edge)
+        rows = np.repeat(grid_p, len(vs))
+        _, s, _ = cone.section_at(np.full(len(rows), edge), np.tile(vs, len(grid_p)), rows)  # (a morph's at each p)
+        points = origin[:, None, :] + np.einsum("rij,rcj->rci", maps, s.reshape(len(grid_p), len(vs), 3))
         ray, p, v = _grid_seeds(points, grid_p, vs, o, d)
         if not len(ray):
             continue
@@ -645,25 +650,21 @@ def _grid_block(cone, o, d):
         out.append((ray, p, v, e, point, normal))
     spec = cone.spec
     if spec.solid and spec.section.closed and not spec.trajectory.closed:
-        centre_local = section_centre(spec.section)
         for which, pc in ((-1, 0.0), (-2, 1.0)):
             if not cone.caps[-1 - which]:
                 continue
             t_end, m_end = cone.placement(np.array([pc]))
-            centre = t_end[0] + m_end[0] @ centre_local
+            centre = t_end[0] + m_end[0] @ section_centre(end_section(spec, pc == 1.0))
             x = spec.profile.evaluate(np.array([pc, pc + (1e-6 if pc == 0 else -1e-6)]))[0]
             into = np.sign(x[1] - x[0])
             axis = cone.sampler.frames.at(np.array([float(np.clip(x[0], 0.0, 1.0)) * spec.trajectory.length]))[0, :, 2]
             for edge, (lo, hi) in enumerate(cone.domains):
-                def evaluate(w, v, edge=edge):
-                    _, s, ds = cone.section_at(np.full(len(v), edge), v)
+                def evaluate(w, v, edge=edge, pc=pc):
+                    _, s, ds = cone.section_at(np.full(len(v), edge), v, np.full(len(v), pc))
                     rim = t_end[0] + np.einsum("ij,mj->mi", m_end[0], s)
                     return centre + w[:, None] * (rim - centre), rim - centre, w[:, None] * np.einsum(
                         "ij,mj->mi", m_end[0], ds)
-                knots, _ = cone.curves[edge].distinct_knots()
-                knots = knots[(knots >= lo) & (knots <= hi)]
-                vs = np.concatenate([np.linspace(a, b, GRID_SPAN_POINTS, endpoint=False)
-                                     for a, b in zip(knots[:-1], knots[1:])] + [[hi]])
+                vs = params_of(edge)
                 ws = np.linspace(0.0, 1.0, GRID_SPAN_POINTS + 1)
                 rim = evaluate(np.ones(len(vs)), vs)[0]
                 points = centre + ws[:, None, None] * (rim - centre)[None]

@@ -200,9 +200,6 @@ def test_bad_rays_and_cones_not_covered_yet_are_refused_by_name():
                                 nurbs_line([-2, 0, 0], [2, 0, 0])])
     with pytest.raises(NonPlanarSectionError, match="third profile"):  # the cone's own rule, named
         intersect(ConeSpec(spec.trajectory, bent), [0, 0, -5], [0, 0, 1])
-    with pytest.raises(InputError, match="morph of non-planar sections"):
-        intersect(ConeSpec(spec.trajectory, bent, profile3=PointsProfile([(0, 1.0), (1, 1.0)]),
-                           sections=[(1.0, bent)]), [0, 0, -5], [0, 0, 1])
 
 
 def test_a_third_profile_changes_nothing_on_a_planar_section():
@@ -406,3 +403,72 @@ def test_a_waving_ring_swept_straight_stays_on_its_cylinder():
     print("waving ring: %d side hits on the cylinder to %.2g mm, %d rays through its wall checked" % (
         int(side.sum()), float(np.max(np.abs(r - radius))), walls))
     assert walls > 100
+
+
+def bilinear_hits(o, d, q00, q01, q10, q11):
+    """Closed-form hits (distance, unit normal) of a ray with the bilinear patch X(p, s) through
+    the corners q_ps: (X - o) x d = 0 gives two equations a p s + b p + c s + e = 0, whose p
+    solve a quadratic once s is eliminated."""
+    def along(x):  # the components of x x d in two directions across the ray
+        u = np.cross(d, [1.0, 0, 0] if abs(d[0]) < 0.9 else [0, 1.0, 0])
+        u /= np.linalg.norm(u)
+        w = np.cross(d, u)
+        return np.array([x @ u, x @ w])
+    # X = q00 + p (q10 - q00) + s (q01 - q00) + p s (q11 - q10 - q01 + q00)
+    e = along(q00 - o)
+    b = along(q10 - q00)
+    c = along(q01 - q00)
+    a = along(q11 - q10 - q01 + q00)
+    # s = -(b0 p + e0) / (a0 p + c0); then (a1 p + c1) s + b1 p + e1 = 0
+    coeffs = [b[1] * a[0] - a[1] * b[0], e[1] * a[0] + b[1] * c[0] - a[1] * e[0] - c[1] * b[0], e[1] * c[0] - c[1] * e[0]]
+    out = []
+    for p in np.roots(coeffs) if abs(coeffs[0]) > 1e-14 else [-coeffs[2] / coeffs[1]]:
+        if abs(np.imag(p)) > 1e-12:
+            continue
+        p = float(np.real(p))
+        # s from whichever equation has the larger coefficient of s there
+        k = 0 if abs(a[0] * p + c[0]) >= abs(a[1] * p + c[1]) else 1
+        if abs(a[k] * p + c[k]) < 1e-14:
+            continue  # (the ray along the patch's s lines there: a tangency the rays here never make)
+        s = -(b[k] * p + e[k]) / (a[k] * p + c[k])
+        if not (0 <= p <= 1 and 0 <= s <= 1):
+            continue
+        x = q00 + p * (q10 - q00) + s * (q01 - q00) + p * s * (q11 - q10 - q01 + q00)
+        t = (x - o) @ d
+        if t >= 0:
+            n = np.cross(q10 - q00 + s * (q11 - q10 - q01 + q00), q01 - q00 + p * (q11 - q10 - q01 + q00))
+            out.append((t, n / np.linalg.norm(n)))
+    return out
+
+
+def test_a_morph_of_3d_sections_is_cast_exactly():
+    """The skew square morphing into itself at half the size (its poles' vectors parallel: the
+    morph scales them by 1 - p / 2) up the z axis with a third profile of 1: each side is the
+    bilinear patch through its edge's ends at both key sections, each end the ruled triangles
+    from its key section's centre; hits, their number and normals agree with the closed forms."""
+    length = 10.0
+    start = Section.from_curves([nurbs_line(SKEW[i], SKEW[(i + 1) % 4]) for i in range(4)])
+    end = Section.from_curves([nurbs_line(0.5 * SKEW[i], 0.5 * SKEW[(i + 1) % 4]) for i in range(4)])
+    spec = ConeSpec(Path([nurbs_line([0, 0, 0], [0, 0, length])]), start, profile3=PointsProfile([(0, 1.0), (1, 1.0)]),
+                    sections=[(1.0, end)])
+    o, d = rays(600, 13, target=2.5)
+    d /= np.linalg.norm(d, axis=1)[:, None]
+    hits = intersect(spec, o, d)
+    top = 0.5 * SKEW + [0, 0, length]
+    expected = []
+    for k in range(len(o)):
+        found = []
+        for i in range(4):
+            j = (i + 1) % 4
+            for t, n in bilinear_hits(o[k], d[k], SKEW[i], SKEW[j], top[i], top[j]):
+                found.append((t, n if n[:2] @ (SKEW[i, :2] + SKEW[j, :2]) > 0 else -n))
+        for corners, up in ((SKEW, -1.0), (top, 1.0)):
+            centre = corners.mean(axis=0)
+            for i in range(4):
+                hit = _triangle_hit(o[k], d[k], centre, corners[i], corners[(i + 1) % 4])
+                if hit:
+                    found.append((hit[0], hit[1] if hit[1][2] * up > 0 else -hit[1]))
+        expected.append(sorted(found, key=lambda h: h[0]))
+    worst, worst_n, total = compare(hits, expected, len(o))
+    print("morph of 3D sections: %d hits, distances to %.2g mm, normals to %.2g" % (total, worst, worst_n))
+    assert total > 400

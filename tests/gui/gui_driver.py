@@ -5,27 +5,20 @@ the JSON file named by GENCONE_GUI_OUT and leaves with os._exit (closing the mai
 wait on dialogs).
 """
 
-import json
 import os
-import traceback
+import sys
 
 import FreeCAD as App
 import FreeCADGui as Gui
 import Part
 from PySide import QtCore, QtGui
 
-OUT = os.environ["GENCONE_GUI_OUT"]
+sys.path.insert(0, os.environ["GENCONE_GUI_DIR"])
+from driver_common import OUT, result, start, step, wait_for  # noqa: E402
+
 SHOT = os.environ.get("GENCONE_GUI_SHOT", os.path.splitext(OUT)[0] + ".png")
-result = {"steps": [], "errors": []}
 V = App.Vector
 
-
-def step(name, value=True):
-    """Record a step; the file is rewritten each time, so a hang shows where it happened."""
-    result["steps"].append(name)
-    result[name] = value
-    with open(OUT + ".partial", "w") as f:
-        json.dump(result, f, indent=1, default=str)
 
 
 def close_modal_later(record):
@@ -42,18 +35,6 @@ def close_modal_later(record):
     QtCore.QTimer.singleShot(200, close)
 
 
-def wait_for(condition, seconds=20.0):
-    """Process events until ``condition()`` holds (a busy machine can take a while to open or
-    close a task panel); returns whether it did."""
-    import time
-
-    end = time.time() + seconds
-    while not condition():
-        if time.time() > end:
-            return False
-        QtGui.QApplication.processEvents()
-        time.sleep(0.02)
-    return True
 
 
 def panel_form():
@@ -252,14 +233,4 @@ def run():
     step("inputs_visible_after_undo", [traj.ViewObject.Visibility, sec.ViewObject.Visibility])
 
 
-def main():
-    try:
-        run()
-    except Exception:
-        result["errors"].append(traceback.format_exc())
-    with open(OUT, "w") as f:
-        json.dump(result, f, indent=1, default=str)
-    os._exit(0)
-
-
-QtCore.QTimer.singleShot(500, main)
+start(run)

@@ -22,7 +22,7 @@ def run_driver(tmp_path_factory, driver, shot=None, timeout=300):
     shot = shot or str(tmp / "gui.png")
     shots = os.environ.get("GENCONE_GUI_SHOTS", str(tmp))
     env = dict(os.environ, HOME=str(home), GENCONE_GUI_OUT=str(out), GENCONE_GUI_SHOT=shot, GENCONE_GUI_SHOTS=shots,
-               QTWEBENGINE_DISABLE_SANDBOX="1", XDG_RUNTIME_DIR=str(tmp))
+               QTWEBENGINE_DISABLE_SANDBOX="1", XDG_RUNTIME_DIR=str(tmp), GENCONE_GUI_DIR=HERE)
     cmd = ["xvfb-run", "-a", "-s", "-screen 0 1280x900x24", "freecad", os.path.join(HERE, driver)]
     # its own process group, so a hang ends what this test started and nothing else (xvfb-run
     # does not pass a kill on to FreeCAD)

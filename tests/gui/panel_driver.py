@@ -5,16 +5,17 @@ view's text, the preferences page. Started by tests/gui/test_gui_panel.py; write
 to GENCONE_GUI_OUT (JSON) and leaves with os._exit.
 """
 
-import json
 import math
 import os
-import time
-import traceback
+import sys
 
 import FreeCAD as App
 import FreeCADGui as Gui
 import Part
 from PySide import QtCore, QtGui
+
+sys.path.insert(0, os.environ["GENCONE_GUI_DIR"])
+from driver_common import settle, start, step, wait_for  # noqa: E402
 
 try:
     from PySide import QtTest
@@ -24,35 +25,14 @@ except ImportError:  # FreeCAD's shim lacks QtTest on some builds: the binding's
     except ImportError:
         from PySide6 import QtTest  # noqa: F401
 
-OUT = os.environ["GENCONE_GUI_OUT"]
 SHOTS = os.environ.get("GENCONE_GUI_SHOTS", "")
-result = {"steps": [], "errors": []}
 V = App.Vector
 XZ = App.Placement(V(0, 0, 0), App.Rotation(V(1, 0, 0), 90))
 
 
-def step(name, value=True):
-    result["steps"].append(name)
-    result[name] = value
-    with open(OUT + ".partial", "w") as f:
-        json.dump(result, f, indent=1, default=str)
 
 
-def wait_for(condition, seconds=20.0):
-    end = time.time() + seconds
-    while not condition():
-        if time.time() > end:
-            return False
-        QtGui.QApplication.processEvents()
-        time.sleep(0.02)
-    return True
 
-
-def settle(seconds):
-    end = time.time() + seconds
-    while time.time() < end:
-        QtGui.QApplication.processEvents()
-        time.sleep(0.01)
 
 
 def sketch(doc, name, geometry, placement=None):
@@ -502,14 +482,4 @@ def showcase():
     press_dialog_button("Cancel")
 
 
-def main():
-    try:
-        run()
-    except Exception:
-        result["errors"].append(traceback.format_exc())
-    with open(OUT, "w") as f:
-        json.dump(result, f, indent=1, default=str)
-    os._exit(0)
-
-
-QtCore.QTimer.singleShot(500, main)
+start(run)

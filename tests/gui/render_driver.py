@@ -6,27 +6,21 @@ must cover the same pixels; the "Render exact view" command shows its PNG in a w
 JSON to GENCONE_GUI_OUT, the two pictures into GENCONE_GUI_SHOTS, and leaves with os._exit.
 """
 
-import json
 import math
 import os
-import traceback
+import sys
 
 import FreeCAD as App
 import FreeCADGui as Gui
 import Part
 from PySide import QtCore, QtGui
 
-OUT = os.environ["GENCONE_GUI_OUT"]
+sys.path.insert(0, os.environ["GENCONE_GUI_DIR"])
+from driver_common import OUT, start, step  # noqa: E402
+
 SHOTS = os.environ.get("GENCONE_GUI_SHOTS", os.path.dirname(OUT))
-result = {"steps": [], "errors": []}
 V = App.Vector
 
-
-def step(name, value=True):
-    result["steps"].append(name)
-    result[name] = value
-    with open(OUT + ".partial", "w") as f:
-        json.dump(result, f, indent=1, default=str)
 
 
 def mask(path, threshold=235):
@@ -122,14 +116,4 @@ def run():
         step("bad_object", str(err))
 
 
-def main():
-    try:
-        run()
-    except Exception:
-        result["errors"].append(traceback.format_exc())
-    with open(OUT, "w") as f:
-        json.dump(result, f, indent=1, default=str)
-    os._exit(0)
-
-
-QtCore.QTimer.singleShot(500, main)
+start(run)

@@ -159,8 +159,9 @@ def ring_path(radius):
     return Path([Nurbs(2, knots, np.c_[radius * sq, np.zeros(9)], [1, W, 1, W, 1, W, 1, W, 1])])
 
 
-@pytest.mark.parametrize("frame", ["Frenet", "RotationMinimizing"])
+@pytest.mark.parametrize("frame", ["Frenet", "RotationMinimizing", "UpVector"])
 def test_torus_hits_are_the_quartics_roots(frame):
+    """(UpVector with the ring's axis as up: the same frames as Frenet's on a planar circle)"""
     spec = ConeSpec(ring_path(6.0), Section.from_curves([circle(1.5)]), frame_mode=frame)
     o, d = rays(300, 3, box=8.0, target=7.0, height=(-1.5, 1.5))
     d /= np.linalg.norm(d, axis=1)[:, None]
@@ -472,3 +473,82 @@ def test_a_morph_of_3d_sections_is_cast_exactly():
     worst, worst_n, total = compare(hits, expected, len(o))
     print("morph of 3D sections: %d hits, distances to %.2g mm, normals to %.2g" % (total, worst, worst_n))
     assert total > 400
+
+
+# --------------------------------------------------------------------------- every frame, twist, two profiles
+
+
+@pytest.mark.parametrize("frame", ["Frenet", "RotationMinimizing", "Fixed", "UpVector"])
+def test_every_frame_sweeps_a_circle_up_a_line_into_the_cylinder(frame):
+    spec = ConeSpec(Path([nurbs_line([0, 0, 0], [0, 0, 10])]), Section.from_curves([circle(2.0)]), frame_mode=frame,
+                    up_vector=(0.0, 1.0, 0.0))
+    o, d = rays(400, 21)
+    d /= np.linalg.norm(d, axis=1)[:, None]
+    hits = intersect(spec, o, d)
+    worst, worst_n, total = compare(hits, [frustum_hits(o[k], d[k], 2.0, 2.0, 10.0) for k in range(len(o))], len(o))
+    assert total > 300
+
+
+def _bar_level(x, length, half):
+    """The twisted, doubly profiled square bar's level function at points x (m, 3): negative
+    inside, 0 on its side; its placement in closed form (z = p L, the square turned by 90 p
+    degrees, its x scaled by 1 + 0.3 p and its y by 1 - 0.4 p)."""
+    p = x[:, 2] / length
+    theta = 0.5 * np.pi * p
+    c, s = np.cos(theta), np.sin(theta)
+    u = c * x[:, 0] + s * x[:, 1]
+    v = -s * x[:, 0] + c * x[:, 1]
+    return np.maximum(np.abs(u) / (1 + 0.3 * p), np.abs(v) / (1 - 0.4 * p)) - half
+
+
+def test_a_twisted_bar_with_two_profiles_meets_the_rays_where_brute_force_does():
+    """A square bar up a line, turned by 90 degrees, its x scaled by the profile 1 -> 1.3 and
+    its y by the second profile 1 -> 0.6: the hits on its side are the roots of its level
+    function (in closed form) along each ray, found by dense sampling and bisection (rays that
+    come within 1e-3 of touching it left out: their roots are too close to tell apart), and its
+    ends the squares at z = 0 and L."""
+    from GenCone.core.laws import LinearTwist
+
+    length, half = 10.0, 1.0
+    spec = ConeSpec(Path([nurbs_line([0, 0, 0], [0, 0, length])]), Section.from_curves(square(2 * half)),
+                    profile=PointsProfile([(0, 1.0), (1, 1.3)]), profile2=PointsProfile([(0, 1.0), (1, 0.6)]),
+                    twist=LinearTwist(90.0))
+    o, d = rays(300, 22, target=1.5)
+    d /= np.linalg.norm(d, axis=1)[:, None]
+    hits = intersect(spec, o, d)
+    checked = worst = 0.0
+    checked = 0
+    for k in range(len(o)):
+        # the ray's stretch between the planes z = 0 and L
+        t0, t1 = sorted(((0.0 - o[k, 2]) / d[k, 2], (length - o[k, 2]) / d[k, 2]))
+        t0 = max(t0, 0.0)
+        if t1 <= t0:
+            continue
+        t = np.linspace(t0, t1, 20001)
+        f = _bar_level(o[k] + t[:, None] * d[k], length, half)
+        interior = (np.abs(np.diff(np.sign(np.diff(f)))) > 0)  # the level's turning points
+        if np.any(np.abs(f[1:-1][interior]) < 1e-3) or abs(f[0]) < 1e-6 or abs(f[-1]) < 1e-6:
+            continue
+        roots = []
+        for i in np.flatnonzero(np.sign(f[:-1]) != np.sign(f[1:])):
+            a, b = t[i], t[i + 1]
+            fa = f[i]
+            for _ in range(80):
+                m = 0.5 * (a + b)
+                fm = _bar_level((o[k] + m * d[k])[None], length, half)[0]
+                a, b, fa = (m, b, fm) if np.sign(fm) == np.sign(fa) else (a, m, fa)
+            roots.append(0.5 * (a + b))
+        # the ends: where the ray crosses z = 0 or L inside the bar's square there
+        for z in (0.0, length):
+            tz = (z - o[k, 2]) / d[k, 2]
+            if tz >= 0 and _bar_level((o[k] + tz * d[k])[None], length, half)[0] < 0:
+                roots.append(tz)
+        roots.sort()
+        at = np.flatnonzero(hits.ray == k)
+        assert len(at) == len(roots), (k, hits.distance[at], roots)
+        if len(at):
+            worst = max(worst, float(np.max(np.abs(hits.distance[at] - roots))))
+        checked += 1
+    print("twisted bar with two profiles: %d rays checked, %d hits, distances to %.2g mm" % (
+        checked, len(hits.ray), worst))
+    assert checked > 200 and worst < 1e-9

@@ -15,6 +15,12 @@ meets the section curve S(v): a planar curve-curve intersection (V.2.2), here
 * solved by Newton on R_F(p) = S(v) with the exact placement and the exact section (its
   rational B-splines as given), to rounding: the hit then lies on the exact cone.
 
+A ray that grazes the cone crosses the section twice within the polyline's sag of a tangency,
+where the polyline may show no crossing or two that lead Newton to one hit: segments of R_F
+within twice that sag of the polyline, and crossings at a shallow angle, are seeded on both sides
+of the point where the section runs parallel to R_F (the quadratic model there), so both hits
+are found down to rays 1e-8 mm deep.
+
 Marching along p instead of the trajectory makes non-monotone profiles (back and forth, V.4)
 need no split: the planes at the p where the profile turns back are visited in turn. Planar end
 caps of a solid are the planes at p = 0 and 1 inside the section.
@@ -45,10 +51,13 @@ SAMPLES = 256
 REFINE_SHARE = 1.0 / 32.0
 #: at most this many halvings of a step (2^-20 of 1/SAMPLES: far below any feature of a profile)
 MAX_DEPTH = 20
-#: the section's polyline: this many points per knot span of each curve (an inscribed polyline
-#: misses a ray grazing the section less deep than its sag: 1.2e-4 of the radius for a
-#: quarter circle a span)
+#: the section's polyline: this many points per knot span of each curve (its sag, 7.5e-5 of
+#: the radius for a quarter circle a span, is where a grazing ray's curve may miss the inscribed
+#: polyline: those near misses are seeded from the tangency, :func:`_graze_seeds`)
 SPAN_POINTS = 64
+#: crossings of the ray's curve with the section's polyline at an angle whose sine is below
+#: this are seeded as grazes too (:func:`_graze_seeds`)
+GRAZE_SINE = 0.05
 #: Newton's iterations on R_F(p) = S(v)
 NEWTON_STEPS = 30
 #: the general caster's grid (cones of a non-planar section, :func:`_grid_block`): rows along p,
@@ -150,6 +159,16 @@ class _Cone:
         flat = self.polylines.reshape(-1, 2)
         self.box = (flat.min(axis=0), flat.max(axis=0))
         self.size = float(np.max(self.box[1] - self.box[0]))
+        # the polyline's sag (its segments' midpoints off the section's, at both ends of a morph):
+        # a ray's curve nearer a segment than twice that without crossing it is seeded too (a
+        # ray grazing the cone)
+        mid = 0.5 * (self.segment_params[:, 0] + self.segment_params[:, 1])
+        sag = 0.0
+        for index, p in ((0, 0.0), (-1, 1.0)):
+            chord = 0.5 * (self.polylines[index][self.segment_pairs[:, 0]] + self.polylines[index][self.segment_pairs[:, 1]])
+            curve = self.section_at(self.segment_edge, mid, np.full(len(mid), p))[1][:, :2]
+            sag = max(sag, float(np.max(np.linalg.norm(curve - chord, axis=1))))
+        self.graze = 2.0 * sag + 1e-9 * max(self.size, 1.0)
         points = self.polylines[0]
         area = 0.5 * np.sum(points[:-1, 0] * points[1:, 1] - points[1:, 0] * points[:-1, 1])
         self.ccw = area > 0
@@ -285,11 +304,17 @@ def _run_members(i, run, runs, group, count):
     return i[inside], k[inside]
 
 
-def _segment_pairs(a, b, segs, group=SPAN_POINTS // 4, chunk=8192):
+def _segment_pairs(a, b, segs, group=SPAN_POINTS // 4, chunk=8192, graze=0.0):
     """(i, k, s, t) of every crossing of segment i (a[i] -> b[i]) with section segment k, at
     the shares s and t along them. Broad phase: the section's segments in runs of ``group``,
-    each run's box against each segment's box, then the pairs in the runs that overlap."""
+    each run's box against each segment's box, then the pairs in the runs that overlap.
+
+    ``graze`` > 0: also the pairs that do not cross but come within ``graze`` of each other, s
+    then -1 (the ray's segment ends are both seeds) and t the share of the section segment's
+    point nearest to it: a ray grazing the cone crosses the section twice within its
+    polyline's sag of a tangency, where the inscribed polyline need not cross at all."""
     runs, lo_run, hi_run = _run_boxes(segs, group)
+    lo_run, hi_run = lo_run - graze, hi_run + graze
     out = []
     q0, q1 = segs[:, 0], segs[:, 1]
     e = q1 - q0
@@ -310,9 +335,33 @@ def _segment_pairs(a, b, segs, group=SPAN_POINTS // 4, chunk=8192):
             t = (w[:, 0] * rr[:, 1] - w[:, 1] * rr[:, 0]) / den
         hit = (s >= -1e-9) & (s <= 1 + 1e-9) & (t >= -1e-9) & (t <= 1 + 1e-9)
         out.append((i[hit] + start, k[hit], s[hit], t[hit]))
+        if graze > 0:
+            m = np.flatnonzero(~hit)
+            gap, share = _segment_gap(p0[m], pb[i[m]], q0[k[m]], q1[k[m]])
+            close = gap <= graze
+            m = m[close]
+            out.append((i[m] + start, k[m], np.full(len(m), -1.0), share[close]))
     if not out:
         return (np.zeros(0, int),) * 2 + (np.zeros(0),) * 2
     return tuple(np.concatenate([o[j] for o in out]) for j in range(4))
+
+
+def _segment_gap(a, b, q0, q1):
+    """(distance, t) between non-crossing 2D segments a -> b and q0 -> q1 (arrays (m, 2)): the
+    least of the four end-to-segment distances, and the share t along q0 -> q1 of the nearest
+    point of q's to a's."""
+    def foot(x, u, v):
+        e = v - u
+        w = np.clip(np.einsum("mi,mi->m", x - u, e) / np.maximum(np.einsum("mi,mi->m", e, e), 1e-300), 0.0, 1.0)
+        return np.linalg.norm(x - (u + w[:, None] * e), axis=1), w
+
+    da, ta = foot(a, q0, q1)
+    db, tb = foot(b, q0, q1)
+    dq0, _ = foot(q0, a, b)
+    dq1, _ = foot(q1, a, b)
+    gap = np.minimum(np.minimum(da, db), np.minimum(dq0, dq1))
+    t = np.where(dq0 <= gap, 0.0, np.where(dq1 <= gap, 1.0, np.where(da <= db, ta, tb)))
+    return gap, t
 
 
 def _pairs_by_grid(cone, a, b, p0, p1):
@@ -330,11 +379,55 @@ def _pairs_by_grid(cone, a, b, p0, p1):
     for rows, index in pairs:
         for g in np.unique(index):
             at = rows[index == g]
-            i, k, s, t = _segment_pairs(a[at], b[at], cone.segments(g))
+            i, k, s, t = _segment_pairs(a[at], b[at], cone.segments(g), graze=cone.graze)
             out.append((at[i], k, s, t))
     if not out:
         return (np.zeros(0, int),) * 2 + (np.zeros(0),) * 2
     return tuple(np.concatenate([o[j] for o in out]) for j in range(4))
+
+
+def _ends_of_near_misses(i, k, s, t):
+    """The near misses' rows (s = -1) as two seeds, at both ends of the ray's segment."""
+    graze = s < 0
+    if not np.any(graze):
+        return i, k, s, t
+    return (np.r_[i, i[graze]], np.r_[k, k[graze]], np.r_[np.where(graze, 0.0, s), np.ones(int(graze.sum()))],
+            np.r_[t, t[graze]])
+
+
+def _graze_seeds(cone, a, b, p0, p1, edge, v):
+    """Two seeds (p, v) for each near miss of a ray's segment (a -> b over p0..p1) with the
+    section near v: where the section runs parallel to the segment (phi'(v*) = 0 for phi the
+    section's signed distance to the segment's line, by Newton) the two crossings of a grazing
+    ray lie about v* +- sqrt(2 |phi(v*)| / |phi''(v*)|) (the quadratic model), each taken back
+    to p by its foot on the segment; Newton on the exact cone then keeps the real ones."""
+    e = b - a
+    length = np.maximum(np.linalg.norm(e, axis=1), 1e-300)
+    n = np.stack([-e[:, 1], e[:, 0]], axis=1) / length[:, None]
+    pm = 0.5 * (p0 + p1)
+    h = 1e-6 * np.maximum(1.0, np.abs(v))
+    for _ in range(8):
+        v, sv, dv = cone.section_at(edge, v, pm)
+        dv2 = (cone.section_at(edge, v + h, pm)[2] - cone.section_at(edge, v - h, pm)[2]) / (2 * h)[:, None]
+        g1 = np.einsum("mi,mi->m", n, dv[:, :2])
+        g2 = np.einsum("mi,mi->m", n, dv2[:, :2])
+        ok = np.abs(g2) > 1e-300
+        v = np.where(ok, v - np.where(ok, g1 / np.where(ok, g2, 1.0), 0.0), v)
+    v, sv, dv = cone.section_at(edge, v, pm)
+    dv2 = (cone.section_at(edge, v + h, pm)[2] - cone.section_at(edge, v - h, pm)[2]) / (2 * h)[:, None]
+    phi = np.einsum("mi,mi->m", n, sv[:, :2] - a)
+    curv = np.abs(np.einsum("mi,mi->m", n, dv2[:, :2]))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        half = np.sqrt(2.0 * np.abs(phi) / curv)
+    half = np.where(np.isfinite(half), half, 0.0)
+    out_p, out_v = [], []
+    for sign in (-1.0, 1.0):
+        vs = v + sign * half
+        vs, x, _ = cone.section_at(edge, vs, pm)
+        share = np.clip(np.einsum("mi,mi->m", x[:, :2] - a, e) / length ** 2, 0.0, 1.0)
+        out_p.append(p0 + share * (p1 - p0))
+        out_v.append(vs)
+    return np.concatenate(out_p), np.concatenate(out_v)
 
 
 def _near_section_seeds(cone, pts, grid, chunk=4096):
@@ -473,7 +566,7 @@ def _in_plane_hits(cone, o, d, grid, lo, ld):
     pts = lo_p[:, None, :2] + mus[..., None] * ld_p[:, None, :2]
     sa, sb = pts[:, :-1].reshape(-1, 2), pts[:, 1:].reshape(-1, 2)
     owner = np.repeat(np.arange(len(r_idx)), steps)
-    i, k, s, t = _pairs_by_grid(cone, sa, sb, np.repeat(p, steps), np.repeat(p, steps))
+    i, k, s, t = _ends_of_near_misses(*_pairs_by_grid(cone, sa, sb, np.repeat(p, steps), np.repeat(p, steps)))
     if not len(i):
         return None
     w = owner[i]
@@ -760,10 +853,32 @@ def _intersect_block(cone, o_all, d_all):
     r_idx, p0, p1, a, b = (np.concatenate([s[j] for s in seeds]) for j in range(5))
     extra = _in_plane_hits(cone, o_all, d_all, grid, lo, ld)
     i, k, s, t = _pairs_by_grid(cone, a, b, p0, p1)
+    graze = s < 0
+    # and the crossings at a shallow angle: a grazing ray's curve can cross the polyline twice
+    # near a vertex, both seeds then leading Newton to one of its two hits
+    ray_dir = b[i] - a[i]
+    seg = cone.segments(0)[k] if cone.morph is None else None
+    if seg is not None:
+        sec_dir = seg[:, 1] - seg[:, 0]
+        sine = np.abs(ray_dir[:, 0] * sec_dir[:, 1] - ray_dir[:, 1] * sec_dir[:, 0]) / np.maximum(
+            np.linalg.norm(ray_dir, axis=1) * np.linalg.norm(sec_dir, axis=1), 1e-300)
+        shallow = ~graze & (sine < GRAZE_SINE)
+    else:
+        shallow = np.zeros(len(i), dtype=bool)
+    seeded = graze | shallow
+    if np.any(seeded):  # the near misses' seeds, two each, from the section's tangency to the ray's curve
+        gi, gk = i[seeded], k[seeded]
+        gv = cone.segment_params[gk, 0] + np.clip(t[seeded], 0.0, 1.0) * (
+            cone.segment_params[gk, 1] - cone.segment_params[gk, 0])
+        gp, gv = _graze_seeds(cone, a[gi], b[gi], p0[gi], p1[gi], cone.segment_edge[gk], gv)
+        i, k, s, t = i[~graze], k[~graze], s[~graze], t[~graze]
     hit_ray = r_idx[i]
     p = p0[i] + s * (p1[i] - p0[i])
     edge = cone.segment_edge[k]
     v = cone.segment_params[k, 0] + t * (cone.segment_params[k, 1] - cone.segment_params[k, 0])
+    if np.any(seeded):
+        hit_ray = np.r_[hit_ray, np.tile(r_idx[gi], 2)]
+        p, v, edge = np.r_[p, gp], np.r_[v, gv], np.r_[edge, np.tile(cone.segment_edge[gk], 2)]
     if cone.morph is not None:
         more = _near_section_seeds(cone, pts, grid)
         hit_ray, p, v, edge = (np.concatenate([x, y]) for x, y in zip((hit_ray, p, v, edge), more))

@@ -552,3 +552,29 @@ def test_a_twisted_bar_with_two_profiles_meets_the_rays_where_brute_force_does()
     print("twisted bar with two profiles: %d rays checked, %d hits, distances to %.2g mm" % (
         checked, len(hits.ray), worst))
     assert checked > 200 and worst < 1e-9
+
+
+@pytest.mark.parametrize("depth", [1e-4, 1e-6, 1e-8, -1e-8, -1e-4])
+def test_rays_grazing_a_cylinder_keep_both_hits(depth):
+    """Rays passing ``depth`` inside a cylinder's wall (outside when negative), tangent to it
+    at random angles and tilted along it: inside the section polyline's sag (1.5e-4 mm here)
+    an inscribed polyline may not cross the ray's curve at all, or cross it twice near a vertex;
+    the near misses and shallow crossings are seeded from the section's tangency to the ray
+    (GRAZE_SINE: at 0.005 instead of 0.05 a twelfth of the rays 3e-5 mm deep keep one hit),
+    so every grazing ray has both hits, at the closed form's distances, and a ray missing the
+    wall by 1e-8 mm has none."""
+    spec = line_spec([circle(2.0)])
+    rng = np.random.default_rng(1)
+    n = 1000
+    phi = rng.uniform(0, 2 * np.pi, n)
+    radial = np.c_[np.cos(phi), np.sin(phi), np.zeros(n)]
+    d = np.c_[-np.sin(phi), np.cos(phi), rng.uniform(-0.3, 0.3, n)]
+    d /= np.linalg.norm(d, axis=1)[:, None]
+    o = (2.0 - depth) * radial + np.c_[np.zeros((n, 2)), rng.uniform(3, 7, n)] - 20 * d
+    hits = intersect(spec, o, d)
+    counts = np.bincount(hits.ray, minlength=n)
+    assert np.all(counts == (2 if depth > 0 else 0)), np.bincount(counts)
+    if depth > 0:
+        # (a tangent ray's hits are ill-conditioned: rounding over the root of the depth)
+        worst, _, _ = compare(hits, [frustum_hits(o[k], d[k], 2.0, 2.0, 10.0) for k in range(n)], n, tol=1e-8)
+        print("grazing %.0e mm deep: %d rays with both hits, distances to %.2g mm" % (depth, n, worst))

@@ -33,7 +33,10 @@ step's motion of the section (a ray sliding along a shrinking cone).
 A non-planar section (a third profile scaling its z along the trajectory) is not in the plane
 R_F lives in: its cone is cast as a surface instead (:func:`_grid_block`), its exact points
 X(p, v) sampled on a grid whose triangles give the seeds, then Newton on X(p, v) = o + l d.
-A morph of 3D sections is cast so too, its section at each p the morph's own.
+A morph of 3D sections is cast so too, its section at each p the morph's own. On that grid a
+grazing ray can pass between the triangles and the surface: near misses are brought onto the
+surface along the ray, and shallow hits get their partners across the fold
+(:func:`_grid_hits`).
 """
 
 from dataclasses import dataclass
@@ -589,7 +592,7 @@ def _in_plane_hits(cone, o, d, grid, lo, ld):
     return r_idx[w][good], p[w][good], v[good], edge[good]
 
 
-def _grid_seeds(points, params_u, params_v, o, d, slack=GRID_SLACK):
+def _grid_seeds(points, params_u, params_v, o, d, slack=GRID_SLACK, graze=None):
     """Seeds (ray, u, v) where the rays (o, d: (n, 3), unit) cross the triangles of a sampled
     surface: ``points`` (R + 1, C + 1, 3) at the parameters ``params_u`` (R + 1,) by
     ``params_v`` (C + 1,), each cell (i, j) two triangles. Broad phase: each row of cells' box,
@@ -597,7 +600,12 @@ def _grid_seeds(points, params_u, params_v, o, d, slack=GRID_SLACK):
     triangles), against each ray (the slab test), then runs of GRID_RUN cells of the rows the
     ray meets, then the triangles (Moller-Trumbore), their edges widened by ``slack`` so that a
     ray through a triangle's edge is found from both sides (the seeds of one hit made one after
-    Newton)."""
+    Newton).
+
+    ``graze`` (R,): a row's distance within which a ray that passes a triangle without crossing
+    it is a near miss (a ray grazing the surface between its triangles and itself): such seeds
+    come back with ``near`` True, their (u, v) the triangle's point nearest the ray. Returns
+    (ray, u, v, near)."""
     rows, cols = points.shape[0] - 1, points.shape[1] - 1
     a, b = points[:-1, :-1], points[1:, :-1]
     c, e = points[:-1, 1:], points[1:, 1:]
@@ -620,9 +628,10 @@ def _grid_seeds(points, params_u, params_v, o, d, slack=GRID_SLACK):
         far = np.min(np.maximum(t0, t1), axis=-1)
         return (near <= far) & (far >= 0)
 
+    empty = np.zeros(0, int), np.zeros(0), np.zeros(0), np.zeros(0, bool)
     ray, row = np.nonzero(meets(o[:, None, :], d[:, None, :], row_lo[None], row_hi[None]))
     if not len(ray):
-        return np.zeros(0, int), np.zeros(0), np.zeros(0)
+        return empty
     out = []
     chunk = 4096
     for start in range(0, len(ray), chunk):
@@ -654,15 +663,173 @@ def _grid_seeds(points, params_u, params_v, o, d, slack=GRID_SLACK):
                 lam = np.einsum("mi,mi->m", e2, qv) * inv
                 ok = (np.isfinite(inv) & (beta >= -slack) & (gamma >= -slack) & (beta + gamma <= 1 + slack)
                       & (lam >= -slack * np.linalg.norm(e1, axis=1)))
-            if not np.any(ok):
+            near = np.zeros(len(r), dtype=bool)
+            if graze is not None:
+                m = np.flatnonzero(~ok)
+                gap, nb, ng = _triangle_gap(p0[m], p1[m], p2[m], o[r[m]], d[r[m]])
+                close = gap <= graze[i[m]]
+                m = m[close]
+                near[m] = True
+                beta = np.where(near, 0.0, beta)
+                gamma = np.where(near, 0.0, gamma)
+                beta[m], gamma[m] = nb[close], ng[close]
+            take = ok | near
+            if not np.any(take):
                 continue
-            beta, gamma = np.clip(beta[ok], 0.0, 1.0), np.clip(gamma[ok], 0.0, 1.0)
-            ui = u0[ok] + beta * du1 + gamma * du2
-            vj = v0[ok] + beta * dv1 + gamma * dv2
-            out.append((r[ok], np.interp(ui, np.arange(rows + 1), params_u), np.interp(vj, np.arange(cols + 1), params_v)))
+            beta, gamma = np.clip(beta[take], 0.0, 1.0), np.clip(gamma[take], 0.0, 1.0)
+            ui = u0[take] + beta * du1 + gamma * du2
+            vj = v0[take] + beta * dv1 + gamma * dv2
+            out.append((r[take], np.interp(ui, np.arange(rows + 1), params_u), np.interp(vj, np.arange(cols + 1), params_v),
+                        near[take]))
     if not out:
-        return np.zeros(0, int), np.zeros(0), np.zeros(0)
-    return tuple(np.concatenate([x[q] for x in out]) for q in range(3))
+        return empty
+    return tuple(np.concatenate([x[q] for x in out]) for q in range(4))
+
+
+def _triangle_gap(p0, p1, p2, o, d):
+    """(distance, beta, gamma): how far each ray (o, d, unit) passes from its triangle (p0, p1,
+    p2), measured across the ray (in the plane normal to it), and the barycentric coordinates
+    of the triangle's point nearest it there (on its boundary: the rays given miss it)."""
+    def across(x):
+        rel = x - o
+        return rel - np.einsum("mi,mi->m", rel, d)[:, None] * d
+
+    a, b, c = across(p0), across(p1), across(p2)
+    best = np.full(len(a), np.inf)
+    beta, gamma = np.zeros(len(a)), np.zeros(len(a))
+    for u, v, to_bg in ((a, b, lambda w: (w, 0.0 * w)), (a, c, lambda w: (0.0 * w, w)),
+                        (b, c, lambda w: (1.0 - w, w))):
+        e = v - u
+        w = np.clip(-np.einsum("mi,mi->m", u, e) / np.maximum(np.einsum("mi,mi->m", e, e), 1e-300), 0.0, 1.0)
+        dist = np.linalg.norm(u + w[:, None] * e, axis=1)
+        better = dist < best
+        nb, ng = to_bg(w)
+        best = np.where(better, dist, best)
+        beta, gamma = np.where(better, nb, beta), np.where(better, ng, gamma)
+    return best, beta, gamma
+
+
+def _grid_hits(evaluate, points, params_u, params_v, o, d, bounds, size):
+    """(ray, u, v) of every hit of the rays with the exact surface ``evaluate`` sampled at
+    ``points`` over ``params_u`` x ``params_v`` (:func:`_grid_seeds`): the triangles' crossings
+    and near misses (within twice the grid's sag, the cells' centres off their corners' mean),
+    near misses first brought onto the surface along the ray (Levenberg-Marquardt on the ray's
+    distance to X(u, v)), then Newton on X(u, v) = o + l d; and for a hit where the ray runs at
+    a shallow angle to the surface (the sine below GRAZE_SINE), its partner across the fold the
+    ray grazes (the quadratic model along the direction in (u, v) the ray's distance changes
+    least in), which a grazing ray's seeds can all miss."""
+    um = 0.5 * (params_u[:-1] + params_u[1:])
+    vm = 0.5 * (params_v[:-1] + params_v[1:])
+    uu, vv = np.meshgrid(um, vm, indexing="ij")
+    centre = evaluate(uu.ravel(), vv.ravel())[0].reshape(len(um), len(vm), 3)
+    corners = 0.25 * (points[:-1, :-1] + points[1:, :-1] + points[:-1, 1:] + points[1:, 1:])
+    graze = 2.0 * np.linalg.norm(centre - corners, axis=2).max(axis=1) + 1e-9 * max(size, 1.0)
+    ray, u, v, near = _grid_seeds(points, params_u, params_v, o, d, graze=graze)
+    if not len(ray):
+        return ray, u, v
+    (ua, ub), (va, vb) = bounds
+    if np.any(near):
+        nu, nv, ok = _onto_ray(evaluate, o[ray[near]], d[ray[near]], u[near], v[near], bounds, size)
+        u[near], v[near] = nu, nv
+        keep = ~near
+        keep[np.flatnonzero(near)[ok]] = True
+        ray, u, v = ray[keep], u[keep], v[keep]
+    u, v, ok = _grid_newton(evaluate, o[ray], d[ray], u, v, bounds, size)
+    if not np.all(ok):
+        # a seed by a fold, from which Newton runs off (or onto a bound, the fold's other root
+        # on a neighbouring face): again from seeds moved by a hundredth and a tenth of the
+        # domain each way, the converged ones kept (their duplicates go with the hits')
+        bad = np.flatnonzero(~ok)
+        extra = []
+        for du, dv in ((0, 1), (0, -1), (1, 0), (-1, 0)):
+            for share in (1e-2, 1e-1):
+                su = np.clip(u[bad] + du * share * (ub - ua), ua, ub)
+                sv = np.clip(v[bad] + dv * share * (vb - va), va, vb)
+                su, sv, fine = _grid_newton(evaluate, o[ray[bad]], d[ray[bad]], su, sv, bounds, size)
+                extra.append((ray[bad][fine], su[fine], sv[fine]))
+        ray, u, v = (np.concatenate([x[ok]] + [e[q] for e in extra]) for q, x in enumerate((ray, u, v)))
+    else:
+        ray, u, v = ray[ok], u[ok], v[ok]
+    # partners of shallow hits across the fold
+    x, xu, xv = evaluate(u, v)
+    n = np.cross(xu, xv)
+    sine = np.abs(np.einsum("mi,mi->m", n, d[ray])) / np.maximum(np.linalg.norm(n, axis=1), 1e-300)
+    shallow = np.flatnonzero(sine < GRAZE_SINE)
+    if len(shallow):
+        r = ray[shallow]
+        found = []
+        for factor in (1.0, 2.0, 0.5):  # (the model's step, and farther and nearer: Newton near a fold is touchy)
+            su, sv = _partner(evaluate, o[r], d[r], u[shallow], v[shallow], xu[shallow], xv[shallow], bounds, factor)
+            su, sv, ok = _grid_newton(evaluate, o[r], d[r], su, sv, bounds, size)
+            found.append((r[ok], su[ok], sv[ok]))
+        ray, u, v = (np.concatenate([x] + [f[q] for f in found]) for q, x in enumerate((ray, u, v)))
+    return ray, u, v
+
+
+def _across(x, o, d):
+    rel = x - o
+    return rel - np.einsum("mi,mi->m", rel, d)[:, None] * d
+
+
+def _onto_ray(evaluate, o, d, u, v, bounds, size, steps=40):
+    """(u, v, converged): Levenberg-Marquardt on the ray's distance to X(u, v) from the seeds;
+    converged where the distance reaches 0 (the ray meets the surface there)."""
+    (ua, ub), (va, vb) = bounds
+    mu = np.full(len(u), 1e-3)
+    x, xu, xv = evaluate(u, v)
+    g = _across(x, o, d)
+    cost = np.einsum("mi,mi->m", g, g)
+    for _ in range(steps):
+        ju, jv = _across(xu + o, o, d), _across(xv + o, o, d)  # (the derivatives across the ray)
+        a11, a12, a22 = (np.einsum("mi,mi->m", ju, ju), np.einsum("mi,mi->m", ju, jv), np.einsum("mi,mi->m", jv, jv))
+        b1, b2 = -np.einsum("mi,mi->m", ju, g), -np.einsum("mi,mi->m", jv, g)
+        d11, d22 = a11 * (1 + mu), a22 * (1 + mu)
+        det = d11 * d22 - a12 * a12
+        with np.errstate(divide="ignore", invalid="ignore"):
+            du = (b1 * d22 - a12 * b2) / det
+            dv = (d11 * b2 - a12 * b1) / det
+        du, dv = np.where(np.isfinite(du), du, 0.0), np.where(np.isfinite(dv), dv, 0.0)
+        nu, nv = np.clip(u + du, ua, ub), np.clip(v + dv, va, vb)
+        nx, nxu, nxv = evaluate(nu, nv)
+        ng = _across(nx, o, d)
+        ncost = np.einsum("mi,mi->m", ng, ng)
+        better = ncost < cost
+        u, v = np.where(better, nu, u), np.where(better, nv, v)
+        x, xu, xv = (np.where(better[:, None], a_, b_) for a_, b_ in ((nx, x), (nxu, xu), (nxv, xv)))
+        g = np.where(better[:, None], ng, g)
+        cost = np.where(better, ncost, cost)
+        mu = np.where(better, mu / 3.0, mu * 4.0)
+    return u, v, np.sqrt(cost) <= 1e-9 * max(size, 1.0)
+
+
+def _partner(evaluate, o, d, u, v, xu, xv, bounds, factor=1.0):
+    """The seed of a shallow hit's partner across the fold: along the direction w in (u, v)
+    in which the ray's distance to the surface changes least (the smallest singular vector of
+    the derivatives across the ray), at s = -2 sigma / (e . H_ww) by the quadratic model
+    g(s) = s sigma e + s^2 H_ww / 2 of that distance."""
+    (ua, ub), (va, vb) = bounds
+    ju, jv = _across(xu + o, o, d), _across(xv + o, o, d)
+    a11, a12, a22 = np.einsum("mi,mi->m", ju, ju), np.einsum("mi,mi->m", ju, jv), np.einsum("mi,mi->m", jv, jv)
+    # the smaller eigenvalue of [[a11, a12], [a12, a22]] and its eigenvector
+    tr, det = a11 + a22, a11 * a22 - a12 * a12
+    lam = 0.5 * tr - np.sqrt(np.maximum(0.25 * tr * tr - det, 0.0))
+    w = np.stack([a12, lam - a11], axis=1)
+    alt = np.stack([lam - a22, a12], axis=1)
+    w = np.where((np.linalg.norm(w, axis=1) < np.linalg.norm(alt, axis=1))[:, None], alt, w)
+    w /= np.maximum(np.linalg.norm(w, axis=1), 1e-300)[:, None]
+    sigma = np.sqrt(np.maximum(lam, 0.0))
+    jw = ju * w[:, :1] + jv * w[:, 1:]
+    e = jw / np.maximum(np.linalg.norm(jw, axis=1), 1e-300)[:, None]
+    scale = np.maximum(ub - ua, vb - va)
+    h = 1e-4 * scale
+    g0 = _across(evaluate(u, v)[0], o, d)
+    gp = _across(evaluate(u + h * w[:, 0], v + h * w[:, 1])[0], o, d)
+    gm = _across(evaluate(u - h * w[:, 0], v - h * w[:, 1])[0], o, d)
+    hww = (gp - 2.0 * g0 + gm) / h ** 2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        step = -2.0 * factor * sigma / np.einsum("mi,mi->m", e, hww)
+    step = np.where(np.isfinite(step), np.clip(step, -0.25 * scale, 0.25 * scale), 0.0)
+    return np.clip(u + step * w[:, 0], ua, ub), np.clip(v + step * w[:, 1], va, vb)
 
 
 def _grid_newton(evaluate, o, d, u, v, bounds, size):
@@ -733,11 +900,9 @@ def _grid_block(cone, o, d):
         rows = np.repeat(grid_p, len(vs))
         _, s, _ = cone.section_at(np.full(len(rows), edge), np.tile(vs, len(grid_p)), rows)  # (a morph's at each p)
         points = origin[:, None, :] + np.einsum("rij,rcj->rci", maps, s.reshape(len(grid_p), len(vs), 3))
-        ray, p, v = _grid_seeds(points, grid_p, vs, o, d)
+        ray, p, v = _grid_hits(side(edge), points, grid_p, vs, o, d, ((0.0, 1.0), (lo, hi)), size)
         if not len(ray):
             continue
-        p, v, ok = _grid_newton(side(edge), o[ray], d[ray], p, v, ((0.0, 1.0), (lo, hi)), size)
-        ray, p, v = ray[ok], p[ok], v[ok]
         e = np.full(len(ray), edge)
         point, normal = _surface(cone, p, v, e)
         out.append((ray, p, v, e, point, normal))
@@ -761,11 +926,9 @@ def _grid_block(cone, o, d):
                 ws = np.linspace(0.0, 1.0, GRID_SPAN_POINTS + 1)
                 rim = evaluate(np.ones(len(vs)), vs)[0]
                 points = centre + ws[:, None, None] * (rim - centre)[None]
-                ray, w, v = _grid_seeds(points, ws, vs, o, d)
+                ray, w, v = _grid_hits(evaluate, points, ws, vs, o, d, ((0.0, 1.0), (lo, hi)), size)
                 if not len(ray):
                     continue
-                w, v, ok = _grid_newton(evaluate, o[ray], d[ray], w, v, ((0.0, 1.0), (lo, hi)), size)
-                ray, w, v = ray[ok], w[ok], v[ok]
                 point, xw, xv = evaluate(w, v)
                 normal = np.cross(xw, xv)
                 length = np.linalg.norm(normal, axis=1)
@@ -1058,11 +1221,9 @@ class Union:
             us, vs = patch.grid()
             uu, vv = np.meshgrid(us, vs, indexing="ij")
             points = patch.evaluate(uu.ravel(), vv.ravel())[0].reshape(len(us), len(vs), 3)
-            ray, u, v = _grid_seeds(points, us, vs, o, d)
+            ray, u, v = _grid_hits(patch.evaluate, points, us, vs, o, d, patch.bounds, self.size)
             if not len(ray):
                 continue
-            u, v, ok = _grid_newton(patch.evaluate, o[ray], d[ray], u, v, patch.bounds, self.size)
-            ray, u, v = ray[ok], u[ok], v[ok]
             x, xu, xv = patch.evaluate(u, v)
             n = np.cross(xu, xv)
             n /= np.maximum(np.linalg.norm(n, axis=1), 1e-300)[:, None]

@@ -361,24 +361,58 @@ def test_a_non_planar_section_with_a_third_profile_is_cast_exactly():
     assert total > 1000 and caps > 100
 
 
-def test_a_waving_ring_swept_straight_stays_on_its_cylinder():
-    """A circle whose height waves (z = h sin 2v) swept straight along z lies on the cylinder of
-    its radius whatever the third profile does to the heights: every side hit is on that
-    cylinder, at the parameters it reports, with the cylinder's normal; and each ray that
-    crosses the cylinder's wall away from the ends has its two hits there."""
-    radius, wave, length = 2.0, 0.5, 10.0
+def waving_ring_spec(radius=2.0, wave=0.5, length=10.0):
+    """A circle whose height waves (z = wave sin 2v, each quarter a rational arc with its heights
+    a quadratic through the wave's) up the z axis, its heights shrunk to a fifth by the third
+    profile: whatever the heights, it lies on the cylinder of its radius."""
     t = np.linspace(0.0, 2 * np.pi, 5)
     quarter = []
     for k in range(4):
         a, b = t[k], t[k + 1]
         m = 0.5 * (a + b)
-        # the rational quarter circle, its heights a quadratic through the wave's ends and middle
         pts = np.array([[np.cos(a), np.sin(a)], [np.cos(m) / np.cos(np.pi / 4), np.sin(m) / np.cos(np.pi / 4)],
                         [np.cos(b), np.sin(b)]]) * radius
         z = wave * np.sin(2 * np.array([a, m, b]))
         quarter.append(Nurbs(2, [0, 0, 0, 1, 1, 1], np.c_[pts, z], [1, W, 1]))
-    spec = ConeSpec(Path([nurbs_line([0, 0, 0], [0, 0, length])]), Section.from_curves(quarter),
+    return ConeSpec(Path([nurbs_line([0, 0, 0], [0, 0, length])]), Section.from_curves(quarter),
                     profile3=PointsProfile([(0, 1.0), (1, 0.2)]))
+
+
+@pytest.mark.parametrize("depth", [1e-3, 1e-5, 1e-8, -1e-6])
+def test_rays_grazing_a_cone_cast_as_a_surface_keep_both_hits(depth):
+    """The waving ring's cone is cast on a grid (a 3D section), whose triangles sag 2.4e-3 mm
+    inside the cylinder: rays ``depth`` inside its wall, tangent to it, still have both hits at
+    the cylinder's roots (near misses of the triangles brought onto the surface, then each
+    shallow hit's partner across the fold), and rays outside none."""
+    spec = waving_ring_spec()
+    rng = np.random.default_rng(1)
+    n = 300
+    phi = rng.uniform(0, 2 * np.pi, n)
+    radial = np.c_[np.cos(phi), np.sin(phi), np.zeros(n)]
+    d = np.c_[-np.sin(phi), np.cos(phi), rng.uniform(-0.3, 0.3, n)]
+    d /= np.linalg.norm(d, axis=1)[:, None]
+    o = (2.0 - depth) * radial + np.c_[np.zeros((n, 2)), rng.uniform(3, 7, n)] - 20 * d
+    hits = intersect(spec, o, d)
+    counts = np.bincount(hits.ray, minlength=n)
+    assert np.all(counts == (2 if depth > 0 else 0)), np.bincount(counts)
+    worst = 0.0
+    for k in range(n if depth > 0 else 0):
+        a = d[k, 0] ** 2 + d[k, 1] ** 2
+        b = 2 * (o[k, 0] * d[k, 0] + o[k, 1] * d[k, 1])
+        c = o[k, 0] ** 2 + o[k, 1] ** 2 - 4.0
+        root = np.sqrt(max(b * b - 4 * a * c, 0.0))
+        worst = max(worst, float(np.max(np.abs(hits.distance[hits.ray == k] - [(-b - root) / (2 * a), (-b + root) / (2 * a)]))))
+    print("grid cast, grazing %.0e mm deep: hits per ray %s, distances to %.2g mm" % (depth, np.bincount(counts), worst))
+    assert worst < 1e-8
+
+
+def test_a_waving_ring_swept_straight_stays_on_its_cylinder():
+    """A circle whose height waves (z = h sin 2v) swept straight along z lies on the cylinder of
+    its radius whatever the third profile does to the heights: every side hit is on that
+    cylinder, at the parameters it reports, with the cylinder's normal; and each ray that
+    crosses the cylinder's wall away from the ends has its two hits there."""
+    radius, length = 2.0, 10.0
+    spec = waving_ring_spec(radius, 0.5, length)
     o, d = rays(800, 12)
     d /= np.linalg.norm(d, axis=1)[:, None]
     hits = intersect(spec, o, d)

@@ -84,7 +84,8 @@ def test_the_png_decodes_to_the_image():
 
     path = os.path.join(tempfile.mkdtemp(), "x.png")
     render.write_png(path, image)
-    data = open(path, "rb").read()
+    with open(path, "rb") as f:
+        data = f.read()
     assert data[:8] == b"\x89PNG\r\n\x1a\n"
     w, h = struct.unpack(">II", data[16:24])
     start = data.index(b"IDAT") + 4

@@ -193,7 +193,8 @@ def test_the_exact_view_draws_a_branched_cone(doc, tmp_path):
     assert 0.05 < covered < 0.2, covered
     # the node itself (the junction's patches) in the middle, its top 2 mm above the branches' plane
     assert abs(depth[45, 45] - 98.0) < 0.05, depth[45, 45]
-    assert open(path, "rb").read(8) == b"\x89PNG\r\n\x1a\n"
+    with open(path, "rb") as f:
+        assert f.read(8) == b"\x89PNG\r\n\x1a\n"
 
 
 def ray_target_of(obj):

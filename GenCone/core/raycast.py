@@ -709,7 +709,7 @@ def _triangle_gap(p0, p1, p2, o, d):
     return best, beta, gamma
 
 
-def _grid_hits(evaluate, points, params_u, params_v, o, d, bounds, size):
+def _grid_hits(evaluate, points, params_u, params_v, o, d, bounds, size, centre=None):
     """(ray, u, v) of every hit of the rays with the exact surface ``evaluate`` sampled at
     ``points`` over ``params_u`` x ``params_v`` (:func:`_grid_seeds`): the triangles' crossings
     and near misses (within twice the grid's sag, the cells' centres off their corners' mean),
@@ -718,10 +718,11 @@ def _grid_hits(evaluate, points, params_u, params_v, o, d, bounds, size):
     a shallow angle to the surface (the sine below GRAZE_SINE), its partner across the fold the
     ray grazes (the quadratic model along the direction in (u, v) the ray's distance changes
     least in), which a grazing ray's seeds can all miss."""
-    um = 0.5 * (params_u[:-1] + params_u[1:])
-    vm = 0.5 * (params_v[:-1] + params_v[1:])
-    uu, vv = np.meshgrid(um, vm, indexing="ij")
-    centre = evaluate(uu.ravel(), vv.ravel())[0].reshape(len(um), len(vm), 3)
+    if centre is None:  # (the surface at the cells' centres: a cone's side gives its own, by rows)
+        um = 0.5 * (params_u[:-1] + params_u[1:])
+        vm = 0.5 * (params_v[:-1] + params_v[1:])
+        uu, vv = np.meshgrid(um, vm, indexing="ij")
+        centre = evaluate(uu.ravel(), vv.ravel())[0].reshape(len(um), len(vm), 3)
     corners = 0.25 * (points[:-1, :-1] + points[1:, :-1] + points[:-1, 1:] + points[1:, 1:])
     graze = 2.0 * np.linalg.norm(centre - corners, axis=2).max(axis=1) + 1e-9 * max(size, 1.0)
     ray, u, v, near = _grid_seeds(points, params_u, params_v, o, d, graze=graze)
@@ -735,11 +736,18 @@ def _grid_hits(evaluate, points, params_u, params_v, o, d, bounds, size):
         keep[np.flatnonzero(near)[ok]] = True
         ray, u, v = ray[keep], u[keep], v[keep]
     u, v, ok = _grid_newton(evaluate, o[ray], d[ray], u, v, bounds, size)
-    if not np.all(ok):
-        # a seed by a fold, from which Newton runs off (or onto a bound, the fold's other root
-        # on a neighbouring face): again from seeds moved by a hundredth and a tenth of the
-        # domain each way, the converged ones kept (their duplicates go with the hits')
-        bad = np.flatnonzero(~ok)
+    bad = np.flatnonzero(~ok)
+    if len(bad):
+        # a seed by a fold (the ray nearly tangent there), from which Newton runs off (or onto
+        # a bound, the fold's other root on a neighbouring face): again from seeds moved by a
+        # hundredth and a tenth of the domain each way, the converged ones kept (their
+        # duplicates go with the hits'); the other failures are seeds of the triangles' slack
+        # whose hit is elsewhere
+        _, fu, fv = evaluate(u[bad], v[bad])
+        fn = np.cross(fu, fv)
+        bad = bad[np.abs(np.einsum("mi,mi->m", fn, d[ray[bad]])) < GRAZE_SINE * np.maximum(
+            np.linalg.norm(fn, axis=1), 1e-300)]
+    if len(bad):
         extra = []
         for du, dv in ((0, 1), (0, -1), (1, 0), (-1, 0)):
             for share in (1e-2, 1e-1):
@@ -758,10 +766,15 @@ def _grid_hits(evaluate, points, params_u, params_v, o, d, bounds, size):
     if len(shallow):
         r = ray[shallow]
         found = []
+        # a partner the grid did not show is within a cell or two of its fold: farther steps
+        # (a flat surface, where the model's step runs off) are not tried
+        reach = 2.0 * max(np.max(np.diff(params_u)), np.max(np.diff(params_v)))
         for factor in (1.0, 2.0, 0.5):  # (the model's step, and farther and nearer: Newton near a fold is touchy)
-            su, sv = _partner(evaluate, o[r], d[r], u[shallow], v[shallow], xu[shallow], xv[shallow], bounds, factor)
-            su, sv, ok = _grid_newton(evaluate, o[r], d[r], su, sv, bounds, size)
-            found.append((r[ok], su[ok], sv[ok]))
+            su, sv, step = _partner(evaluate, o[r], d[r], u[shallow], v[shallow], xu[shallow], xv[shallow], bounds,
+                                    factor)
+            near = np.flatnonzero(np.abs(step) <= factor * reach)
+            su, sv, ok = _grid_newton(evaluate, o[r[near]], d[r[near]], su[near], sv[near], bounds, size)
+            found.append((r[near][ok], su[ok], sv[ok]))
         ray, u, v = (np.concatenate([x] + [f[q] for f in found]) for q, x in enumerate((ray, u, v)))
     return ray, u, v
 
@@ -803,10 +816,11 @@ def _onto_ray(evaluate, o, d, u, v, bounds, size, steps=40):
 
 
 def _partner(evaluate, o, d, u, v, xu, xv, bounds, factor=1.0):
-    """The seed of a shallow hit's partner across the fold: along the direction w in (u, v)
-    in which the ray's distance to the surface changes least (the smallest singular vector of
-    the derivatives across the ray), at s = -2 sigma / (e . H_ww) by the quadratic model
-    g(s) = s sigma e + s^2 H_ww / 2 of that distance."""
+    """(u, v, s): the seed of a shallow hit's partner across the fold: along the direction w
+    in (u, v) in which the ray's distance to the surface changes least (the smallest singular
+    vector of the derivatives across the ray), at s = -2 sigma / (e . H_ww) (times ``factor``)
+    by the quadratic model g(s) = s sigma e + s^2 H_ww / 2 of that distance (s inf where the
+    surface is flat along w)."""
     (ua, ub), (va, vb) = bounds
     ju, jv = _across(xu + o, o, d), _across(xv + o, o, d)
     a11, a12, a22 = np.einsum("mi,mi->m", ju, ju), np.einsum("mi,mi->m", ju, jv), np.einsum("mi,mi->m", jv, jv)
@@ -828,8 +842,9 @@ def _partner(evaluate, o, d, u, v, xu, xv, bounds, factor=1.0):
     hww = (gp - 2.0 * g0 + gm) / h ** 2
     with np.errstate(divide="ignore", invalid="ignore"):
         step = -2.0 * factor * sigma / np.einsum("mi,mi->m", e, hww)
-    step = np.where(np.isfinite(step), np.clip(step, -0.25 * scale, 0.25 * scale), 0.0)
-    return np.clip(u + step * w[:, 0], ua, ub), np.clip(v + step * w[:, 1], va, vb)
+    step = np.where(np.isfinite(step), step, np.inf)
+    move = np.where(np.isfinite(step), step, 0.0)
+    return np.clip(u + move * w[:, 0], ua, ub), np.clip(v + move * w[:, 1], va, vb), step
 
 
 def _grid_newton(evaluate, o, d, u, v, bounds, size):
@@ -871,6 +886,8 @@ def _grid_block(cone, o, d):
     size = max(cone.size, 1e-300)
     grid_p = np.linspace(0.0, 1.0, GRID_ROWS + 1)
     origin, maps = cone.placement(grid_p)
+    mid_p = 0.5 * (grid_p[:-1] + grid_p[1:])
+    origin_m, maps_m = cone.placement(mid_p)
     h = 1e-5
     out = []
 
@@ -900,7 +917,13 @@ def _grid_block(cone, o, d):
         rows = np.repeat(grid_p, len(vs))
         _, s, _ = cone.section_at(np.full(len(rows), edge), np.tile(vs, len(grid_p)), rows)  # (a morph's at each p)
         points = origin[:, None, :] + np.einsum("rij,rcj->rci", maps, s.reshape(len(grid_p), len(vs), 3))
-        ray, p, v = _grid_hits(side(edge), points, grid_p, vs, o, d, ((0.0, 1.0), (lo, hi)), size)
+        # the cells' centres, placed a row at a time (a placement per point would cost a profile
+        # inversion each)
+        vm = 0.5 * (vs[:-1] + vs[1:])
+        rows_m = np.repeat(mid_p, len(vm))
+        _, sm, _ = cone.section_at(np.full(len(rows_m), edge), np.tile(vm, len(mid_p)), rows_m)
+        centre = origin_m[:, None, :] + np.einsum("rij,rcj->rci", maps_m, sm.reshape(len(mid_p), len(vm), 3))
+        ray, p, v = _grid_hits(side(edge), points, grid_p, vs, o, d, ((0.0, 1.0), (lo, hi)), size, centre)
         if not len(ray):
             continue
         e = np.full(len(ray), edge)

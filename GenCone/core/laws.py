@@ -207,6 +207,55 @@ def _forward_inverse(law, x, samples=2049, iterations=60):
     return 0.5 * (lo + hi)
 
 
+def _bracketed_root(law, lo, hi, x, iterations=200, samples=65):
+    """p in [lo, hi] with law's x(p) = x (x clipped to the range of x over [lo, hi]), for law's
+    x monotone on [lo, hi]: the bracket from a table of ``samples`` values, then the Illinois
+    variant of regula falsi (the root stays bracketed, superlinear on a smooth piece), a
+    bisection every fourth step so that the bracket at least halves every four evaluations
+    whatever the curve, until x(p) matches to rounding or the bracket is a few ulps wide."""
+    x = np.asarray(x, dtype=float)
+    n = len(x)
+    # the first bracket from a table of x over [lo, hi]: a narrow bracket is what makes the
+    # steps fast by a turning point, where x is flat
+    table = np.linspace(lo, hi, samples)
+    xs = law.evaluate(table)[0]
+    order = 1.0 if xs[-1] >= xs[0] else -1.0
+    k = np.clip(np.searchsorted(order * xs, order * x), 1, samples - 1)
+    lo, hi = table[k - 1], table[k]
+    f_lo, f_hi = xs[k - 1] - x, xs[k] - x
+    flip = f_hi < f_lo  # (x falling along [lo, hi]: solve for -x)
+    f_lo, f_hi = np.where(flip, -f_lo, f_lo), np.where(flip, -f_hi, f_hi)
+    out = np.where(f_lo >= 0.0, lo, np.where(f_hi <= 0.0, hi, np.nan))  # (a target outside: the end)
+    todo = np.flatnonzero(np.isnan(out))
+    scale = np.maximum(np.abs(x), 1.0)
+    side = np.zeros(n, dtype=int)  # (the end kept last step: -1 lo, 1 hi, for Illinois' halving)
+    for k in range(iterations):
+        if not len(todo):
+            break
+        a, b, fa, fb = lo[todo], hi[todo], f_lo[todo], f_hi[todo]
+        if k % 4 == 3:
+            c = 0.5 * (a + b)
+        else:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                c = b - fb * (b - a) / (fb - fa)
+            c = np.where((c > a) & (c < b), c, 0.5 * (a + b))
+        fc = law.evaluate(c)[0] - x[todo]
+        fc = np.where(flip[todo], -fc, fc)
+        done = (np.abs(fc) <= 4.0 * np.finfo(float).eps * scale[todo]) | (b - a <= 4.0 * np.finfo(float).eps * np.maximum(np.abs(c), 1.0))
+        out[todo[done]] = c[done]
+        up = fc < 0.0  # (the root above c: c becomes lo)
+        s = side[todo]
+        # Illinois: the end kept twice running has its value halved, so the next step moves it
+        lo[todo] = np.where(up, c, a)
+        f_lo[todo] = np.where(up, fc, np.where(s == -1, 0.5 * fa, fa))
+        hi[todo] = np.where(up, b, c)
+        f_hi[todo] = np.where(up, np.where(s == 1, 0.5 * fb, fb), fc)
+        side[todo] = np.where(up, 1, -1)
+        todo = todo[~done]
+    out[todo] = 0.5 * (lo[todo] + hi[todo])
+    return out
+
+
 class PartProfile(ProfileLaw):
     """The part of a profile over a stretch x in [a, b] of its trajectory, as the profile of the
     cone along that stretch alone: P'(p') = ((x(p) - a) / (b - a), y(p)), p = pa + p' (pb - pa),
@@ -524,20 +573,11 @@ class MatchedProfile:
 
     @staticmethod
     def _solve(law, lo, hi, x):
-        """p in [lo, hi] (where law's x is monotone) with law's x(p) = x, by bisection."""
-        lo = np.full(len(x), lo, dtype=float)
-        hi = np.full(len(x), hi, dtype=float)
-        x_lo = law.evaluate(lo)[0]
-        x_hi = law.evaluate(hi)[0]
-        rising = x_hi >= x_lo
-        target = np.clip(x, np.minimum(x_lo, x_hi), np.maximum(x_lo, x_hi))
-        for _ in range(55):
-            mid = 0.5 * (lo + hi)
-            xm = law.evaluate(mid)[0]
-            below = np.where(rising, xm < target, xm > target)
-            lo = np.where(below, mid, lo)
-            hi = np.where(below, hi, mid)
-        return 0.5 * (lo + hi)
+        """p in [lo, hi] (where law's x is monotone) with law's x(p) = x: the Illinois variant of
+        regula falsi from a table's bracket (:func:`_bracketed_root`): a plain bisection to
+        rounding takes 55 evaluations of the law, this about 8 (a cone with a second or third
+        profile pays one such solve for every placement)."""
+        return _bracketed_root(law, lo, hi, x)
 
     def scale(self, p):
         """The matched profile's scale at the main profile's parameters p."""

@@ -13,7 +13,9 @@ import pytest
 
 from GenCone.core.bspline import Nurbs
 from GenCone.core.errors import InputError, ProfileError
-from GenCone.core.laws import ConstantProfile, CurveProfile, LinearTwist, PointsProfile, PointsTwist, ProfileLaw
+from GenCone.core import laws
+from GenCone.core.laws import (ConstantProfile, CurveProfile, LinearTwist, MatchedProfile, PointsProfile, PointsTwist,
+                               ProfileLaw)
 from GenCone.core.path import nurbs_line
 
 
@@ -305,3 +307,45 @@ def test_a_part_of_a_twist_is_the_twist_over_that_stretch():
     np.testing.assert_allclose(part.evaluate(q), law.evaluate(0.2 + 0.5 * q), atol=1e-15)
     back = PartTwist(LinearTwist(90), 0.3, 1.0, reverse=True)  # the branch run from its far end
     np.testing.assert_allclose(back.evaluate(q), -np.radians(90) * (1 - (0.3 + 0.7 * q)), atol=1e-15)
+
+
+class _Counted:
+    """A law that counts the evaluations asked of it."""
+
+    def __init__(self, law):
+        self.law, self.calls = law, 0
+
+    def evaluate(self, p):
+        self.calls += 1
+        return self.law.evaluate(p)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_matched_profile_inversion_is_exact_and_fast(seed):
+    """MatchedProfile reads the other profile where its x is the main one's: x(p) = x solved on
+    each monotone piece (turning points included) to rounding, as a plain bisection of 60 steps
+    would (the reference, written here), in at most 10 rounds of evaluations where the bisection
+    takes 55 (the table's 65 samples and the bisection every fourth step set that count)."""
+    rng = np.random.default_rng(seed)
+    xs = np.sort(np.concatenate([[0.0, 1.0], rng.uniform(0.0, 1.0, 6)]))
+    law = PointsProfile(list(zip(xs, rng.uniform(0.2, 2.0, len(xs)))))
+    cuts = [0.0] + [t for t, _ in laws.turning_points(law)] + [1.0]
+    for a, b in zip(cuts[:-1], cuts[1:]):
+        xa, xb = law.evaluate(np.array([a, b]))[0]
+        target = rng.uniform(min(xa, xb) - 0.01, max(xa, xb) + 0.01, 400)
+        counted = _Counted(law)
+        p = MatchedProfile._solve(counted, a, b, target)
+        assert counted.calls <= 11  # (the table, then at most 10 rounds here)
+        lo, hi = np.full(len(target), a), np.full(len(target), b)
+        rising = xb >= xa
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            below = (law.evaluate(mid)[0] < target) == rising
+            lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
+        ref = 0.5 * (lo + hi)
+        x_p = law.evaluate(p)[0]
+        assert np.all(np.abs(x_p - np.clip(target, min(xa, xb), max(xa, xb))) < 2e-15)
+        h = 1e-6
+        slope = np.abs(law.evaluate(ref + h)[0] - law.evaluate(ref - h)[0]) / (2 * h)
+        steep = slope > 0.05  # (where x is flat, by a turning point, p is only known to sqrt(eps))
+        assert np.all(np.abs(p - ref)[steep] < 1e-13)

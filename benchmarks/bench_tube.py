@@ -12,7 +12,10 @@ Both timed regions start from the spine edge and the radius and end with the sol
 headline is GenCone's document recompute ("GC rec"): a GeneralizedCone whose inputs are
 Part::Feature objects, recomputed as FreeCAD does (reading the inputs, the validity check, the
 build, BRepCheck), which is what the user waits for; the build alone ("GC = PS ...", no check
-and no guard, as Part Sweep checks nothing) is printed beside it.
+and no guard, as Part Sweep checks nothing) is printed beside it. Part Sweep's own document
+recompute ("PS rec default": a Part::Sweep feature, Frenet, Solid, on the same Part::Feature
+inputs, touched and recomputed the same way) is timed too, so that the headline can be read
+against the same measuring method on both sides.
 
 Measured for every shape (the exact tube is the set of points at distance r from the spine):
 
@@ -214,6 +217,34 @@ def gencone_recompute(spine, r, tol, ang=None):
         if cone.Status != "OK":
             raise RuntimeError(cone.Status)
         return cone.Shape, None
+
+    return run
+
+
+def sweep_recompute(spine, r):
+    """Part Sweep as the user runs it: a Part::Sweep feature (Frenet, Solid, MakePipeShell's default
+    tolerances) on Part::Feature inputs, recomputed as ``gencone_recompute`` recomputes GenCone's
+    feature. Returns the callable to time."""
+    doc = FreeCAD.newDocument("BenchSweep%d" % len(_DOCUMENTS))
+    _DOCUMENTS.append(doc)
+    spine_obj = doc.addObject("Part::Feature", "Spine")
+    spine_obj.Shape = spine
+    curve = spine.Curve
+    u0 = spine.FirstParameter
+    circle = doc.addObject("Part::Feature", "Circle")
+    circle.Shape = Part.Wire(Part.makeCircle(r, curve.value(u0), curve.tangent(u0)[0]))
+    sweep = doc.addObject("Part::Sweep", "Sweep")
+    sweep.Sections = [circle]
+    sweep.Spine = (spine_obj, ["Edge1"])
+    sweep.Solid = True
+    sweep.Frenet = True
+
+    def run():
+        sweep.touch()
+        doc.recompute()
+        if sweep.Shape.isNull():
+            raise RuntimeError("Part::Sweep failed")
+        return sweep.Shape
 
     return run
 
@@ -489,6 +520,10 @@ def run_spine(name, label, make, args, log):
         results[key] = measure(shape, spine, r, length, args.grid)
         configs[key] = {"builder": "PartSweep", "setting": sname, "tolerance": list(tols or (1e-4, 1e-4, 1e-2)),
                         "build": (lambda t=tols: build_sweep(spine, r, t))}
+    feature = sweep_recompute(spine, r)
+    results["PS rec default"] = measure(feature(), spine, r, length, args.grid)
+    configs["PS rec default"] = {"builder": "PartSweep", "setting": "default, a Part::Sweep feature recomputed in "
+                                 "a document", "tolerance": [1e-4, 1e-4, 1e-2], "build": feature}
 
     def add_gencone(key, setting, tol, tried=None, ang=None):
         shape, geometry = build_gencone(spine, r, tol, ang)
@@ -599,6 +634,8 @@ def run_spine(name, label, make, args, log):
     if unmatched_angular is None:
         comparisons += [("GC rec =a PS default", "PS default"), ("GC =a PS default", "PS default")]
     comparisons += [("GC recompute", "PS default"), ("GC default", "PS default")]
+    if "default" in matched:
+        comparisons += [("GC rec = PS default", "PS rec default")]
     comp_out = []
     log("%-20s vs %-12s %10s %12s %12s  %-23s %12s %12s  %s" % (
         "GenCone", "Part Sweep", "time ratio", "err GenCone", "err Sweep", "GenCone error no larger",
@@ -614,13 +651,16 @@ def run_spine(name, label, make, args, log):
         comp_out.append({"gencone": gk, "sweep": sk, "ratio": ratio, "err_gencone": g["err_dense"],
                          "err_sweep": s["err_dense"], "error_no_larger": ok_err, "normal_gencone": g["normal_err"],
                          "normal_sweep": s["normal_err"], "normal_no_larger": ok_normal})
-    primary = next((c for c in comp_out if c["gencone"] == "GC rec = PS default"), None)
+    primary = next((c for c in comp_out if c["gencone"] == "GC rec = PS default" and c["sweep"] == "PS default"),
+                   None)
+    feature = next((c for c in comp_out if c["sweep"] == "PS rec default"), None)
     build = next((c for c in comp_out if c["gencone"] == "GC = PS default"), None)
     met = bool(primary and primary["ratio"] <= TARGET_RATIO and primary["error_no_larger"])
     log("Spine %r: GenCone's recompute / Part Sweep (default tolerances) at an error no larger = %s -> %s (target "
-        "<= %gx); the build alone %s" % (name, "%.2fx" % primary["ratio"] if primary else "n/a (no matching tolerance)",
-                                         "met" if met else "missed", TARGET_RATIO,
-                                         "%.2fx" % build["ratio"] if build else "n/a"))
+        "<= %gx); the build alone %s; against Part::Sweep's own document recompute %s"
+        % (name, "%.2fx" % primary["ratio"] if primary else "n/a (no matching tolerance)", "met" if met else "missed",
+           TARGET_RATIO, "%.2fx" % build["ratio"] if build else "n/a",
+           "%.2fx" % feature["ratio"] if feature else "n/a"))
     primary_a = next((c for c in comp_out if c["gencone"] == "GC rec =a PS default"), None)
     build_a = next((c for c in comp_out if c["gencone"] == "GC =a PS default"), None)
     within_a = bool(primary_a and primary_a["ratio"] <= TARGET_RATIO and primary_a["error_no_larger"]
@@ -644,6 +684,7 @@ def run_spine(name, label, make, args, log):
         "notes": notes,
         "primary_ratio": primary["ratio"] if primary else None,
         "build_ratio": build["ratio"] if build else None,
+        "feature_ratio": feature["ratio"] if feature else None,
         "target_met": met,
         "angular_ratio": primary_a["ratio"] if primary_a else None,
         "angular_build_ratio": build_a["ratio"] if build_a else None,
@@ -741,9 +782,10 @@ def main(argv=None):
     log("Summary (GenCone's document recompute / Part Sweep, at Part Sweep's default tolerances, GenCone's error no "
         "larger; the build alone beside it):")
     for s in spines:
-        log("  %-8s recompute %s  %s   (build alone %s)" % (
+        log("  %-8s recompute %s  %s   (build alone %s; recompute / Part::Sweep's own recompute %s)" % (
             s["name"], "%.2fx" % s["primary_ratio"] if s["primary_ratio"] else "n/a",
-            "met" if s["target_met"] else "missed", "%.2fx" % s["build_ratio"] if s["build_ratio"] else "n/a"))
+            "met" if s["target_met"] else "missed", "%.2fx" % s["build_ratio"] if s["build_ratio"] else "n/a",
+            "%.2fx" % s["feature_ratio"] if s["feature_ratio"] else "n/a"))
     overall = all(s["target_met"] for s in spines)
     log("TARGET MET" if overall else "TARGET MISSED")
     log("Summary at an angular error no larger (GenCone's AngularTolerance and Tolerance chosen so that its normal "

@@ -520,10 +520,10 @@ def run_spine(name, label, make, args, log):
         results[key] = measure(shape, spine, r, length, args.grid)
         configs[key] = {"builder": "PartSweep", "setting": sname, "tolerance": list(tols or (1e-4, 1e-4, 1e-2)),
                         "build": (lambda t=tols: build_sweep(spine, r, t))}
-    feature = sweep_recompute(spine, r)
-    results["PS rec default"] = measure(feature(), spine, r, length, args.grid)
+    sweep_feature = sweep_recompute(spine, r)
+    results["PS rec default"] = measure(sweep_feature(), spine, r, length, args.grid)
     configs["PS rec default"] = {"builder": "PartSweep", "setting": "default, a Part::Sweep feature recomputed in "
-                                 "a document", "tolerance": [1e-4, 1e-4, 1e-2], "build": feature}
+                                 "a document", "tolerance": [1e-4, 1e-4, 1e-2], "build": sweep_feature}
 
     def add_gencone(key, setting, tol, tried=None, ang=None):
         shape, geometry = build_gencone(spine, r, tol, ang)

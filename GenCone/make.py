@@ -38,7 +38,13 @@ def _recompute_or_remove(doc, obj, created=(), what="the object"):
     restore_traceback_limit()
     if obj.Status == "OK":
         return
-    error = getattr(obj.Proxy, "last_error", None) or GenConeError(obj.Status or "%s could not be built" % what)
+    error = getattr(obj.Proxy, "last_error", None)
+    if error is None:
+        # FreeCAD does not run an object whose input failed: say which
+        failed = ["%s failed: %s" % (o.Label, getattr(o, "Status", "") or "see the report view")
+                  for o in obj.OutList if "Invalid" in o.State]
+        error = GenConeError(obj.Status or "%s could not be built%s" % (what, ": its input " + "; ".join(failed)
+                                                                         if failed else ""))
     for o in [obj] + list(created):
         doc.removeObject(o.Name)
     raise error

@@ -101,6 +101,37 @@ def bridge_cones(first, second, tolerance=None, tension=1.0):
                         max(g1.angle_error_bound, g2.angle_error_bound))
 
 
+def bridge_crossings(geometry):
+    """The crossing facets of a fine grid on a :func:`bridge_cones` geometry: 0 when its bridge
+    runs neither through itself nor through either cone, and the cones not through each other.
+
+    The bridges are gridded as a junction's patches (:mod:`GenCone.core.validity.junction`,
+    a band left out along their sides, where their G1 neighbours' flat triangles would cross
+    by their chord error alone), every face of both cones at the bridges' cell size, one band
+    off the bridge where a face ends at it. Two faces of one cone are not compared: the cone's
+    own validity check judges it whole, the caller runs it on both specs. Planar caps are not
+    gridded: the bridge or a cone would have to reach one from inside the other cone, without
+    crossing its side."""
+    from .validity.junction import cone_grid, grid_crossings, patch_grids
+
+    lo, hi = BRIDGE_RANGE
+    bridges = [p for p in geometry.patches if p.u_range == BRIDGE_RANGE]
+    grids = patch_grids(bridges)
+    size = max(max(float(np.max(np.linalg.norm(np.diff(g, axis=k), axis=2))) for k in (0, 1)) for g in grids)
+    groups = list(range(len(grids)))
+    starts = [p.poles[0] for p in geometry.patches if p.u_range[0] == 0.0]
+    for p in geometry.patches:
+        a, b = p.u_range
+        if p.u_range != BRIDGE_RANGE:
+            grids.append(cone_grid(p, 1 if b == lo else 0 if a == hi else None, size))
+            groups.append(-1 if b <= lo else -2)
+    for p in geometry.cap_patches:  # ruled caps: the first cone's start, the second's end
+        grids.append(cone_grid(p, None, size))
+        rim = p.poles[-1]
+        groups.append(-1 if any(r.shape == rim.shape and np.allclose(r, rim) for r in starts) else -2)
+    return grid_crossings(grids, skip_self=range(len(bridges), len(grids)), groups=groups)
+
+
 def _is_start_cap(patch, geometry):
     """Whether a ruled cap patch closes its cone's start (its apex row is at the start row's
     centroid: the start section's)."""

@@ -69,19 +69,41 @@ class ConeJunction:
         obj.Schema = SCHEMA
 
     def execute(self, obj):
-        from ..occ import cone_shape, cone_spec, occ_guard
+        from ..core.errors import ValidityError
+        from ..core.joining import bridge_crossings
+        from ..core.validity import require_valid
+        from ..occ import brep_guard, cone_shape, cone_spec, occ_guard
+        from .cone import warned_rules
 
+        fault = ("the joined solid: the bridge between the two cones runs into one of them or into itself; place the "
+                 "second cone's start ahead of the first cone's end, in the direction it leaves, with room for the bend")
         try:
             first = cone_spec(**_cone_inputs(obj.First, "first"))
             second = cone_spec(**_cone_inputs(obj.Second, "second"))
+            # each cone is built again as it is alone: it must be valid alone, by its own rules
+            warned = False
+            for spec, cone, role in ((first, obj.First, "first"), (second, obj.Second, "second")):
+                try:
+                    findings = require_valid(spec, warned_rules(getattr(cone, "Checks", [])))
+                except ValidityError as err:
+                    raise ValidityError("the %s cone, %s: %s" % (role, cone.Label, err), err.findings) from None
+                warned = warned or any(f.severity == "warning" for f in findings)
             tol = obj.Tolerance.Value or None
             geometry = join_geometry(first, second, tol, obj.Method, obj.Tension)
             shape = cone_shape(geometry, solid=first.solid)
-            # the bridge is an interpolation no validity check sees before it is built: OCC's
-            # full check judges it
-            occ_guard(shape, "the joined solid: the bridge between the two cones runs into one of them or into "
-                               "itself; place the second cone's start ahead of the first cone's end, in the direction "
-                               "it leaves, with room for the bend")
+            if obj.Method == "Bridge" and not warned:
+                # the cones are valid alone and the bridge is G1 to both by construction: what is
+                # left is the bridge running through itself or a cone, or the cones through each
+                # other, which a fine grid of the faces sees (core.joining.bridge_crossings)
+                crossings = bridge_crossings(geometry)
+                if crossings:
+                    raise ValidityError("%s (%d crossing facets on a fine grid)" % (fault, crossings))
+                brep_guard(shape, fault)
+            else:
+                # the thesis' one C2 surface through both cones' point matrices is no cone's, so no
+                # rule judged it; nor did any the cone built although a downgraded rule warned:
+                # OCC's full check judges those
+                occ_guard(shape, fault)
         except Exception as err:
             raise recompute_error(obj, report_failure(obj, err)) from None
         obj.Shape = shape

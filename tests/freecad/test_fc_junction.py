@@ -9,9 +9,14 @@ import FreeCAD
 import Part
 import pytest
 
+import fuzz_judge
 import GenCone
 import seams
 from GenCone.core.errors import InputError
+from GenCone.core.joining import bridge_crossings
+from GenCone.objects.cone import inputs_of
+from GenCone.objects.junction import join_geometry
+from GenCone.occ import cone_shape, cone_spec
 
 V = FreeCAD.Vector
 R_ARC = 10.0
@@ -83,7 +88,7 @@ def test_the_tension_shapes_the_bridge_and_a_bad_one_keeps_the_last_shape(doc):
 
 def test_a_bridge_into_the_first_cone_is_refused(doc):
     """The second cone starting behind the first one's end, pointing back: the bridge runs into
-    the first cone, OCC's check says so and the junction says what to change."""
+    the first cone, the junction's grid check says so and the junction says what to change."""
     first = GenCone.make_cone(Part.makeLine(V(0, 0, 0), V(0, 0, 50)), Part.makeCircle(3.0), doc=doc)
     second = GenCone.make_cone(Part.makeLine(V(0, 0, 30), V(30, 0, 30)), Part.makeCircle(3.0), doc=doc)
     with pytest.raises(GenCone.GenConeError, match="runs into one of them or into itself"):
@@ -113,3 +118,112 @@ def test_junctions_saved_before_the_bridge_reopen_with_their_one_surface(doc):
     assert junction.Status == "OK" and junction.Shape.Volume == pytest.approx(volume, rel=1e-12)
     # a new junction gets the bridge
     assert GenCone.make_junction(first, second, name="New").Method == "Bridge"
+
+
+def _line(a, b):
+    return Part.makeLine(V(*a), V(*b))
+
+
+def _spline(points):
+    curve = Part.BSplineCurve()
+    curve.interpolate([V(*p) for p in points])
+    return curve.toShape()
+
+
+#: name: (first trajectory, second trajectory, radii, valid); the first cone runs up the Z axis
+#: (but for "arc then line"), so its end at (0, 0, 50) leaves along +Z
+JUDGED = {
+    "ahead": (lambda: _line((0, 0, 0), (0, 0, 50)), lambda: _line((10, 0, 70), (40, 0, 90)), (3.0, 3.0), True),
+    "S-bend": (lambda: _line((0, 0, 0), (0, 0, 50)), lambda: _line((12, 0, 75), (12, 0, 120)), (3.0, 3.0), True),
+    "right angle, 3D": (lambda: _line((0, 0, 0), (0, 0, 50)), lambda: _line((15, 10, 65), (60, 10, 65)), (3.0, 2.0),
+                        True),
+    "skew, radii 4 and 1.5": (lambda: _line((0, 0, 0), (0, 0, 50)), lambda: _line((-10, 12, 80), (-30, 40, 100)),
+                              (4.0, 1.5), True),
+    "behind, pointing back": (lambda: _line((0, 0, 0), (0, 0, 50)), lambda: _line((0, 0, 30), (30, 0, 30)),
+                              (3.0, 3.0), False),
+    "side by side, same way": (lambda: _line((0, 0, 0), (0, 0, 50)), lambda: _line((8, 0, 20), (8, 0, 70)),
+                               (3.0, 3.0), False),
+    "U-turn": (lambda: _line((0, 0, 0), (0, 0, 50)), lambda: _line((14, 0, 50), (14, 0, 0)), (3.0, 3.0), False),
+    "arc then line": (lambda: Part.Arc(V(0, 0, 0), V(10 * (1 - 2 ** -0.5), 0, 10 * 2 ** -0.5), V(10, 0, 10)).toShape(),
+                      lambda: _line((30, 0, 15), (60, 5, 15)), (2.0, 2.0), False),
+    # the bridge is clear; the second cone comes back through the first far from it
+    "second through the first, far away": (
+        lambda: _line((0, 0, 0), (0, 0, 50)),
+        lambda: _spline([(0, 0, 70), (0, 0, 80), (20, 0, 85), (25, 0, 60), (10, 0, 30), (-15, 0, 28)]), (3.0, 2.0),
+        False),
+}
+
+
+@pytest.mark.parametrize("name", list(JUDGED))
+def test_the_grid_check_refuses_what_an_independent_judge_refuses(doc, name, monkeypatch):
+    """A Bridge junction is judged by its grid check (core.joining.bridge_crossings: the bridge
+    against itself and both cones, the cones against each other), not OCC's boolean check. It
+    refuses exactly what the fuzz's judge finds invalid (tests/freecad/fuzz_judge.py: OCC's
+    BRepCheck and boolean check, FreeCAD's mesh kernel, no GenCone code). The cases include
+    a second cone crossing the first far from the bridge, where only comparing the faces of
+    different cones can see it, and sound bends whose faces of one cone meet along their
+    common edges, which are not compared."""
+    first_path, second_path, (r1, r2), valid = JUDGED[name]
+    first = GenCone.make_cone(first_path(), Part.makeCircle(r1), doc=doc, name="First")
+    second = GenCone.make_cone(second_path(), Part.makeCircle(r2), doc=doc, name="Second")
+    assert first.Status == "OK" and second.Status == "OK"  # each cone is valid alone
+    geometry = join_geometry(cone_spec(**inputs_of(first)),
+                             cone_spec(**inputs_of(second)), None)
+    crossings = bridge_crossings(geometry)
+    verdict = fuzz_judge.judge(cone_shape(geometry, solid=True), 1e-3)
+    print("\n[junction check] %s: %d crossing facets; judge: %s %s" % (name, crossings, verdict.outcome, verdict.reason))
+    assert (verdict.outcome != "invalid") == valid
+    assert (crossings == 0) == valid
+
+    def no_occ_check(*args, **kwargs):
+        raise AssertionError("a Bridge junction's recompute ran OCC's boolean check")
+
+    monkeypatch.setattr(GenCone.occ, "occ_guard", no_occ_check)
+    if valid:
+        junction = GenCone.make_junction(first, second)
+        assert junction.Status == "OK" and junction.Shape.isValid()
+    else:
+        with pytest.raises(GenCone.GenConeError, match="runs into one of them or into itself"):
+            GenCone.make_junction(first, second)
+
+
+def test_a_junction_of_an_invalid_cone_is_refused_naming_it(doc):
+    """The junction builds each cone again as it is alone, so a cone its own check refuses (a
+    circle of 1.1 R swept round an arc of radius R) is refused by the junction too, and named.
+    In a document recompute FreeCAD does not even run the junction once its input failed; it
+    says which input failed."""
+    arc = Part.Arc(V(0, 0, 0), V(10 * (1 - 2 ** -0.5), 0, 10 * 2 ** -0.5), V(10, 0, 10)).toShape()
+    first = GenCone.make_cone(arc, Part.makeCircle(2.0), doc=doc, name="Fat")
+    second = GenCone.make_cone(_line((30, 0, 15), (60, 0, 15)), Part.makeCircle(2.0), doc=doc, name="Thin")
+    junction = GenCone.make_junction(first, second)
+    volume = junction.Shape.Volume
+    first.Section.Shape = Part.Wire(Part.makeCircle(11.0))
+    junction.touch()
+    junction.recompute()  # this object alone, whatever its inputs' state
+    assert junction.Status.startswith("the first cone, Fat: ") and "local-overlap" in junction.Status
+    assert junction.Shape.Volume == pytest.approx(volume)
+    doc.recompute()
+    assert first.Status != "OK"
+    with pytest.raises(GenCone.GenConeError, match="the junction could not be built: its input Fat failed: "):
+        GenCone.make_junction(first, second, name="Again")
+
+
+def test_the_faces_of_one_cone_are_not_compared_with_each_other(doc):
+    """A five-pointed star twisted by 90 degrees along a 3D spline, joined straight ahead to a
+    star along a line: the junction is valid (the fuzz's judge), and the grid check says so
+    because it leaves each cone's faces to the cone's own check. Compared with each other, the
+    star's faces meeting at its sharp points would give 1565 crossing facets on this grid
+    (measured by taking the groups out): they would refuse a sound junction."""
+    points = [V((3.0 if k % 2 == 0 else 1.0) * math.cos(k * math.pi / 5),
+                (3.0 if k % 2 == 0 else 1.0) * math.sin(k * math.pi / 5), 0) for k in range(10)]
+    star = Part.makePolygon(points + [points[0]])
+    path = _spline([(0, 0, 0), (5, 0, 20), (0, 5, 40), (0, 0, 50)])
+    end, tangent = path.valueAt(path.LastParameter), path.tangentAt(path.LastParameter)
+    first = GenCone.make_cone(path, star, doc=doc, frame="RotationMinimizing", twist=[(0, 0), (1, 90)])
+    second = GenCone.make_cone(Part.makeLine(end + tangent * 15, end + tangent * 45), star, doc=doc,
+                               frame="RotationMinimizing")
+    geometry = join_geometry(cone_spec(**inputs_of(first)), cone_spec(**inputs_of(second)), None)
+    verdict = fuzz_judge.judge(cone_shape(geometry, solid=True), 1e-3)
+    assert verdict.outcome == "valid", verdict.reason
+    assert bridge_crossings(geometry) == 0
+    assert GenCone.make_junction(first, second).Status == "OK"

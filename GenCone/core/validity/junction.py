@@ -48,28 +48,40 @@ def patch_grids(junction_patches, cones=(), cells=None, band=None):
                    float(np.max(np.linalg.norm(np.diff(grid, axis=1), axis=2))))
     reach = float(np.max(np.ptp(np.concatenate([g.reshape(-1, 3) for g in grids]), axis=0))) if grids else 0.0
     for p, end in cones:
-        (u0, u1), (v0, v1) = _domain(p.u_knots, p.u_degree), _domain(p.v_knots, p.v_degree)
-        coarse = _grid(p, np.linspace(u0, u1, 129) if end == 0 else np.linspace(u1, u0, 129), np.linspace(v0, v1, 9))
         # the cone as far from its end as the junction's patches reach (no patch goes farther;
         # beyond, branches running into each other are the tubes' test, branches_apart)
-        along = np.concatenate([[0.0], np.cumsum(np.max(np.linalg.norm(np.diff(coarse, axis=0), axis=2), axis=1))])
-        stop = int(min(np.searchsorted(along, reach) + 1, len(along) - 1))
-        length = float(along[stop])
-        far = stop / (len(along) - 1)
-        around = float(np.max(np.linalg.norm(np.diff(coarse, axis=1), axis=2).sum(axis=1)))
-        step = max(size, 1e-12 * max(length, around))
-        nu = int(np.clip(np.ceil(length / step), 2, 4 * cells))
-        nv = int(np.clip(np.ceil(around / step), 8, 4 * cells))
-        t = far * (band + np.arange(nu + 1) * (nu - band) / nu) / nu  # from one band off the node
-        us = u0 + t * (u1 - u0) if end == 0 else u1 - t * (u1 - u0)
-        grids.append(_grid(p, us, np.linspace(v0, v1, nv + 1)))
+        grids.append(cone_grid(p, end, size, cells, band, reach))
     return grids
 
 
-def grid_crossings(grids, skip_self=()):
+def cone_grid(p, end, size, cells=None, band=None, reach=None):
+    """A grid (nu, nv, 3) of a cone's face at about ``size`` a cell (at most 4 ``cells`` each
+    way): from one band of cells off its end ``end`` (0 or 1 in u; None: the whole face, no
+    band) to as far from that end as ``reach`` (None: the other end)."""
+    cells = CELLS if cells is None else cells
+    band = BAND if band is None else band
+    (u0, u1), (v0, v1) = _domain(p.u_knots, p.u_degree), _domain(p.v_knots, p.v_degree)
+    skip = band if end is not None else 0
+    coarse = _grid(p, np.linspace(u1, u0, 129) if end == 1 else np.linspace(u0, u1, 129), np.linspace(v0, v1, 9))
+    along = np.concatenate([[0.0], np.cumsum(np.max(np.linalg.norm(np.diff(coarse, axis=0), axis=2), axis=1))])
+    stop = len(along) - 1 if reach is None else int(min(np.searchsorted(along, reach) + 1, len(along) - 1))
+    length = float(along[stop])
+    far = stop / (len(along) - 1)
+    around = float(np.max(np.linalg.norm(np.diff(coarse, axis=1), axis=2).sum(axis=1)))
+    step = max(size, 1e-12 * max(length, around))
+    nu = int(np.clip(np.ceil(length / step), 2, 4 * cells))
+    nv = int(np.clip(np.ceil(around / step), 8, 4 * cells))
+    t = far * (skip + np.arange(nu + 1) * (nu - skip) / nu) / nu  # from one band off the end
+    us = u1 - t * (u1 - u0) if end == 1 else u0 + t * (u1 - u0)
+    return _grid(p, us, np.linspace(v0, v1, nv + 1))
+
+
+def grid_crossings(grids, skip_self=(), groups=None):
     """The number of crossing triangle pairs among the grids' triangles: any two of different
     grids, and two of one grid whose cells are not neighbours (but for the grids whose indices
     are in ``skip_self``: the cones', each checked whole by the cone's own validity check).
+    ``groups``: a label per grid (None: each grid its own); two grids of one label are not
+    compared with each other (the faces of one cone, which its own check judges together).
 
     The broad phase pairs tiles of 2 x 2 cells (their corners' boxes hold their triangles), each
     pair of tiles then giving its pairs of cells and those their pairs of triangles, each
@@ -106,6 +118,7 @@ def grid_crossings(grids, skip_self=()):
     lo, hi = quads.min(axis=1), quads.max(axis=1)
     tlo, thi = tris.min(axis=1), tris.max(axis=1)
     own = np.array([k not in skip_self for k in range(len(grids))], dtype=bool)
+    group = np.arange(len(grids)) if groups is None else np.unique(np.asarray(groups), return_inverse=True)[1]
     # the cells of each tile, padded to four (-1: none)
     cells = np.full((len(tile_lo), 4), -1, dtype=np.int64)
     order = np.argsort(tile_of, kind="stable")
@@ -114,7 +127,8 @@ def grid_crossings(grids, skip_self=()):
     cells[tile_of[order], slot] = order
     count = 0
     for ta, tb in aabb_pair_runs(tile_lo, tile_hi, cell=float(np.median(np.max(tile_hi - tile_lo, axis=1)))):
-        keep = (tile_owner[ta] != tile_owner[tb]) | own[tile_owner[ta]]
+        oa, ob = tile_owner[ta], tile_owner[tb]
+        keep = np.where(oa == ob, own[oa], group[oa] != group[ob])
         ta, tb = ta[keep], tb[keep]
         if not len(ta):
             continue

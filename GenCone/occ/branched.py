@@ -41,7 +41,7 @@ def _edges_of(branches):
         shape = shape_of(obj)
         if shape is None or shape.isNull() or not shape.Edges:
             raise InputError("branch %d is empty: give edges, wires or sketches" % (k + 1))
-        label = getattr(obj, "Label", None) or "branch %d" % (k + 1)
+        label = getattr(obj, "Label", None) or "input %d" % (k + 1)  # a shape: its place among the inputs
         for i, e in enumerate(shape.Edges):
             edges.append(e)
             names.append(label if len(shape.Edges) == 1 else "%s edge %d" % (label, i + 1))

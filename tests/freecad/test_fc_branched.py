@@ -194,7 +194,7 @@ def test_a_non_coplanar_branched_cone_fuses_fillets_and_round_trips_through_step
      "does not branch"),
     ("branches crossing", lambda: [Part.makeLine(V(-40, 0, 0), O), Part.makeLine(O, V(30, 30, 0)),
                                    Part.makePolygon([O, V(30, -30, 0), V(35, 10, 0), V(10, 40, 0)])],
-     2.0, ValidityError, "branches 2 \\(.*\\) and 3 \\(.*\\) run into each other near \\(23.6"),
+     2.0, ValidityError, "branches 2 \\(input 2\\) and 3 \\(input 3 edge 1\\) run into each other near \\(23.6"),
     ("a loop", lambda: [Part.makeLine(O, V(40, 0, 0)), Part.makeLine(V(40, 0, 0), V(20, 30, 0)),
                         Part.makeLine(V(20, 30, 0), O), Part.makeLine(O, V(-30, 0, 0))], 2.0, TrajectoryError, "loop"),
 ])

@@ -101,7 +101,7 @@ def bridge_cones(first, second, tolerance=None, tension=1.0):
                         max(g1.angle_error_bound, g2.angle_error_bound))
 
 
-def bridge_crossings(geometry):
+def bridge_crossings(geometry, refinements=2):
     """The crossing facets of a fine grid on a :func:`bridge_cones` geometry: 0 when its bridge
     runs neither through itself nor through either cone, and the cones not through each other.
 
@@ -111,22 +111,41 @@ def bridge_crossings(geometry):
     off the bridge where a face ends at it. Two faces of one cone are not compared: the cone's
     own validity check judges it whole, the caller runs it on both specs. Planar caps are not
     gridded: the bridge or a cone would have to reach one from inside the other cone, without
-    crossing its side."""
+    crossing its side.
+
+    Flat triangles of two faces that pass closer than their chord error cross where the faces
+    do not, fewer at each finer grid; a true crossing stays at every resolution. So a few
+    crossings (fewer than the check's ``crossings_enough``) are counted again on a grid twice
+    as fine, up to ``refinements`` times, as :func:`GenCone.core.validity.surface_crossings`
+    does (case 99 of ``benchmarks/fuzz_junction.py --seed 3``, valid by the fuzz's judge: 3
+    crossings at 24 cells, 4 at 48, none at 96)."""
+    from .validity.junction import CELLS
+    from .validity.tolerances import TOLERANCES
+
+    count = 0
+    for level in range(refinements + 1):
+        count = _bridge_crossings(geometry, CELLS << level)
+        if count == 0 or count >= TOLERANCES.crossings_enough:
+            break
+    return count
+
+
+def _bridge_crossings(geometry, cells):
     from .validity.junction import cone_grid, grid_crossings, patch_grids
 
     lo, hi = BRIDGE_RANGE
     bridges = [p for p in geometry.patches if p.u_range == BRIDGE_RANGE]
-    grids = patch_grids(bridges)
+    grids = patch_grids(bridges, cells=cells)
     size = max(max(float(np.max(np.linalg.norm(np.diff(g, axis=k), axis=2))) for k in (0, 1)) for g in grids)
     groups = list(range(len(grids)))
     starts = [p.poles[0] for p in geometry.patches if p.u_range[0] == 0.0]
     for p in geometry.patches:
         a, b = p.u_range
         if p.u_range != BRIDGE_RANGE:
-            grids.append(cone_grid(p, 1 if b == lo else 0 if a == hi else None, size))
+            grids.append(cone_grid(p, 1 if b == lo else 0 if a == hi else None, size, cells))
             groups.append(-1 if b <= lo else -2)
     for p in geometry.cap_patches:  # ruled caps: the first cone's start, the second's end
-        grids.append(cone_grid(p, None, size))
+        grids.append(cone_grid(p, None, size, cells))
         rim = p.poles[-1]
         groups.append(-1 if any(r.shape == rim.shape and np.allclose(r, rim) for r in starts) else -2)
     return grid_crossings(grids, skip_self=range(len(bridges), len(grids)), groups=groups)

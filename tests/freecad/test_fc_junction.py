@@ -146,6 +146,12 @@ JUDGED = {
     "U-turn": (lambda: _line((0, 0, 0), (0, 0, 50)), lambda: _line((14, 0, 50), (14, 0, 0)), (3.0, 3.0), False),
     "arc then line": (lambda: Part.Arc(V(0, 0, 0), V(10 * (1 - 2 ** -0.5), 0, 10 * 2 ** -0.5), V(10, 0, 10)).toShape(),
                       lambda: _line((30, 0, 15), (60, 5, 15)), (2.0, 2.0), False),
+    # the bridge passes close to the first cone: 3 crossings of the first grid, none at 4x
+    # its cells (benchmarks/fuzz_junction.py --seed 3, case 99)
+    "near miss": (lambda: _line((0, 0, 0), (0, 0, 50)),
+                  lambda: _line((-11.399957355246602, -15.338762633291447, 44.33816337508572),
+                                (10.41084327990486, -42.40080256193096, 31.657574511174637)),
+                  (3.22843577818396, 3.6413796968188934), True),
     # the bridge is clear; the second cone comes back through the first far from it
     "second through the first, far away": (
         lambda: _line((0, 0, 0), (0, 0, 50)),
@@ -174,6 +180,8 @@ def test_the_grid_check_refuses_what_an_independent_judge_refuses(doc, name, mon
     print("\n[junction check] %s: %d crossing facets; judge: %s %s" % (name, crossings, verdict.outcome, verdict.reason))
     assert (verdict.outcome != "invalid") == valid
     assert (crossings == 0) == valid
+    if name == "near miss":  # what the refinement is for
+        assert bridge_crossings(geometry, refinements=0) > 0 and bridge_crossings(geometry, refinements=1) > 0
 
     def no_occ_check(*args, **kwargs):
         raise AssertionError("a Bridge junction's recompute ran OCC's boolean check")

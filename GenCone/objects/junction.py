@@ -75,8 +75,9 @@ class ConeJunction:
         from ..occ import brep_guard, cone_shape, cone_spec, occ_guard
         from .cone import warned_rules
 
-        fault = ("the joined solid: the bridge between the two cones runs into one of them or into itself; place the "
-                 "second cone's start ahead of the first cone's end, in the direction it leaves, with room for the bend")
+        fault = ("the joined solid: the bridge between the two cones runs into one of them or into itself, or the "
+                 "cones into each other; place the second cone's start ahead of the first cone's end, in the direction "
+                 "it leaves, with room for the bend, and the cones apart")
         try:
             first = cone_spec(**_cone_inputs(obj.First, "first"))
             second = cone_spec(**_cone_inputs(obj.Second, "second"))
@@ -101,8 +102,8 @@ class ConeJunction:
                 brep_guard(shape, fault)
             else:
                 # the thesis' one C2 surface through both cones' point matrices is no cone's, so no
-                # rule judged it; nor did any the cone built although a downgraded rule warned:
-                # OCC's full check judges those
+                # rule judged it, and a cone built although a downgraded rule warned is vouched
+                # for by no rule: OCC's full check judges those
                 occ_guard(shape, fault)
         except Exception as err:
             raise recompute_error(obj, report_failure(obj, err)) from None

@@ -361,6 +361,18 @@ def test_a_non_planar_section_with_a_third_profile_is_cast_exactly():
     assert total > 1000 and caps > 100
 
 
+def grazing_rays(count, depth, radius=2.0):
+    """``count`` rays (origins, unit directions) tangent to the cylinder of ``radius`` about z at
+    ``depth`` inside its wall (outside for a negative depth), crossing it at heights 3 to 7 and
+    rising by up to 0.3 of their length."""
+    rng = np.random.default_rng(1)
+    phi = rng.uniform(0, 2 * np.pi, count)
+    radial = np.c_[np.cos(phi), np.sin(phi), np.zeros(count)]
+    d = np.c_[-np.sin(phi), np.cos(phi), rng.uniform(-0.3, 0.3, count)]
+    d /= np.linalg.norm(d, axis=1)[:, None]
+    return (radius - depth) * radial + np.c_[np.zeros((count, 2)), rng.uniform(3, 7, count)] - 20 * d, d
+
+
 def waving_ring_spec(radius=2.0, wave=0.5, length=10.0):
     """A circle whose height waves (z = wave sin 2v, each quarter a rational arc with its heights
     a quadratic through the wave's) up the z axis, its heights shrunk to a fifth by the third
@@ -385,13 +397,8 @@ def test_rays_grazing_a_cone_cast_as_a_surface_keep_both_hits(depth):
     the cylinder's roots (near misses of the triangles brought onto the surface, then each
     shallow hit's partner across the fold), and rays outside none."""
     spec = waving_ring_spec()
-    rng = np.random.default_rng(1)
     n = 300
-    phi = rng.uniform(0, 2 * np.pi, n)
-    radial = np.c_[np.cos(phi), np.sin(phi), np.zeros(n)]
-    d = np.c_[-np.sin(phi), np.cos(phi), rng.uniform(-0.3, 0.3, n)]
-    d /= np.linalg.norm(d, axis=1)[:, None]
-    o = (2.0 - depth) * radial + np.c_[np.zeros((n, 2)), rng.uniform(3, 7, n)] - 20 * d
+    o, d = grazing_rays(n, depth)
     hits = intersect(spec, o, d)
     counts = np.bincount(hits.ray, minlength=n)
     assert np.all(counts == (2 if depth > 0 else 0)), np.bincount(counts)
@@ -598,13 +605,8 @@ def test_rays_grazing_a_cylinder_keep_both_hits(depth):
     so every grazing ray has both hits, at the closed form's distances, and a ray missing the
     wall by 1e-8 mm has none."""
     spec = line_spec([circle(2.0)])
-    rng = np.random.default_rng(1)
     n = 1000
-    phi = rng.uniform(0, 2 * np.pi, n)
-    radial = np.c_[np.cos(phi), np.sin(phi), np.zeros(n)]
-    d = np.c_[-np.sin(phi), np.cos(phi), rng.uniform(-0.3, 0.3, n)]
-    d /= np.linalg.norm(d, axis=1)[:, None]
-    o = (2.0 - depth) * radial + np.c_[np.zeros((n, 2)), rng.uniform(3, 7, n)] - 20 * d
+    o, d = grazing_rays(n, depth)
     hits = intersect(spec, o, d)
     counts = np.bincount(hits.ray, minlength=n)
     assert np.all(counts == (2 if depth > 0 else 0)), np.bincount(counts)

@@ -109,9 +109,13 @@ def bridge_crossings(geometry, refinements=2):
     a band left out along their sides, where their G1 neighbours' flat triangles would cross
     by their chord error alone), every face of both cones at the bridges' cell size, one band
     off the bridge where a face ends at it. Two faces of one cone are not compared: the cone's
-    own validity check judges it whole, the caller runs it on both specs. Planar caps are not
-    gridded: the bridge or a cone would have to reach one from inside the other cone, without
-    crossing its side.
+    own validity check judges it whole, the caller runs it on both specs. A planar cap (the
+    first cone's start, the second's end) is not a grid: the edges of the other cone's and the
+    bridges' cells that pass through it are counted
+    (:func:`GenCone.core.validity.junction.cap_crossings`). The other cone can reach a cap
+    without crossing any side: in through the first cone's start cap, coming round to run up
+    its axis, or out through the second's end cap from inside it (tests/freecad/test_fc_junction.py,
+    invalid by the fuzz's judge, which a grid of the sides alone passed).
 
     Flat triangles of two faces that pass closer than their chord error cross where the faces
     do not, fewer at each finer grid; a true crossing stays at every resolution. So a few
@@ -131,7 +135,7 @@ def bridge_crossings(geometry, refinements=2):
 
 
 def _bridge_crossings(geometry, cells):
-    from .validity.junction import cone_grid, grid_crossings, patch_grids
+    from .validity.junction import cap_crossings, cone_grid, grid_crossings, patch_grids
 
     lo, hi = BRIDGE_RANGE
     bridges = [p for p in geometry.patches if p.u_range == BRIDGE_RANGE]
@@ -148,7 +152,27 @@ def _bridge_crossings(geometry, cells):
         grids.append(cone_grid(p, None, size, cells))
         rim = p.poles[-1]
         groups.append(-1 if any(r.shape == rim.shape and np.allclose(r, rim) for r in starts) else -2)
-    return grid_crossings(grids, skip_self=range(len(bridges), len(grids)), groups=groups)
+    count = grid_crossings(grids, skip_self=range(len(bridges), len(grids)), groups=groups)
+    for cap, segment, end, group in ((geometry.start_cap, geometry.segments[0], 0, -1),
+                                     (geometry.end_cap, geometry.segments[-1], 1, -2)):
+        if cap == "planar":
+            others = [g for g, label in zip(grids, groups) if label != group]
+            count += cap_crossings(_rim([p for p in geometry.patches if p.u_range == segment], end, 4 * cells), others)
+    return count
+
+
+def _rim(patches, end, points):
+    """The closed boundary (n, 3) of a planar cap: the end rows (u at its start or ``end``) of
+    one segment's ``patches``, the section's pieces in their order round it, ``points`` a piece
+    (each piece's last point is the next one's first, not repeated)."""
+    from .validity.junction import _domain, _grid
+
+    rows = []
+    for p in sorted(patches, key=lambda q: q.section_index):
+        u = _domain(p.u_knots, p.u_degree)[end]
+        v0, v1 = _domain(p.v_knots, p.v_degree)
+        rows.append(_grid(p, [u], np.linspace(v0, v1, points + 1))[0, :-1])
+    return np.concatenate(rows)
 
 
 def _is_start_cap(patch, geometry):

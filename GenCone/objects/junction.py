@@ -95,10 +95,11 @@ class ConeJunction:
             if obj.Method == "Bridge" and not warned:
                 # the cones are valid alone and the bridge is G1 to both by construction: what is
                 # left is the bridge running through itself or a cone, or the cones through each
-                # other, which a fine grid of the faces sees (core.joining.bridge_crossings)
+                # other (their sides, or one through the other's planar cap), which a fine grid of
+                # the faces sees (core.joining.bridge_crossings)
                 crossings = bridge_crossings(geometry)
                 if crossings:
-                    raise ValidityError("%s (%d crossing facets on a fine grid)" % (fault, crossings))
+                    raise ValidityError("%s (%d crossings on a fine grid)" % (fault, crossings))
                 brep_guard(shape, fault)
             else:
                 # the thesis' one C2 surface through both cones' point matrices is no cone's, so no

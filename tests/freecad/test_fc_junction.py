@@ -157,6 +157,17 @@ JUDGED = {
         lambda: _line((0, 0, 0), (0, 0, 50)),
         lambda: _spline([(0, 0, 70), (0, 0, 80), (20, 0, 85), (25, 0, 60), (10, 0, 30), (-15, 0, 28)]), (3.0, 2.0),
         False),
+    # a thin second cone comes round under the first and up its axis, in through its start cap:
+    # no side crosses a side, only the cap
+    "in through the first's start cap": (
+        lambda: _line((0, 0, 0), (0, 0, 50)),
+        lambda: _spline([(12, 0, 62), (30, 0, 60), (40, 0, 25), (30, 0, -15), (0, 0, -15), (0, 0, -5), (0, 0, 8)]),
+        (3.0, 1.0), False),
+    # a thin first cone starts inside the second's end and leaves it through its end cap
+    "out through the second's end cap": (
+        lambda: _line((0, 0, 0), (0, 0, 50)),
+        lambda: _spline([(15, 0, 62), (32, 0, 60), (42, 0, 20), (32, 0, -32), (0, 0, -32), (0, 0, -12), (0, 0, 10)]),
+        (1.0, 4.0), False),
 }
 
 
@@ -167,7 +178,8 @@ def test_the_grid_check_refuses_what_an_independent_judge_refuses(doc, name, mon
     refuses exactly what the fuzz's judge finds invalid (tests/freecad/fuzz_judge.py: OCC's
     BRepCheck and boolean check, FreeCAD's mesh kernel, no GenCone code). The cases include
     a second cone crossing the first far from the bridge, where only comparing the faces of
-    different cones can see it, and sound bends whose faces of one cone meet along their
+    different cones can see it, cones running into each other through a planar cap alone (a
+    grid of the sides passed both: core.validity.junction.cap_crossings), and sound bends whose faces of one cone meet along their
     common edges, which are not compared."""
     first_path, second_path, (r1, r2), valid = JUDGED[name]
     first = GenCone.make_cone(first_path(), Part.makeCircle(r1), doc=doc, name="First")

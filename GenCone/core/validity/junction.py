@@ -148,3 +148,53 @@ def grid_crossings(grids, skip_self=(), groups=None):
         if len(t1):
             count += int(np.count_nonzero(crossing_pairs(tris, t1, t2, 1e-9 * size)))
     return count
+
+
+def cap_crossings(rim, grids):
+    """The number of edges of the ``grids``' cells that pass through a planar cap: the polygon
+    ``rim`` (n, 3), the cap's closed boundary in order (its last point not repeated). An edge
+    passes through it where its ends lie on both sides of the rim's plane (Newell's normal) and
+    the point where it meets the plane lies inside the polygon (the even-odd rule in the plane).
+
+    A surface crossing the cap meets its plane along a curve inside the rim; the cells that
+    curve runs through have edges across the plane at points of it, so each such cell counts.
+    The polygon's chords lie inside the rim where it is convex and outside by their chord
+    error where it is concave: a surface counted there passes that close to the cone's side.
+    The cap is not a grid of triangles: a fan from its centre would cover the outside of a
+    section that is not star-shaped (a bean)."""
+    rim = np.asarray(rim, dtype=float)
+    centre = rim.mean(axis=0)
+    normal = np.sum(np.cross(rim - centre, np.roll(rim, -1, axis=0) - centre), axis=0)
+    area2 = float(np.linalg.norm(normal))
+    if area2 <= 0.0:
+        return 0
+    normal /= area2
+    e1 = rim[int(np.argmax(np.linalg.norm(rim - centre, axis=1)))] - centre
+    e1 -= normal * float(e1 @ normal)
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(normal, e1)
+    poly = np.stack([(rim - centre) @ e1, (rim - centre) @ e2], axis=1)
+    reach = float(np.max(np.linalg.norm(poly, axis=1)))
+    x0, y0 = poly[:, 0], poly[:, 1]
+    x1, y1 = np.roll(x0, -1), np.roll(y0, -1)
+    count = 0
+    for g in grids:
+        for a, b in ((g[:-1], g[1:]), (g[:, :-1], g[:, 1:])):
+            a, b = a.reshape(-1, 3), b.reshape(-1, 3)
+            da, db = (a - centre) @ normal, (b - centre) @ normal
+            across = (da > 0) != (db > 0)
+            if not np.any(across):
+                continue
+            a, b, da, db = a[across], b[across], da[across], db[across]
+            at = a + (da / (da - db))[:, None] * (b - a) - centre
+            px, py = at @ e1, at @ e2
+            near = px * px + py * py <= reach * reach
+            px, py = px[near], py[near]
+            for lo in range(0, len(px), 4096):  # the even-odd rule, a block of points at a time
+                x, y = px[lo:lo + 4096, None], py[lo:lo + 4096, None]
+                spans = (y0 > y) != (y1 > y)
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    cut = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
+                inside = np.count_nonzero(spans & (x < cut), axis=1) % 2 == 1
+                count += int(np.count_nonzero(inside))
+    return count

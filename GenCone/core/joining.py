@@ -101,7 +101,7 @@ def bridge_cones(first, second, tolerance=None, tension=1.0):
                         max(g1.angle_error_bound, g2.angle_error_bound))
 
 
-def bridge_crossings(geometry, refinements=2):
+def bridge_crossings(geometry, refinements=2, caps=True):
     """The crossing facets of a fine grid on a :func:`bridge_cones` geometry: 0 when its bridge
     runs neither through itself nor through either cone, and the cones not through each other.
 
@@ -122,19 +122,20 @@ def bridge_crossings(geometry, refinements=2):
     crossings (fewer than the check's ``crossings_enough``) are counted again on a grid twice
     as fine, up to ``refinements`` times, as :func:`GenCone.core.validity.surface_crossings`
     does (case 99 of ``benchmarks/fuzz_junction.py --seed 3``, valid by the fuzz's judge: 3
-    crossings at 24 cells, 4 at 48, none at 96)."""
+    crossings at 24 cells, 4 at 48, none at 96). ``caps=False`` leaves the planar caps out (the
+    tests and the fuzz, to show what they add)."""
     from .validity.junction import CELLS
     from .validity.tolerances import TOLERANCES
 
     count = 0
     for level in range(refinements + 1):
-        count = _bridge_crossings(geometry, CELLS << level)
+        count = _bridge_crossings(geometry, CELLS << level, caps)
         if count == 0 or count >= TOLERANCES.crossings_enough:
             break
     return count
 
 
-def _bridge_crossings(geometry, cells):
+def _bridge_crossings(geometry, cells, caps=True):
     from .validity.junction import cap_crossings, cone_grid, grid_crossings, patch_grids
 
     lo, hi = BRIDGE_RANGE
@@ -155,7 +156,7 @@ def _bridge_crossings(geometry, cells):
     count = grid_crossings(grids, skip_self=range(len(bridges), len(grids)), groups=groups)
     for cap, segment, end, group in ((geometry.start_cap, geometry.segments[0], 0, -1),
                                      (geometry.end_cap, geometry.segments[-1], 1, -2)):
-        if cap == "planar":
+        if caps and cap == "planar":
             others = [g for g, label in zip(grids, groups) if label != group]
             count += cap_crossings(_rim([p for p in geometry.patches if p.u_range == segment], end, 4 * cells), others)
     return count

@@ -194,6 +194,8 @@ def test_the_grid_check_refuses_what_an_independent_judge_refuses(doc, name, mon
     assert (crossings == 0) == valid
     if name == "near miss":  # what the refinement is for
         assert bridge_crossings(geometry, refinements=0) > 0 and bridge_crossings(geometry, refinements=1) > 0
+    if "cap" in name:  # what the caps' test is for: no side crosses a side
+        assert bridge_crossings(geometry, caps=False) == 0
 
     def no_occ_check(*args, **kwargs):
         raise AssertionError("a Bridge junction's recompute ran OCC's boolean check")

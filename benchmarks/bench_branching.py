@@ -29,18 +29,12 @@ import os
 import sys
 import time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-for lib in ("/usr/lib/freecad-python3/lib", "/usr/lib/freecad/lib"):
-    if os.path.isdir(lib) and lib not in sys.path:
-        sys.path.append(lib)
+from _paths import ROOT  # noqa: E402,F401  (FreeCAD's libraries, this checkout first, tests/freecad)
 
 import numpy as np  # noqa: E402
 
 import FreeCAD  # noqa: E402
 import Part  # noqa: E402
-
-sys.path.insert(0, ROOT)  # after FreeCAD: a GenCone under FreeCAD's Mod folder must not stand in for this one
-sys.path.insert(0, os.path.join(ROOT, "tests", "freecad"))
 
 from GenCone.core import branching  # noqa: E402
 from GenCone.core.cone import build_cone  # noqa: E402

@@ -28,37 +28,24 @@ Run: /usr/bin/python3 benchmarks/bench_raycast.py [--rays 10000] [--occ-rays 100
 
 import argparse
 import json
-import math
-import os
 import platform
-import sys
 import time
 
-sys.path.append("/usr/lib/freecad-python3/lib")
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from _paths import ROOT  # noqa: E402,F401  (FreeCAD's libraries, this checkout first, tests/freecad)
 
 import numpy as np  # noqa: E402
 
-import FreeCAD  # noqa: E402  (FreeCAD before Part)
-
-while ROOT in sys.path:
-    sys.path.remove(ROOT)
-sys.path.insert(0, ROOT)
+import FreeCAD  # noqa: E402
 
 import Part  # noqa: E402
 
 from GenCone.core.raycast import intersect  # noqa: E402
 from GenCone.occ import build_shape, cone_spec  # noqa: E402
+from helpers import wave, wavy_ring  # noqa: E402  (the tests' spine and 3D section)
 
 V = FreeCAD.Vector
 TOLERANCE = 1e-4
 REACH = 400.0
-
-
-def wave():
-    curve = Part.BSplineCurve()
-    curve.interpolate([V(12 * i, 6 * math.sin(0.9 * i), 4 * math.cos(0.7 * i)) for i in range(8)])
-    return curve.toShape()
 
 
 def cases():
@@ -67,17 +54,8 @@ def cases():
     ellipse = Part.Ellipse(V(0, 0, 0), 3.0, 1.8).toShape()
     yield "profiled twisted ellipse", cone_spec(spine, ellipse, profile=[(0, 1.0), (0.5, 1.4), (1, 0.8)], twist=90.0,
                                                 tolerance=TOLERANCE), spine
-    yield "3D section, third profile", cone_spec(spine, wavy_ring(), profile3=[(0, 1.0), (1, 0.4)],
+    yield "3D section, third profile", cone_spec(spine, wavy_ring(2.5), profile3=[(0, 1.0), (1, 0.4)],
                                                  tolerance=TOLERANCE), spine
-
-
-def wavy_ring(radius=2.5, height=0.8):
-    """A closed 3D section: a circle whose z waves twice round it (swept with a third profile)."""
-    pts = [V(radius * math.cos(a), radius * math.sin(a), height * math.cos(2 * a))
-           for a in (2 * math.pi * k / 24 for k in range(24))]
-    curve = Part.BSplineCurve()
-    curve.interpolate(pts, PeriodicFlag=True)
-    return curve.toShape()
 
 
 def make_rays(edge, count, seed=11):

@@ -15,23 +15,16 @@ Run: /usr/bin/python3 benchmarks/fuzz_branching.py [--count 300] [--start 0] [--
 
 import argparse
 import math
-import os
 import random
 import sys
 import time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-for lib in ("/usr/lib/freecad-python3/lib", "/usr/lib/freecad/lib"):
-    if os.path.isdir(lib) and lib not in sys.path:
-        sys.path.append(lib)
+from _paths import ROOT  # noqa: E402,F401  (FreeCAD's libraries, this checkout first, tests/freecad)
 
 import FreeCAD  # noqa: E402
 import Mesh  # noqa: E402,F401
 import MeshPart  # noqa: E402
 import Part  # noqa: E402
-
-sys.path.insert(0, ROOT)  # after FreeCAD: a GenCone under FreeCAD's Mod folder must not stand in for this one
-sys.path.insert(0, os.path.join(ROOT, "tests", "freecad"))
 
 from GenCone.core.errors import GenConeError  # noqa: E402
 from GenCone.occ.branched import branched_shape  # noqa: E402

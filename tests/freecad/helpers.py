@@ -67,3 +67,19 @@ def distance_to_curve(edge, point):
 
 def frustum_volume(h, r0, r1):
     return math.pi * h / 3.0 * (r0 * r0 + r0 * r1 + r1 * r1)
+
+
+def wave():
+    """A 3D B-spline through 8 points of a wave (the ray-casting tests' and bench_raycast's spine)."""
+    curve = Part.BSplineCurve()
+    curve.interpolate([V(12 * i, 6 * math.sin(0.9 * i), 4 * math.cos(0.7 * i)) for i in range(8)])
+    return curve.toShape()
+
+
+def wavy_ring(radius, height=0.8):
+    """A closed 3D section: a circle whose z waves twice round it (swept with a third profile)."""
+    pts = [V(radius * math.cos(a), radius * math.sin(a), height * math.cos(2 * a))
+           for a in (2 * math.pi * k / 24 for k in range(24))]
+    curve = Part.BSplineCurve()
+    curve.interpolate(pts, PeriodicFlag=True)
+    return curve.toShape()

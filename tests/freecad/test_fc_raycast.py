@@ -11,14 +11,9 @@ import pytest
 
 import GenCone
 from GenCone.core.errors import InputError
+from helpers import wave, wavy_ring
 
 V = FreeCAD.Vector
-
-
-def wave():
-    curve = Part.BSplineCurve()
-    curve.interpolate([V(12 * i, 6 * math.sin(0.9 * i), 4 * math.cos(0.7 * i)) for i in range(8)])
-    return curve.toShape()
 
 
 def occ_hits(shape, origin, direction, reach=400.0):
@@ -39,15 +34,6 @@ def occ_hits(shape, origin, direction, reach=400.0):
     return merged
 
 
-def wavy_ring(radius=3.0, height=0.8):
-    """A closed 3D section: a circle whose z waves twice round it (it needs a third profile)."""
-    pts = [V(radius * math.cos(a), radius * math.sin(a), height * math.cos(2 * a))
-           for a in (2 * math.pi * k / 24 for k in range(24))]
-    curve = Part.BSplineCurve()
-    curve.interpolate(pts, PeriodicFlag=True)
-    return curve.toShape()
-
-
 @pytest.mark.parametrize("case", ["round tube", "profiled twisted ellipse", "morph of a circle into a square",
                                   "3D section with a third profile"])
 def test_hits_agree_with_occs_intersection_of_the_built_solid(doc, case):
@@ -59,7 +45,7 @@ def test_hits_agree_with_occs_intersection_of_the_built_solid(doc, case):
         square = Part.makePolygon([V(-2, -2, 0), V(2, -2, 0), V(2, 2, 0), V(-2, 2, 0), V(-2, -2, 0)])
         cone = GenCone.make_cone(spine, Part.makeCircle(2.5), sections=[(1.0, square)], doc=doc, tolerance=1e-4)
     elif case == "3D section with a third profile":
-        cone = GenCone.make_cone(spine, wavy_ring(), profile3=[(0, 1.0), (1, 0.4)], doc=doc, tolerance=1e-4)
+        cone = GenCone.make_cone(spine, wavy_ring(3.0), profile3=[(0, 1.0), (1, 0.4)], doc=doc, tolerance=1e-4)
     else:
         ellipse = Part.Ellipse(V(0, 0, 0), 3.0, 1.8).toShape()
         cone = GenCone.make_cone(spine, ellipse, profile=[(0, 1.0), (0.5, 1.4), (1, 0.8)], twist=90.0, doc=doc,

@@ -136,7 +136,7 @@ def bridge_crossings(geometry, refinements=2, caps=True):
 
 
 def _bridge_crossings(geometry, cells, caps=True):
-    from .validity.junction import cap_crossings, cone_grid, grid_crossings, patch_grids
+    from .validity.junction import cap_crossings, cap_rim, cone_grid, grid_crossings, patch_grids
 
     lo, hi = BRIDGE_RANGE
     bridges = [p for p in geometry.patches if p.u_range == BRIDGE_RANGE]
@@ -158,22 +158,10 @@ def _bridge_crossings(geometry, cells, caps=True):
                                      (geometry.end_cap, geometry.segments[-1], 1, -2)):
         if caps and cap == "planar":
             others = [g for g, label in zip(grids, groups) if label != group]
-            count += cap_crossings(_rim([p for p in geometry.patches if p.u_range == segment], end, 4 * cells), others)
+            boundary = cap_rim([p for p in geometry.patches if p.u_range == segment], end, 4 * cells)
+            count += cap_crossings(boundary, others)
     return count
 
-
-def _rim(patches, end, points):
-    """The closed boundary (n, 3) of a planar cap: the end rows (u at its start or ``end``) of
-    one segment's ``patches``, the section's pieces in their order round it, ``points`` a piece
-    (each piece's last point is the next one's first, not repeated)."""
-    from .validity.junction import _domain, _grid
-
-    rows = []
-    for p in sorted(patches, key=lambda q: q.section_index):
-        u = _domain(p.u_knots, p.u_degree)[end]
-        v0, v1 = _domain(p.v_knots, p.v_degree)
-        rows.append(_grid(p, [u], np.linspace(v0, v1, points + 1))[0, :-1])
-    return np.concatenate(rows)
 
 
 def _is_start_cap(patch, geometry):

@@ -198,3 +198,15 @@ def cap_crossings(rim, grids):
                 inside = np.count_nonzero(spans & (x < cut), axis=1) % 2 == 1
                 count += int(np.count_nonzero(inside))
     return count
+
+
+def cap_rim(patches, end, points):
+    """The closed boundary (n, 3) of a planar cap: the rows of one segment's ``patches`` at the
+    start (``end`` 0) or the end (1) of u, the section's pieces in their order round it,
+    ``points`` a piece (each piece's last point is the next one's first, not repeated)."""
+    rows = []
+    for p in sorted(patches, key=lambda q: q.section_index):
+        u = _domain(p.u_knots, p.u_degree)[end]
+        v0, v1 = _domain(p.v_knots, p.v_degree)
+        rows.append(_grid(p, [u], np.linspace(v0, v1, points + 1))[0, :-1])
+    return np.concatenate(rows)

@@ -38,7 +38,7 @@ import numpy as np
 from .bspline import Nurbs
 from .errors import ValidityError
 from .g1 import bridge as bridge_module
-from .g1 import splines
+from .g1 import correspond, splines
 
 #: the limit sections' distance rule (VII.3.2.1.1): any two limit sections of a junction are at
 #: least LIMIT_A times the smaller of their circumscribed diameters apart (0.5: the smaller
@@ -101,6 +101,48 @@ class Junction:
     fills: list = None  # the general junction's hole fills (GenCone.core.g1.fill.HoleFill), None: planar holes
     tilt: float = 0.0  # the general junction's tilt at the holes' corners (rad)
     faces: list = None  # the general junction's holes as hull faces (junction_faces)
+    #: per bridge, None or the :class:`Pace` one of its arcs is walked at (thesis VII.3.2.2)
+    paces: list = None
+
+
+@dataclass
+class Pace:
+    """One arc of a bridge walked at the other's shares of length (the junction without
+    parametric correspondence, VII.3.2.2; :mod:`GenCone.core.g1.correspond`): the bridge's side
+    on that arc's cone is ``arc`` o ``phi`` (s in [0, 1]), so the cone's face holds that edge by
+    the pcurve u = ``section(s)``, the section parameter of its limit section. ``end``: the
+    index of that cone's :class:`JunctionEnd` in the junction's ends; ``lo``, ``hi``,
+    ``reverse``: the arc's range of the section parameter and whether s runs it backwards;
+    ``before``, ``after``: the largest difference of the arcs' shares of length at equal
+    parameters and at the pace."""
+
+    phi: Nurbs
+    end: int
+    lo: float
+    hi: float
+    reverse: bool
+    before: float
+    after: float
+
+    def section(self):
+        """The section parameter of the cone at s, a scalar cubic B-spline (affine in phi)."""
+        poles = self.phi.poles[:, 0]
+        x = self.hi - poles * (self.hi - self.lo) if self.reverse else self.lo + poles * (self.hi - self.lo)
+        return Nurbs(self.phi.degree, self.phi.knots.copy(), x[:, None])
+
+
+#: a bridge joins its arcs at equal shares of their lengths (VII.3.2.2's armature) where equal
+#: parameters are farther apart than this share of their lengths (sections of one shape are not)
+MATCH = 0.02
+#: the shares a pace must bring the arcs to (more steps of the pace in each of the section's
+#: spans until they are: the Y of a squircle, a bean and a trefoil, 8.2 % apart at equal
+#: parameters, ends 0.14 to 0.59 % apart with one step)
+PACE_TARGET = 0.015
+#: an arc of a degree above this is not walked at a pace: composed with the cubic pace it would
+#: be of degree 3 x 6 and more, whose collocation loses digits (a quintic's, degree 15: its
+#: derivative 1e-5 off at the bridge's corners); both arcs so (circles, ellipses: the sections
+#: the cone approximates, quintic) keep the parametric correspondence
+PACED_DEGREE = 3
 
 
 def _two_periods(row):
@@ -452,22 +494,30 @@ def junction_crossings(junction, neighbours=()):
 def y_junction(ends, node=None, where="the junction", neighbours=None):
     """:func:`y_junction_at` at the first of TILTS whose patches are clear of each other and of
     ``neighbours`` (the cones' patches ending at the node; None: the first tilt, unchecked);
-    raises :class:`ValidityError` naming the node when none is."""
+    raises :class:`ValidityError` naming the node when none is. The bridges whose arcs are far
+    from corresponding by length are walked at a pace (VII.3.2.2) first; where no tilt makes
+    that junction sound (a crowded node: the cube node of six shapes), the parametric
+    correspondence is kept (``Junction.paces`` all None)."""
     if neighbours is None:
         return y_junction_at(ends, node, where)
     node = np.mean([e.center for e in ends], axis=0) if node is None else np.asarray(node, float)
     last = None
-    for tilt in TILTS:
-        try:
-            junction = y_junction_at(ends, node, where, tilt)
-        except ValidityError as err:
-            last = err
-            continue
-        count = junction_crossings(junction, neighbours)
-        if not count:
-            junction.tilt = tilt
-            return junction
-        last = None
+    for paced in (True, False):
+        unpaced = False  # a junction built without any pace: the next round would build it again
+        for tilt in TILTS:
+            try:
+                junction = y_junction_at(ends, node, where, tilt, paced)
+            except ValidityError as err:
+                last = err
+                continue
+            unpaced = unpaced or not any(p is not None for p in junction.paces or [])
+            count = junction_crossings(junction, neighbours)
+            if not count:
+                junction.tilt = tilt
+                return junction
+            last = None
+        if unpaced:
+            break
     if last is not None:
         raise last
     raise ValidityError(
@@ -629,12 +679,12 @@ def _parts(ends, faces, label):
             cross2, _ = _two_periods(e.cross)
             lo, hi = (x0, x0 + forward) if not reverse else (x1, x1 + period - forward)
             curves = tuple(_unit_domain(splines.piece(c, lo, hi), reverse) for c in (row2, cross2))
-            parts.append((curves[0], curves[1], (x0, x1)))
+            parts.append((curves[0], curves[1], (x0, x1), (lo, hi, reverse)))
         out[k, j] = (f0, f1, parts[0], parts[1])
     return out
 
 
-def y_junction_at(ends, node=None, where="the junction", tilt=None):
+def y_junction_at(ends, node=None, where="the junction", tilt=None, paced=True):
     """The general junction of k :class:`JunctionEnd` s (any directions, any sections round
     their branches, each end with ``cross2``): the holes are the faces of the hull of the
     branches' directions (:func:`junction_faces`; three branches: the two faces of the plane of
@@ -659,12 +709,26 @@ def y_junction_at(ends, node=None, where="the junction", tilt=None):
             raise ValueError("the general junction needs each cone's second derivative at its limit section")
     faces = junction_faces(ends)
     parts = _parts(ends, faces, label)
-    bridges, pairs, sides = [], [], {}
+    bridges, pairs, sides, paces = [], [], {}, []
     one = np.array([0.0, 1.0])
-    for (k, j), (f0, f1, (a, a_cross, xa), (b, b_cross, xb)) in parts.items():
+    for (k, j), (f0, f1, (a, a_cross, xa, arc_a), (b, b_cross, xb, arc_b)) in parts.items():
         a_cross = _reversed_field(a_cross)
+        # the Hermite lengths of the arcs as they are: a pace leaves them (and so the corners)
         la = bridge_module.default_scale(a, b, a_cross)
         lb = bridge_module.default_scale(a, b, b_cross)
+        pace = None
+        if paced and min(a.degree, b.degree) <= PACED_DEGREE and correspond.mismatch(a, b) > MATCH:
+            # VII.3.2.2: the arcs joined at equal shares of length, the one of the lower degree
+            # walked at the other's pace (composed: degree 3 x 3)
+            if b.degree <= a.degree:
+                phi, before, after = correspond.pace(a, b, PACE_TARGET)
+                b, b_cross = correspond.compose(b, phi), correspond.compose(b_cross, phi)
+                pace = Pace(phi, j, *(float(x) for x in arc_b[:2]), bool(arc_b[2]), before, after)
+            else:
+                phi, before, after = correspond.pace(b, a, PACE_TARGET)
+                a, a_cross = correspond.compose(a, phi), correspond.compose(a_cross, phi)
+                pace = Pace(phi, k, *(float(x) for x in arc_a[:2]), bool(arc_a[2]), before, after)
+        paces.append(pace)
         da, db = splines.derivative(a)(one), splines.derivative(b)(one)
         ax, bx = a_cross(one), b_cross(one)
         ma = [_tilt(ax[0], da[0], tilt), -_tilt(ax[1], -da[1], tilt)]
@@ -689,4 +753,4 @@ def y_junction_at(ends, node=None, where="the junction", tilt=None):
         except fill_module.FillError as err:
             raise ValidityError("%s cannot be closed: its %s%s: %s" % (label, name, " hole" if names else "", err))
         holes.append(curves)
-    return Junction(bridges, pairs, holes, faces[0][1], fills, TILT if tilt is None else tilt, faces)
+    return Junction(bridges, pairs, holes, faces[0][1], fills, TILT if tilt is None else tilt, faces, paces)

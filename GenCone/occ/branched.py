@@ -396,6 +396,7 @@ def branched_shape(branches, section, tolerance=1e-3, profiles=None, limit_dista
     limits, shares = _limits(tree, runs, end_radii, limit_distance, names)
     _require_apart(tree, runs, limits, radii, names)
     faces, cones, ray_cones, ends_of = [], [], [], {n.index: [] for n in tree.junctions}
+    owner_of = {n.index: [] for n in tree.junctions}  # (branch, end) of each of a node's JunctionEnds
     end_patches = {n.index: [] for n in tree.junctions}
     for b, run in zip(tree.branches, runs):
         s0 = limits.get(b.nodes[0], 0.0)
@@ -447,10 +448,11 @@ def branched_shape(branches, section, tolerance=1e-3, profiles=None, limit_dista
                 cross = Nurbs(cross.degree, cross.knots, -cross.poles)
                 tangent = -tangent
             ends_of[b.nodes[at]].append(JunctionEnd(row, cross, center, tangent, cross2))
+            owner_of[b.nodes[at]].append((b.index, at))
         cones.append(geometry)
         ray_cones.append((spec, (b.nodes[0] not in limits, b.nodes[1] not in limits)))
-        faces += cone_shape(geometry, solid=False).Faces
     junctions = {}
+    paced = {}  # (branch, end): the section parameters of the arcs its junction's bridges walk at a pace
     for node in tree.junctions:
         if planar:
             junction = planar_y_junction(ends_of[node.index], normal, node.point, node.kind == "tangent")
@@ -463,11 +465,17 @@ def branched_shape(branches, section, tolerance=1e-3, profiles=None, limit_dista
         else:
             junction = y_junction(ends_of[node.index], node.point, neighbours=end_patches[node.index])
         junctions[node.index] = junction
+        for pace in junction.paces or []:
+            if pace is not None:
+                paced.setdefault(owner_of[node.index][pace.end], []).append(pace.section())
         faces += [_bridge_face(*b) for b in junction.bridges]
         if junction.fills is None:
             faces += [_hole_face(h) for h in junction.holes]
         else:
             faces += [_quad_face(q) for f in junction.fills for q in f.quads]
+    for b, geometry in zip(tree.branches, cones):
+        ends = {at: paced[b.index, at] for at in (0, 1) if (b.index, at) in paced}
+        faces += cone_shape(geometry, solid=False, paced=ends).Faces
     shell, count = _sewn_shell(faces)
     if shell is None:
         raise ValidityError("GenCone defect: the branched cone's %d faces did not sew into one shell (%d pieces)"

@@ -212,8 +212,65 @@ def refine_apex(surface, end):
     surface.insertVKnot(v, 1, 0.0)
 
 
-def _faces(surface, along=1):
-    return [surface.toShape(*r) for r in face_ranges(surface, along)]
+def _faces(surface, along=1, paced=None):
+    """The faces of ``surface`` (:func:`face_ranges`); ``paced``: {end (0: its first v, 1: its
+    last): [section parameter x(s) of each arc there walked at a pace]} (see :func:`_paced_end`)."""
+    faces = []
+    v_lo, v_hi = surface.bounds()[2:]
+    for r in face_ranges(surface, along):
+        ends = [end for end, v in ((0, r[2] == v_lo), (1, r[3] == v_hi)) if v and paced and paced.get(end)]
+        if ends:
+            faces += _paced_end(surface, r, ends[0], paced[ends[0]])
+        else:
+            faces.append(surface.toShape(*r))
+    return faces
+
+
+def _paced_end(surface, ranges, end, arcs):
+    """The face ``ranges`` (u0, u1, v0, v1) of a u-periodic ``surface`` ending at a junction
+    (``end``: at v0 or v1) where the bridges walk some arcs of its end iso-line at a pace (the
+    junction without parametric correspondence, GenCone.core.g1.correspond): the bridge's edge
+    is the arc at the pace, parametrized by the bridge's s, so this face holds it by the pcurve
+    (x(s), v_end), x (``arcs``: scalar Nurbs of s on [0, 1], one per such arc) a polynomial: the
+    edge is exact on both faces and the sewing has nothing to approximate (as one face's iso-line
+    it would not be: sewing made a pcurve within 2e-6 mm, which OCC's boolean check refused).
+    The face is cut across at the arcs' ends; the pieces without an arc are trimmed as usual."""
+    from ..core.g1.correspond import inverse
+
+    u0, u1, v0, v1 = ranges
+    period = surface.bounds()[1] - surface.bounds()[0]
+    v_end, v_far = (v0, v1) if end == 0 else (v1, v0)
+    pieces = []  # (x(s) shifted by whole periods, lo, hi) of each arc inside [u0, u1]
+    for x in arcs:
+        a, b = sorted(float(t) for t in x(np.array([0.0, 1.0]))[:, 0])
+        for k in (-1, 0, 1):
+            lo, hi = max(a + k * period, u0), min(b + k * period, u1)
+            if hi - lo > 1e-12 * period:
+                pieces.append((x, k * period, lo, hi))
+    cuts = sorted({u0, u1} | {c for _, _, lo, hi in pieces for c in (lo, hi)})
+    faces = []
+    for c, d in zip(cuts[:-1], cuts[1:]):
+        inside = [q for q in pieces if q[2] <= c + 1e-12 * period and d <= q[3] + 1e-12 * period]
+        if not inside:
+            faces.append(surface.toShape(c, d, v0, v1))
+            continue
+        x, shift, _, _ = inside[0]
+        first, last = x(np.array([0.0, 1.0]))[:, 0]
+        rising = last > first
+        # s where x(s) + shift = c and = d (x monotone: its pace is)
+        phi = x if rising else type(x)(x.degree, x.knots, -x.poles)
+        s_c, s_d = inverse(phi, np.array([c - shift, d - shift]) * (1.0 if rising else -1.0))
+        pcurve = Part.Geom2d.BSplineCurve2d()
+        knots, mults = knots_and_mults(x.knots)
+        pcurve.buildFromPolesMultsKnots([FreeCAD.Base.Vector2d(float(u) + shift, v_end) for u in x.poles[:, 0]],
+                                        mults, knots, False, x.degree)
+        s_a, s_b = sorted((float(s_c), float(s_d)))
+        edges = [pcurve.toShape(surface, s_a, s_b)]
+        for (pa, pb) in (((c, v_end), (c, v_far)), ((c, v_far), (d, v_far)), ((d, v_far), (d, v_end))):
+            line = Part.Geom2d.Line2dSegment(FreeCAD.Base.Vector2d(*pa), FreeCAD.Base.Vector2d(*pb))
+            edges.append(line.toShape(surface))
+        faces.append(Part.Face(surface, Part.Wire(edges)))
+    return faces
 
 
 def _cap(surfaces, v_value):
@@ -347,11 +404,14 @@ def _single_tube_shape(geometry, solid):
     return oriented_solid(shell, geometry, lateral=cut[0]) if solid else shell
 
 
-def cone_shape(geometry, solid=True):
+def cone_shape(geometry, solid=True, paced=None):
     """The Part shape of ``geometry`` (a :class:`ConeGeometry`): a Solid when the cone closes
-    (caps, points or a ring) and ``solid``, else a Shell or a single Face."""
-    if len(geometry.patches) == 1 and geometry.patches[0].v_periodic and not geometry.patches[0].u_periodic \
-            and geometry.start_cap == geometry.end_cap == "planar" and not geometry.cap_patches:
+    (caps, points or a ring) and ``solid``, else a Shell or a single Face. ``paced``: {end (0 at
+    the start, 1 at the end): section parameters x(s) of the arcs a junction's bridges walk at a
+    pace there} (:func:`_paced_end`; a branched cone's)."""
+    if not paced and len(geometry.patches) == 1 and geometry.patches[0].v_periodic \
+            and not geometry.patches[0].u_periodic and geometry.start_cap == geometry.end_cap == "planar" \
+            and not geometry.cap_patches:
         try:
             shape = _single_tube_shape(geometry, solid)
         except (AttributeError, IndexError, Part.OCCError):  # an edge OCC made otherwise: sew as below
@@ -364,7 +424,14 @@ def cone_shape(geometry, solid=True):
             refine_apex(surface, 0)
         if geometry.end_cap == "point" and patch.u_range == geometry.segments[-1]:
             refine_apex(surface, 1)
-    faces = [f for s, p in zip(surfaces, geometry.patches) for f in _faces(s, mesh_pieces(p))]
+    faces = []
+    for surface, patch in zip(surfaces, geometry.patches):
+        ends = {}
+        if paced and patch.u_range == geometry.segments[0]:
+            ends[0] = paced.get(0)
+        if paced and patch.u_range == geometry.segments[-1]:
+            ends[1] = paced.get(1)
+        faces += _faces(surface, mesh_pieces(patch), ends)
     faces += [f for s in (patch_surface(p) for p in geometry.cap_patches) for f in _faces(s)]
     for cap, segment, end in ((geometry.start_cap, geometry.segments[0], 0),
                               (geometry.end_cap, geometry.segments[-1], 1)):

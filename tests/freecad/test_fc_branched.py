@@ -14,7 +14,10 @@ import Mesh  # noqa: F401  (MeshPart needs it loaded)
 import MeshPart
 import Part
 
+import numpy as np
+
 import GenCone
+from GenCone.occ.build import knots_and_mults
 from GenCone.core.errors import GenConeError, TrajectoryError, ValidityError
 from GenCone.occ.branched import branched_shape
 from GenCone.occ.guard import occ_problems
@@ -582,15 +585,66 @@ def test_junctions_of_sections_of_different_shapes(name):
     """Sections drawn as closed splines (periodic B-splines: a squircle, a bean, a trefoil-like
     blob) beside circles: each limit section is cut at its own extremes along the holes' normals,
     whatever its shape, and the junction is as sound as with circles. FreeCAD's interpolated
-    closed spline (C1 where it closes) is first interpolated within the tolerance."""
+    closed spline (C1 where it closes) is first interpolated within the tolerance. The bridges
+    between arcs of different shapes join them at equal shares of length (VII.3.2.2, the next
+    test): their faces are of degree 9 along the section, and on the Y OCC's mesher folds one
+    pair of triangles of one of them at deflections 0.004 and 0.005 mm only (none at 0.1 to
+    0.007 mm, none at 0.003 to 0.002 mm, the surface smooth there): FreeCAD's mesh kernel judges
+    the meshes at 0.01 and 0.0025 mm."""
     make, sections = SHAPED[name]
     solid, report = branched_shape(make(), sections(shapes()), tolerance=1e-4)
     assert solid.isValid() and not occ_problems(solid)
     found = seams.seam_angles(solid, samples=100)
     smooth = [s.angle for s in found if s.angle < 1.0]
     gap = seams.gap_of(solid, found)
-    mesh = MeshPart.meshFromShape(Shape=solid, LinearDeflection=0.005)
+    meshes = [MeshPart.meshFromShape(Shape=solid, LinearDeflection=d) for d in (0.01, 0.0025)]
     print("%s: %d faces, smooth seams max %.3g rad, gap %.3g mm, volume %.6f (mesh %.6f)" % (
-        name, len(solid.Faces), max(smooth), gap, solid.Volume, mesh.Volume))
+        name, len(solid.Faces), max(smooth), gap, solid.Volume, meshes[1].Volume))
     assert max(smooth) < 1e-9 and gap < 1e-7
-    assert not mesh.hasSelfIntersections() and abs(mesh.Volume - solid.Volume) < 2e-3 * solid.Volume
+    assert not any(m.hasSelfIntersections() for m in meshes)
+    assert abs(meshes[1].Volume - solid.Volume) < 2e-3 * solid.Volume
+
+
+def _edge_share(edge, point):
+    """The share of ``edge``'s length from its start to its point nearest ``point`` (OCC alone)."""
+    curve = edge.Curve
+    t = curve.parameter(point)
+    t = min(max(t, edge.FirstParameter), edge.LastParameter)
+    return curve.length(edge.FirstParameter, t) / curve.length(edge.FirstParameter, edge.LastParameter)
+
+
+@pytest.mark.parametrize("name, paced", [("Y of three shapes", 3), ("4-way cross of four shapes", 4),
+                                         ("cube node of six shapes", 0)])
+def test_bridges_join_arcs_of_different_shapes_at_equal_shares_of_length(name, paced):
+    """The junction without parametric correspondence (VII.3.2.2): a bridge whose two arcs are
+    more than 2 % of their lengths apart at equal parameters (MATCH) walks one of them at the
+    other's pace, so that the bridge's curves across (its armature) join points at equal shares
+    of the arcs' lengths. Measured with OCC on the built bridge faces: each curve across, at 41
+    places along the bridge, from its end on one arc to its end on the other, the share of each
+    arc's length (Curve.parameter, Curve.length) at those ends. The crowded cube node cannot
+    be closed with paced bridges (they run into each other): it keeps the parametric
+    correspondence."""
+    make, sections = SHAPED[name]
+    solid, report = branched_shape(make(), sections(shapes()), tolerance=1e-4)
+    (junction,) = report["junctions"].values()
+    paces = [p for p in junction.paces if p is not None]
+    assert len(paces) == paced
+    worst_before = max((p.before for p in paces), default=0.0)
+    worst_after = 0.0
+    for (degree, knots, poles), pace in zip(junction.bridges, junction.paces):
+        if pace is None:
+            continue
+        order = np.asarray(poles).shape[1]
+        k, m = knots_and_mults(knots)
+        surface = Part.BSplineSurface()
+        surface.buildFromPolesMultsKnots(np.asarray(poles).tolist(), m, [order, order], k, [0.0, 1.0], False, False,
+                                         degree, order - 1)
+        arcs = [surface.vIso(0.0).toShape(), surface.vIso(1.0).toShape()]  # the bridge's sides on the arcs
+        for s in np.linspace(0.0, 1.0, 41):
+            ends = [surface.value(float(s), 0.0), surface.value(float(s), 1.0)]
+            shares = [_edge_share(arc, p) for arc, p in zip(arcs, ends)]
+            worst_after = max(worst_after, abs(shares[0] - shares[1]))
+    print("\n[armature] %s: %d bridges paced, shares of length apart by up to %.3g at equal parameters, %.3g "
+          "across the built bridges" % (name, len(paces), worst_before, worst_after))
+    if paced:
+        assert worst_before > 0.04 and worst_after < 0.01

@@ -8,8 +8,8 @@ sections differ in shape those are not equal shares of their *lengths*.
 * :func:`mismatch`: how far equal parameters are from equal shares of length (the largest
   difference of shares);
 * :func:`pace`: a pace phi, a monotone clamped cubic B-spline from the first arc's domain onto
-  the second's, such that b(phi(s)) lies at a's share of length at s (least squares on a few
-  spans, more until the shares agree to ``target``);
+  the second's, such that b(phi(s)) lies at a's share of length at s (interpolated where b's
+  knots and steps between them fall, more steps until the shares agree to ``target``);
 * :func:`compose`: b o phi exactly, a polynomial B-spline of degree p q on the knots that keep
   the continuity of both (collocation in that space, as the junction algebra of
   :mod:`GenCone.core.g1.splines` does): the same arc, walked at the first one's pace. Its cross
@@ -30,6 +30,11 @@ from . import splines
 LENGTH_POINTS = 12
 #: points per span of the pace where the shares are compared
 SHARE_SAMPLES = 24
+#: breakpoints of a composite closer than this share of its domain are one (see :func:`compose`)
+MERGE = 1e-6
+#: a pace's knot within this share of the first arc's shortest span from one of its knots is
+#: moved onto it (see :func:`pace`)
+SNAP = 0.02
 
 
 def _spans(curve):
@@ -100,41 +105,67 @@ def _check_arc(curve, name):
         raise ValueError("the %s arc must be a clamped polynomial B-spline (split closed sections first)" % name)
 
 
-def pace(a, b, target=1e-3, most=32):
+def pace(a, b, target=1e-3, most=8):
     """(phi, before, after): the pace phi (a scalar clamped cubic B-spline on a's domain, from
     b's start to its end, increasing) at which ``b`` is walked so that b(phi(s)) lies at the same
     share of its length as a(s) of a's; ``before`` and ``after`` the largest difference of shares
-    at equal parameters and at the pace. Spans are doubled from 2 until ``after`` <= ``target``
-    or ``most`` spans; a pace whose poles would not increase is refused (ValueError): the arcs
-    then differ too much along their lengths for one cubic pace."""
+    at equal parameters and at the pace.
+
+    phi interpolates the correspondence at the parameters s_i whose share of a's length is the
+    share of b's at its knots and at ``sub`` equal steps inside each of b's knot spans (1, 2, 4
+    ... up to ``most``, until ``after`` <= ``target``), with its own knots at those s_i: b o phi
+    then breaks only where phi does (:func:`compose`), in spans as long as b's own, and no
+    knot of phi falls next to one of b's (a tiny span there makes the composite's collocation
+    ill-conditioned). At the ends phi takes the correspondence's slope (a bridge's corners then
+    keep their geometry: its tangent plane and second fundamental form there do not depend on
+    how fast its side is walked, and the hole fills, which read them, close; a pace held to the
+    linear map at the ends instead had to catch up within one span and folded the Y's bridges).
+    A pace that does not increase is refused (ValueError)."""
     _check_arc(a, "first")
     _check_arc(b, "second")
     a0, a1 = a.domain
     b0, b1 = b.domain
     table_a, table_b = length_table(a), length_table(b)
     before = mismatch(a, b)
+    knots_b = _spans(b)
     best = None
-    spans = 2
+    sub = 1
     while True:
-        knots = np.concatenate([[a0] * 4, np.linspace(a0, a1, spans + 1)[1:-1], [a1] * 4])
-        s = np.linspace(a0, a1, SHARE_SAMPLES * spans + 1)
-        goal = _at_shares(b, shares(a, s, table_a), table_b)
-        goal[0], goal[-1] = b0, b1
-        basis = evaluate_poles(knots, 3, np.eye(spans + 3), s)[0]
-        inner = basis[:, 1:-1]
-        rhs = goal - basis[:, 0] * b0 - basis[:, -1] * b1
-        solved = np.linalg.lstsq(inner, rhs, rcond=None)[0]
-        poles = np.concatenate([[b0], solved, [b1]])
-        if np.all(np.diff(poles) > 0):
-            phi = Nurbs(3, knots, poles[:, None])
-            check = np.linspace(a0, a1, SHARE_SAMPLES * spans * 2 + 1)
+        beta = np.concatenate([np.linspace(x, y, sub + 1)[:-1] for x, y in zip(knots_b[:-1], knots_b[1:])] + [[b1]])
+        at = _at_shares(a, shares(b, beta, table_b), table_a)
+        at[0], at[-1] = a0, a1
+        # onto a's own knots where they fall next to them: the bridge's space unites both arcs'
+        # knots, and two 1e-9 apart (the Y of three shapes' middle) leave a span of 1e-9
+        knots_a = _spans(a)
+        near = np.argmin(np.abs(at[:, None] - knots_a[None, :]), axis=1)
+        gap = np.abs(at - knots_a[near])
+        span = np.min(np.diff(knots_a))
+        at = np.where(gap <= SNAP * span, knots_a[near], at)
+        if np.any(np.diff(at) <= 1e-9 * (a1 - a0)):
+            raise ValueError("no increasing pace walks the second arc at the first one's shares of length")
+        knots = np.concatenate([[a0] * 4, at[1:-1], [a1] * 4])
+        n = len(knots) - 4
+        basis = evaluate_poles(knots, 3, np.eye(n), at)[0]
+        ends = evaluate_poles(knots, 3, np.eye(n), np.array([a0, a1]), 1)  # (2, 2, n)
+        # the correspondence's slope at the ends: b's share grows as fast as a's
+        speeds = [np.linalg.norm(c.evaluate(np.array(c.domain), 1)[1], axis=-1) / t[1][-1]
+                  for c, t in ((a, table_a), (b, table_b))]
+        rows = [ends[1, 0], ends[1, 1]]
+        values = list(speeds[0] / speeds[1])
+        system = np.vstack([basis, np.array(rows)])
+        poles = np.linalg.solve(system, np.concatenate([beta, values]))
+        phi = Nurbs(3, knots, poles[:, None])
+        check = np.linspace(a0, a1, SHARE_SAMPLES * (len(at) - 1) + 1)
+        slope = phi.evaluate(check, 1)[1][:, 0]
+        if np.all(slope > 0):
             after = float(np.max(np.abs(shares(b, phi(check)[:, 0], table_b) - shares(a, check, table_a))))
-            best = (phi, before, after)
+            if best is None or after < best[2]:
+                best = (phi, before, after)
             if after <= target:
                 return best
-        if spans * 2 > most:
+        if sub * 2 > most:
             break
-        spans *= 2
+        sub *= 2
     if best is None:
         raise ValueError("no increasing cubic pace walks the second arc at the first one's shares of length "
                          "(their shares differ by up to %.3g)" % before)
@@ -172,9 +203,13 @@ def compose(curve, phi):
     found = {}
 
     def note(s, continuity):
+        # a breakpoint within MERGE of one noted already is that one (phi's knots come first: a
+        # pace puts them where b's knots fall, and a second knot next to the first would leave
+        # a tiny span, whose collocation loses digits; the composite then misses the true break
+        # by b's third derivative's jump times (1e-6)^3 at most)
         key = round(float(s), 12)
         for k in found:
-            if abs(k - key) <= 1e-10 * max(1.0, abs(key)):
+            if abs(k - key) <= MERGE * (hi - lo):
                 found[k] = min(found[k], continuity)
                 return
         found[key] = continuity

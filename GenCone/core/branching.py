@@ -145,6 +145,17 @@ PACE_TARGET = 0.015
 PACED_DEGREE = 3
 
 
+def coons_factor(a_cross, b_cross, samples=33):
+    """The median over the bridge of 1 / cos^2(theta / 4), theta the angle between the cross
+    fields at both ends of its curve across (from A towards B at each end): the ratio of Coons'
+    tangent length for a circular arc, chord / cos^2(theta / 4), to the chord."""
+    t = np.linspace(0.0, 1.0, samples)
+    u, v = a_cross(t), b_cross(t)
+    cos = np.sum(u * v, axis=1) / np.maximum(np.linalg.norm(u, axis=1) * np.linalg.norm(v, axis=1), 1e-300)
+    theta = np.arccos(np.clip(cos, -1.0, 1.0))
+    return float(np.median(1.0 / np.cos(0.25 * theta) ** 2))
+
+
 def _two_periods(row):
     """A closed B-spline stored unwrapped over one period, written over two (so that any arc of
     it is inside the domain)."""
@@ -728,6 +739,11 @@ def y_junction_at(ends, node=None, where="the junction", tilt=None, paced=True):
                 phi, before, after = correspond.pace(b, a, PACE_TARGET)
                 a, a_cross = correspond.compose(a, phi), correspond.compose(a_cross, phi)
                 pace = Pace(phi, k, *(float(x) for x in arc_a[:2]), bool(arc_a[2]), before, after)
+            # the armature's tangent lengths by Coons' criterion for 2D arcs (VII.3.2.2, [COON 87]):
+            # a cubic whose end tangents turn by theta is closest to the circular arc through its
+            # ends with tangents of chord / cos^2(theta / 4) (chord x 1 for a straight armature)
+            coons = coons_factor(a_cross, b_cross)
+            la, lb = la * coons, lb * coons
         paces.append(pace)
         da, db = splines.derivative(a)(one), splines.derivative(b)(one)
         ax, bx = a_cross(one), b_cross(one)

@@ -86,3 +86,27 @@ def test_arcs_that_are_not_clamped_polynomials_are_refused():
     with pytest.raises(ValueError, match="clamped polynomial"):
         correspond.pace(closed, EVEN)
 
+
+
+@pytest.mark.parametrize("degrees", [30.0, 90.0, 150.0])
+def test_coons_lengths_put_the_armatures_middle_on_the_circular_arc(degrees):
+    """VII.3.2.2's armature takes Coons' tangent lengths: the cubic from P0 to P1 whose end
+    tangents turn by theta, with tangents of chord x coons_factor, passes through the middle of
+    the circular arc with those ends and tangents (closed form: its radius, R = chord / (2
+    sin(theta / 2))), which the chord alone (factor 1) misses."""
+    from GenCone.core.branching import coons_factor
+
+    theta = np.radians(degrees)
+    R = 7.0
+    p0, p1 = R * np.array([np.cos(-theta / 2), np.sin(-theta / 2), 0]), R * np.array([np.cos(theta / 2), np.sin(theta / 2), 0])
+    t0 = np.array([-np.sin(-theta / 2), np.cos(-theta / 2), 0.0])
+    t1 = np.array([-np.sin(theta / 2), np.cos(theta / 2), 0.0])
+    field = lambda v: Nurbs(1, [0, 0, 1, 1], [v * 2.0, v * 2.0])  # constant cross fields of length 2
+    factor = coons_factor(field(t0), field(t1))
+    chord = np.linalg.norm(p1 - p0)
+
+    def middle(length):
+        return 0.5 * (p0 + p1) + 0.125 * length * (t0 - t1)  # the cubic Hermite at t = 1/2
+
+    assert np.linalg.norm(middle(chord * factor)) == pytest.approx(R, rel=1e-12)
+    assert abs(np.linalg.norm(middle(chord)) - R) > 1e-4 * R

@@ -140,8 +140,9 @@ MATCH = 0.02
 PACE_TARGET = 0.015
 #: an arc of a degree above this is not walked at a pace: composed with the cubic pace it would
 #: be of degree 3 x 6 and more, whose collocation loses digits (a quintic's, degree 15: its
-#: derivative 1e-5 off at the bridge's corners); both arcs so (circles, ellipses: the sections
-#: the cone approximates, quintic) keep the parametric correspondence
+#: derivative 1e-5 off at the bridge's corners). Two such arcs keep the parametric
+#: correspondence and need no other: the sections the cone approximates (circles, ellipses,
+#: interpolated splines) are quintics by arc length (a Y of two ellipses and a circle: 4e-7)
 PACED_DEGREE = 3
 
 

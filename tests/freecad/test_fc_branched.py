@@ -577,6 +577,9 @@ SHAPED = {
     # and OCC's boolean check takes 20-30 s on them, the reason for an ellipse through 8 points)
     "Y, one interpolated ellipse": (lambda: star([180, 60, -60]), lambda s: closed_spline(
         lambda a: (3 * math.cos(a), 2 * math.sin(a)), count=8, interpolated=True)),
+    "Y of two ellipses and a circle": (lambda: star([180, 60, -60]), lambda s: [
+        Part.Ellipse(V(0, 0, 0), 3.0, 1.5).toShape(), Part.Ellipse(V(0, 0, 0), 2.5, 2.0).toShape(),
+        Part.makeCircle(2.2)]),
 }
 
 
@@ -614,7 +617,7 @@ def _edge_share(edge, point):
 
 
 @pytest.mark.parametrize("name, paced", [("Y of three shapes", 3), ("4-way cross of four shapes", 4),
-                                         ("cube node of six shapes", 0)])
+                                         ("cube node of six shapes", 0), ("Y of two ellipses and a circle", 0)])
 def test_bridges_join_arcs_of_different_shapes_at_equal_shares_of_length(name, paced):
     """The junction without parametric correspondence (VII.3.2.2): a bridge whose two arcs are
     more than 2 % of their lengths apart at equal parameters (MATCH) walks one of them at the
@@ -623,17 +626,16 @@ def test_bridges_join_arcs_of_different_shapes_at_equal_shares_of_length(name, p
     places along the bridge, from its end on one arc to its end on the other, the share of each
     arc's length (Curve.parameter, Curve.length) at those ends. The crowded cube node cannot
     be closed with paced bridges (they run into each other): it keeps the parametric
-    correspondence."""
+    correspondence. Sections GenCone approximates (ellipses, circles) are quintics by arc
+    length: their bridges correspond by length without a pace."""
     make, sections = SHAPED[name]
     solid, report = branched_shape(make(), sections(shapes()), tolerance=1e-4)
     (junction,) = report["junctions"].values()
     paces = [p for p in junction.paces if p is not None]
     assert len(paces) == paced
     worst_before = max((p.before for p in paces), default=0.0)
-    worst_after = 0.0
+    worst_after = worst_plain = 0.0
     for (degree, knots, poles), pace in zip(junction.bridges, junction.paces):
-        if pace is None:
-            continue
         order = np.asarray(poles).shape[1]
         k, m = knots_and_mults(knots)
         surface = Part.BSplineSurface()
@@ -643,8 +645,14 @@ def test_bridges_join_arcs_of_different_shapes_at_equal_shares_of_length(name, p
         for s in np.linspace(0.0, 1.0, 41):
             ends = [surface.value(float(s), 0.0), surface.value(float(s), 1.0)]
             shares = [_edge_share(arc, p) for arc, p in zip(arcs, ends)]
-            worst_after = max(worst_after, abs(shares[0] - shares[1]))
+            if pace is None:
+                worst_plain = max(worst_plain, abs(shares[0] - shares[1]))
+            else:
+                worst_after = max(worst_after, abs(shares[0] - shares[1]))
     print("\n[armature] %s: %d bridges paced, shares of length apart by up to %.3g at equal parameters, %.3g "
-          "across the built bridges" % (name, len(paces), worst_before, worst_after))
+          "across the paced bridges as built, %.3g across the others" % (name, len(paces), worst_before, worst_after,
+                                                                       worst_plain))
     if paced:
         assert worst_before > 0.04 and worst_after < 0.01
+    if "ellipses" in name:
+        assert worst_plain < 1e-5

@@ -245,12 +245,18 @@ def _paced_end(surface, ranges, end, arcs):
         a, b = sorted(float(t) for t in x(np.array([0.0, 1.0]))[:, 0])
         for k in (-1, 0, 1):
             lo, hi = max(a + k * period, u0), min(b + k * period, u1)
-            if hi - lo > 1e-12 * period:
+            if hi - lo > 1e-9 * period:
                 pieces.append((x, k * period, lo, hi))
-    cuts = sorted({u0, u1} | {c for _, _, lo, hi in pieces for c in (lo, hi)})
+    # the cuts, one of each within 1e-9 of the period (an arc ending at the range's end by a
+    # rounding apart would leave a face of no width: FreeCAD 1.0's BRepCheck refuses its wire)
+    cuts = [u0]
+    for c in sorted({c for _, _, lo, hi in pieces for c in (lo, hi)} | {u1}):
+        if c - cuts[-1] > 1e-9 * period:
+            cuts.append(c)
+    cuts[-1] = u1
     faces = []
     for c, d in zip(cuts[:-1], cuts[1:]):
-        inside = [q for q in pieces if q[2] <= c + 1e-12 * period and d <= q[3] + 1e-12 * period]
+        inside = [q for q in pieces if q[2] <= c + 1e-9 * period and d <= q[3] + 1e-9 * period]
         if not inside:
             faces.append(surface.toShape(c, d, v0, v1))
             continue

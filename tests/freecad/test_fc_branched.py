@@ -597,6 +597,9 @@ def test_junctions_of_sections_of_different_shapes(name):
     make, sections = SHAPED[name]
     solid, report = branched_shape(make(), sections(shapes()), tolerance=1e-4)
     assert solid.isValid() and not occ_problems(solid)
+    # no sliver: a paced arc ending a rounding before a face's end made a face of no width there,
+    # which FreeCAD 0.20's BRepCheck passed and 1.0's refuses
+    assert min(f.Area for f in solid.Faces) > 1e-6 * solid.Area
     found = seams.seam_angles(solid, samples=100)
     smooth = [s.angle for s in found if s.angle < 1.0]
     gap = seams.gap_of(solid, found)

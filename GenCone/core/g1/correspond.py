@@ -25,8 +25,9 @@ import numpy as np
 from ..bspline import Nurbs, distinct_knots, evaluate_poles
 from . import splines
 
-#: Gauss-Legendre points per knot span for arc lengths (a quintic's speed is a square root of a
-#: polynomial of degree 8: 12 points give 1e-12 of a span's length on the sections here)
+#: Gauss-Legendre points per knot span for arc lengths (a cubic's speed is the square root of a
+#: quartic: 12 points give a span's length to 1e-14 on a squircle's cubic spans and the tests'
+#: arcs, 4e-3 on random control polygons that nearly fold, far finer than a pace needs)
 LENGTH_POINTS = 12
 #: points per span of the pace where the shares are compared
 SHARE_SAMPLES = 24

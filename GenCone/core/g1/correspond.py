@@ -120,7 +120,8 @@ def pace(a, b, target=1e-3, most=8):
     ill-conditioned). At the ends phi takes the correspondence's slope (a bridge's corners then
     keep their geometry: its tangent plane and second fundamental form there do not depend on
     how fast its side is walked, and the hole fills, which read them, close; a pace held to the
-    linear map at the ends instead had to catch up within one span and folded the Y's bridges).
+    linear map at the ends instead had to catch up within one span, and a bridge of the Y then
+    ran through itself by OCC's check and FreeCAD's mesh, its S_u and S_v 2 degrees apart).
     A pace that does not increase is refused (ValueError)."""
     _check_arc(a, "first")
     _check_arc(b, "second")

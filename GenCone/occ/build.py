@@ -218,65 +218,77 @@ def _faces(surface, along=1, paced=None):
     faces = []
     v_lo, v_hi = surface.bounds()[2:]
     for r in face_ranges(surface, along):
-        ends = [end for end, v in ((0, r[2] == v_lo), (1, r[3] == v_hi)) if v and paced and paced.get(end)]
-        if ends:
-            faces += _paced_end(surface, r, ends[0], paced[ends[0]])
-        else:
-            faces.append(surface.toShape(*r))
+        ends = {end: paced[end] for end, at in ((0, r[2] == v_lo), (1, r[3] == v_hi))
+                if at and paced and paced.get(end)}
+        faces += _paced_end(surface, r, ends) if ends else [surface.toShape(*r)]
     return faces
 
 
-def _paced_end(surface, ranges, end, arcs):
+def _paced_end(surface, ranges, paced):
     """The face ``ranges`` (u0, u1, v0, v1) of a u-periodic ``surface`` ending at a junction
-    (``end``: at v0 or v1) where the bridges walk some arcs of its end iso-line at a pace (the
-    junction without parametric correspondence, GenCone.core.g1.correspond): the bridge's edge
-    is the arc at the pace, parametrized by the bridge's s, so this face holds it by the pcurve
-    (x(s), v_end), x (``arcs``: scalar Nurbs of s on [0, 1], one per such arc) a polynomial: the
-    edge is exact on both faces and the sewing has nothing to approximate (as one face's iso-line
-    it would not be: sewing made a pcurve within 2e-6 mm, which OCC's boolean check refused).
-    The face is cut across at the arcs' ends; the pieces without an arc are trimmed as usual."""
-    from ..core.g1.correspond import inverse
-
+    where the bridges walk some arcs of its end iso-line at a pace (the junction without
+    parametric correspondence, GenCone.core.g1.correspond); ``paced``: {end (0: at v0, 1: at
+    v1): ``arcs``}, both ends when the face runs from one junction to the next. The bridge's
+    edge is the arc at the pace, parametrized by the bridge's s, so this face holds it by the
+    pcurve (x(s), v_end), x (an arc: a scalar Nurbs of s on [0, 1]) a polynomial: the edge is
+    exact on both faces and the sewing has nothing to approximate (as one face's iso-line it
+    would not be: sewing made a pcurve within 2e-6 mm, which OCC's boolean check refused). The
+    face is cut across at the arcs' ends; the pieces without an arc are trimmed as usual."""
     u0, u1, v0, v1 = ranges
     period = surface.bounds()[1] - surface.bounds()[0]
-    v_end, v_far = (v0, v1) if end == 0 else (v1, v0)
-    pieces = []  # (x(s) shifted by whole periods, lo, hi) of each arc inside [u0, u1]
-    for x in arcs:
-        a, b = sorted(float(t) for t in x(np.array([0.0, 1.0]))[:, 0])
-        for k in (-1, 0, 1):
-            lo, hi = max(a + k * period, u0), min(b + k * period, u1)
-            if hi - lo > 1e-9 * period:
-                pieces.append((x, k * period, lo, hi))
+    pieces = {end: [] for end in paced}  # per end: (x(s), shift by whole periods, lo, hi) inside [u0, u1]
+    for end, arcs in paced.items():
+        for x in arcs:
+            a, b = sorted(float(t) for t in x(np.array([0.0, 1.0]))[:, 0])
+            for k in (-1, 0, 1):
+                lo, hi = max(a + k * period, u0), min(b + k * period, u1)
+                if hi - lo > 1e-9 * period:
+                    pieces[end].append((x, k * period, lo, hi))
     # the cuts, one of each within 1e-9 of the period (an arc ending at the range's end by a
     # rounding apart would leave a face of no width: FreeCAD 1.0's BRepCheck refuses its wire)
     cuts = [u0]
-    for c in sorted({c for _, _, lo, hi in pieces for c in (lo, hi)} | {u1}):
+    for c in sorted({c for found in pieces.values() for _, _, lo, hi in found for c in (lo, hi)} | {u1}):
         if c - cuts[-1] > 1e-9 * period:
             cuts.append(c)
     cuts[-1] = u1
     faces = []
     for c, d in zip(cuts[:-1], cuts[1:]):
-        inside = [q for q in pieces if q[2] <= c + 1e-9 * period and d <= q[3] + 1e-9 * period]
-        if not inside:
+        inside = {end: [q for q in found if q[2] <= c + 1e-9 * period and d <= q[3] + 1e-9 * period]
+                  for end, found in pieces.items()}
+        if not any(inside.values()):
             faces.append(surface.toShape(c, d, v0, v1))
             continue
-        x, shift, _, _ = inside[0]
-        first, last = x(np.array([0.0, 1.0]))[:, 0]
-        rising = last > first
-        # s where x(s) + shift = c and = d (x monotone: its pace is)
-        phi = x if rising else type(x)(x.degree, x.knots, -x.poles)
-        s_c, s_d = inverse(phi, np.array([c - shift, d - shift]) * (1.0 if rising else -1.0))
-        pcurve = Part.Geom2d.BSplineCurve2d()
-        knots, mults = knots_and_mults(x.knots)
-        pcurve.buildFromPolesMultsKnots([FreeCAD.Base.Vector2d(float(u) + shift, v_end) for u in x.poles[:, 0]],
-                                        mults, knots, False, x.degree)
-        s_a, s_b = sorted((float(s_c), float(s_d)))
-        edges = [pcurve.toShape(surface, s_a, s_b)]
-        for (pa, pb) in (((c, v_end), (c, v_far)), ((c, v_far), (d, v_far)), ((d, v_far), (d, v_end))):
-            line = Part.Geom2d.Line2dSegment(FreeCAD.Base.Vector2d(*pa), FreeCAD.Base.Vector2d(*pb))
-            edges.append(line.toShape(surface))
+        edges = [_side_edge(surface, c, d, v0, inside.get(0)), _line_edge(surface, (d, v0), (d, v1)),
+                 _side_edge(surface, c, d, v1, inside.get(1)), _line_edge(surface, (c, v1), (c, v0))]
         faces.append(Part.Face(surface, Part.Wire(edges)))
     return faces
+
+
+def _line_edge(surface, a, b):
+    line = Part.Geom2d.Line2dSegment(FreeCAD.Base.Vector2d(*a), FreeCAD.Base.Vector2d(*b))
+    return line.toShape(surface)
+
+
+def _side_edge(surface, c, d, v, pieces):
+    """The edge of a face cut across at u = c and d along its iso-line v: the pcurve (x(s) +
+    shift, v) of the paced arc there (``pieces``: :func:`_paced_end`'s, the arc's first), or the
+    straight line when none is."""
+    from ..core.g1.correspond import inverse
+
+    if not pieces:
+        return _line_edge(surface, (c, v), (d, v))
+    x, shift, _, _ = pieces[0]
+    first, last = x(np.array([0.0, 1.0]))[:, 0]
+    rising = last > first
+    # s where x(s) + shift = c and = d (x monotone: its pace is)
+    phi = x if rising else type(x)(x.degree, x.knots, -x.poles)
+    s_c, s_d = inverse(phi, np.array([c - shift, d - shift]) * (1.0 if rising else -1.0))
+    pcurve = Part.Geom2d.BSplineCurve2d()
+    knots, mults = knots_and_mults(x.knots)
+    pcurve.buildFromPolesMultsKnots([FreeCAD.Base.Vector2d(float(u) + shift, v) for u in x.poles[:, 0]],
+                                    mults, knots, False, x.degree)
+    s_a, s_b = sorted((float(s_c), float(s_d)))
+    return pcurve.toShape(surface, s_a, s_b)
 
 
 def _cap(surfaces, v_value):

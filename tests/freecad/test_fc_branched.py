@@ -659,3 +659,24 @@ def test_bridges_join_arcs_of_different_shapes_at_equal_shares_of_length(name, p
         assert worst_before > 0.04 and worst_after < 0.01
     if "ellipses" in name:
         assert worst_plain < 1e-5
+
+
+def test_a_face_paced_at_both_its_ends():
+    """An H of five shapes: the bar between its two nodes is one straight face from junction to
+    junction, whose bridges are walked at a pace at both its ends, so the face holds a paced
+    pcurve edge at each (as one end only, the other edge left to the sewing, OCC's check refused
+    the solid: BOPAlgo_InvalidCurveOnSurface). OCC's Shape.Volume of it is 2.2e-3 above its
+    mesh's (the paced bridges, degree 9 on twice the knots, as single faces: see the session's
+    note), which is not asserted here."""
+    edges = [Part.makeLine(O, V(30, 0, 0))] + [Part.makeLine(O, V(-15, y, 0)) for y in (20, -20)] + \
+        [Part.makeLine(V(30, 0, 0), V(45, y, 0)) for y in (20, -20)]
+    squircle, bean, trefoil = shapes()
+    solid, report = branched_shape(edges, [squircle, bean, trefoil, bean, trefoil], tolerance=1e-4)
+    bar = [[p for p in j.paces if p is not None] for j in report["junctions"].values()]
+    assert all(bar) and solid.isValid() and not occ_problems(solid)
+    assert min(f.Area for f in solid.Faces) > 1e-6 * solid.Area
+    found = seams.seam_angles(solid, samples=100)
+    smooth = [s.angle for s in found if s.angle < 1.0]
+    gap = seams.gap_of(solid, found)
+    print("\n[paced both ends] H: %d faces, smooth seams max %.3g rad, gap %.3g mm" % (len(solid.Faces), max(smooth), gap))
+    assert max(smooth) < 1e-9 and gap < 1e-7

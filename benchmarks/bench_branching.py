@@ -41,7 +41,7 @@ from GenCone.core.cone import build_cone  # noqa: E402
 from GenCone.core.g1.bridge import patch_end  # noqa: E402
 from GenCone.core.bspline import Nurbs  # noqa: E402
 from GenCone.occ import cone_spec  # noqa: E402
-from GenCone.occ.branched import _bridge_face, _hole_face, _quad_face, branched_shape  # noqa: E402
+from GenCone.occ.branched import _bridge_surface, _hole_face, _quad_face, branched_shape  # noqa: E402
 
 import seams  # noqa: E402
 
@@ -183,7 +183,7 @@ def occ_fill(radii):
         junction = branching.planar_y_junction([e for e, _ in ends], normal)
     else:
         junction = branching.y_junction([e for e, _ in ends])
-    bridges = [_bridge_face(*b) for b in junction.bridges]
+    bridges = [_bridge_surface(*b).toShape() for b in junction.bridges]
     doc = FreeCAD.newDocument("Fill")
     try:
         shell = doc.addObject("Part::Feature", "Bridges")

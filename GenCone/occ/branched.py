@@ -28,7 +28,7 @@ from ..core.g1.splines import piece
 from ..core.path import ArcLength, unit_tangent
 from ..core.tree import branch_tree
 from ..core.validity import require_valid
-from .build import _sewn_shell, cone_shape, knots_and_mults
+from .build import _sewn_shell, cone_shape, face_ranges, knots_and_mults
 from .convert import edge_to_nurbs, planar_local_curves, shape_of
 from .inputs import cone_spec, per_entry
 
@@ -108,19 +108,46 @@ def _plane_normal(pieces, size):
     return normal, off
 
 
-def _bridge_face(degree, knots, poles):
+def _bridge_surface(degree, knots, poles):
     k, m = knots_and_mults(knots)
     order = np.asarray(poles).shape[1]
     surface = Part.BSplineSurface()
     surface.buildFromPolesMultsKnots(np.asarray(poles).tolist(), m, [order, order], k, [0.0, 1.0], False, False,
                                      degree, order - 1)
-    return surface.toShape()
+    return surface
+
+
+def _bridge_faces(bridge):
+    """A bridge's faces, cut along s for OCC's mass integration (build.face_ranges), each on its
+    own piece of the surface (Surface.segment: nothing moves), and the s of the cuts inside.
+
+    Cut at every knot where the bridge is only C1: a paced bridge (degree 9, knots of
+    multiplicity 8) and the bridges between arcs of different knots (a cubic's double knots, a
+    quintic's quadruple ones, the cube node of six shapes). OCC's one Gauss rule over C1 joins
+    converges slowly: an H of five shapes, each paced bridge one face, had its Shape.Volume
+    2.1e-3 high; cut to 12 spans a face and raised across to 48 points, 5.9e-5; 5 spans and 61
+    points, 1e-6; the cube node's unpaced bridges as single faces 2.8e-6. Over one span the
+    rule is exact: OCC takes 2 (degree + 1) points along a segment's one span (20 for degree 9)
+    and 12 across, for an integrand of degree 26 by 14 (3e-8 on the Y of three shapes, 5e-8 on
+    the H). Bridges of circles (quintics, C3 at their double knots) stay whole: a random tree of
+    them is exact to 1.5e-9, and cut at every knot they left slivers of 1e-4 mm^2, whose mesh
+    crossed itself. Segments, not trimmed faces of the whole surface: OCC's boolean check took
+    more than 300 s on the Y's 87 trimmed faces, 6 s on the segments."""
+    surface = _bridge_surface(*bridge)
+    ranges = face_ranges(surface, u_joins=True)
+    faces = []
+    for r in ranges:
+        piece = surface.copy()
+        piece.segment(*r)
+        faces.append(piece.toShape())
+    cuts = sorted({r[0] for r in ranges} | {r[1] for r in ranges})
+    return faces, cuts[1:-1]
 
 
 def _quad_face(poles):
     """A hole fill's quad, a Bezier patch, as a B-spline face (one span each way)."""
     m = np.asarray(poles).shape[0]
-    return _bridge_face(m - 1, np.r_[[0.0] * m, [1.0] * m], poles)
+    return _bridge_surface(m - 1, np.r_[[0.0] * m, [1.0] * m], poles).toShape()
 
 
 def _hole_face(curves):
@@ -465,10 +492,11 @@ def branched_shape(branches, section, tolerance=1e-3, profiles=None, limit_dista
         else:
             junction = y_junction(ends_of[node.index], node.point, neighbours=end_patches[node.index])
         junctions[node.index] = junction
-        for pace in junction.paces or []:
+        for bridge, pace in zip(junction.bridges, junction.paces or [None] * len(junction.bridges)):
+            pieces, splits = _bridge_faces(bridge)
+            faces += pieces
             if pace is not None:
-                paced.setdefault(owner_of[node.index][pace.end], []).append(pace.section())
-        faces += [_bridge_face(*b) for b in junction.bridges]
+                paced.setdefault(owner_of[node.index][pace.end], []).append((pace.section(), splits))
         if junction.fills is None:
             faces += [_hole_face(h) for h in junction.holes]
         else:

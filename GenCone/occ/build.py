@@ -41,6 +41,12 @@ GAUSS_POINTS_MAX = 61
 #: cone, one 61-point rule over a face of n spans: n = 15 (4 points a span) 1e-10 relative, 20
 #: 9e-8, 30 2e-7, 40 8e-6, 56 1e-3 (tests/freecad/test_fc_mass.py).
 POINTS_PER_SPAN = 4
+#: the same across a direction only C2 at its knots (a cubic's simple knots: sections drawn as
+#: cubic splines): one rule over C2 joins converges slower. A cubic periodic B-spline section of
+#: 24 spans along a quarter circle, Shape.Volume against Pappus: 3.1e-5 at 4 points a span (6
+#: spans a face), 2.0e-6 at 12, 8.8e-7 at 16, 2.5e-9 at 30 (2 spans a face); the cube node of
+#: six such shapes 7.6e-6 at 4, 6e-11 at 30 (tests/freecad/test_fc_mass.py, test_fc_branched.py)
+POINTS_PER_C2_SPAN = 30
 #: Sewing tolerance and the tolerance every edge of the shell is limited to (mm): OCC's own
 #: sewing default, far below any Tolerance GenCone is given.
 SEW_TOLERANCE = 1e-6
@@ -98,9 +104,11 @@ def gauss_points(surface):
 
 
 def _cuts(knots, mults, max_spans, at_joins):
-    """Where one direction is cut into faces: (with ``at_joins``) at every interior multiple
-    knot, then into runs of at most ``max_spans`` knot spans of about equal size."""
-    joins = [0] + ([i for i in range(1, len(knots) - 1) if mults[i] > 1] if at_joins else []) + [len(knots) - 1]
+    """Where one direction is cut into faces: at every interior knot of multiplicity
+    ``at_joins`` or more (None: none), then into runs of at most ``max_spans`` knot spans of
+    about equal size."""
+    joins = [0] + ([i for i in range(1, len(knots) - 1) if mults[i] >= at_joins] if at_joins else []) + \
+        [len(knots) - 1]
     cuts = [knots[0]]
     for lo, hi in zip(joins[:-1], joins[1:]):
         count = -(-(hi - lo) // max_spans)
@@ -108,11 +116,11 @@ def _cuts(knots, mults, max_spans, at_joins):
     return cuts
 
 
-def _raise_gauss_points(surface, spans_across):
+def _raise_gauss_points(surface, spans_across, per_span=POINTS_PER_SPAN):
     """Insert knots along v (exact: nothing moves, and simple knots of a cubic or higher degree
-    keep the surface C2) until OCC's rule has POINTS_PER_SPAN points for each of the
+    keep the surface C2) until OCC's rule has ``per_span`` points for each of the
     ``spans_across`` u spans of a face, or its maximum."""
-    need = min(GAUSS_POINTS_MAX, POINTS_PER_SPAN * spans_across)
+    need = min(GAUSS_POINTS_MAX, per_span * spans_across)
     if gauss_points(surface) >= need:
         return
     if surface.VDegree < 3:  # a ruled cap: simple knots of degree 1 would be C0, which OCC's boolean check rejects
@@ -174,15 +182,20 @@ def mesh_pieces(patch):
     return max(1, min(MESH_PIECES_MAX, int(math.ceil(length / (MESH_GIRTHS * girth)))))
 
 
-def face_ranges(surface, along=1):
+def face_ranges(surface, along=1, u_joins=False):
     """Parameter ranges (u0, u1, v0, v1) of the faces ``surface`` is cut into (the face-size and
     join rules of this module; ``along``: at least this many faces along the cone, for OCC's
-    mesher, see :func:`mesh_pieces`). May insert knots along v into ``surface`` first."""
+    mesher, see :func:`mesh_pieces`; ``u_joins``: cut at u's knots where the surface is only
+    C1 too, see occ/branched.py's _bridge_faces). May insert knots along v into ``surface``
+    first."""
     u0, u1, v0, v1 = surface.bounds()
     uknots, umults = _in_domain(surface.getUKnots(), surface.getUMultiplicities(), u0, u1)
-    ucuts = _cuts(uknots, umults, GAUSS_POINTS_MAX // POINTS_PER_SPAN, at_joins=False)
+    joined = [m for m in umults[1:-1] if not (u_joins and m >= surface.UDegree - 1)]
+    per_span = POINTS_PER_C2_SPAN if joined and surface.UDegree - max(joined) <= 2 else POINTS_PER_SPAN
+    ucuts = _cuts(uknots, umults, GAUSS_POINTS_MAX // per_span,
+                  at_joins=max(2, surface.UDegree - 1) if u_joins else None)
     across = max(sum(1 for k in uknots if a < k <= b) for a, b in zip(ucuts[:-1], ucuts[1:]))
-    _raise_gauss_points(surface, across)
+    _raise_gauss_points(surface, across, per_span)
     vknots, vmults = _in_domain(surface.getVKnots(), surface.getVMultiplicities(), v0, v1)
     spans = len(vknots) - 1
     if spans < along:  # knots inserted (nothing moves) so that the faces can be cut there
@@ -195,7 +208,7 @@ def face_ranges(surface, along=1):
     limit = gauss_points(surface) // POINTS_PER_SPAN
     if along > 1:
         limit = min(limit, max(1, -(-spans // along)))
-    vcuts = _cuts(vknots, vmults, limit, at_joins=True)
+    vcuts = _cuts(vknots, vmults, limit, at_joins=2)
     return [(a, b, c, d) for c, d in zip(vcuts[:-1], vcuts[1:]) for a, b in zip(ucuts[:-1], ucuts[1:])]
 
 
@@ -214,7 +227,7 @@ def refine_apex(surface, end):
 
 def _faces(surface, along=1, paced=None):
     """The faces of ``surface`` (:func:`face_ranges`); ``paced``: {end (0: its first v, 1: its
-    last): [section parameter x(s) of each arc there walked at a pace]} (see :func:`_paced_end`)."""
+    last): [(x, splits) of each arc there walked at a pace]} (see :func:`_paced_end`)."""
     faces = []
     v_lo, v_hi = surface.bounds()[2:]
     for r in face_ranges(surface, along):
@@ -228,26 +241,30 @@ def _paced_end(surface, ranges, paced):
     """The face ``ranges`` (u0, u1, v0, v1) of a u-periodic ``surface`` ending at a junction
     where the bridges walk some arcs of its end iso-line at a pace (the junction without
     parametric correspondence, GenCone.core.g1.correspond); ``paced``: {end (0: at v0, 1: at
-    v1): ``arcs``}, both ends when the face runs from one junction to the next. The bridge's
-    edge is the arc at the pace, parametrized by the bridge's s, so this face holds it by the
-    pcurve (x(s), v_end), x (an arc: a scalar Nurbs of s on [0, 1]) a polynomial: the edge is
-    exact on both faces and the sewing has nothing to approximate (as one face's iso-line it
-    would not be: sewing made a pcurve within 2e-6 mm, which OCC's boolean check refused). The
-    face is cut across at the arcs' ends; the pieces without an arc are trimmed as usual."""
+    v1): ``arcs``}, both ends when the face runs from one junction to the next, each arc
+    ``(x, splits)``. The bridge's edge is the arc at the pace, parametrized by the bridge's s, so
+    this face holds it by the pcurve (x(s), v_end), x (an arc: a scalar Nurbs of s on [0, 1]) a
+    polynomial: the edge is exact on both faces and the sewing has nothing to approximate (as
+    one face's iso-line it would not be: sewing made a pcurve within 2e-6 mm, which OCC's
+    boolean check refused). ``splits``: the s where the bridge is cut into faces (OCC's mass
+    integration, :func:`face_ranges`); the edge is cut there too, so that the sewing joins edge
+    to edge (left to split the paced edge itself, it made pcurves 7e-8 mm off, and the seams
+    3e-8 rad). The face is cut across at the arcs' ends; the pieces without an arc are trimmed
+    as usual."""
     u0, u1, v0, v1 = ranges
     period = surface.bounds()[1] - surface.bounds()[0]
-    pieces = {end: [] for end in paced}  # per end: (x(s), shift by whole periods, lo, hi) inside [u0, u1]
+    pieces = {end: [] for end in paced}  # per end: (x(s), shift by whole periods, lo, hi, splits) inside [u0, u1]
     for end, arcs in paced.items():
-        for x in arcs:
+        for x, splits in arcs:
             a, b = sorted(float(t) for t in x(np.array([0.0, 1.0]))[:, 0])
             for k in (-1, 0, 1):
                 lo, hi = max(a + k * period, u0), min(b + k * period, u1)
                 if hi - lo > 1e-9 * period:
-                    pieces[end].append((x, k * period, lo, hi))
+                    pieces[end].append((x, k * period, lo, hi, splits))
     # the cuts, one of each within 1e-9 of the period (an arc ending at the range's end by a
     # rounding apart would leave a face of no width: FreeCAD 1.0's BRepCheck refuses its wire)
     cuts = [u0]
-    for c in sorted({c for found in pieces.values() for _, _, lo, hi in found for c in (lo, hi)} | {u1}):
+    for c in sorted({c for found in pieces.values() for _, _, lo, hi, _ in found for c in (lo, hi)} | {u1}):
         if c - cuts[-1] > 1e-9 * period:
             cuts.append(c)
     cuts[-1] = u1
@@ -258,8 +275,8 @@ def _paced_end(surface, ranges, paced):
         if not any(inside.values()):
             faces.append(surface.toShape(c, d, v0, v1))
             continue
-        edges = [_side_edge(surface, c, d, v0, inside.get(0)), _line_edge(surface, (d, v0), (d, v1)),
-                 _side_edge(surface, c, d, v1, inside.get(1)), _line_edge(surface, (c, v1), (c, v0))]
+        edges = _side_edges(surface, c, d, v0, inside.get(0)) + [_line_edge(surface, (d, v0), (d, v1))] + \
+            _side_edges(surface, c, d, v1, inside.get(1))[::-1] + [_line_edge(surface, (c, v1), (c, v0))]
         faces.append(Part.Face(surface, Part.Wire(edges)))
     return faces
 
@@ -269,26 +286,28 @@ def _line_edge(surface, a, b):
     return line.toShape(surface)
 
 
-def _side_edge(surface, c, d, v, pieces):
-    """The edge of a face cut across at u = c and d along its iso-line v: the pcurve (x(s) +
-    shift, v) of the paced arc there (``pieces``: :func:`_paced_end`'s, the arc's first), or the
-    straight line when none is."""
+def _side_edges(surface, c, d, v, pieces):
+    """The edges, in order from u = c to d, of a face cut across at u = c and d along its
+    iso-line v: the pcurve (x(s) + shift, v) of the paced arc there (``pieces``:
+    :func:`_paced_end`'s, the arc's first), cut at its splits, or the straight line when none is."""
     from ..core.g1.correspond import inverse
 
     if not pieces:
-        return _line_edge(surface, (c, v), (d, v))
-    x, shift, _, _ = pieces[0]
+        return [_line_edge(surface, (c, v), (d, v))]
+    x, shift, _, _, splits = pieces[0]
     first, last = x(np.array([0.0, 1.0]))[:, 0]
     rising = last > first
     # s where x(s) + shift = c and = d (x monotone: its pace is)
     phi = x if rising else type(x)(x.degree, x.knots, -x.poles)
-    s_c, s_d = inverse(phi, np.array([c - shift, d - shift]) * (1.0 if rising else -1.0))
+    s_c, s_d = (float(t) for t in inverse(phi, np.array([c - shift, d - shift]) * (1.0 if rising else -1.0)))
     pcurve = Part.Geom2d.BSplineCurve2d()
     knots, mults = knots_and_mults(x.knots)
     pcurve.buildFromPolesMultsKnots([FreeCAD.Base.Vector2d(float(u) + shift, v) for u in x.poles[:, 0]],
                                     mults, knots, False, x.degree)
-    s_a, s_b = sorted((float(s_c), float(s_d)))
-    return pcurve.toShape(surface, s_a, s_b)
+    lo, hi = sorted((s_c, s_d))
+    gap = 1e-9 * (hi - lo)
+    stops = [s_c] + [float(t) for t in (splits if rising else splits[::-1]) if lo + gap < t < hi - gap] + [s_d]
+    return [pcurve.toShape(surface, *sorted(pair)) for pair in zip(stops[:-1], stops[1:])]
 
 
 def _cap(surfaces, v_value):

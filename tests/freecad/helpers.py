@@ -83,3 +83,44 @@ def wavy_ring(radius, height=0.8):
     curve = Part.BSplineCurve()
     curve.interpolate(pts, PeriodicFlag=True)
     return curve.toShape()
+
+
+def _spans(knots, lo, hi):
+    cuts = [lo] + [k for k in knots if lo + 1e-12 < k < hi - 1e-12] + [hi]
+    return list(zip(cuts[:-1], cuts[1:]))
+
+
+def flux_volume(shape, points=12):
+    """The volume a closed shell bounds, (1/3) times the flux of the position through its faces,
+    integrated independently of OCC's mass properties: Gauss-Legendre with ``points`` points on
+    every knot span of each face's parameter rectangle (exact for polynomial patches of degree
+    up to about 2 points / 3), the surfaces read by OCC's evaluation (value, first derivatives);
+    a plane's face by its area. Raises AssertionError on a curved face whose domain is not its
+    parameter rectangle (its area by this rule and OCC's differ), which this rule cannot take."""
+    import numpy as np
+
+    x, w = np.polynomial.legendre.leggauss(points)
+    total = 0.0
+    for face in shape.Faces:
+        surface = face.Surface
+        sign = -1.0 if face.Orientation == "Reversed" else 1.0
+        u0, u1, v0, v1 = face.ParameterRange
+        if isinstance(surface, Part.Plane):
+            normal = face.normalAt(0.5 * (u0 + u1), 0.5 * (v0 + v1))
+            total += normal.dot(surface.Position) * face.Area / 3.0
+            continue
+        knots = [getattr(surface, name)() if hasattr(surface, name) else [] for name in ("getUKnots", "getVKnots")]
+        flux = area = 0.0
+        for a, b in _spans(knots[0], u0, u1):
+            for c, d in _spans(knots[1], v0, v1):
+                scale = 0.25 * (b - a) * (d - c)
+                for xi, wi in zip(x, w):
+                    u = a + 0.5 * (b - a) * (xi + 1.0)
+                    for yj, wj in zip(x, w):
+                        v = c + 0.5 * (d - c) * (yj + 1.0)
+                        normal = surface.getDN(u, v, 1, 0).cross(surface.getDN(u, v, 0, 1))
+                        flux += wi * wj * scale * surface.value(u, v).dot(normal)
+                        area += wi * wj * scale * normal.Length
+        assert abs(area - face.Area) <= 1e-3 * face.Area, "a face whose domain is not its parameter rectangle"
+        total += sign * flux / 3.0
+    return total

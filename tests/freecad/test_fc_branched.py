@@ -23,6 +23,7 @@ from GenCone.occ.branched import branched_shape
 from GenCone.occ.guard import occ_problems
 
 import seams
+from helpers import flux_volume
 
 V = FreeCAD.Vector
 O = V(0, 0, 0)
@@ -604,11 +605,13 @@ def test_junctions_of_sections_of_different_shapes(name):
     smooth = [s.angle for s in found if s.angle < 1.0]
     gap = seams.gap_of(solid, found)
     meshes = [MeshPart.meshFromShape(Shape=solid, LinearDeflection=d) for d in (0.01, 0.0025)]
-    print("%s: %d faces, smooth seams max %.3g rad, gap %.3g mm, volume %.6f (mesh %.6f)" % (
-        name, len(solid.Faces), max(smooth), gap, solid.Volume, meshes[1].Volume))
+    exact = flux_volume(solid)
+    print("%s: %d faces, smooth seams max %.3g rad, gap %.3g mm, volume %.7f (flux %.7f, mesh %.6f)" % (
+        name, len(solid.Faces), max(smooth), gap, solid.Volume, exact, meshes[1].Volume))
     assert max(smooth) < 1e-9 and gap < 1e-7
     assert not any(m.hasSelfIntersections() for m in meshes)
     assert abs(meshes[1].Volume - solid.Volume) < 2e-3 * solid.Volume
+    assert abs(solid.Volume - exact) < 1e-6 * exact
 
 
 def _edge_share(edge, point):
@@ -665,9 +668,8 @@ def test_a_face_paced_at_both_its_ends():
     """An H of five shapes: the bar between its two nodes is one straight face from junction to
     junction, whose bridges are walked at a pace at both its ends, so the face holds a paced
     pcurve edge at each (as one end only, the other edge left to the sewing, OCC's check refused
-    the solid: BOPAlgo_InvalidCurveOnSurface). OCC's Shape.Volume of it is 2.2e-3 above its
-    mesh's (the paced bridges, degree 9 on twice the knots, as single faces: see the session's
-    note), which is not asserted here."""
+    the solid: BOPAlgo_InvalidCurveOnSurface). Its Shape.Volume is exact to 1e-6 (a flux
+    integral on every knot span): each paced bridge as one face put it 2.2e-3 high."""
     edges = [Part.makeLine(O, V(30, 0, 0))] + [Part.makeLine(O, V(-15, y, 0)) for y in (20, -20)] + \
         [Part.makeLine(V(30, 0, 0), V(45, y, 0)) for y in (20, -20)]
     squircle, bean, trefoil = shapes()
@@ -678,5 +680,40 @@ def test_a_face_paced_at_both_its_ends():
     found = seams.seam_angles(solid, samples=100)
     smooth = [s.angle for s in found if s.angle < 1.0]
     gap = seams.gap_of(solid, found)
-    print("\n[paced both ends] H: %d faces, smooth seams max %.3g rad, gap %.3g mm" % (len(solid.Faces), max(smooth), gap))
+    exact = flux_volume(solid)
+    print("\n[paced both ends] H: %d faces, smooth seams max %.3g rad, gap %.3g mm, volume %.7f (flux %.7f)"
+          % (len(solid.Faces), max(smooth), gap, solid.Volume, exact))
     assert max(smooth) < 1e-9 and gap < 1e-7
+    assert abs(solid.Volume - exact) < 1e-6 * exact
+
+
+def test_the_flux_volume_judge_reads_analytic_solids():
+    """The judge of the volumes above (tests/freecad/helpers.py's flux_volume) on solids of known
+    volume: a cylinder (planar caps, a periodic face) and a B-spline box-like solid from a
+    swept square (a torus of square section, by Pappus)."""
+    assert abs(flux_volume(Part.makeCylinder(2.0, 5.0)) - math.pi * 20.0) < 1e-9
+    square = Part.makePolygon([V(8, 0, -1), V(10, 0, -1), V(10, 0, 1), V(8, 0, 1), V(8, 0, -1)])
+    ring = Part.Face(Part.Wire(square)).revolve(O, V(0, 0, 1), 360)
+    assert abs(flux_volume(ring) - 2 * math.pi * 9.0 * 4.0) < 1e-9 * ring.Volume
+
+
+@pytest.mark.parametrize("name", ["Y of three shapes", "cube node of six shapes"])
+def test_bridges_need_their_faces_cut_where_they_are_only_c1(monkeypatch, name):
+    """The rule that keeps Shape.Volume exact: bridges cut at every knot where they are only C1
+    (occ/branched.py's _bridge_faces), the Y's paced bridges and the cube node's unpaced ones
+    between arcs of different knots: within 1e-9. Cut by the face-size rule alone (2 spans a
+    face, as for C2 joins), OCC's Gauss rule over their C1 joins is off by more than 1e-8
+    (1.7e-7 on the cube node)."""
+    import GenCone.occ.branched as branched
+
+    make, sections = SHAPED[name]
+    solid, _ = branched_shape(make(), sections(shapes()), tolerance=1e-4)
+    exact = flux_volume(solid)
+    assert abs(solid.Volume - exact) < 1e-9 * exact
+    plain = branched.face_ranges
+    monkeypatch.setattr(branched, "face_ranges", lambda surface, along=1, u_joins=False: plain(surface, along))
+    loose, _ = branched_shape(make(), sections(shapes()), tolerance=1e-4)
+    off = abs(loose.Volume - flux_volume(loose)) / exact
+    print("\n[C1 cuts] %s: Shape.Volume %.2g off as cut, %.2g without the cuts" % (
+        name, abs(solid.Volume - exact) / exact, off))
+    assert off > 1e-8

@@ -13,7 +13,7 @@ import Part
 from GenCone.core.cone import build_cone
 from GenCone.core.g1 import bridge, splines
 from GenCone.occ import cone_shape, cone_spec
-from GenCone.occ.branched import _bridge_face as bridge_face
+from GenCone.occ.branched import _bridge_surface
 
 import seams
 
@@ -43,7 +43,7 @@ def elbow(tilt=None, wrong=False):
     faces = []
     for s0, s1 in ((lo, 0.5 * (lo + hi)), (0.5 * (lo + hi), hi)):
         pieces = [splines.piece(x, s0, s1) for x in (a, ax, b, bx)]
-        faces.append(bridge_face(*bridge.bridge(*pieces, la=la, lb=lb, ma=tilt, mb=tilt)))
+        faces.append(_bridge_surface(*bridge.bridge(*pieces, la=la, lb=lb, ma=tilt, mb=tilt)).toShape())
     shell = Part.Shell(cone_shape(a_cone, solid=False).Faces + faces + cone_shape(b_cone, solid=False).Faces)
     shell.sewShape()
     return shell, faces

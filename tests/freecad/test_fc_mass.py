@@ -167,3 +167,39 @@ def test_faces_get_enough_gauss_points_for_their_spans_across(spans, degree):
         across = sum(1 for k in surface.getUKnots() if u0 < k <= u1)
         along = sum(1 for k in surface.getVKnots() if v0 < k <= v1)
         assert 4 * across <= n and 4 * along <= n
+
+
+def rounded_square(count=24):
+    """A closed cubic B-spline (the sketcher's periodic B-spline: simple uniform knots, C2 at
+    each) by ``count`` poles on a squircle, centrally symmetric, and its area by the trapezoid
+    rule on 48 000 points of it (a smooth periodic integrand: far below 1e-9)."""
+    angles = np.linspace(0, 2 * math.pi, count, endpoint=False)
+    root = lambda x: math.copysign(abs(x) ** 0.5, x)  # noqa: E731
+    points = [V(3 * root(math.cos(a)), 3 * root(math.sin(a)), 0) for a in angles]
+    curve = Part.BSplineCurve()
+    curve.buildFromPolesMultsKnots(points, [1] * (count + 1), list(range(count + 1)), True, 3)
+    ts = np.linspace(0, count, 48000, endpoint=False)
+    xy = np.array([[p.x, p.y] for p in (curve.value(float(t)) for t in ts)])
+    area = 0.5 * abs(np.sum(xy[:, 0] * np.roll(xy[:, 1], -1) - np.roll(xy[:, 0], -1) * xy[:, 1]))
+    return curve.toShape(), area
+
+
+@pytest.mark.parametrize("per_span", [None, 4])
+def test_a_cubic_spline_section_along_an_arc(monkeypatch, per_span):
+    """A section drawn as a cubic periodic B-spline (C2 at its 24 knots, a rounded square) swept
+    along a quarter circle of radius 40, planar caps: V = A L (Pappus, the centroid on the arc),
+    lateral area = perimeter L. Its faces get POINTS_PER_C2_SPAN Gauss points a span round the
+    section (2 spans a face); at the 4 points a span that C4 sections need (``per_span`` 4) the
+    volume is off by more than 1e-6 (3e-5), so the rule is what holds it."""
+    if per_span:
+        monkeypatch.setattr(occ_build, "POINTS_PER_C2_SPAN", per_span)
+    arc = Part.ArcOfCircle(Part.Circle(V(0, 0, 0), V(0, 0, 1), 40.0), 0.0, math.pi / 2).toShape()
+    section, area = rounded_square()
+    shape, _ = build_shape(cone_spec(arc, Part.Wire(section), tolerance=1e-6))
+    L = arc.Length
+    if per_span:
+        assert relative(shape.Volume, area * L) > 1e-6
+        return
+    assert relative(shape.Volume, area * L) < 1e-6
+    lateral = sum(f.Area for f in shape.Faces if not isinstance(f.Surface, Part.Plane))
+    assert relative(lateral, section.Length * L) < 1e-6

@@ -203,3 +203,8 @@ def test_a_cubic_spline_section_along_an_arc(monkeypatch, per_span):
     assert relative(shape.Volume, area * L) < 1e-6
     lateral = sum(f.Area for f in shape.Faces if not isinstance(f.Surface, Part.Plane))
     assert relative(lateral, section.Length * L) < 1e-6
+    # the caps, bounded by one edge per face round (FreeCAD's own Part.Face of the section is
+    # 1.4e-4 off: one rule over its 24 spans)
+    caps = [f for f in shape.Faces if isinstance(f.Surface, Part.Plane)]
+    assert len(caps) == 2 and all(relative(f.Area, area) < 1e-6 for f in caps)
+    assert relative(shape.Area, section.Length * L + 2 * area) < 1e-6

@@ -591,10 +591,10 @@ def test_junctions_of_sections_of_different_shapes(name):
     whatever its shape, and the junction is as sound as with circles. FreeCAD's interpolated
     closed spline (C1 where it closes) is first interpolated within the tolerance. The bridges
     between arcs of different shapes join them at equal shares of length (VII.3.2.2, the next
-    test): their faces are of degree 9 along the section, and on the Y OCC's mesher folds one
-    pair of triangles of one of them at deflections 0.004 and 0.005 mm only (none at 0.1 to
-    0.007 mm, none at 0.003 to 0.002 mm, the surface smooth there): FreeCAD's mesh kernel judges
-    the meshes at 0.01 and 0.0025 mm."""
+    test): their faces are of degree 9 along the section. As single faces, OCC's mesher folded
+    one pair of triangles of one of the Y's at deflections 0.004 and 0.005 mm only; cut into one
+    face a span (for the volume) none folds from 0.1 to 0.0025 mm: FreeCAD's mesh kernel judges
+    the meshes at 0.01, 0.004 and 0.0025 mm."""
     make, sections = SHAPED[name]
     solid, report = branched_shape(make(), sections(shapes()), tolerance=1e-4)
     assert solid.isValid() and not occ_problems(solid)
@@ -604,13 +604,13 @@ def test_junctions_of_sections_of_different_shapes(name):
     found = seams.seam_angles(solid, samples=100)
     smooth = [s.angle for s in found if s.angle < 1.0]
     gap = seams.gap_of(solid, found)
-    meshes = [MeshPart.meshFromShape(Shape=solid, LinearDeflection=d) for d in (0.01, 0.0025)]
+    meshes = [MeshPart.meshFromShape(Shape=solid, LinearDeflection=d) for d in (0.01, 0.004, 0.0025)]
     exact = flux_volume(solid)
     print("%s: %d faces, smooth seams max %.3g rad, gap %.3g mm, volume %.7f (flux %.7f, mesh %.6f)" % (
-        name, len(solid.Faces), max(smooth), gap, solid.Volume, exact, meshes[1].Volume))
+        name, len(solid.Faces), max(smooth), gap, solid.Volume, exact, meshes[-1].Volume))
     assert max(smooth) < 1e-9 and gap < 1e-7
     assert not any(m.hasSelfIntersections() for m in meshes)
-    assert abs(meshes[1].Volume - solid.Volume) < 2e-3 * solid.Volume
+    assert abs(meshes[-1].Volume - solid.Volume) < 2e-3 * solid.Volume
     assert abs(solid.Volume - exact) < 1e-6 * exact
 
 

@@ -584,6 +584,21 @@ SHAPED = {
 }
 
 
+def _crossings_in_well_shaped_mesh(solid, mesh, length=0.2):
+    """0 when ``mesh`` does not cross itself; else the crossings of the faces its crossings lie
+    on, meshed again alone with triangles at most ``length`` long."""
+    pairs = mesh.getSelfIntersections()
+    if not pairs:
+        return 0
+    faces = set()
+    for pair in pairs[:12]:
+        for point in pair[2:]:
+            faces |= {i for i, f in enumerate(solid.Faces) if f.distToShape(Part.Vertex(point))[0] < 1e-3}
+    assert faces, "a crossing on no face"
+    fine = MeshPart.meshFromShape(Shape=Part.Compound([solid.Faces[i] for i in sorted(faces)]), MaxLength=length)
+    return len(fine.getSelfIntersections())
+
+
 @pytest.mark.parametrize("name", list(SHAPED))
 def test_junctions_of_sections_of_different_shapes(name):
     """Sections drawn as closed splines (periodic B-splines: a squircle, a bean, a trefoil-like
@@ -591,10 +606,13 @@ def test_junctions_of_sections_of_different_shapes(name):
     whatever its shape, and the junction is as sound as with circles. FreeCAD's interpolated
     closed spline (C1 where it closes) is first interpolated within the tolerance. The bridges
     between arcs of different shapes join them at equal shares of length (VII.3.2.2, the next
-    test): their faces are of degree 9 along the section. As single faces, OCC's mesher folded
-    one pair of triangles of one of the Y's at deflections 0.004 and 0.005 mm only; cut into one
-    face a span (for the volume) none folds from 0.1 to 0.0025 mm: FreeCAD's mesh kernel judges
-    the meshes at 0.01, 0.004 and 0.0025 mm."""
+    test): their faces are of degree 9 along the section, one face a span (for the volume).
+    FreeCAD's mesh kernel judges the meshes at 0.01, 0.004 and 0.0025 mm. OCC 7.6's mesher
+    (FreeCAD 0.20) folds none of them; 7.8's (FreeCAD 1.0) folds 1 to 4 pairs of sliver
+    triangles at these deflections, each within one of those thin faces (the face meshed alone
+    folds too), none at 0.1 and 0.03 mm. A crossing of the surface crosses in a mesh of
+    well-shaped triangles too (benchmarks/fuzz_branching.py's judge): the faces of a crossing
+    are meshed again with triangles at most 0.2 mm long, and those must not cross."""
     make, sections = SHAPED[name]
     solid, report = branched_shape(make(), sections(shapes()), tolerance=1e-4)
     assert solid.isValid() and not occ_problems(solid)
@@ -609,7 +627,8 @@ def test_junctions_of_sections_of_different_shapes(name):
     print("%s: %d faces, smooth seams max %.3g rad, gap %.3g mm, volume %.7f (flux %.7f, mesh %.6f)" % (
         name, len(solid.Faces), max(smooth), gap, solid.Volume, exact, meshes[-1].Volume))
     assert max(smooth) < 1e-9 and gap < 1e-7
-    assert not any(m.hasSelfIntersections() for m in meshes)
+    for mesh in meshes:
+        assert not _crossings_in_well_shaped_mesh(solid, mesh)
     assert abs(meshes[-1].Volume - solid.Volume) < 2e-3 * solid.Volume
     assert abs(solid.Volume - exact) < 1e-6 * exact
 

@@ -30,6 +30,7 @@ from GenCone.core.errors import GenConeError  # noqa: E402
 from GenCone.occ.branched import branched_shape  # noqa: E402
 
 import seams  # noqa: E402
+from helpers import well_shaped_crossings  # noqa: E402
 
 V = FreeCAD.Vector
 
@@ -122,22 +123,14 @@ def judge(solid, radius):
     if problems:
         return "OCC's check: %s" % "; ".join(problems)[:200]
     mesh = MeshPart.meshFromShape(Shape=solid, LinearDeflection=0.01 * radius)
-    if mesh.hasSelfIntersections():
-        # BRepMesh's triangles on long thin faces (sections of r 0.2 over 40 mm) are slivers that
-        # cross each other where the faces do not (one face alone: 1, 12, then 1 crossing at
-        # deflections 1, 0.3, 0.1 % of r): a crossing of the surface crosses in a mesh of
-        # well-shaped triangles too
-        # (the faces the crossing triangles lie on, meshed again alone: the whole solid at r/4
-        # would be millions of triangles)
-        faces = set()
-        for pair in mesh.getSelfIntersections()[:12]:
-            for point in pair[2:]:
-                faces |= {i for i, f in enumerate(solid.Faces) if f.distToShape(Part.Vertex(point))[0] < 0.05 * radius}
-        fine = MeshPart.meshFromShape(Shape=Part.Compound([solid.Faces[i] for i in sorted(faces)]),
-                                      MaxLength=0.25 * radius)
-        if fine.hasSelfIntersections():
-            return "the mesh intersects itself (%d pairs; %d in a mesh of triangles at most r/4 long)" % (
-                len(mesh.getSelfIntersections()), len(fine.getSelfIntersections()))
+    # BRepMesh's triangles on long thin faces (sections of r 0.2 over 40 mm) are slivers that
+    # cross each other where the faces do not (one face alone: 1, 12, then 1 crossing at
+    # deflections 1, 0.3, 0.1 % of r): the faces the crossing triangles lie on are meshed again
+    # with triangles at most r/4 long
+    _, crossings = well_shaped_crossings(solid, mesh, near=0.05 * radius, length=0.25 * radius)
+    if crossings:
+        return "the mesh intersects itself (%d pairs; %d in a mesh of triangles at most r/4 long)" % (
+            len(mesh.getSelfIntersections()), crossings)
     # chords 1 % of the radius deep hold (4/3) 1 % less than their circle: 2.5 % is a chord's
     # deficit, a face missing from the mesh is far more
     if abs(mesh.Volume - solid.Volume) > 0.025 * abs(solid.Volume):

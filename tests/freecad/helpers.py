@@ -124,3 +124,24 @@ def flux_volume(shape, points=12):
         assert abs(area - face.Area) <= 1e-3 * face.Area, "a face whose domain is not its parameter rectangle"
         total += sign * flux / 3.0
     return total
+
+
+def well_shaped_crossings(solid, mesh, near, length):
+    """(the faces of ``solid`` that ``mesh``'s first 12 crossings lie on, within ``near``; the
+    crossings of those faces meshed again alone with triangles at most ``length`` long), or
+    ((), 0) when ``mesh`` does not cross itself. OCC's mesher makes sliver triangles on long
+    thin faces that cross each other where the faces do not; a crossing of the surface crosses
+    in a mesh of well-shaped triangles too (only the faces involved: the whole solid would be
+    millions of triangles)."""
+    import MeshPart
+
+    pairs = mesh.getSelfIntersections()
+    if not pairs:
+        return (), 0
+    faces = set()
+    for pair in pairs[:12]:
+        for point in pair[2:]:
+            faces |= {i for i, f in enumerate(solid.Faces) if f.distToShape(Part.Vertex(point))[0] < near}
+    faces = tuple(sorted(faces))
+    fine = MeshPart.meshFromShape(Shape=Part.Compound([solid.Faces[i] for i in faces]), MaxLength=length)
+    return faces, len(fine.getSelfIntersections())

@@ -23,7 +23,7 @@ from GenCone.occ.branched import branched_shape
 from GenCone.occ.guard import occ_problems
 
 import seams
-from helpers import flux_volume
+from helpers import flux_volume, well_shaped_crossings
 
 V = FreeCAD.Vector
 O = V(0, 0, 0)
@@ -584,21 +584,6 @@ SHAPED = {
 }
 
 
-def _crossings_in_well_shaped_mesh(solid, mesh, length=0.2):
-    """0 when ``mesh`` does not cross itself; else the crossings of the faces its crossings lie
-    on, meshed again alone with triangles at most ``length`` long."""
-    pairs = mesh.getSelfIntersections()
-    if not pairs:
-        return 0
-    faces = set()
-    for pair in pairs[:12]:
-        for point in pair[2:]:
-            faces |= {i for i, f in enumerate(solid.Faces) if f.distToShape(Part.Vertex(point))[0] < 1e-3}
-    assert faces, "a crossing on no face"
-    fine = MeshPart.meshFromShape(Shape=Part.Compound([solid.Faces[i] for i in sorted(faces)]), MaxLength=length)
-    return len(fine.getSelfIntersections())
-
-
 @pytest.mark.parametrize("name", list(SHAPED))
 def test_junctions_of_sections_of_different_shapes(name):
     """Sections drawn as closed splines (periodic B-splines: a squircle, a bean, a trefoil-like
@@ -628,7 +613,8 @@ def test_junctions_of_sections_of_different_shapes(name):
         name, len(solid.Faces), max(smooth), gap, solid.Volume, exact, meshes[-1].Volume))
     assert max(smooth) < 1e-9 and gap < 1e-7
     for mesh in meshes:
-        assert not _crossings_in_well_shaped_mesh(solid, mesh)
+        faces, crossings = well_shaped_crossings(solid, mesh, near=1e-3, length=0.2)
+        assert not crossings and (faces or not mesh.hasSelfIntersections())
     assert abs(meshes[-1].Volume - solid.Volume) < 2e-3 * solid.Volume
     assert abs(solid.Volume - exact) < 1e-6 * exact
 

@@ -99,11 +99,13 @@ import Part  # noqa: E402
 
 from GenCone.occ import build_shape, cone_spec  # noqa: E402
 
-# the normal error is measured by the tests' OCC-only judge (no GenCone code judges GenCone)
+# the normal error, the volume and the area are measured by the tests' OCC-only judges (no
+# GenCone code judges GenCone)
 _SEAMS_DIR = os.path.join(ROOT, "tests", "freecad")
 if _SEAMS_DIR not in sys.path:
     sys.path.append(_SEAMS_DIR)
 import seams  # noqa: E402
+from helpers import flux_properties  # noqa: E402
 
 V = FreeCAD.Vector
 
@@ -312,57 +314,6 @@ def tube_error(shape, spine, r, grid=60):
     return err_grid, err_dense, count
 
 
-def gauss_nodes(knots, lo, hi, per_span, cap=QUAD_CAP):
-    """Gauss-Legendre nodes and weights, ``per_span`` per knot span (fewer, at least 2, past ``cap`` nodes)."""
-    k = np.asarray(knots, dtype=float)
-    k = k[(k > lo + 1e-12) & (k < hi - 1e-12)]
-    bounds = np.concatenate([[lo], k, [hi]])
-    per_span = max(2, min(per_span, cap // (len(bounds) - 1)))
-    x, w = np.polynomial.legendre.leggauss(per_span)
-    a, b = bounds[:-1, None], bounds[1:, None]
-    nodes = (a + (b - a) * 0.5 * (x + 1.0)).ravel()
-    weights = ((b - a) * 0.5 * w).ravel()
-    return nodes, weights
-
-
-def quadrature_properties(shape, origin):
-    """Volume (divergence theorem) and lateral area by Gauss-Legendre per knot span."""
-    vol3 = 0.0
-    lateral = 0.0
-    x0 = origin
-    for face in shape.Faces:
-        if is_plane(face):
-            u0, u1, v0, v1 = face.ParameterRange
-            n = face.normalAt(0.5 * (u0 + u1), 0.5 * (v0 + v1))
-            p = face.Surface.Position
-            vol3 += (p - x0).dot(n) * face.Area
-            continue
-        s = face.Surface
-        u0, u1, v0, v1 = face.ParameterRange
-        rational = bool(getattr(s, "isURational", lambda: False)() or getattr(s, "isVRational", lambda: False)())
-        extra = 4 if rational else 1
-        ud = getattr(s, "UDegree", 3)
-        vd = getattr(s, "VDegree", 3)
-        # x.(S_u x S_v) is a polynomial of degree 3p-1 per direction on a polynomial patch
-        us, wu = gauss_nodes(face_knots(s, "u"), u0, u1, (3 * ud) // 2 + extra)
-        vs, wv = gauss_nodes(face_knots(s, "v"), v0, v1, (3 * vd) // 2 + extra)
-        sign = -1.0 if face.Orientation == "Reversed" else 1.0
-        fv = fa = 0.0
-        for u, a in zip(us.tolist(), wu.tolist()):
-            rv = ra = 0.0
-            for v, b in zip(vs.tolist(), wv.tolist()):
-                su = s.getDN(u, v, 1, 0)
-                sv = s.getDN(u, v, 0, 1)
-                c = su.cross(sv)
-                ra += b * c.Length
-                rv += b * (s.value(u, v) - x0).dot(c)
-            fa += a * ra
-            fv += a * rv
-        lateral += fa
-        vol3 += sign * fv
-    return abs(vol3) / 3.0, lateral
-
-
 def measure(shape, spine, r, length, grid, quad=True):
     info = {
         "valid": bool(shape.isValid()),
@@ -377,7 +328,8 @@ def measure(shape, spine, r, length, grid, quad=True):
     info["volume_occ"] = float(shape.Volume)
     info["vol_err_occ"] = abs(shape.Volume - v_exact) / v_exact
     if quad:
-        vq, aq = quadrature_properties(shape, spine.valueAt(spine.FirstParameter))
+        vq, aq = flux_properties(shape, cap=QUAD_CAP, origin=spine.valueAt(spine.FirstParameter))
+        vq = abs(vq)
         info.update(volume_quad=vq, vol_err_quad=abs(vq - v_exact) / v_exact, lateral_area_quad=aq,
                     area_err_quad=abs(aq - a_exact) / a_exact)
         info["lateral_area_occ"] = float(sum(f.Area for f in shape.Faces if not is_plane(f)))

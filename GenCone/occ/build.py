@@ -17,8 +17,10 @@ rule below is decided from GenCone's own geometry before OCC sees the shape, and
 * **Joins**: faces are cut at every multiple knot along the cone (a C1 join of one surface:
   the Gauss rule converges slowly across it).
 * **Shared edges**: the faces of one patch are cut from the same surface (``toShape`` with
-  parameter ranges, never separate copies): neighbouring faces then lie on one geometry and OCC's
-  boolean check does not intersect them near their common edge.
+  parameter ranges, never separate fits): neighbouring faces then lie on one geometry and OCC's
+  boolean check does not intersect them near their common edge. A patch closed round the section
+  gives faces that share their edges without sewing (:func:`_tube_shape`); a long one is cut into
+  segments of its surface first (:data:`CHUNK_FACES`: exact copies of its parts).
 * **Apex** (:func:`refine_apex`): a face whose last span ends in a point gets one more knot in
   that span.
 """
@@ -36,11 +38,15 @@ from ..core.linalg import cross
 
 #: Gauss points OCC uses at most in one direction of a face (math::GaussPointsMax()).
 GAUSS_POINTS_MAX = 61
-#: Gauss points per knot span a face must get for OCC's volume to be exact to ~1e-9. Measured on
-#: a 2x6 rectangle swept (RotationMinimizing) around a closed 3D B-spline, quintic along the
-#: cone, one 61-point rule over a face of n spans: n = 15 (4 points a span) 1e-10 relative, 20
-#: 9e-8, 30 2e-7, 40 8e-6, 56 1e-3 (tests/freecad/test_fc_mass.py).
-POINTS_PER_SPAN = 4
+#: Gauss points per knot span a face must get for OCC's volume to hold far below 1e-6. Measured
+#: on a 2x6 rectangle swept (RotationMinimizing) around a closed 3D B-spline, quintic along the
+#: cone, one 61-point rule over a face of n spans: n = 15 (4 points a span) 1.5e-11 relative,
+#: 20 (3 points) 1.8e-10, 30 (2) 9.8e-8, 61 (1) 9.0e-7, and with the first samples as sparse as
+#: the Tolerance allows 3.9e-10, 1.7e-10, 1.3e-7, 4.3e-6 (tests/freecad/test_fc_mass.py). 3
+#: rather than 4 halves the faces of bench_tube's B-spline tube (16 -> 9), and with them the
+#: build's OCC part and BRepCheck (4.1 -> 2.7 ms a recompute in one run); the volume there
+#: does not move (1.5e-8 against Pappus either way: the sampling's own error).
+POINTS_PER_SPAN = 3
 #: the same across a direction only C2 at its knots (a cubic's simple knots: sections drawn as
 #: cubic splines): one rule over C2 joins converges slower. A cubic periodic B-spline section of
 #: 24 spans along a quarter circle, Shape.Volume against Pappus: 3.1e-5 at 4 points a span (6
@@ -370,24 +376,24 @@ def _cone_iso_edges(face):
     return iso[0][1], iso[-1][1]
 
 
-def shared_pieces(surface, along=1):
-    """A u-periodic surface as the faces of :func:`face_ranges` (cut along v only) that share
-    their cut edges: each face is cut from the same surface, so the edge of one at a cut is
-    also the other's (its v = const line in the parameter plane lies on both); ``replaceShape``
-    puts it, and its vertex, in the second face's place, with the orientation the replaced one
-    had (cheaper than sewing them). Returns (faces, pieces, first edge, last edge), or None
-    when the surface must be cut across too: ``faces`` a list of the faces, or of one compound
-    of them when there are several (asking it for its faces would name each one under FreeCAD
-    1.0), and ``pieces`` the faces before the edges were shared, whose first is unchanged in it (none
-    of its sub-shapes is replaced) and whose last holds its end edge as it does there (only its
-    start edge is replaced)."""
-    ranges = face_ranges(surface, along)
+def _shared_pieces(surface, ranges):
+    """The faces ``ranges`` (:func:`face_ranges`) of a surface closed round the section (u),
+    sharing their cut edges: each face is cut from the same surface, so the edge of one at a
+    cut is also the other's (its v = const or u = const line in the parameter plane lies on
+    both); ``replaceShape`` puts it, and its vertices, in the other face's place, with the
+    orientation the replaced one had (cheaper than sewing them). Returns (faces, first face,
+    first edges, last edges): ``faces`` a list of one compound of the faces when there are
+    several (asking it for its faces would name each one under FreeCAD 1.0), ``first face`` the
+    first of them as the compound holds it, and the edges of the two end iso-lines of the
+    ranges, in the order they run round the section as the faces hold them (one closed edge
+    when the surface is not cut across: see :func:`_grid_pieces` for the other case)."""
     u0, u1 = surface.bounds()[:2]
     if any(r[0] != u0 or r[1] != u1 for r in ranges):
-        return None
+        return _grid_pieces(surface, ranges)
     faces = [surface.toShape(*r) for r in ranges]
     if len(faces) == 1:
-        return faces, faces, *_cone_iso_edges(faces[0])
+        first, last = _cone_iso_edges(faces[0])
+        return faces, faces[0], [first], [last]
     ends = [_cone_iso_edges(f) for f in faces]
     swaps = []
     for (_, left), (right, _) in zip(ends[:-1], ends[1:]):
@@ -396,8 +402,80 @@ def shared_pieces(surface, along=1):
         swaps.append((vertex, _oriented_like(left.firstVertex(), vertex)))
     shared = Part.Compound(faces).replaceShape(swaps)
     # the first face's start edge and the last one's end edge were not replaced: they are the
-    # same edges in the new faces
-    return [shared], faces, ends[0][0], ends[-1][1]
+    # same edges in the new faces, and the first face is unchanged (none of its sub-shapes is)
+    return [shared], faces[0], [ends[0][0]], [ends[-1][1]]
+
+
+def _nearest(values, x):
+    """Index of the value of the sorted list ``values`` nearest to ``x``."""
+    return min(range(len(values)), key=lambda i: abs(values[i] - x))
+
+
+def _grid_pieces(surface, ranges):
+    """:func:`_shared_pieces` of a surface closed round the section and cut across too (a section drawn as a cubic
+    spline: :data:`POINTS_PER_C2_SPAN`), into a grid of faces k round by m along. Neighbours
+    share their cut edges and every corner shares one vertex, by two ``replaceShape`` passes
+    (the vertices first, so that the edges put in the second pass end at the shared vertices).
+    Where the grid closes round the section, the last column's edge at u = u0 + period and the
+    first column's at u0 are one edge on the periodic surface with the two pcurves of a seam:
+    the seam edge of the full-width face of the same row (``toShape(u0, u1, ...)``), which OCC
+    makes with the pcurve at u1 for its forward use and at u0 for its reversed one, as the last
+    and the first columns hold it. No sewing: on a cubic rounded square along an arc (24
+    faces), 4 ms instead of 20 for the sewing of the same faces, the same valid solid and
+    volume."""
+    ucuts = sorted({r[0] for r in ranges} | {r[1] for r in ranges})
+    vcuts = sorted({r[2] for r in ranges} | {r[3] for r in ranges})
+    k, m = len(ucuts) - 1, len(vcuts) - 1
+    faces = [surface.toShape(*r) for r in ranges]
+    seams = [surface.toShape(ucuts[0], ucuts[-1], vcuts[j], vcuts[j + 1]) for j in range(m)]
+
+    def lines(face):
+        """(edge, key of its grid line, (node of its first vertex, node of its last)) of each
+        edge of ``face``: ('u', i, j) the v = v_j edge from u_i to u_i+1, ('v', i, j) the
+        u = u_i edge (i round modulo k) from v_j to v_j+1; nodes (i mod k, j)."""
+        out = []
+        for e in face.Edges:
+            line = face.curveOnSurface(e)[0]  # (its parameters are the edge's: made same-parameter)
+            a, b = line.value(e.FirstParameter), line.value(e.LastParameter)
+            ends = tuple((_nearest(ucuts, p.x) % k, _nearest(vcuts, p.y)) for p in (a, b))
+            if abs(line.Direction.y) < 1e-12:
+                key = ("u", _nearest(ucuts, min(a.x, b.x)), _nearest(vcuts, a.y))
+            else:
+                key = ("v", _nearest(ucuts, a.x) % k, _nearest(vcuts, min(a.y, b.y)))
+            out.append((e, key, ends))
+        return out
+
+    # pass 1: one vertex per node, the first met
+    nodes, swaps = {}, []
+    for face in faces + seams:
+        for e, _, ends in lines(face):
+            for vertex, node in zip((e.firstVertex(), e.lastVertex()), ends):
+                kept = nodes.setdefault(node, vertex)
+                if not kept.isSame(vertex):
+                    swaps.append((vertex, _oriented_like(kept, vertex)))
+    shapes = Part.Compound(faces + seams).replaceShape(swaps).childShapes()
+    faces, seams = shapes[:len(faces)], shapes[len(faces):]
+    # pass 2: one edge per grid line, the first met; round the seam, the seam faces' own
+    shared = {}
+    for j, face in enumerate(seams):
+        for e, key, _ in lines(face):
+            if key[0] == "v":
+                shared[("v", 0, j)] = e
+    swaps, held = [], {}
+    for face in faces:
+        for e, key, _ in lines(face):
+            kept = shared.setdefault(key, e)
+            held.setdefault(key, e)
+            if not kept.isSame(e):
+                swaps.append((e, _oriented_like(kept, e)))
+    grid = Part.Compound(faces).replaceShape(swaps)
+    # the end iso-lines' edges (none was replaced: each bounds one face), as the faces hold them,
+    # in the order they run round the section
+    ends = []
+    for j in (0, m):
+        edges = [held[("u", i, j)] for i in range(k)]
+        ends.append(edges if _runs_with_section(edges[0], faces[0]) else edges[::-1])
+    return [grid], grid.childShapes()[0], ends[0], ends[1]
 
 
 def _runs_with_section(edge, face):
@@ -406,39 +484,82 @@ def _runs_with_section(edge, face):
     return increasing == (edge.Orientation == "Forward")
 
 
-def _plane_cap(edge, row, forward):
-    """A planar face bounded by the closed ``edge`` (a lateral face's end iso-line, kept
-    shared), on the plane of the end row of poles ``row`` (Newell's normal, which the row
-    turns positively about when the section parameter increases). The wire must turn
-    positively about the plane's normal: ``forward`` says whether the edge, as the face holds
-    it, runs with the section parameter."""
+def _plane_cap(edges, row, forward):
+    """A planar face bounded by ``edges`` (the lateral faces' end iso-line, one closed edge or
+    several in the order they run round it, kept shared), on the plane of the end row of poles
+    ``row`` (Newell's normal, which the row turns positively about when the section parameter
+    increases). The wire must turn positively about the plane's normal: ``forward`` says
+    whether the edges, as the faces hold them, run with the section parameter."""
     normal = np.sum(cross(row, np.concatenate([row[1:], row[:1]])), axis=0)  # (np.roll: 5x slower)
     normal /= np.linalg.norm(normal)
     if not forward:
         normal = -normal
     plane = Part.Plane(FreeCAD.Vector(*row.mean(axis=0)), FreeCAD.Vector(*normal))
-    return Part.Face(plane, [Part.Wire(edge)])
+    return Part.Face(plane, [Part.Wire(edges)])
 
 
-def _single_tube_shape(geometry, solid):
-    """The shell or solid of a cone that is one section-periodic patch with planar caps (a round
-    tube joined C1 into one surface, :func:`GenCone.core.cone.build_cone`): the surface cut
-    into faces that share their edges (:func:`shared_pieces`) and caps on the end edges
-    themselves, so nothing needs sewing (the sewing of a compound of faces that already share
-    every edge only gathers them into a shell). None when the faces do not close or
-    the surface must be cut across."""
-    patch = geometry.patches[0]
-    pieces = shared_pieces(patch_surface(patch), mesh_pieces(patch))
-    if pieces is None:
-        return None
-    faces, cut, first, last = pieces
-    caps = [_plane_cap(first, patch.poles[0, :-patch.v_degree], _runs_with_section(first, cut[0])),
-            _plane_cap(last, patch.poles[-1, :-patch.v_degree], _runs_with_section(last, cut[-1]))]
-    shell, _ = _sewn_shell(faces + caps, len(cut) + 2)
+#: Faces along the cone that share one Part surface at most: a patch of more is cut along into
+#: segments of its surface (``Surface.segment``: nothing moves) of this many faces each, sewn where
+#: they meet. Making a face of a surface (``toShape``: its seam edge is an iso-line of the whole
+#: surface) and BRepCheck on it (which copies the face's surface for each of its edges) cost in
+#: proportion to the surface's poles, so one surface for all the faces of a long cone costs its
+#: length squared. The 32-turn helix of bench_scale.py (96 faces, 84 of them on one surface of
+#: 1094 poles along; one run, best of 6): faces and solid + BRepCheck 25 + 39 ms on whole
+#: surfaces, 25 + 20 ms in segments of 12 faces (8: 28 + 19, 16: 26 + 23, 24: 26 + 25).
+CHUNK_FACES = 12
+
+
+def _tube_shape(geometry, patches, solid):
+    """The shell or solid of a cone whose ``patches`` are each closed round the section, one a
+    stretch along the cone, with planar caps (a round tube, a closed section drawn as one
+    curve): each patch's surface cut into faces that share their edges (:func:`_shared_pieces`;
+    a long one in segments of :data:`CHUNK_FACES` faces) and caps on the end edges themselves,
+    so only the edges where two stretches or segments meet are left to the sewing (and none
+    when there is one: the sewing of a compound of faces that already share every edge only
+    gathers them into a shell). None when the faces do not close."""
+    pieces, sizes, along = [], [], []
+    for patch in patches:
+        surface = patch_surface(patch)
+        ranges = face_ranges(surface, mesh_pieces(patch))
+        rows = sorted({r[2] for r in ranges} | {r[3] for r in ranges})
+        chunks = [rows[i:i + CHUNK_FACES + 1] for i in range(0, len(rows) - 1, CHUNK_FACES)]
+        u0, u1 = surface.bounds()[:2]
+        for cut in chunks:
+            piece = surface
+            if len(chunks) > 1:
+                piece = surface.copy()
+                piece.segment(u0, u1, cut[0], cut[-1])
+            mine = [r for r in ranges if cut[0] <= r[2] and r[3] <= cut[-1]]
+            pieces.append(_shared_pieces(piece, mine))
+            sizes.append(len(mine))
+            along.append(len(cut) - 1)
+    (_, lateral, first, _), (_, on_last, _, last) = pieces[0], pieces[-1]  # (a face of the last piece's surface)
+    start, end = patches[0], patches[-1]
+    caps = [_plane_cap(first, start.poles[0, :-start.v_degree], _runs_with_section(first[0], lateral)),
+            _plane_cap(last, end.poles[-1, :-end.v_degree], _runs_with_section(last[0], on_last))]
+    shell, _ = _sewn_shell([f for faces, *_ in pieces for f in faces] + caps, sum(sizes) + 2)
     if shell is None or not shell.isClosed():
         return None
     shell.limitTolerance(SEW_TOLERANCE)
-    return oriented_solid(shell, geometry, lateral=cut[0]) if solid else shell
+    if not solid:
+        return shell
+    # the first face is as the sewing leaves it when it meets no other segment or stretch (the
+    # only piece, or one of several faces along): it tells the shell's orientation alone
+    untouched = len(pieces) == 1 or along[0] > 1
+    return oriented_solid(shell, geometry, lateral=lateral if untouched else None)
+
+
+def _round_patches(geometry):
+    """The patches of a cone :func:`_tube_shape` can make, or None: each patch closed round the
+    section and the only one of its stretch along the cone, a trajectory that is not a ring,
+    planar caps and no other cap patches."""
+    patches = geometry.patches
+    if geometry.cap_patches or geometry.start_cap != "planar" or geometry.end_cap != "planar" \
+            or len(patches) != len(geometry.segments):
+        return None
+    if any(p.u_periodic or not p.v_periodic or p.u_range != tuple(seg) for p, seg in zip(patches, geometry.segments)):
+        return None
+    return patches
 
 
 def cone_shape(geometry, solid=True, paced=None):
@@ -446,11 +567,10 @@ def cone_shape(geometry, solid=True, paced=None):
     (caps, points or a ring) and ``solid``, else a Shell or a single Face. ``paced``: {end (0 at
     the start, 1 at the end): section parameters x(s) of the arcs a junction's bridges walk at a
     pace there} (:func:`_paced_end`; a branched cone's)."""
-    if not paced and len(geometry.patches) == 1 and geometry.patches[0].v_periodic \
-            and not geometry.patches[0].u_periodic and geometry.start_cap == geometry.end_cap == "planar" \
-            and not geometry.cap_patches:
+    patches = None if paced else _round_patches(geometry)
+    if patches is not None:
         try:
-            shape = _single_tube_shape(geometry, solid)
+            shape = _tube_shape(geometry, patches, solid)
         except (AttributeError, IndexError, Part.OCCError):  # an edge OCC made otherwise: sew as below
             shape = None
         if shape is not None:

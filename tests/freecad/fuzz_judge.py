@@ -113,12 +113,15 @@ def _rectangle_sides(face):
     sides), else None.
 
     Parameters compare modulo the period: faces cut from one periodic surface share it, and OCC
-    may then give the edge between them the pcurve of the other face (u = 0 for u = period)."""
+    may then give the edge between them the pcurve of the other face (u = 0 for u = period). A
+    surface closed in a direction without being periodic (a segment of a periodic one, whole
+    round: ``Surface.segment``) has its parameter range for period there."""
     s = face.Surface
     u0, u1, v0, v1 = face.ParameterRange
     eu, ev = 1e-9 * max(1.0, abs(u1 - u0)), 1e-9 * max(1.0, abs(v1 - v0))
-    pu = s.UPeriod() if s.isUPeriodic() else None
-    pv = s.VPeriod() if s.isVPeriodic() else None
+    bounds = s.bounds()
+    pu = s.UPeriod() if s.isUPeriodic() else bounds[1] - bounds[0] if s.isUClosed() else None
+    pv = s.VPeriod() if s.isVPeriodic() else bounds[3] - bounds[2] if s.isVClosed() else None
     sides = {}
     for edge in face.Edges:
         found = face.curveOnSurface(edge)

@@ -85,45 +85,64 @@ def wavy_ring(radius, height=0.8):
     return curve.toShape()
 
 
-def _spans(knots, lo, hi):
-    cuts = [lo] + [k for k in knots if lo + 1e-12 < k < hi - 1e-12] + [hi]
-    return list(zip(cuts[:-1], cuts[1:]))
-
-
-def flux_volume(shape, points=12):
-    """The volume a closed shell bounds, (1/3) times the flux of the position through its faces,
-    integrated independently of OCC's mass properties: Gauss-Legendre with ``points`` points on
-    every knot span of each face's parameter rectangle (exact for polynomial patches of degree
-    up to about 2 points / 3), the surfaces read by OCC's evaluation (value, first derivatives);
-    a plane's face by its area. Raises AssertionError on a curved face whose domain is not its
-    parameter rectangle (its area by this rule and OCC's differ), which this rule cannot take."""
+def gauss_nodes(knots, lo, hi, per_span, cap=None):
+    """Gauss-Legendre nodes and weights on [lo, hi], ``per_span`` on each knot span (fewer, at
+    least 2, past ``cap`` nodes in all)."""
     import numpy as np
 
-    x, w = np.polynomial.legendre.leggauss(points)
-    total = 0.0
+    k = np.asarray(knots, dtype=float)
+    k = k[(k > lo + 1e-12) & (k < hi - 1e-12)]
+    bounds = np.concatenate([[lo], k, [hi]])
+    if cap is not None:
+        per_span = max(2, min(per_span, cap // (len(bounds) - 1)))
+    x, w = np.polynomial.legendre.leggauss(per_span)
+    a, b = bounds[:-1, None], bounds[1:, None]
+    return (a + (b - a) * 0.5 * (x + 1.0)).ravel(), ((b - a) * 0.5 * w).ravel()
+
+
+def flux_properties(shape, points=None, cap=None, origin=None):
+    """(volume, area of the curved faces) of a closed shell, integrated independently of OCC's
+    mass properties: the volume is (1/3) times the flux of the position (less ``origin``)
+    through its faces, both by Gauss-Legendre on every knot span of each face's parameter
+    rectangle, ``points`` a span (None: enough for each direction's degree p, 3p/2 + 1, 4 more
+    on a rational surface; fewer, at least 2, past ``cap`` nodes a direction), the surfaces
+    read by OCC's evaluation (value, first derivatives); a plane's face by its area. Raises
+    AssertionError on a curved face whose domain is not its parameter rectangle (its area by
+    this rule and OCC's differ), which this rule cannot take."""
+    origin = FreeCAD.Vector(0, 0, 0) if origin is None else origin
+    total = lateral = 0.0
     for face in shape.Faces:
         surface = face.Surface
-        sign = -1.0 if face.Orientation == "Reversed" else 1.0
         u0, u1, v0, v1 = face.ParameterRange
         if isinstance(surface, Part.Plane):
             normal = face.normalAt(0.5 * (u0 + u1), 0.5 * (v0 + v1))
-            total += normal.dot(surface.Position) * face.Area / 3.0
+            total += normal.dot(surface.Position - origin) * face.Area
             continue
-        knots = [getattr(surface, name)() if hasattr(surface, name) else [] for name in ("getUKnots", "getVKnots")]
+        sign = -1.0 if face.Orientation == "Reversed" else 1.0
+        rational = bool(getattr(surface, "isURational", lambda: False)() or
+                        getattr(surface, "isVRational", lambda: False)())
+        nodes = []
+        for knots, degree in (("getUKnots", "UDegree"), ("getVKnots", "VDegree")):
+            count = points or (3 * getattr(surface, degree, 3)) // 2 + (4 if rational else 1)
+            nodes.append(gauss_nodes(getattr(surface, knots)() if hasattr(surface, knots) else [],
+                                     *((u0, u1) if knots == "getUKnots" else (v0, v1)), count, cap))
+        (us, wu), (vs, wv) = nodes
         flux = area = 0.0
-        for a, b in _spans(knots[0], u0, u1):
-            for c, d in _spans(knots[1], v0, v1):
-                scale = 0.25 * (b - a) * (d - c)
-                for xi, wi in zip(x, w):
-                    u = a + 0.5 * (b - a) * (xi + 1.0)
-                    for yj, wj in zip(x, w):
-                        v = c + 0.5 * (d - c) * (yj + 1.0)
-                        normal = surface.getDN(u, v, 1, 0).cross(surface.getDN(u, v, 0, 1))
-                        flux += wi * wj * scale * surface.value(u, v).dot(normal)
-                        area += wi * wj * scale * normal.Length
+        for u, a in zip(us.tolist(), wu.tolist()):
+            for v, b in zip(vs.tolist(), wv.tolist()):
+                normal = surface.getDN(u, v, 1, 0).cross(surface.getDN(u, v, 0, 1))
+                flux += a * b * (surface.value(u, v) - origin).dot(normal)
+                area += a * b * normal.Length
         assert abs(area - face.Area) <= 1e-3 * face.Area, "a face whose domain is not its parameter rectangle"
-        total += sign * flux / 3.0
-    return total
+        total += sign * flux
+        lateral += area
+    return total / 3.0, lateral
+
+
+def flux_volume(shape, points=12):
+    """The volume of :func:`flux_properties`, ``points`` Gauss points a knot span (exact for
+    polynomial patches of degree up to about 2 points / 3)."""
+    return flux_properties(shape, points)[0]
 
 
 def well_shaped_crossings(solid, mesh, near, length):

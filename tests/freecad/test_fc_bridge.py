@@ -60,7 +60,9 @@ def bridge_seams(shell, faces):
 
 def test_a_bridge_between_two_tubes_is_exactly_g1_and_sewn():
     shell, faces = elbow()
-    assert shell.isValid() and len(shell.Faces) == 10
+    # the two bridge halves, and each tube in 2 faces along, each round its whole section (the
+    # circle's spans fit one face: GenCone.occ.build's face-size rule)
+    assert shell.isValid() and len(shell.Faces) == 6
     to_tubes, between, found = bridge_seams(shell, faces)
     assert len(to_tubes) == 4 and len(between) == 2  # two sections in halves, the halves' two side curves
     worst = max(s.angle for s in found)
@@ -69,8 +71,8 @@ def test_a_bridge_between_two_tubes_is_exactly_g1_and_sewn():
     free = [e for e in shell.Edges if len(shell.ancestorsOfType(e, Part.Face)) == 1 and not e.isSeam(
         shell.ancestorsOfType(e, Part.Face)[0])]
     far = [V(-30, 0, 0), V(20, 15, 0) + V(math.cos(math.pi / 3), math.sin(math.pi / 3), 0) * 30]
-    # only the tubes' far sections are free (in two edges each): every other edge is shared
-    assert len(free) == 4 and all(min(abs((e.valueAt(e.FirstParameter + k * (e.LastParameter - e.FirstParameter) / 4)
+    # only the tubes' far sections are free (one closed edge each): every other edge is shared
+    assert len(free) == 2 and all(min(abs((e.valueAt(e.FirstParameter + k * (e.LastParameter - e.FirstParameter) / 4)
                                           - c).Length - 3.0) for c in far) < 1e-6 for e in free for k in range(5))
     # the gap: every seam's points (100 a seam) projected on both faces' surfaces
     gap = 0.0

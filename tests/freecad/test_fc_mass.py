@@ -120,10 +120,10 @@ def test_elliptic_tube_along_an_arc_with_planar_caps():
 
 
 def test_the_face_size_rule_is_what_keeps_the_volume(monkeypatch):
-    """The same rectangle ring with faces of 4x the spans the rule allows (POINTS_PER_SPAN 1
-    instead of 4): OCC's volume moves off by far more than 1e-6, so the rule is what holds it.
+    """The same rectangle ring with faces of 3x the spans the rule allows (POINTS_PER_SPAN 1
+    instead of 3): OCC's volume moves off by far more than 1e-6, so the rule is what holds it.
     Sampled for the Tolerance alone (AngularTolerance out of the way): the normals' criterion
-    adds samples, whose smoother faces OCC integrates better even with 4x the spans. The
+    adds samples, whose smoother faces OCC integrates better even with 3x the spans. The
     spline's knots are sampled across (KINK_SPANS infinite: no kink is an edge), so the surface
     is one of many spans (494 knots; with the kinks kept, as by default at this Tolerance, it
     has 337, in faces cut at the kinks, and OCC's volume holds to 2.4e-10 with either rule)."""
@@ -132,7 +132,7 @@ def test_the_face_size_rule_is_what_keeps_the_volume(monkeypatch):
     monkeypatch.setattr(cone_module, "KINK_SPANS", math.inf)
     # the first counts without their margin over the error law (FIRST_MARGIN): samples as
     # sparse as the Tolerance allows, the faces OCC finds hardest to integrate (with the
-    # margin, 4x the spans is 9.0e-7 off)
+    # margin, 3x the spans is 9.0e-7 off)
     monkeypatch.setattr(cone_module, "FIRST_MARGIN", 1.0)
     _, geometry = build_shape(spec, check=False, guard=False)
     assert len(geometry.segments) == 1 and len(geometry.patches[0].u_knots) > 400
@@ -144,13 +144,13 @@ def test_the_face_size_rule_is_what_keeps_the_volume(monkeypatch):
         coarse = occ_build.cone_shape(geometry).Volume
     finally:
         occ_build.POINTS_PER_SPAN = saved
-    print("rule: %.2e, 4x the spans: %.2e" % (relative(good, exact), relative(coarse, exact)))
+    print("rule: %.2e, 3x the spans: %.2e" % (relative(good, exact), relative(coarse, exact)))
     assert relative(good, exact) < 1e-6 < relative(coarse, exact)
 
 
 @pytest.mark.parametrize("spans, degree", [(1, 1), (1, 3), (3, 5), (40, 5)])
 def test_faces_get_enough_gauss_points_for_their_spans_across(spans, degree):
-    """The rule as OCC sees a surface: every face of it holds at most N / 4 spans in each
+    """The rule as OCC sees a surface: every face of it holds at most N / POINTS_PER_SPAN spans in each
     direction, N = min(61, max(8, 2 (d_v + 1) n_v)) the points OCC's rule takes (knots were
     inserted along v where N was too small for 15 section spans)."""
     u_knots = list(np.linspace(0, 1, 16))  # 15 spans across, cubic
@@ -166,7 +166,8 @@ def test_faces_get_enough_gauss_points_for_their_spans_across(spans, degree):
     for u0, u1, v0, v1 in ranges:
         across = sum(1 for k in surface.getUKnots() if u0 < k <= u1)
         along = sum(1 for k in surface.getVKnots() if v0 < k <= v1)
-        assert 4 * across <= n and 4 * along <= n
+        per_span = occ_build.POINTS_PER_SPAN
+        assert per_span * across <= n and per_span * along <= n
 
 
 def rounded_square(count=24):
@@ -189,7 +190,7 @@ def test_a_cubic_spline_section_along_an_arc(monkeypatch, per_span):
     """A section drawn as a cubic periodic B-spline (C2 at its 24 knots, a rounded square) swept
     along a quarter circle of radius 40, planar caps: V = A L (Pappus, the centroid on the arc),
     lateral area = perimeter L. Its faces get POINTS_PER_C2_SPAN Gauss points a span round the
-    section (2 spans a face); at the 4 points a span that C4 sections need (``per_span`` 4) the
+    section (2 spans a face); at 4 points a span (more than C4 sections need, ``per_span`` 4) the
     volume is off by more than 1e-6 (3e-5), so the rule is what holds it."""
     if per_span:
         monkeypatch.setattr(occ_build, "POINTS_PER_C2_SPAN", per_span)
@@ -208,3 +209,37 @@ def test_a_cubic_spline_section_along_an_arc(monkeypatch, per_span):
     caps = [f for f in shape.Faces if isinstance(f.Surface, Part.Plane)]
     assert len(caps) == 2 and all(relative(f.Area, area) < 1e-6 for f in caps)
     assert relative(shape.Area, section.Length * L + 2 * area) < 1e-6
+
+
+def test_a_tube_cut_round_its_section_shares_its_edges_without_sewing(monkeypatch):
+    """The same rounded square along the quarter circle, its one surface cut into a grid of 12
+    faces round by 2 along: the faces share every cut edge, and the two columns where the grid
+    closes round the section share the seam edge of the periodic surface, so the solid is made
+    without sewing (the general path, which cuts and sews the faces, is not taken: ``_faces``
+    raises here). It is the solid the sewing makes: valid for BRepCheck and OCC's boolean check,
+    the same edges, vertices and volume (Pappus)."""
+    arc = Part.ArcOfCircle(Part.Circle(V(0, 0, 0), V(0, 0, 1), 40.0), 0.0, math.pi / 2).toShape()
+    section, area = rounded_square()
+    spec = cone_spec(arc, Part.Wire(section), tolerance=1e-6)
+    _, geometry = build_shape(spec, check=False, guard=False)
+
+    def sewn_only(*args, **kwargs):
+        raise AttributeError("the faces of one surface could not share their edges")
+
+    with monkeypatch.context() as patch:
+        patch.setattr(occ_build, "_grid_pieces", sewn_only)  # the faces cut and sewn instead
+        sewn = occ_build.cone_shape(geometry)
+
+    def unexpected(*args, **kwargs):
+        raise AssertionError("the faces were cut to be sewn")
+
+    monkeypatch.setattr(occ_build, "_faces", unexpected)
+    shape = occ_build.cone_shape(geometry)
+    lateral = [f for f in shape.Faces if not isinstance(f.Surface, Part.Plane)]
+    assert len(lateral) == 24 and len({f.ParameterRange[:2] for f in lateral}) == 12
+    assert shape.ShapeType == "Solid" and shape.isValid() and shape.isClosed()
+    shape.check(True)
+    assert len(shape.Edges) == len(sewn.Edges) and len(shape.Vertexes) == len(sewn.Vertexes)
+    assert all(len(shape.ancestorsOfType(e, Part.Face)) == 2 for e in shape.Edges)
+    assert relative(shape.Volume, area * arc.Length) < 1e-6
+    assert abs(shape.Volume - sewn.Volume) < 1e-12 * shape.Volume

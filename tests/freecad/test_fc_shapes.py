@@ -15,6 +15,8 @@ import pytest
 
 import GenCone
 from GenCone.occ import build_shape, cone_spec
+from GenCone.occ import build as build_module
+import seams
 from helpers import (V, circle_sketch, distance_to_curve, frustum_volume, lateral_faces, line_sketch,
                      square_wire, surface_samples)
 
@@ -94,18 +96,20 @@ def test_round_tube_is_one_c1_surface_cut_into_faces_that_share_their_edges():
     check_solid(shape)
     assert len(geometry.patches) == 1
     lateral = lateral_faces(shape)
-    # cut at the 7 C1 knots, and each of the 8 stretches into faces of at most 15 knot spans
-    # (61 Gauss points, 4 a span: GenCone.occ.build's face-size rule)
+    # cut at the 7 C1 knots, and each of the 8 stretches into faces of at most 61 // 3 = 20 knot
+    # spans (61 Gauss points, 3 a span: GenCone.occ.build's face-size rule)
     knots, mults = np.unique(np.round(geometry.patches[0].u_knots, 12), return_counts=True)
     joins = [0] + [i for i in range(1, len(knots) - 1) if mults[i] > 1] + [len(knots) - 1]
     assert len(joins) == 9
     stretches = np.diff(joins)
-    assert len(lateral) == sum(-(-n // 15) for n in stretches)
+    most = 61 // build_module.POINTS_PER_SPAN
+    assert most == 20
+    assert len(lateral) == sum(-(-n // most) for n in stretches)
     assert {f.Surface.Continuity for f in lateral} == {"C1"}
     assert len({(f.Surface.NbUPoles, f.Surface.NbVPoles) for f in lateral}) == 1
     for face in lateral:
         v0, v1 = face.ParameterRange[2:]
-        assert sum(1 for k in face.Surface.getVKnots() if v0 < k <= v1 + 1e-12) <= 15
+        assert sum(1 for k in face.Surface.getVKnots() if v0 < k <= v1 + 1e-12) <= most
     cuts = [e for e in shape.Edges if len(shape.ancestorsOfType(e, Part.Face)) == 2
             and all(f.Surface.__class__.__name__ == "BSplineSurface" for f in shape.ancestorsOfType(e, Part.Face))
             and e.isClosed() and not any(e.isSeam(f) for f in shape.ancestorsOfType(e, Part.Face))]
@@ -248,6 +252,70 @@ def test_multi_edge_tangent_trajectory_is_one_smooth_tube():
     assert len(geometry.segments) == 3
     expected = math.pi * 16 * wire.Length
     assert abs(shape.Volume / expected - 1) < 1e-5
+
+
+def _sewn_as_before(geometry, monkeypatch):
+    """The solid of ``geometry`` as every cone is made when its faces cannot share their edges:
+    cut and sewn (the tube path, ``_round_patches``, turned off)."""
+    with monkeypatch.context() as patch:
+        patch.setattr(build_module, "_round_patches", lambda geometry: None)
+        return build_module.cone_shape(geometry)
+
+
+def _no_cutting_for_the_sewing(monkeypatch):
+    def unexpected(*args, **kwargs):
+        raise AssertionError("the faces were cut to be sewn")
+
+    monkeypatch.setattr(build_module, "_faces", unexpected)
+
+
+def test_a_tube_of_several_stretches_shares_its_edges_within_each(monkeypatch):
+    """Line + tangent arc + line: three stretches along the cone (the curvature jumps at the
+    joints), each one surface whose faces share their edges; only the two joints are left to
+    the sewing, not every face (the general path, which cuts the faces and sews them all, is
+    not taken). The same valid solid as sewn: faces, volume, OCC's boolean check."""
+    wire = Part.Wire([
+        Part.makeLine(V(0, 0, 0), V(0, 0, 40)),
+        Part.Arc(V(0, 0, 40), V(30 - 30 * math.sqrt(0.5), 0, 40 + 30 * math.sqrt(0.5)), V(30, 0, 70)).toShape(),
+        Part.makeLine(V(30, 0, 70), V(70, 0, 70)),
+    ])
+    _, geometry = build(wire, Part.makeCircle(4.0), tolerance=1e-5)
+    assert len(geometry.patches) == 3
+    sewn = _sewn_as_before(geometry, monkeypatch)
+    _no_cutting_for_the_sewing(monkeypatch)
+    shape = build_module.cone_shape(geometry)
+    check_solid(shape)
+    assert len(shape.Faces) == len(sewn.Faces) and len(shape.Edges) == len(sewn.Edges)
+    assert abs(shape.Volume - sewn.Volume) < 1e-8 * sewn.Volume  # (OCC integrates the caps a little apart)
+    assert abs(shape.Volume / (math.pi * 16 * wire.Length) - 1) < 1e-6
+
+
+def test_a_long_tube_lies_on_segments_of_its_surface(monkeypatch):
+    """An 8-turn helix: its 24 lateral faces along one surface lie on segments of it of at most
+    CHUNK_FACES faces (exact copies of its parts: a face and its check cost in proportion to
+    the surface's size), which share their edges within each segment and are sewn where they
+    meet. A valid solid, Pappus' volume, and its seams (the segments' joints among them) G1."""
+    spine = Part.makeHelix(12.0, 96.0, 20.0).Edges[0]
+    _, geometry = build(spine, Part.makeCircle(2.0))
+    assert len(geometry.patches) == 1
+    whole = build_module.patch_surface(geometry.patches[0]).NbVPoles
+    sewn = _sewn_as_before(geometry, monkeypatch)
+    _no_cutting_for_the_sewing(monkeypatch)
+    shape = build_module.cone_shape(geometry)
+    check_solid(shape)
+    lateral = lateral_faces(shape)
+    groups = {}
+    for face in lateral:
+        groups.setdefault(tuple(round(b, 9) for b in face.Surface.bounds()), []).append(face)
+    assert len(lateral) == 24 and len(groups) == 2
+    assert all(len(faces) <= build_module.CHUNK_FACES for faces in groups.values())
+    assert max(f.Surface.NbVPoles for f in lateral) < 0.6 * whole
+    assert abs(shape.Volume - sewn.Volume) < 1e-8 * sewn.Volume  # (OCC integrates the caps a little apart)
+    assert abs(shape.Volume / (math.pi * 4 * spine.Length) - 1) < 1e-6
+    faces = shape.Faces
+    worst = max(seam.angle for seam in seams.seam_angles(shape)
+                if all(isinstance(faces[i].Surface, Part.BSplineSurface) for i in seam.faces))
+    assert worst < 1e-6
 
 
 class _CountingPart:

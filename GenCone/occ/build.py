@@ -412,15 +412,16 @@ def _nearest(values, x):
 
 
 def _grid_pieces(surface, ranges):
-    """:func:`_shared_pieces` of a surface closed round the section and cut across too (a section drawn as a cubic
-    spline: :data:`POINTS_PER_C2_SPAN`), into a grid of faces k round by m along. Neighbours
-    share their cut edges and every corner shares one vertex, by two ``replaceShape`` passes
-    (the vertices first, so that the edges put in the second pass end at the shared vertices).
-    Where the grid closes round the section, the last column's edge at u = u0 + period and the
-    first column's at u0 are one edge on the periodic surface with the two pcurves of a seam:
-    the seam edge of the full-width face of the same row (``toShape(u0, u1, ...)``), which OCC
-    makes with the pcurve at u1 for its forward use and at u0 for its reversed one, as the last
-    and the first columns hold it. No sewing: on a cubic rounded square along an arc (24
+    """:func:`_shared_pieces` of a surface closed round the section and cut across too (a
+    section drawn as a cubic spline: :data:`POINTS_PER_C2_SPAN`), into a grid of faces k round
+    by m along. Neighbours share their cut edges and every corner shares one vertex, by two
+    ``replaceShape`` passes (the vertices first, so that the edges put in the second pass end at
+    the shared vertices). Where the grid closes round the section, the last column's edge at
+    u1 and the first column's at u0 (the same points: the surface is periodic, or closed as a
+    segment of a periodic one) are one edge with the two pcurves of a seam: the seam edge of the
+    full-width face of the same row (``toShape(u0, u1, ...)``), which OCC makes with the pcurve
+    at u1 for its forward use and at u0 for its reversed one, as the last and the first columns
+    hold it. No sewing: on a cubic rounded square along an arc (24
     faces), 4 ms instead of 20 for the sewing of the same faces, the same valid solid and
     volume."""
     ucuts = sorted({r[0] for r in ranges} | {r[1] for r in ranges})
@@ -571,7 +572,7 @@ def cone_shape(geometry, solid=True, paced=None):
     if patches is not None:
         try:
             shape = _tube_shape(geometry, patches, solid)
-        except (AttributeError, IndexError, Part.OCCError):  # an edge OCC made otherwise: sew as below
+        except (AttributeError, IndexError, KeyError, Part.OCCError):  # edges OCC made otherwise: sew as below
             shape = None
         if shape is not None:
             return shape

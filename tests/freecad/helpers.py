@@ -122,10 +122,9 @@ def flux_properties(shape, points=None, cap=None, origin=None):
         rational = bool(getattr(surface, "isURational", lambda: False)() or
                         getattr(surface, "isVRational", lambda: False)())
         nodes = []
-        for knots, degree in (("getUKnots", "UDegree"), ("getVKnots", "VDegree")):
+        for knots, degree, lo, hi in (("getUKnots", "UDegree", u0, u1), ("getVKnots", "VDegree", v0, v1)):
             count = points or (3 * getattr(surface, degree, 3)) // 2 + (4 if rational else 1)
-            nodes.append(gauss_nodes(getattr(surface, knots)() if hasattr(surface, knots) else [],
-                                     *((u0, u1) if knots == "getUKnots" else (v0, v1)), count, cap))
+            nodes.append(gauss_nodes(getattr(surface, knots)() if hasattr(surface, knots) else [], lo, hi, count, cap))
         (us, wu), (vs, wv) = nodes
         flux = area = 0.0
         for u, a in zip(us.tolist(), wu.tolist()):

@@ -136,22 +136,16 @@ def _band_hits(rows, ba, bb, slack, quiet, tolerances):
     area = np.linalg.norm(cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]), axis=1)
     flat = area <= 1e-18 * size ** 2
     eps = 1e-9 * size
+    pairs_of = _chunked_pairs(tris, tri_row, lo, hi, flat, len(slack), cols)
     found = set()
-    # crossings: the triangles of the band pairs whose boxes meet
+    # crossings: the triangles of the band pairs whose boxes meet (only the band pairs given,
+    # which share no row: then no shared vertices)
     meet = np.all((band_lo[ba] <= band_hi[bb]) & (band_lo[bb] <= band_hi[ba]), axis=1)
     if np.any(meet):
-        wanted = np.zeros(n_rows, dtype=bool)
-        wanted[ba[meet]] = True
-        wanted[bb[meet]] = True
-        idx = np.nonzero(wanted[tri_row] & ~flat)[0]
-        a, b = aabb_pairs(lo[idx], hi[idx], cell=float(np.median(np.max(hi[idx] - lo[idx], axis=1))))  # see _grid_crossings
-        ra, rb = tri_row[idx[a]], tri_row[idx[b]]
-        # only the band pairs given (bands sharing no row); then no shared vertices
-        keys = np.minimum(ra, rb).astype(np.int64) * n_rows + np.maximum(ra, rb)
-        pair_keys = np.minimum(ba, bb).astype(np.int64) * n_rows + np.maximum(ba, bb)
-        ok = np.isin(keys, pair_keys[meet])
-        hit = crossing_pairs(tris, idx[a[ok]], idx[b[ok]], eps)
-        found = set(zip(np.minimum(ra, rb)[ok][hit].tolist(), np.maximum(ra, rb)[ok][hit].tolist()))
+        ci, ck = np.minimum(ba, bb)[meet], np.maximum(ba, bb)[meet]
+        for x, y, owner in pairs_of(ci, ck, np.zeros(len(ci))):
+            hit = crossing_pairs(tris, x, y, eps)
+            found.update(zip(ci[owner[hit]].tolist(), ck[owner[hit]].tolist()))
     # near: the band pairs not found crossing, whose triangles come within both bands' slack
     thr = tolerances.touch * size
     keep = np.array([(min(i, k), max(i, k)) not in found for i, k in zip(ba.tolist(), bb.tolist())], dtype=bool)
@@ -169,36 +163,8 @@ def _band_hits(rows, ba, bb, slack, quiet, tolerances):
     pi, pk, near = pi[sheet], pk[sheet], near[sheet]
     if not len(pi):
         return [("band-overlap", i, k) for i, k in sorted(found)[:64]]
-    # the bands in chunks of 4 or more quads along the section, with their boxes: the chunk
-    # pairs of each band pair whose boxes come within its margin, then every triangle pair
-    # of those chunks (a band around a vase has a box holding most of the bands near it)
-    q = len(tri_row) // 2  # the band's triangles: its quads' first and second triangles
-    width = max(4, -(-cols // 16))
-    n_chunks = -(-cols // width)
-    col = np.arange(n_chunks * width).reshape(n_chunks, width)
-    valid = col < cols
-    col = np.minimum(col, cols - 1)
-    chunk = (np.arange(len(slack)) * cols)[:, None, None] + col[None]  # (bands, C, width) quads
-    chunk = np.concatenate([chunk, q + chunk], axis=2)  # their two triangles each
-    valid = np.concatenate([valid, valid], axis=1)[None] & ~flat[chunk]
-    big = (np.where(valid[..., None], lo[chunk], np.inf).min(axis=2),
-           np.where(valid[..., None], hi[chunk], -np.inf).max(axis=2))
-    g = near[:, None, None, None]
-    meet = np.all((big[0][pi][:, :, None] <= big[1][pk][:, None, :] + g)
-                  & (big[0][pk][:, None, :] <= big[1][pi][:, :, None] + g), axis=3)  # (P, C, C)
-    n_all, ci_all, ck_all = np.nonzero(meet)
     xs, ys, owners = [], [], []
-    per = chunk.shape[2] ** 2
-    for start in range(0, len(n_all), max(1, 2000000 // per)):  # ~2 million triangle pairs at a time
-        n, ci, ck = (v[start:start + max(1, 2000000 // per)] for v in (n_all, ci_all, ck_all))
-        ta = np.broadcast_to(chunk[pi[n], ci][:, :, None], (len(n), chunk.shape[2], chunk.shape[2]))
-        tb = np.broadcast_to(chunk[pk[n], ck][:, None, :], ta.shape)
-        ok = valid[pi[n], ci][:, :, None] & valid[pk[n], ck][:, None, :]
-        owner = np.broadcast_to(n[:, None, None], ok.shape)[ok]
-        x, y = ta[ok], tb[ok]
-        gp = near[owner][:, None]
-        ok = np.all((lo[x] <= hi[y] + gp) & (lo[y] <= hi[x] + gp), axis=1)
-        x, y, owner = x[ok], y[ok], owner[ok]
+    for x, y, owner in pairs_of(pi, pk, near):
         close = triangle_distances(tris[x], tris[y], below=near[owner]) < near[owner]
         xs.append(x[close])
         ys.append(y[close])
@@ -209,6 +175,47 @@ def _band_hits(rows, ba, bb, slack, quiet, tolerances):
         return ([("band-overlap", i, k) for i, k in sorted(found)[:64]]
                 + [("band-touch", i, k) for i, k in sorted(touching - found)[:64]])
     return [("band-overlap", i, k) for i, k in sorted(found)[:64]]
+
+
+def _chunked_pairs(tris, tri_row, lo, hi, flat, n_bands, cols):
+    """pairs(pi, pk, margin): yields runs (x, y, owner) of the triangles x of band pi[owner]
+    and y of band pk[owner] whose boxes [lo, hi] come within margin[owner] of each other,
+    flat triangles left out. The bands are cut in chunks of 4 or more quads along the section,
+    with their boxes: the chunk pairs of each band pair whose boxes come within its margin,
+    then every triangle pair of those chunks. (One grid of all the bands' triangles pairs a
+    band round a vase with the bands inside it all the way round: 29 000 candidate pairs
+    there, where the chunks of each band pair keep only those beside each other.)"""
+    q = len(tri_row) // 2  # the band's triangles: its quads' first and second triangles
+    width = max(4, -(-cols // 16))
+    n_chunks = -(-cols // width)
+    col = np.arange(n_chunks * width).reshape(n_chunks, width)
+    valid = col < cols
+    col = np.minimum(col, cols - 1)
+    chunk = (np.arange(n_bands) * cols)[:, None, None] + col[None]  # (bands, C, width) quads
+    chunk = np.concatenate([chunk, q + chunk], axis=2)  # their two triangles each
+    valid = np.concatenate([valid, valid], axis=1)[None] & ~flat[chunk]
+    big = (np.where(valid[..., None], lo[chunk], np.inf).min(axis=2),
+           np.where(valid[..., None], hi[chunk], -np.inf).max(axis=2))
+    per = chunk.shape[2] ** 2
+
+    def pairs(pi, pk, margin):
+        g = margin[:, None, None, None]
+        meet = np.all((big[0][pi][:, :, None] <= big[1][pk][:, None, :] + g)
+                      & (big[0][pk][:, None, :] <= big[1][pi][:, :, None] + g), axis=3)  # (P, C, C)
+        n_all, ci_all, ck_all = np.nonzero(meet)
+        step = max(1, 2000000 // per)  # ~2 million triangle pairs at a time
+        for start in range(0, len(n_all), step):
+            n, ci, ck = (v[start:start + step] for v in (n_all, ci_all, ck_all))
+            ta = np.broadcast_to(chunk[pi[n], ci][:, :, None], (len(n), chunk.shape[2], chunk.shape[2]))
+            tb = np.broadcast_to(chunk[pk[n], ck][:, None, :], ta.shape)
+            ok = valid[pi[n], ci][:, :, None] & valid[pk[n], ck][:, None, :]
+            owner = np.broadcast_to(n[:, None, None], ok.shape)[ok]
+            x, y = ta[ok], tb[ok]
+            gp = margin[owner][:, None]
+            ok = np.all((lo[x] <= hi[y] + gp) & (lo[y] <= hi[x] + gp), axis=1)
+            yield x[ok], y[ok], owner[ok]
+
+    return pairs
 
 
 def _surface_way(pts, first, second, wrap, closed_section):

@@ -27,7 +27,7 @@ the exact one), which in ratio units is Tolerance times the ratio's gradient acr
 
 import numpy as np
 
-from ..bspline import basis_derivatives, find_span
+from ..bspline import Nurbs, PolyCurve
 from ..linalg import cross, unit
 from .findings import finding
 from .rows import curve_params
@@ -203,13 +203,18 @@ class _Boundary:
         pieces, plan, basis = rows.section
         self.plan = plan
         if plan is None:
-            self.curves = [c for c in rows.spec.section.curves]
-            self.params = [curve_params(c) for c in self.curves]
+            # Newton evaluates the curves over and over: as span polynomials (a circle's four
+            # rational spans, 6 steps of 5 looks: 30 -> 3 ms on the vase than by Cox-de Boor)
+            self.curves = [PolyCurve(c) for c in rows.spec.section.curves]
+            self.params = [curve_params(c) for c in rows.spec.section.curves]
             self.samples = [c(t) for c, t in zip(self.curves, self.params)]
-            self.straight = [c.is_straight() for c in self.curves]
+            self.straight = [c.is_straight() for c in rows.spec.section.curves]
         else:
             self.pieces = pieces
             self.basis = basis
+            # each piece's basis functions as span polynomials (a curve whose poles are the
+            # identity), for Newton's many evaluations (Cox-de Boor: 40 ms of the duct's check)
+            self.functions = [PolyCurve(Nurbs(pc.degree, pc.knots, np.eye(len(pc.poles)))) for pc in pieces]
             self.params = [np.linspace(pc.knots[pc.degree], pc.knots[len(pc.knots) - pc.degree - 1], len(b))
                            for pc, b in zip(pieces, basis)]
 
@@ -237,16 +242,18 @@ class _Boundary:
         coefficient = 1.0 + np.einsum("mkd,md->mk", poles, beta)
         if extra is not None:
             coefficient = coefficient + extra
-        for pc, b, t, sl in zip(self.pieces, self.basis, self.params, self.rows.sampler.slices):
+        for pc, fb, b, t, sl in zip(self.pieces, self.functions, self.basis, self.params, self.rows.sampler.slices):
             c = coefficient[:, sl]
             values = c @ b.T
             which, u, lo, hi = _starts(values, t, pc.degree == 1)
             if len(which):
+                cw = c[which]
                 for _ in range(_NEWTON):
-                    f = _spline(pc, c[which], u, 2)
+                    f = np.einsum("rmk,mk->rm", fb.evaluate(u, 2), cw)
                     u = np.clip(u - np.where(f[2] > 0, f[1] / np.where(f[2] > 0, f[2], 1.0), 0.0), lo, hi)
-                at = np.einsum("mk,mkd->md", _basis(pc, u), poles[which][:, sl])
-                _keep(best, where, which, _spline(pc, c[which], u, 0)[0], at)
+                at_u = fb(u)
+                at = np.einsum("mk,mkd->md", at_u, poles[which][:, sl])
+                _keep(best, where, which, np.sum(at_u * cw, axis=1), at)
             j = np.argmin(values, axis=1)
             m = np.arange(len(ps))
             _keep(best, where, m, values[m, j], np.einsum("mk,mkd->md", b[j], poles[:, sl]))
@@ -272,28 +279,6 @@ def _keep(best, where, rows, values, points):
     better = values < best[rows]
     best[rows[better]] = values[better]
     where[rows[better]] = points[better]
-
-
-def _basis(piece, u):
-    """The piece's basis functions at u, as (m, K_piece) rows."""
-    n = len(piece.poles)
-    spans = find_span(piece.knots, piece.degree, n, u)
-    values = basis_derivatives(piece.knots, piece.degree, spans, u, 0)[:, 0]
-    out = np.zeros((len(u), n))
-    np.put_along_axis(out, spans[:, None] - piece.degree + np.arange(piece.degree + 1), values, axis=1)
-    return out
-
-
-def _spline(piece, coefficient, u, nd):
-    """Value and derivatives (nd + 1, m) at u[i] of the scalar B-spline of ``piece`` with the
-    coefficients ``coefficient[i]`` (m, K_piece)."""
-    spans = find_span(piece.knots, piece.degree, len(piece.poles), u)
-    ders = basis_derivatives(piece.knots, piece.degree, spans, u, nd)  # (m, nd + 1, degree + 1)
-    idx = spans[:, None] - piece.degree + np.arange(piece.degree + 1)
-    out = np.einsum("mkj,mj->km", ders, np.take_along_axis(coefficient, idx, axis=1))
-    if len(out) < nd + 1:
-        out = np.concatenate([out, np.zeros((nd + 1 - len(out), len(u)))])
-    return out
 
 
 def _refine(rows, boundary, joints, ps, seg, judged):

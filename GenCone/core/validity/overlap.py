@@ -94,6 +94,7 @@ def turnback_crossings(rows, prepared):
     out = []
     u = np.unique(np.concatenate([np.linspace(0.0, 1.0, 49)[1:-1], 2.0 ** -np.arange(4, 21),
                                   1.0 - 2.0 ** -np.arange(4, 21)]))
+    pairs, wanted = [], []
     for i in range(len(cuts) - 1):
         for j in range(i + 1, len(cuts) - 1):
             lo = max(min(ends[i], ends[i + 1]), min(ends[j], ends[j + 1]))
@@ -101,34 +102,47 @@ def turnback_crossings(rows, prepared):
             if hi - lo <= 1e-9:
                 continue
             xs = lo + (hi - lo) * u
-            pa = _invert_piece(spec.profile, cuts[i], cuts[i + 1], xs)
-            pb = _invert_piece(spec.profile, cuts[j], cuts[j + 1], xs)
-            k = _first_crossing(rows, pa, pb, closed)
-            if k is None:
-                continue
-            out.append(finding(
-                "global-overlap",
-                "the profile turns back, so the section passes x=%.4g (s=%.6g mm) twice, and there the "
-                "section at p=%.4g and the one at p=%.4g cross each other: going back along the trajectory, "
-                "the section must stay inside (or outside) its first pass, as a section around the "
-                "trajectory does; make the profile monotone there, or centre the section on the trajectory"
-                % (xs[k], xs[k] * rows.length, pa[k], pb[k]),
-                p=pa[k], x=xs[k], s=xs[k] * rows.length))
+            pairs.append(xs)
+            wanted += [(cuts[i], cuts[i + 1], xs), (cuts[j], cuts[j + 1], xs)]
+    found = _invert_pieces(spec.profile, wanted)
+    for n, xs in enumerate(pairs):
+        pa, pb = found[2 * n], found[2 * n + 1]
+        k = _first_crossing(rows, pa, pb, closed)
+        if k is None:
+            continue
+        out.append(finding(
+            "global-overlap",
+            "the profile turns back, so the section passes x=%.4g (s=%.6g mm) twice, and there the "
+            "section at p=%.4g and the one at p=%.4g cross each other: going back along the trajectory, "
+            "the section must stay inside (or outside) its first pass, as a section around the "
+            "trajectory does; make the profile monotone there, or centre the section on the trajectory"
+            % (xs[k], xs[k] * rows.length, pa[k], pb[k]),
+            p=pa[k], x=xs[k], s=xs[k] * rows.length))
     return out
 
 
-def _invert_piece(law, p0, p1, xs, grid=2049, iterations=40):
-    """p in [p0, p1], a monotone piece of the profile ``law``, where x(p) = xs: bracketed on a grid
-    of the piece (one evaluation), then the Illinois variant of regula falsi, which keeps
-    the bracket and converges superlinearly (stops when every x is met to 1e-15)."""
-    ps = np.linspace(p0, p1, grid)
-    xg = law.evaluate(ps)[0]
-    if xg[-1] < xg[0]:
-        ps, xg = ps[::-1], xg[::-1]
-    xg = np.maximum.accumulate(xg)  # monotone by construction; clears round-off wiggles
-    j = np.clip(np.searchsorted(xg, xs) - 1, 0, grid - 2)
-    lo, hi = ps[j], ps[j + 1]
-    f_lo, f_hi = xg[j] - xs, xg[j + 1] - xs
+def _invert_pieces(law, wanted, grid=2049, iterations=40):
+    """For each (p0, p1, xs) of ``wanted``, p in [p0, p1] (a monotone piece of the profile
+    ``law``) where x(p) = xs: bracketed on a grid of the piece, then the Illinois variant of
+    regula falsi, which keeps the bracket and converges superlinearly (stops when every x is
+    met to 1e-15). All the pieces at once: one evaluation of the law per step for all of them
+    (a vase's profile turning back twice has three pairs of pieces to compare)."""
+    if not wanted:
+        return []
+    ps = np.concatenate([np.linspace(p0, p1, grid) for p0, p1, _ in wanted]).reshape(len(wanted), grid)
+    xg = law.evaluate(ps.ravel())[0].reshape(ps.shape)
+    down = xg[:, -1] < xg[:, 0]
+    ps, xg = np.where(down[:, None], ps[:, ::-1], ps), np.where(down[:, None], xg[:, ::-1], xg)
+    xg = np.maximum.accumulate(xg, axis=1)  # monotone by construction; clears round-off wiggles
+    lo, hi, f_lo, f_hi = [], [], [], []
+    for row, (_, _, xs) in enumerate(wanted):
+        j = np.clip(np.searchsorted(xg[row], xs) - 1, 0, grid - 2)
+        lo.append(ps[row, j])
+        hi.append(ps[row, j + 1])
+        f_lo.append(xg[row, j] - xs)
+        f_hi.append(xg[row, j + 1] - xs)
+    xs = np.concatenate([x for _, _, x in wanted])
+    lo, hi, f_lo, f_hi = (np.concatenate(v) for v in (lo, hi, f_lo, f_hi))
     side = np.zeros(len(xs))
     for _ in range(iterations):
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -145,7 +159,8 @@ def _invert_piece(law, p0, p1, xs, grid=2049, iterations=40):
         side = np.where(left, 1, -1)
         if np.all((np.abs(f) <= 1e-15) | (np.abs(hi - lo) <= 1e-15)):
             break
-    return np.where(np.abs(f_lo) <= np.abs(f_hi), lo, hi)
+    out = np.where(np.abs(f_lo) <= np.abs(f_hi), lo, hi)
+    return np.split(out, np.cumsum([len(x) for _, _, x in wanted])[:-1])
 
 
 def _first_crossing(rows, pa, pb, closed):

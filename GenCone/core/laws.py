@@ -8,7 +8,7 @@ a function of p or of P_x(p) (thesis III.1.3.2.1 and III.1.3.2.2).
 
 import numpy as np
 
-from .bspline import Nurbs, cubic_interpolation, evaluate_poles, interpolate_uniform
+from .bspline import Nurbs, PolyCurve, cubic_interpolation, evaluate_poles, interpolate_uniform
 from .errors import ProfileError
 from .path import Path
 
@@ -152,10 +152,18 @@ class PointsProfile(ProfileLaw):
         self.points = pts
         self.curve = interpolate_uniform(pts) if len(pts) > 2 else Nurbs(1, [0, 0, 1, 1], pts)
         self._span = self.curve.domain[1]
+        # evaluated by the check and the build hundreds of times: as span polynomials (Cox-de
+        # Boor took 25 ms of the vase's check)
+        self._fast = PolyCurve(self.curve)
 
     def evaluate(self, p):
         p = np.atleast_1d(np.asarray(p, dtype=float))
-        xy = self.curve(np.clip(p, 0.0, 1.0) * self._span)
+        u = np.clip(p, 0.0, 1.0) * self._span
+        xy = self._fast(u)
+        # the ends exactly (the polynomials' Taylor sums leave 1e-17 there: a scale of -2e-17 at
+        # an apex): a clamped curve's end poles
+        xy[u <= 0.0] = self.curve.poles[0]
+        xy[u >= self._span] = self.curve.poles[-1]
         return xy[:, 0], xy[:, 1]
 
     def _near(self, p):
@@ -359,10 +367,14 @@ class PointsTwist(TwistLaw):
         else:
             self.knots, self.poles = np.array([x[0], x[0], x[1], x[1]]), np.radians(pts[:, 1])
         self.total_range = float(np.ptp(np.radians(pts[:, 1])))
+        self._fast = PolyCurve(Nurbs(self.degree, self.knots, self.poles))  # (as PointsProfile's)
 
     def evaluate(self, q):
         q = np.clip(np.atleast_1d(np.asarray(q, dtype=float)), self.points[0, 0], self.points[-1, 0])
-        return evaluate_poles(self.knots, self.degree, self.poles, q)[0]
+        out = self._fast(q)[:, 0]
+        out[q <= self.knots[0]] = self.poles[0]  # the ends exactly, as PointsProfile's
+        out[q >= self.knots[-1]] = self.poles[-1]
+        return out
 
 
 class PartTwist(TwistLaw):

@@ -197,17 +197,25 @@ def _close_pair(middle, h, gap, skip, loop=False):
     best, closest = None, np.inf
     for lo in range(0, len(bi), _BLOCK_PAIRS):
         a, b = bi[lo:lo + _BLOCK_PAIRS], bj[lo:lo + _BLOCK_PAIRS]
+        # squared distances by |x|^2 + |y|^2 - 2 x.y, one batched matrix product (the (pairs,
+        # size, size, 3) differences took 15 of the close spring's 26 ms), about the first
+        # block's centre so that nothing cancels; the closest pair's distance measured again
+        x, y = padded[a] - centre[a][:, None, :], padded[b] - centre[a][:, None, :]
         with np.errstate(invalid="ignore"):
-            dist = np.linalg.norm(padded[a][:, :, None, :] - padded[b][:, None, :, :], axis=-1)
+            d2 = (np.sum(x * x, axis=2)[:, :, None] + np.sum(y * y, axis=2)[:, None, :]
+                  - 2.0 * np.matmul(x, y.transpose(0, 2, 1)))
         apart = (first[b] - first[a])[:, None, None] + offsets[None, None, :] - offsets[None, :, None]
         if loop:
             apart = np.minimum(apart, n - apart)
-        dist = np.where((apart >= skip) & (dist <= gap), dist, np.inf)
-        k = int(np.argmin(dist))
-        if dist.flat[k] < closest:
-            closest = float(dist.flat[k])
-            k, u, v = np.unravel_index(k, dist.shape)
-            best = (int(first[a[k]] + u), int(first[b[k]] + v))
+        with np.errstate(invalid="ignore"):
+            d2 = np.where((apart >= skip) & (d2 <= gap * gap * (1.0 + 1e-9)), d2, np.inf)
+        k = int(np.argmin(d2))
+        if np.isfinite(d2.flat[k]):
+            k, u, v = np.unravel_index(k, d2.shape)
+            i, j = int(first[a[k]] + u), int(first[b[k]] + v)
+            dist = float(np.linalg.norm(middle[i] - middle[j]))
+            if dist <= gap and dist < closest:
+                best, closest = (i, j), dist
     return best, closest
 
 

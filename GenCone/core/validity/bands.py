@@ -182,21 +182,24 @@ def _chunked_pairs(tris, tri_row, lo, hi, flat, n_bands, cols):
     and y of band pk[owner] whose boxes [lo, hi] come within margin[owner] of each other,
     flat triangles left out. The bands are cut in chunks of 4 or more quads along the section,
     with their boxes: the chunk pairs of each band pair whose boxes come within its margin,
-    then every triangle pair of those chunks. (One grid of all the bands' triangles pairs a
-    band round a vase with the bands inside it all the way round: 29 000 candidate pairs
-    there, where the chunks of each band pair keep only those beside each other.)"""
+    then the quad pairs of those chunks whose boxes do (a quad's box holds its two
+    triangles), then those quads' triangle pairs. (One grid of all the bands' triangles pairs
+    a band round a vase with the bands inside it all the way round: 29 000 candidate pairs
+    there, where the chunks of each band pair keep only those beside each other; the quads
+    first gather a quarter of the boxes the triangles would.)"""
     q = len(tri_row) // 2  # the band's triangles: its quads' first and second triangles
+    quad_lo, quad_hi = np.minimum(lo[:q], lo[q:]), np.maximum(hi[:q], hi[q:])
     width = max(4, -(-cols // 16))
     n_chunks = -(-cols // width)
     col = np.arange(n_chunks * width).reshape(n_chunks, width)
     valid = col < cols
     col = np.minimum(col, cols - 1)
     chunk = (np.arange(n_bands) * cols)[:, None, None] + col[None]  # (bands, C, width) quads
-    chunk = np.concatenate([chunk, q + chunk], axis=2)  # their two triangles each
-    valid = np.concatenate([valid, valid], axis=1)[None] & ~flat[chunk]
-    big = (np.where(valid[..., None], lo[chunk], np.inf).min(axis=2),
-           np.where(valid[..., None], hi[chunk], -np.inf).max(axis=2))
-    per = chunk.shape[2] ** 2
+    valid = valid[None] & ~(flat[chunk] & flat[q + chunk])
+    big = (np.where(valid[..., None], quad_lo[chunk], np.inf).min(axis=2),
+           np.where(valid[..., None], quad_hi[chunk], -np.inf).max(axis=2))
+    per = 4 * width * width
+    halves = np.array([[0, 0], [0, 1], [1, 0], [1, 1]]) * q  # a quad pair's four triangle pairs
 
     def pairs(pi, pk, margin):
         g = margin[:, None, None, None]
@@ -206,13 +209,18 @@ def _chunked_pairs(tris, tri_row, lo, hi, flat, n_bands, cols):
         step = max(1, 2000000 // per)  # ~2 million triangle pairs at a time
         for start in range(0, len(n_all), step):
             n, ci, ck = (v[start:start + step] for v in (n_all, ci_all, ck_all))
-            ta = np.broadcast_to(chunk[pi[n], ci][:, :, None], (len(n), chunk.shape[2], chunk.shape[2]))
-            tb = np.broadcast_to(chunk[pk[n], ck][:, None, :], ta.shape)
+            qa = np.broadcast_to(chunk[pi[n], ci][:, :, None], (len(n), width, width))
+            qb = np.broadcast_to(chunk[pk[n], ck][:, None, :], qa.shape)
             ok = valid[pi[n], ci][:, :, None] & valid[pk[n], ck][:, None, :]
             owner = np.broadcast_to(n[:, None, None], ok.shape)[ok]
-            x, y = ta[ok], tb[ok]
+            x, y = qa[ok], qb[ok]
             gp = margin[owner][:, None]
-            ok = np.all((lo[x] <= hi[y] + gp) & (lo[y] <= hi[x] + gp), axis=1)
+            ok = np.all((quad_lo[x] <= quad_hi[y] + gp) & (quad_lo[y] <= quad_hi[x] + gp), axis=1)
+            x = (x[ok][:, None] + halves[:, 0]).ravel()
+            y = (y[ok][:, None] + halves[:, 1]).ravel()
+            owner = np.repeat(owner[ok], 4)
+            gp = margin[owner][:, None]
+            ok = ~flat[x] & ~flat[y] & np.all((lo[x] <= hi[y] + gp) & (lo[y] <= hi[x] + gp), axis=1)
             yield x[ok], y[ok], owner[ok]
 
     return pairs

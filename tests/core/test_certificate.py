@@ -264,14 +264,15 @@ def test_the_pace_pinned(least, proved):
 
 
 def test_the_block_grid_finds_every_close_pair():
-    """The far test's grid of block centres (used past _ALL_PAIRS blocks) keeps every pair
-    within the distance that brute force finds (2000 random points)."""
-    from GenCone.core.validity.certificate import _ALL_PAIRS, _pairs_within
+    """The far test's grid of block centres (broadphase.near_pairs, a grid past _NEAR_ALL
+    points, which the trajectory's crossing rule uses too) keeps every pair within the
+    distance that brute force finds (2000 random points)."""
+    from GenCone.core.validity.broadphase import _NEAR_ALL, near_pairs
 
     rng = np.random.default_rng(3)
     pts = rng.uniform(0.0, 10.0, (2000, 3))
-    assert len(pts) > _ALL_PAIRS
-    i, j = _pairs_within(pts, 0.7)
+    assert len(pts) > _NEAR_ALL
+    i, j = near_pairs(pts, 0.7)
     got = set(zip(i.tolist(), j.tolist()))
     d = np.linalg.norm(pts[:, None] - pts[None], axis=-1)
     want = {(a, b) for a, b in zip(*np.nonzero(d <= 0.7)) if a <= b}
@@ -282,8 +283,8 @@ def test_the_block_grid_finds_every_close_pair():
 def test_a_long_coil_s_turns_are_found_on_the_grid(radius, proved):
     """A 40-turn helix (radius 10, pitch 6): over 256 blocks, so the block pairs come from the
     grid; r = 3.1 overlaps the next turn all along, r = 2 is proved."""
-    from GenCone.core.validity.certificate import _ALL_PAIRS
+    from GenCone.core.validity.broadphase import _NEAR_ALL
 
     found = cert(ConeSpec(helix(10.0, 6.0, 40, per_turn=12), circle(radius)))
     assert found.valid == proved
-    assert found.intervals / 10 > _ALL_PAIRS
+    assert found.intervals / 10 > _NEAR_ALL

@@ -353,6 +353,51 @@ def test_the_check_and_the_build_share_one_prepared():
 # --------------------------------------------------------------------------- primitives
 
 
+@pytest.mark.parametrize("shape", ["rectangle", "figure of eight", "coil"])
+def test_the_trajectory_rule_s_segment_pairs_are_every_overlapping_box_pair(shape):
+    """The trajectory's crossing rule pairs its polyline's segments by their middles on a grid
+    (broadphase.near_pairs at h + 2e-9 L, then the boxes): the same pairs as comparing every
+    pair of boxes, on a rectangle (sides whose segments share an axis), a figure of eight (a
+    crossing) and a coil (turns close together)."""
+    from GenCone.core.validity import curves
+
+    if shape == "rectangle":
+        pts = [np.array(p, float) for p in ([0, 0, 0], [100, 0, 0], [100, 60, 0], [0, 60, 0], [0, 0, 0])]
+        path = Path([nurbs_line(a, b) for a, b in zip(pts, pts[1:])])
+    elif shape == "coil":
+        path = helix(5.0, 0.5, 12)
+    else:
+        t = np.linspace(0, 2 * math.pi, 97)
+        pts = np.stack([40 * np.sin(t), 20 * np.sin(2 * t), np.zeros_like(t)], axis=1)
+        knots, poles = spline_interpolation(t[:-1].tolist() + [t[-1]], pts[:-1], 5, periodic=True)
+        path = Path([Nurbs(5, knots, poles, periodic=True)])
+    seen = {}
+    plain = curves.segment_distance
+
+    def spy(p0, p1, q0, q1):
+        seen["pairs"] = {tuple(np.round(np.r_[a, b], 9)) for a, b in zip(p0, q0)}
+        return plain(p0, p1, q0, q1)
+
+    L, n = path.length, 1024
+    s = np.linspace(0.0, L, n + 1)
+    pts = path.point(s)
+    lo = np.minimum(pts[:-1], pts[1:]) - 1e-9 * L
+    hi = np.maximum(pts[:-1], pts[1:]) + 1e-9 * L
+    i, j = np.triu_indices(n, 1)
+    gap = np.abs(s[j] - s[i])
+    if path.closed:
+        gap = np.minimum(gap, L - gap)
+    want = np.all((lo[i] <= hi[j]) & (lo[j] <= hi[i]), axis=1) & (gap > 3.5 * L / n)
+    expected = {tuple(np.round(np.r_[pts[a], pts[b]], 9)) for a, b in zip(i[want], j[want])}
+    curves.segment_distance = spy
+    try:
+        curves.trajectory_crossings(ConeSpec(path, circle(1.0)), 1e-3)
+    finally:
+        curves.segment_distance = plain
+    assert seen.get("pairs", set()) == expected
+    assert (len(expected) > 0) == (shape == "figure of eight")  # the crossing's pairs
+
+
 def test_aabb_pairs_matches_brute_force():
     rng = np.random.default_rng(7)
     lo = rng.uniform(0, 100, (400, 3))

@@ -41,6 +41,7 @@ import numpy as np
 from ..cone import ConeSampler, matched_profiles
 from ..linalg import cross
 from ..path import CircularArc
+from .broadphase import near_pairs
 from .rows import curve_params, placed, sample_section
 
 # Profile samples for the scales and x'(p); knots of point-based laws are uniform in p, so this
@@ -56,8 +57,6 @@ _SPAN_SAMPLES = 16
 # Rounds of the far test: where two passes of the trajectory come closer than the intervals'
 # slack allows, the intervals are shortened (to the slack the closest pair leaves) and it runs again.
 _ROUNDS = 4
-# Up to this many blocks, every pair of them is a candidate (cheaper than the grid's 27 lookups).
-_ALL_PAIRS = 256
 # Block pairs measured at once by the far test (memory: this times 64^2 distances at most).
 _BLOCK_PAIRS = 256
 
@@ -173,7 +172,7 @@ def _close_pair(middle, h, gap, skip, loop=False):
     interval's point: blocks whose balls are apart by more than ``gap`` hold no such pair, and
     only the pairs of the other blocks are measured (the intervals of a block pair far along
     the trajectory but near in space: a coil's next turn). The block pairs come from a grid
-    (:func:`_pairs_within`), so the cost grows with the trajectory's length, not its square."""
+    (:func:`.broadphase.near_pairs`), so the cost grows with the trajectory's length, not its square."""
     n = len(middle)
     size = int(np.clip(np.ceil(gap / h), 2, 64))  # blocks about as long as the gap
     blocks = -(-n // size)
@@ -181,7 +180,7 @@ def _close_pair(middle, h, gap, skip, loop=False):
     last = np.minimum(first + size, n) - 1
     centre = middle[(first + last) // 2]
     reach = 0.5 * h * (last - first + 1)
-    bi, bj = _pairs_within(centre, 2.0 * float(reach.max()) + gap)
+    bi, bj = near_pairs(centre, 2.0 * float(reach.max()) + gap)
     # whether some pair of the two blocks is far enough along (the farthest pair's separation)
     low, high = first[bj] - last[bi], last[bj] - first[bi]
     if loop:
@@ -217,33 +216,6 @@ def _close_pair(middle, h, gap, skip, loop=False):
             if dist <= gap and dist < closest:
                 best, closest = (i, j), dist
     return best, closest
-
-
-def _pairs_within(points, distance):
-    """Index pairs (i, j), i <= j, of ``points`` (m, 3) that may be within ``distance`` of each
-    other: those in the same or neighbouring cells of a grid of that size (a superset; the
-    caller measures). A hash join of sorted cell keys, linear in m for points spread along a
-    curve (GenCone.core.validity.broadphase.aabb_pairs, made for boxes of mixed sizes, costs
-    20 times more on 10 000 points)."""
-    if len(points) <= _ALL_PAIRS:
-        return np.triu_indices(len(points))
-    cells = np.floor((points - points.min(axis=0)) / max(distance, 1e-300)).astype(np.int64)
-    span = cells.max(axis=0) + 3
-    key = lambda c: ((c[:, 0] + 1) * span[1] + c[:, 1] + 1) * span[2] + c[:, 2] + 1  # noqa: E731
-    order = np.argsort(key(cells), kind="stable")
-    sorted_keys = key(cells)[order]
-    out_i, out_j = [], []
-    for offset in np.array(np.meshgrid([-1, 0, 1], [-1, 0, 1], [-1, 0, 1])).reshape(3, -1).T:
-        query = key(cells + offset)
-        lo = np.searchsorted(sorted_keys, query, side="left")
-        count = np.searchsorted(sorted_keys, query, side="right") - lo
-        i = np.repeat(np.arange(len(points)), count)
-        start = np.repeat(lo - np.r_[0, np.cumsum(count)[:-1]], count)
-        j = order[start + np.arange(len(i))]
-        mine = i <= j
-        out_i.append(i[mine])
-        out_j.append(j[mine])
-    return np.concatenate(out_i), np.concatenate(out_j)
 
 
 def _ring(spec, prepared, tol):

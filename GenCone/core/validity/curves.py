@@ -4,7 +4,7 @@ passing through itself in space."""
 import numpy as np
 
 from ..linalg import unit
-from .broadphase import aabb_pairs
+from .broadphase import aabb_pairs, near_pairs
 from .findings import finding
 from .primitives import segment_distance, segments_cross_2d
 
@@ -66,7 +66,13 @@ def trajectory_crossings(spec, tol):
     h = (s1 - s0) / n
     lo = np.minimum(pts[:-1], pts[1:]) - 1e-9 * L
     hi = np.maximum(pts[:-1], pts[1:]) + 1e-9 * L
-    a, b = aabb_pairs(lo, hi)
+    # the segments whose boxes overlap: their middles are then within h + 2e-9 L of each other
+    # along every axis (a chord is no longer than its arc, h), so in neighbouring cells of that
+    # size (a hash join linear in the segments; the boxes' sort and sweep paired every segment
+    # of a rectangle's side with every one of the opposite side: 14 of the picture frame's 40 ms)
+    a, b = near_pairs(0.5 * (pts[:-1] + pts[1:]), (h + 2e-9 * L) * (1.0 + 1e-9))
+    keep = (a < b) & np.all((lo[a] <= hi[b]) & (lo[b] <= hi[a]), axis=1)
+    a, b = a[keep], b[keep]
     closed_loop = path.closed and s0 <= 1e-12 * L and s1 >= L * (1 - 1e-12)
     gap_s = np.abs(s[b] - s[a])
     if closed_loop:

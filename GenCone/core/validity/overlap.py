@@ -105,9 +105,13 @@ def turnback_crossings(rows, prepared):
             pairs.append(xs)
             wanted += [(cuts[i], cuts[i + 1], xs), (cuts[j], cuts[j + 1], xs)]
     found = _invert_pieces(spec.profile, wanted)
+    # every pair's sections placed at once (one placement, not two a pair)
+    placed_all = rows.positions(np.concatenate(found)) if found else None
+    cuts_at = np.cumsum([0] + [len(f) for f in found])
     for n, xs in enumerate(pairs):
         pa, pb = found[2 * n], found[2 * n + 1]
-        k = _first_crossing(rows, pa, pb, closed)
+        a_at, b_at = slice(cuts_at[2 * n], cuts_at[2 * n + 1]), slice(cuts_at[2 * n + 1], cuts_at[2 * n + 2])
+        k = _first_crossing(tuple(v[a_at] for v in placed_all), placed_all[0][b_at], closed)
         if k is None:
             continue
         out.append(finding(
@@ -163,12 +167,12 @@ def _invert_pieces(law, wanted, grid=2049, iterations=40):
     return np.split(out, np.cumsum([len(x) for _, _, x in wanted])[:-1])
 
 
-def _first_crossing(rows, pa, pb, closed):
-    """Index of the first pair of coplanar placed sections (at pa[k], pb[k]) whose
-    boundaries cross, or None. All pairs of places are tested at once (edge against edge,
-    in the plane's own 2D coordinates), a few places per numpy call."""
-    A, origin, normal = rows.positions(pa)
-    B = rows.positions(pb)[0]
+def _first_crossing(placed_a, B, closed):
+    """Index of the first pair of coplanar placed sections whose boundaries cross, or None:
+    ``placed_a`` (points (m, K, 3), spine points, plane normals) of :meth:`Rows.positions` at
+    one pass's parameters, ``B`` the points at the other's. All pairs of places are tested at
+    once (edge against edge, in the plane's own 2D coordinates), a few places per numpy call."""
+    A, origin, normal = placed_a
     size = max(float(np.linalg.norm(A - origin[:, None, :], axis=2).max()), 1e-300)
     helper = np.where(np.abs(normal[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
     e1 = unit(cross(normal, helper))

@@ -152,8 +152,8 @@ class PointsProfile(ProfileLaw):
         self.points = pts
         self.curve = interpolate_uniform(pts) if len(pts) > 2 else Nurbs(1, [0, 0, 1, 1], pts)
         self._span = self.curve.domain[1]
-        # evaluated by the check and the build hundreds of times: as span polynomials (Cox-de
-        # Boor took 25 ms of the vase's check)
+        # evaluated by the check and the build hundreds of times: as span polynomials, a few
+        # array operations a call, not Cox-de Boor's triangle of them
         self._fast = PolyCurve(self.curve)
 
     def evaluate(self, p):

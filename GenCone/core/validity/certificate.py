@@ -196,9 +196,9 @@ def _close_pair(middle, h, gap, skip, loop=False):
     best, closest = None, np.inf
     for lo in range(0, len(bi), _BLOCK_PAIRS):
         a, b = bi[lo:lo + _BLOCK_PAIRS], bj[lo:lo + _BLOCK_PAIRS]
-        # squared distances by |x|^2 + |y|^2 - 2 x.y, one batched matrix product (the (pairs,
-        # size, size, 3) differences took 15 of the close spring's 26 ms), about the first
-        # block's centre so that nothing cancels; the closest pair's distance measured again
+        # squared distances by |x|^2 + |y|^2 - 2 x.y, one batched matrix product instead of a
+        # (pairs, size, size, 3) array of differences, about the first block's centre so that
+        # nothing cancels; the closest pair's distance is measured again
         x, y = padded[a] - centre[a][:, None, :], padded[b] - centre[a][:, None, :]
         with np.errstate(invalid="ignore"):
             d2 = (np.sum(x * x, axis=2)[:, :, None] + np.sum(y * y, axis=2)[:, None, :]

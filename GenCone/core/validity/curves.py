@@ -69,7 +69,7 @@ def trajectory_crossings(spec, tol):
     # the segments whose boxes overlap: their middles are then within h + 2e-9 L of each other
     # along every axis (a chord is no longer than its arc, h), so in neighbouring cells of that
     # size (a hash join linear in the segments; the boxes' sort and sweep paired every segment
-    # of a rectangle's side with every one of the opposite side: 14 of the picture frame's 40 ms)
+    # of a rectangle's side with every one of the opposite side)
     a, b = near_pairs(0.5 * (pts[:-1] + pts[1:]), (h + 2e-9 * L) * (1.0 + 1e-9))
     keep = (a < b) & np.all((lo[a] <= hi[b]) & (lo[b] <= hi[a]), axis=1)
     a, b = a[keep], b[keep]

@@ -203,8 +203,8 @@ class _Boundary:
         pieces, plan, basis = rows.section
         self.plan = plan
         if plan is None:
-            # Newton evaluates the curves over and over: as span polynomials (a circle's four
-            # rational spans, 6 steps of 5 looks: 30 -> 3 ms on the vase than by Cox-de Boor)
+            # Newton evaluates the curves over and over (6 steps in each of the 5 looks): as
+            # span polynomials, not by Cox-de Boor
             self.curves = [PolyCurve(c) for c in rows.spec.section.curves]
             self.params = [curve_params(c) for c in rows.spec.section.curves]
             self.samples = [c(t) for c, t in zip(self.curves, self.params)]
@@ -213,7 +213,7 @@ class _Boundary:
             self.pieces = pieces
             self.basis = basis
             # each piece's basis functions as span polynomials (a curve whose poles are the
-            # identity), for Newton's many evaluations (Cox-de Boor: 40 ms of the duct's check)
+            # identity), for Newton's many evaluations
             self.functions = [PolyCurve(Nurbs(pc.degree, pc.knots, np.eye(len(pc.poles)))) for pc in pieces]
             self.params = [np.linspace(pc.knots[pc.degree], pc.knots[len(pc.knots) - pc.degree - 1], len(b))
                            for pc, b in zip(pieces, basis)]

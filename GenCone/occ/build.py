@@ -43,8 +43,8 @@ GAUSS_POINTS_MAX = 61
 #: cone, one 61-point rule over a face of n spans: n = 15 (4 points a span) 1.5e-11 relative,
 #: 20 (3 points) 1.8e-10, 30 (2) 9.8e-8, 61 (1) 9.0e-7, and with the first samples as sparse as
 #: the Tolerance allows 3.9e-10, 1.7e-10, 1.3e-7, 4.3e-6 (tests/freecad/test_fc_mass.py). 3
-#: rather than 4 halves the faces of bench_tube's B-spline tube (16 -> 9), and with them the
-#: build's OCC part and BRepCheck (4.1 -> 2.7 ms a recompute in one run); the volume there
+#: rather than 4 halves the faces of bench_tube's B-spline tube (16 -> 9), and with them what
+#: the build's OCC part and BRepCheck cost (the figures are in the README); the volume there
 #: does not move (1.5e-8 against Pappus either way: the sampling's own error).
 POINTS_PER_SPAN = 3
 #: the same across a direction only C2 at its knots (a cubic's simple knots: sections drawn as
@@ -421,9 +421,8 @@ def _grid_pieces(surface, ranges):
     segment of a periodic one) are one edge with the two pcurves of a seam: the seam edge of the
     full-width face of the same row (``toShape(u0, u1, ...)``), which OCC makes with the pcurve
     at u1 for its forward use and at u0 for its reversed one, as the last and the first columns
-    hold it. No sewing: on a cubic rounded square along an arc (24
-    faces), 4 ms instead of 20 for the sewing of the same faces, the same valid solid and
-    volume."""
+    hold it. No sewing: on a cubic rounded square along an arc, the same valid solid and
+    volume as the sewing of the same faces gives, at a fraction of its cost."""
     ucuts = sorted({r[0] for r in ranges} | {r[1] for r in ranges})
     vcuts = sorted({r[2] for r in ranges} | {r[3] for r in ranges})
     k, m = len(ucuts) - 1, len(vcuts) - 1
@@ -504,9 +503,9 @@ def _plane_cap(edges, row, forward):
 #: they meet. Making a face of a surface (``toShape``: its seam edge is an iso-line of the whole
 #: surface) and BRepCheck on it (which copies the face's surface for each of its edges) cost in
 #: proportion to the surface's poles, so one surface for all the faces of a long cone costs its
-#: length squared. The 32-turn helix of bench_scale.py (96 faces, 84 of them on one surface of
-#: 1094 poles along; one run, best of 6): faces and solid + BRepCheck 25 + 39 ms on whole
-#: surfaces, 25 + 20 ms in segments of 12 faces (8: 28 + 19, 16: 26 + 23, 24: 26 + 25).
+#: length squared. Chosen on the 32-turn helix of bench_scale.py (96 faces, 84 of them on one
+#: surface of 1094 poles along), where segments of 12 faces halve BRepCheck against whole
+#: surfaces and 8, 16 and 24 measured close to 12 (the figures: commit ba92199, README Speed).
 CHUNK_FACES = 12
 
 
